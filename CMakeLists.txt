@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(burrow VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(BURROW_WERROR "Treat warnings as errors" OFF)
+set(BURROW_SANITIZE "" CACHE STRING "Comma-separated sanitizers (e.g. address,undefined)")
+
+add_library(burrow_warnings INTERFACE)
+target_compile_options(burrow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                                 -Wno-sign-conversion)
+if(BURROW_WERROR)
+  target_compile_options(burrow_warnings INTERFACE -Werror)
+endif()
+if(BURROW_SANITIZE)
+  add_compile_options(-fsanitize=${BURROW_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${BURROW_SANITIZE})
+endif()
+
+include(cmake/BurrowModule.cmake)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PNG REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+# Modules, lowest first: each depends only on those above it.
+add_subdirectory(src/map)      # the elevation map and its storages (no I/O, no simulator)
+add_subdirectory(src/terrain)  # processes that run on the map (traversability, ...)
+add_subdirectory(src/sensor)   # point clouds, noise models, cloud -> measurements
+add_subdirectory(src/io)       # .npy, PNG
+add_subdirectory(src/sim)      # procedural scenes
+add_subdirectory(bench)        # benchmarks (library for the CLI + Google Benchmark binary)
+add_subdirectory(apps/burrow)  # the CLI
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,42 @@
+# Thin wrapper over CMake presets. `make demo` and `make test` work on a fresh Debian machine.
+JOBS ?= $(shell nproc)
+BURROW := build/release/bin/burrow
+
+.PHONY: all deps build debug asan test test-asan demo bench format clean
+
+all: build
+
+deps:
+	@scripts/bootstrap
+
+build: deps
+	@cmake --preset release >/dev/null
+	@cmake --build --preset release -j $(JOBS)
+
+debug: deps
+	@cmake --preset debug >/dev/null
+	@cmake --build --preset debug -j $(JOBS)
+
+asan: deps
+	@cmake --preset asan >/dev/null
+	@cmake --build --preset asan -j $(JOBS)
+
+test: build
+	@ctest --preset release -j $(JOBS)
+
+test-asan: asan
+	@ctest --preset asan -j $(JOBS)
+
+demo: build
+	@$(BURROW) demo --out out/demo
+
+bench: build
+	@mkdir -p out
+	@$(BURROW) bench access --json --markdown docs/performance-access.md > out/bench-access.json
+	@build/release/bin/burrow_microbench
+
+format:
+	@find src apps tests bench -name '*.h' -o -name '*.cc' | xargs clang-format -i
+
+clean:
+	@rm -rf build out

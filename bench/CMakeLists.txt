@@ -1,0 +1,11 @@
+# The access benchmark as a library (the CLI's `burrow bench access`) and the Google Benchmark
+# micro-benchmarks of the hot paths.
+add_library(burrow_bench_access access_benchmark.cc)
+target_include_directories(burrow_bench_access PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(burrow_bench_access PUBLIC burrow::map burrow::sim nlohmann_json::nlohmann_json
+                                          PRIVATE burrow_warnings)
+
+file(GLOB micro_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/micro/*.cc)
+add_executable(burrow_microbench ${micro_sources})
+target_link_libraries(burrow_microbench PRIVATE burrow_bench_access burrow::map burrow::sim
+                                                benchmark::benchmark burrow_warnings)

@@ -1,0 +1,104 @@
+// Google Benchmark micro-benchmarks of the map's hot paths on every storage, over a smaller
+// tunnel scene than `burrow bench access` (300 m square, 1.5 km of tunnels) so a run is short.
+// Run: build/release/bin/burrow_microbench [--benchmark_filter=...]
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "map/cached_quadtree.h"
+#include "map/dense_grid.h"
+#include "map/quadtree.h"
+#include "map/tiled_tree.h"
+#include "sim/tunnel_scene.h"
+#include "stencil.h"
+
+namespace {
+
+using namespace burrow;
+
+const sim::TunnelScene& scene() {
+  static const sim::TunnelScene s =
+      sim::make_tunnel_scene({.size_m = 300.0, .tunnel_length_m = 1500.0, .seed = 7});
+  return s;
+}
+
+std::vector<map::CellMeasurement> measurements() {
+  std::vector<map::CellMeasurement> m;
+  const auto& s = scene();
+  for (std::size_t k = 0; k < s.cells.size(); ++k) {
+    m.push_back({s.cells[k], {s.values[k].height, s.values[k].variance}});
+  }
+  return m;
+}
+
+template <class S>
+S filled() {
+  S s(scene().geometry, map::WindowConfig{10.0});
+  s.fuse_all(measurements());
+  return s;
+}
+
+template <class S>
+void BM_Insert(benchmark::State& state) {
+  const auto m = measurements();
+  for (auto _ : state) {
+    S s(scene().geometry, map::WindowConfig{10.0});
+    s.fuse_all(m);
+    benchmark::DoNotOptimize(s.known_cells());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(m.size()));
+}
+
+template <class S>
+void BM_RandomRead(benchmark::State& state) {
+  const S s = filled<S>();
+  std::mt19937_64 rng(3);
+  std::vector<map::CellIndex> reads;
+  std::uniform_int_distribution<std::size_t> pick(0, scene().cells.size() - 1);
+  for (int k = 0; k < 4096; ++k) reads.push_back(scene().cells[pick(rng)]);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(s.find(reads[k++ & 4095]));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+template <class S>
+void BM_WindowUpdate(benchmark::State& state) {
+  S s = filled<S>();
+  const auto& line = scene().tunnels.front();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    s.update_window(scene().geometry.index_of(line[k++ % line.size()]));
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * s.window().cells());
+}
+
+template <class S>
+void BM_WindowStencil(benchmark::State& state) {
+  S s = filled<S>();
+  s.update_window(scene().geometry.index_of(scene().tunnels.front()[50]));
+  bench::StencilBuffers buf;
+  std::int64_t cells = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(bench::max_height_difference(s.view(s.window()), buf, cells));
+  }
+  state.SetItemsProcessed(state.iterations() * cells);
+}
+
+#define BURROW_STORAGE_BENCH(fn, unit)                                                   \
+  BENCHMARK_TEMPLATE(fn, map::DenseGrid)->Name(#fn "/grid")->Unit(unit);                 \
+  BENCHMARK_TEMPLATE(fn, map::Quadtree)->Name(#fn "/quadtree")->Unit(unit);              \
+  BENCHMARK_TEMPLATE(fn, map::CachedQuadtree)->Name(#fn "/cached_quadtree")->Unit(unit); \
+  BENCHMARK_TEMPLATE(fn, map::TiledTree)->Name(#fn "/tiled")->Unit(unit)
+
+BURROW_STORAGE_BENCH(BM_Insert, benchmark::kMillisecond);
+BURROW_STORAGE_BENCH(BM_RandomRead, benchmark::kNanosecond);
+BURROW_STORAGE_BENCH(BM_WindowUpdate, benchmark::kMicrosecond);
+BURROW_STORAGE_BENCH(BM_WindowStencil, benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

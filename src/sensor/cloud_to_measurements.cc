@@ -1,0 +1,249 @@
+#include "sensor/cloud_to_measurements.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace burrow::sensor {
+namespace {
+
+constexpr std::int32_t kNoSlot = -1;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Heights are stored as float; a point beyond that is outside the map like one beyond the index
+// range (only a pose millions of kilometres up gets there).
+constexpr double kMaxHeight = std::numeric_limits<float>::max();
+
+bool is_gap(double v) {
+  return !std::isnan(v) && v >= 0.0;
+}
+
+// See measure_dense.
+constexpr std::size_t kWalkCellsPerTouchedCell = 32;
+
+}  // namespace
+
+std::optional<std::string> SurfaceFilterConfig::validation_error() const {
+  std::ostringstream s;
+  if (!std::isfinite(sensor_height_m)) {
+    s << "surface filter: sensor_height_m must be finite, got " << sensor_height_m;
+    return s.str();
+  }
+  if (!is_gap(clearance_m)) {
+    s << "surface filter: clearance_m must be >= 0 (or +inf to disable), got " << clearance_m;
+    return s.str();
+  }
+  if (!is_gap(effective_cell_gap_m())) {
+    s << "surface filter: cell_gap_m must be >= 0 (or +inf to disable), got "
+      << effective_cell_gap_m();
+    return s.str();
+  }
+  if (!is_gap(effective_map_gap_m())) {
+    s << "surface filter: map_gap_m must be >= 0 (or +inf to disable), got "
+      << effective_map_gap_m();
+    return s.str();
+  }
+  return std::nullopt;
+}
+
+HeightMeasurementBuilder::HeightMeasurementBuilder(map::MapGeometry geometry, NoiseModel noise,
+                                                   SurfaceFilterConfig filter,
+                                                   std::int64_t max_scratch_cells)
+    : geometry_(geometry),
+      noise_(noise),
+      filter_(filter),
+      cell_gap_m_(filter.effective_cell_gap_m()),
+      map_gap_m_(filter.effective_map_gap_m()),
+      max_scratch_cells_(max_scratch_cells) {
+  if (auto e = noise_.validation_error()) {
+    throw std::invalid_argument("HeightMeasurementBuilder: " + *e);
+  }
+  if (auto e = filter_.validation_error()) {
+    throw std::invalid_argument("HeightMeasurementBuilder: " + *e);
+  }
+  if (max_scratch_cells_ < 0) {
+    throw std::invalid_argument("HeightMeasurementBuilder: max_scratch_cells must be >= 0");
+  }
+}
+
+const MeasurementBatch& HeightMeasurementBuilder::build(const PointCloud& cloud, const Pose& pose,
+                                                        MapHeightLookup map_height) {
+  if (auto e = pose_error(pose)) throw std::invalid_argument("HeightMeasurementBuilder: " + *e);
+  batch_.measurements.clear();
+  batch_.stats = {};
+  batch_.stats.points_in = cloud.size();
+  // Without a finite map gap, test (c) can never drop a point: skip the lookups.
+  if (!(map_gap_m_ < kInf)) map_height = {};
+
+  bin_points(cloud, pose);
+  if (!binned_.empty()) {
+    // Rows and columns are each below 2^32, their product may not fit in 64 bits: divide.
+    const std::int64_t rows = max_i_ - min_i_ + 1;
+    const std::int64_t cols = max_j_ - min_j_ + 1;
+    if (rows <= max_scratch_cells_ / cols) {
+      measure_dense(map_height);
+    } else {
+      measure_sorted(map_height);
+    }
+  }
+  batch_.stats.cells_measured = batch_.measurements.size();
+  return batch_;
+}
+
+void HeightMeasurementBuilder::bin_points(const PointCloud& cloud, const Pose& pose) {
+  binned_.clear();
+  binned_.reserve(cloud.size());
+  MeasurementStats& st = batch_.stats;
+  const Eigen::Matrix3d rotation = pose.linear();
+  const Eigen::Vector3d translation = pose.translation();
+  const double min_range_sq = noise_.min_range_m() * noise_.min_range_m();
+  const double max_range_sq = noise_.max_range_m() * noise_.max_range_m();
+  const double clearance_z = translation.z() - filter_.sensor_height_m + filter_.clearance_m;
+
+  constexpr std::int64_t kLowest = std::numeric_limits<std::int64_t>::min();
+  constexpr std::int64_t kHighest = std::numeric_limits<std::int64_t>::max();
+  std::int64_t min_i = kHighest, max_i = kLowest, min_j = kHighest, max_j = kLowest;
+  for (const Eigen::Vector3f& pf : cloud.points) {
+    if (!pf.allFinite()) {
+      ++st.non_finite;
+      continue;
+    }
+    const Eigen::Vector3d p = pf.cast<double>();
+    const double range_sq = p.squaredNorm();
+    if (!(range_sq >= min_range_sq && range_sq <= max_range_sq)) {
+      ++st.out_of_range;
+      continue;
+    }
+    const Eigen::Vector3d q = rotation * p + translation;
+    if (q.z() > clearance_z) {
+      ++st.above_clearance;
+      continue;
+    }
+    const std::optional<map::CellIndex> cell = geometry_.try_index_of(q.x(), q.y());
+    if (!cell || !(std::abs(q.z()) <= kMaxHeight)) {
+      ++st.outside_map;
+      continue;
+    }
+    binned_.push_back({*cell, q.z(), static_cast<float>(range_sq), 0});
+    min_i = std::min<std::int64_t>(min_i, cell->i);
+    max_i = std::max<std::int64_t>(max_i, cell->i);
+    min_j = std::min<std::int64_t>(min_j, cell->j);
+    max_j = std::max<std::int64_t>(max_j, cell->j);
+  }
+  min_i_ = min_i;
+  max_i_ = max_i;
+  min_j_ = min_j;
+  max_j_ = max_j;
+}
+
+void HeightMeasurementBuilder::set_limits(CellScratch& cell,
+                                          const MapHeightLookup& map_height) const {
+  cell.floor_limit = cell.floor_z + cell_gap_m_;
+  cell.map_limit = kInf;
+  if (map_height) {
+    // An unknown cell, or a non-finite height, leaves test (c) open.
+    if (const std::optional<float> h = map_height(cell.index); h && std::isfinite(*h)) {
+      cell.map_limit = static_cast<double>(*h) + map_gap_m_;
+    }
+  }
+}
+
+void HeightMeasurementBuilder::offer(CellScratch& cell, const BinnedPoint& p) {
+  MeasurementStats& st = batch_.stats;
+  if (p.z > cell.floor_limit) {
+    ++st.above_cell_floor;
+    return;
+  }
+  if (p.z > cell.map_limit) {
+    ++st.above_map_surface;
+    return;
+  }
+  ++st.points_used;
+  // The tie-break on range makes the winner independent of the point order.
+  if (!cell.has_best || p.z > cell.best_z ||
+      (p.z == cell.best_z && p.range_sq < cell.best_range_sq)) {
+    cell.best_z = p.z;
+    cell.best_range_sq = p.range_sq;
+    cell.has_best = true;
+  }
+}
+
+void HeightMeasurementBuilder::emit(const CellScratch& cell) {
+  if (!cell.has_best) return;
+  const double range = std::sqrt(static_cast<double>(cell.best_range_sq));
+  batch_.measurements.push_back(
+      {cell.index, {static_cast<float>(cell.best_z), static_cast<float>(noise_.variance(range))}});
+}
+
+// Dense path: a scratch grid over the bounding box maps each cell to its slot in cells_. The
+// grid is all kNoSlot between calls (only touched entries are reset), so a call costs the
+// number of points and touched cells, not the size of the box.
+void HeightMeasurementBuilder::measure_dense(const MapHeightLookup& map_height) {
+  const std::int64_t cols = max_j_ - min_j_ + 1;
+  const auto cells = static_cast<std::size_t>((max_i_ - min_i_ + 1) * cols);
+  if (slot_.size() < cells) slot_.resize(cells, kNoSlot);
+  cells_.clear();
+
+  for (BinnedPoint& p : binned_) {
+    const std::int64_t offset = (p.cell.i - min_i_) * cols + (p.cell.j - min_j_);
+    std::int32_t& slot = slot_[static_cast<std::size_t>(offset)];
+    if (slot == kNoSlot) {
+      slot = static_cast<std::int32_t>(cells_.size());
+      CellScratch c;
+      c.index = p.cell;
+      c.offset = offset;
+      c.floor_z = p.z;
+      cells_.push_back(c);
+    } else {
+      CellScratch& c = cells_[static_cast<std::size_t>(slot)];
+      c.floor_z = std::min(c.floor_z, p.z);
+    }
+    p.slot = static_cast<std::uint32_t>(slot);
+  }
+  for (CellScratch& c : cells_) set_limits(c, map_height);
+  for (const BinnedPoint& p : binned_) offer(cells_[p.slot], p);
+  // Cells were met in point order; the output order is by index, which is the grid's row-major
+  // order. Walking the grid costs a few cycles a cell, sorting some tens a touched cell, so walk
+  // unless the cloud is very sparse in its box.
+  if (cells <= kWalkCellsPerTouchedCell * cells_.size()) {
+    for (std::size_t k = 0; k < cells; ++k) {
+      if (slot_[k] != kNoSlot) {
+        emit(cells_[static_cast<std::size_t>(slot_[k])]);
+        slot_[k] = kNoSlot;
+      }
+    }
+  } else {
+    for (const CellScratch& c : cells_) {
+      slot_[static_cast<std::size_t>(c.offset)] = kNoSlot;
+      emit(c);
+    }
+    std::sort(batch_.measurements.begin(), batch_.measurements.end(),
+              [](const map::CellMeasurement& a, const map::CellMeasurement& b) {
+                return a.index < b.index;
+              });
+  }
+}
+
+// Sparse path, for clouds spread over too large a box: sort the points by cell and walk the
+// runs. Gives exactly the dense path's result (the per-cell outcome does not depend on the
+// order of its points).
+void HeightMeasurementBuilder::measure_sorted(const MapHeightLookup& map_height) {
+  std::sort(binned_.begin(), binned_.end(),
+            [](const BinnedPoint& a, const BinnedPoint& b) { return a.cell < b.cell; });
+  for (std::size_t begin = 0; begin < binned_.size();) {
+    std::size_t end = begin;
+    CellScratch c;
+    c.index = binned_[begin].cell;
+    c.floor_z = binned_[begin].z;
+    while (end < binned_.size() && binned_[end].cell == c.index) {
+      c.floor_z = std::min(c.floor_z, binned_[end].z);
+      ++end;
+    }
+    set_limits(c, map_height);
+    for (std::size_t k = begin; k < end; ++k) offer(c, binned_[k]);
+    emit(c);
+    begin = end;
+  }
+}
+
+}  // namespace burrow::sensor

@@ -1,0 +1,185 @@
+#pragma once
+
+// From one point cloud and the sensor pose to one height measurement per map cell: the
+// "points that do not belong to the top modelled surface are filtered out" step of the paper
+// (section 3), whose output is fused into the map with equations (1)-(2).
+
+#include <concepts>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "map/geometry.h"
+#include "map/storage.h"
+#include "sensor/noise_model.h"
+#include "sensor/point_cloud.h"
+
+namespace burrow::sensor {
+
+// What counts as the top modelled surface. In a tunnel the sensor also sees the ceiling and
+// overhangs; those points would pull the cell heights up to the roof, so they are dropped.
+// A gap or clearance of +infinity switches its test off.
+struct SurfaceFilterConfig {
+  // Height of the sensor above the robot's base (its ground contact), metres. The robot base
+  // height in the map frame is taken as pose.translation().z() - sensor_height_m.
+  double sensor_height_m = 0.3;
+  // (a) Points higher than base + clearance_m are above the robot (ceiling, overhangs it passes
+  // under).
+  double clearance_m = 1.5;
+  // (b) Points more than this above the lowest point of their cell (in this cloud) are an
+  // overhang above the floor. Unset: clearance_m.
+  std::optional<double> cell_gap_m;
+  // (c) Points more than this above the height the map already holds for their cell are an
+  // overhang above a floor seen before (now perhaps occluded). Unset: clearance_m.
+  std::optional<double> map_gap_m;
+
+  double effective_cell_gap_m() const { return cell_gap_m.value_or(clearance_m); }
+  double effective_map_gap_m() const { return map_gap_m.value_or(clearance_m); }
+  // Why the values are unusable (NaN, infinite mounting height, negative gap), or nothing.
+  std::optional<std::string> validation_error() const;
+};
+
+// What happened to the points of one cloud. Each dropped point is counted once, by the first
+// test it fails, in the order the fields are listed; so
+//   points_in = non_finite + out_of_range + above_clearance + outside_map + above_cell_floor
+//               + above_map_surface + points_used.
+struct MeasurementStats {
+  std::size_t points_in = 0;
+  std::size_t non_finite = 0;         // a NaN or infinite coordinate (no return)
+  std::size_t out_of_range = 0;       // range outside the noise model's [min, max]
+  std::size_t above_clearance = 0;    // (a) above the robot's clearance height
+  std::size_t outside_map = 0;        // beyond the 32-bit index range (or float heights)
+  std::size_t above_cell_floor = 0;   // (b) too far above the lowest point of its cell
+  std::size_t above_map_surface = 0;  // (c) too far above the map's height of its cell
+  std::size_t points_used = 0;        // passed every test (the highest per cell is measured)
+  std::size_t cells_measured = 0;     // = the number of measurements
+
+  friend bool operator==(const MeasurementStats&, const MeasurementStats&) = default;
+};
+
+// The measurements of one cloud: at most one per cell, sorted by (i, then j), so every storage
+// fuses the same sequence. Every measurement satisfies map::is_valid.
+struct MeasurementBatch {
+  std::vector<map::CellMeasurement> measurements;
+  MeasurementStats stats;
+};
+
+// Non-owning reference to "the height the map holds for cell c, if known": any callable
+// std::optional<float>(map::CellIndex). Like a string_view it must not outlive the callable;
+// passing a lambda straight into build() is fine. Default-constructed, it knows no cell.
+class MapHeightLookup {
+ public:
+  MapHeightLookup() = default;
+  template <class F>
+  requires(!std::same_as<std::remove_cvref_t<F>, MapHeightLookup> &&
+           std::is_invocable_r_v<std::optional<float>, const F&, map::CellIndex>)
+      MapHeightLookup(const F& f)  // NOLINT(google-explicit-constructor): a lambda converts
+      : object_(&f), call_([](const void* o, map::CellIndex c) -> std::optional<float> {
+          return (*static_cast<const F*>(o))(c);
+        }) {}
+
+  explicit operator bool() const { return call_ != nullptr; }
+  std::optional<float> operator()(map::CellIndex c) const {
+    return call_ ? call_(object_, c) : std::nullopt;
+  }
+
+ private:
+  const void* object_ = nullptr;
+  std::optional<float> (*call_)(const void*, map::CellIndex) = nullptr;
+};
+
+// Turns clouds into per-cell height measurements. Holds scratch buffers that are reused from one
+// cloud to the next (no allocation once they have grown to the typical cloud), so keep one per
+// sensor stream. Not thread-safe; one instance per thread.
+//
+// Per cloud: each point is transformed into the map frame (SE(3), in double), dropped when it is
+// not finite, outside the sensor's range, above the robot's clearance (a) or outside the index
+// range; the rest are binned by MapGeometry::try_index_of. Within a cell, points more than the
+// cell gap above the cell's lowest point (b) or more than the map gap above the map's height
+// (c) are dropped, and the highest remaining point becomes the measurement, its variance the
+// noise model's at that point's range (on equal heights, the shorter range wins).
+class HeightMeasurementBuilder {
+ public:
+  // Above this many cells in the bounding box of a cloud's cells, the dense scratch grid (4 bytes
+  // a cell, kept between calls) gives way to sorting the points by cell. 2^21 cells (8 MiB) is a
+  // square of 1448 cells: a 30 m lidar scan down to 4 cm cells, or a 54 m one at 7.5 cm.
+  static constexpr std::int64_t kDefaultMaxScratchCells = std::int64_t{1} << 21;
+
+  // Throws std::invalid_argument when the noise model or the filter config is unusable.
+  explicit HeightMeasurementBuilder(map::MapGeometry geometry, NoiseModel noise = {},
+                                    SurfaceFilterConfig filter = {},
+                                    std::int64_t max_scratch_cells = kDefaultMaxScratchCells);
+
+  // The measurements of `cloud` taken from `pose`, with `map_height` for test (c) (empty: the
+  // map knows nothing yet). The result lives in this builder and stays valid until the next
+  // build(). Throws std::invalid_argument, with pose_error's reason, for an invalid pose.
+  const MeasurementBatch& build(const PointCloud& cloud, const Pose& pose,
+                                MapHeightLookup map_height = {});
+
+  // The same, reading test (c)'s heights from a storage with this builder's geometry.
+  template <map::ElevationStorage Storage>
+  const MeasurementBatch& build(const PointCloud& cloud, const Pose& pose, const Storage& storage) {
+    if (!(storage.geometry() == geometry_)) {
+      throw std::invalid_argument(
+          "HeightMeasurementBuilder: the map's resolution differs from the builder's");
+    }
+    const auto lookup = [&storage](map::CellIndex c) -> std::optional<float> {
+      if (auto cell = storage.find(c)) return cell->height;
+      return std::nullopt;
+    };
+    return build(cloud, pose, MapHeightLookup(lookup));
+  }
+
+  const map::MapGeometry& geometry() const { return geometry_; }
+  const NoiseModel& noise() const { return noise_; }
+  const SurfaceFilterConfig& filter() const { return filter_; }
+
+ private:
+  // A point that survived the per-point tests, binned. 24 bytes.
+  struct BinnedPoint {
+    map::CellIndex cell;
+    double z;            // map frame
+    float range_sq;      // squared range in the sensor frame, for the variance
+    std::uint32_t slot;  // index into cells_ (dense path)
+  };
+  // One touched cell while its points are examined.
+  struct CellScratch {
+    map::CellIndex index;
+    std::int64_t offset = 0;   // into slot_ (dense path)
+    double floor_z = 0.0;      // lowest point of the cell in this cloud
+    double floor_limit = 0.0;  // (b): floor_z + cell gap
+    double map_limit = 0.0;    // (c): map height + map gap, or +inf
+    double best_z = 0.0;
+    float best_range_sq = 0.0f;
+    bool has_best = false;
+  };
+
+  void bin_points(const PointCloud& cloud, const Pose& pose);
+  void set_limits(CellScratch& cell, const MapHeightLookup& map_height) const;
+  void offer(CellScratch& cell, const BinnedPoint& p);
+  void emit(const CellScratch& cell);
+  void measure_dense(const MapHeightLookup& map_height);
+  void measure_sorted(const MapHeightLookup& map_height);
+
+  map::MapGeometry geometry_;
+  NoiseModel noise_;
+  SurfaceFilterConfig filter_;
+  double cell_gap_m_;
+  double map_gap_m_;
+  std::int64_t max_scratch_cells_;
+
+  // Bounding box of the binned cells, inclusive, in 64 bits (a cell at INT32_MAX has no
+  // exclusive end in 32).
+  std::int64_t min_i_ = 0, max_i_ = 0, min_j_ = 0, max_j_ = 0;
+
+  std::vector<BinnedPoint> binned_;
+  std::vector<CellScratch> cells_;
+  std::vector<std::int32_t> slot_;  // dense scratch grid over the bounding box; -1 = untouched
+  MeasurementBatch batch_;
+};
+
+}  // namespace burrow::sensor

@@ -1,0 +1,62 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "map/storage.h"
+#include "terrain/config.h"
+#include "terrain/layers.h"
+#include "terrain/row_window.h"
+
+namespace burrow::terrain {
+
+namespace detail {
+
+// One row of frontier detection over padded known rows: 1 where the cell is known, grown is
+// kTraversable and one of its 4-neighbours is unknown.
+void frontier_row(const std::uint8_t* up_known, const std::uint8_t* known,
+                  const std::uint8_t* down_known, const std::uint8_t* grown, std::int32_t n,
+                  std::uint8_t* frontier);
+
+}  // namespace detail
+
+// Frontier detection: fills layers.frontier. Known cells, traversable after growing, with at
+// least one unknown 4-neighbour; which cells are known it reads through the view (one
+// read_row per row), and cells outside the box count as unknown. Needs grow_obstacles over the
+// same box.
+template <map::MapView V>
+void detect_frontiers(const V& view, TerrainLayers& layers) {
+  detail::require_same_box(layers, view.box());
+  detail::require_layer(layers, layers.grown.size(), "grown");
+  layers.frontier.resize(layers.cells());
+  if (layers.cells() == 0) return;
+  const std::int32_t rows = layers.rows();
+  const std::int32_t cols = layers.cols();
+  detail::RollingRows<V> window(view);
+  for (std::int32_t r = 0; r < rows; ++r) {
+    window.advance(r);
+    const std::size_t base = static_cast<std::size_t>(r) * cols;
+    detail::frontier_row(window.prev().known(), window.cur().known(), window.next().known(),
+                         layers.grown.data() + base, cols, layers.frontier.data() + base);
+  }
+}
+
+// A cluster of frontier cells: a possible goal location.
+struct FrontierCluster {
+  int id = 0;                         // index in the list cluster_frontiers returns
+  map::CellIndex representative;      // the goal location: a member cell
+  std::vector<map::CellIndex> cells;  // row-major order
+};
+
+// Frontier clustering over layers.frontier: the 8-connected components of frontier cells, each
+// split until no cluster has more than config.cluster_max_size cells. A cluster that is too
+// large is cut in two equal halves across the longer side of its bounding box (at the median
+// cell along that axis) and each half is split again into its own connected components, so
+// clusters are connected and of similar size. The representative is the member nearest to the
+// cluster's centroid (ties: the first in row-major order); every member is a frontier cell and
+// hence known and traversable after growing, so the robot can stand on it. Clusters are ordered
+// by their first cell in row-major order. Reads no map: it works on the frontier layer.
+std::vector<FrontierCluster> cluster_frontiers(const TerrainLayers& layers,
+                                               const TerrainConfig& config);
+
+}  // namespace burrow::terrain

@@ -1,0 +1,22 @@
+include(GoogleTest)
+
+# One test binary per module: tests/<module>/*_test.cc linked against the module's libraries.
+function(burrow_module_tests module)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${module}_tests ${sources})
+  target_link_libraries(${module}_tests PRIVATE ${ARGN} burrow_warnings GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${module}_tests PRIVATE
+    BURROW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    BURROW_CLI="$<TARGET_FILE:burrow>")
+  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+burrow_module_tests(map burrow::map)
+burrow_module_tests(terrain burrow::terrain burrow::map)
+burrow_module_tests(sensor burrow::sensor burrow::map)
+burrow_module_tests(io burrow::io burrow::map)
+burrow_module_tests(sim burrow::sim burrow::map)
+burrow_module_tests(cli burrow::io burrow::map nlohmann_json::nlohmann_json)

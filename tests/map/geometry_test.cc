@@ -1,0 +1,77 @@
+#include "map/geometry.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "map/cell.h"
+#include "map/dense_grid.h"
+
+namespace burrow::map {
+namespace {
+
+TEST(MapGeometry, IndexAndCentreRoundTripAtNegativeAndLargeCoordinates) {
+  const MapGeometry g(0.075);
+  for (double x : {-10000.0, -1234.5678, -0.075, -1e-9, 0.0, 0.0749, 0.075, 9999.99, 10000.0}) {
+    for (double y : {-10000.0, -0.01, 0.0, 5000.123}) {
+      const CellIndex c = g.index_of(x, y);
+      const Point2 p = g.centre_of(c);
+      // The centre is within half a cell of the position, and maps back to the same cell.
+      EXPECT_LE(std::abs(p.x - x), 0.0375 + 1e-9) << x;
+      EXPECT_LE(std::abs(p.y - y), 0.0375 + 1e-9) << y;
+      EXPECT_EQ(g.index_of(p), c);
+    }
+  }
+  EXPECT_EQ(g.index_of(-1e-9, 0.0), (CellIndex{-1, 0}));  // floor, not truncation
+  EXPECT_EQ(g.index_of(-0.075, 0.0), (CellIndex{-1, 0}));
+  EXPECT_EQ(g.index_of(-0.0751, 0.0), (CellIndex{-2, 0}));
+  // +-10 km at 7.5 cm is far inside the index range.
+  EXPECT_EQ(g.index_of(10000.0, -10000.0), (CellIndex{133333, -133334}));
+}
+
+TEST(MapGeometry, RejectsUnaddressablePositionsAndBadResolution) {
+  const MapGeometry g(0.075);
+  EXPECT_FALSE(g.try_index_of(std::numeric_limits<double>::quiet_NaN(), 0.0));
+  EXPECT_FALSE(g.try_index_of(0.0, std::numeric_limits<double>::infinity()));
+  EXPECT_FALSE(g.try_index_of(1e12, 0.0));  // beyond 2^31 cells
+  EXPECT_THROW(g.index_of(-1e12, 0.0), std::out_of_range);
+  const double edge = 2147483647.0 * 0.075;
+  EXPECT_TRUE(g.try_index_of(edge, -edge));
+  EXPECT_THROW(MapGeometry(0.0), std::invalid_argument);
+  EXPECT_THROW(MapGeometry(-0.1), std::invalid_argument);
+  EXPECT_THROW(MapGeometry(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
+}
+
+TEST(Fusion, MatchesEquationsOneAndTwo) {
+  const Cell prior{2.0f, 0.04f};
+  const HeightMeasurement z{1.0f, 0.01f};
+  const Cell c = fuse(prior, z);
+  EXPECT_NEAR(c.height, (0.01 * 2.0 + 0.04 * 1.0) / 0.05, 1e-7);
+  EXPECT_NEAR(c.variance, 0.01 * 0.04 / 0.05, 1e-9);
+  EXPECT_TRUE(is_valid(z));
+  EXPECT_FALSE(is_valid({1.0f, 0.0f}));
+  EXPECT_FALSE(is_valid({std::numeric_limits<float>::quiet_NaN(), 1.0f}));
+}
+
+TEST(DenseGrid, GrowsInEveryDirectionAndKeepsCells) {
+  DenseGrid g;
+  const CellIndex cells[] = {{0, 0}, {-500, 3}, {400, -700}, {-20, 900}, {3, 3}};
+  float h = 0.0f;
+  for (const auto& c : cells) g.set(c, {h += 1.0f, 0.5f});
+  h = 0.0f;
+  for (const auto& c : cells) {
+    const auto v = g.find(c);
+    ASSERT_TRUE(v);
+    EXPECT_EQ(v->height, h += 1.0f);
+  }
+  EXPECT_EQ(g.known_cells(), 5u);
+  EXPECT_EQ(*g.known_bounds(), (CellBox{{-500, -700}, {401, 901}}));
+  EXPECT_FALSE(g.find({1, 1}));
+  g.shrink_to_fit();
+  EXPECT_EQ(g.allocated_box(), *g.known_bounds());
+  EXPECT_EQ(g.memory().bytes, sizeof(DenseGrid) + 9u * 901u * 1601u);
+  EXPECT_EQ(g.find({400, -700})->height, 3.0f);
+}
+
+}  // namespace
+}  // namespace burrow::map

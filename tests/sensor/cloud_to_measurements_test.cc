@@ -1,0 +1,674 @@
+#include "sensor/cloud_to_measurements.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "map/checksum.h"
+#include "map/dense_grid.h"
+
+namespace burrow::sensor {
+namespace {
+
+using map::CellIndex;
+using map::CellMeasurement;
+using map::MapGeometry;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr float kNanF = std::numeric_limits<float>::quiet_NaN();
+constexpr float kInfF = std::numeric_limits<float>::infinity();
+
+// Filter settings that let every point through the top-surface tests.
+SurfaceFilterConfig no_surface_filter() {
+  SurfaceFilterConfig f;
+  f.clearance_m = kInf;
+  f.cell_gap_m = kInf;
+  f.map_gap_m = kInf;
+  return f;
+}
+
+// Rotation by `angle` about unit `axis`, Rodrigues' formula written out: R = I + sin K + (1-cos)
+// K^2.
+Eigen::Matrix3d rodrigues(Eigen::Vector3d axis, double angle) {
+  axis.normalize();
+  Eigen::Matrix3d k;
+  k << 0, -axis.z(), axis.y(), axis.z(), 0, -axis.x(), -axis.y(), axis.x(), 0;
+  return Eigen::Matrix3d::Identity() + std::sin(angle) * k + (1.0 - std::cos(angle)) * k * k;
+}
+
+Pose make_pose(const Eigen::Matrix3d& r, const Eigen::Vector3d& t) {
+  Pose pose = Pose::Identity();
+  pose.linear() = r;
+  pose.translation() = t;
+  return pose;
+}
+
+// Map-frame points into the sensor frame of `pose` (how a synthetic scene becomes a scan).
+PointCloud to_sensor_frame(const std::vector<Eigen::Vector3d>& map_points, const Pose& pose) {
+  PointCloud cloud;
+  const Pose inv = pose.inverse();
+  for (const auto& p : map_points) cloud.points.push_back((inv * p).cast<float>());
+  return cloud;
+}
+
+bool sorted_strictly(const std::vector<CellMeasurement>& ms) {
+  for (std::size_t k = 1; k < ms.size(); ++k) {
+    if (!(ms[k - 1].index < ms[k].index)) return false;
+  }
+  return true;
+}
+
+std::size_t accounted(const MeasurementStats& s) {
+  return s.non_finite + s.out_of_range + s.above_clearance + s.outside_map + s.above_cell_floor +
+         s.above_map_surface + s.points_used;
+}
+
+void expect_same_bits(const MeasurementBatch& a, const MeasurementBatch& b) {
+  EXPECT_EQ(a.stats, b.stats);
+  ASSERT_EQ(a.measurements.size(), b.measurements.size());
+  for (std::size_t k = 0; k < a.measurements.size(); ++k) {
+    EXPECT_EQ(a.measurements[k].index, b.measurements[k].index) << k;
+    EXPECT_EQ(std::bit_cast<std::uint32_t>(a.measurements[k].measurement.height),
+              std::bit_cast<std::uint32_t>(b.measurements[k].measurement.height))
+        << k;
+    EXPECT_EQ(std::bit_cast<std::uint32_t>(a.measurements[k].measurement.variance),
+              std::bit_cast<std::uint32_t>(b.measurements[k].measurement.variance))
+        << k;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// SE(3)
+
+TEST(HeightMeasurementBuilder, TransformsPointsByHandComputedSe3) {
+  // Yaw of 90 degrees: (x, y, z) -> (-y, x, z), then + t. Cells of 1 m, points mid-cell.
+  const MapGeometry geo(1.0);
+  HeightMeasurementBuilder builder(geo, RgbdNoiseModel{}, no_surface_filter());
+  const Pose yaw = make_pose(rodrigues({0, 0, 1}, std::numbers::pi / 2), {10.2, 20.1, 1.0});
+  PointCloud cloud;
+  cloud.points = {{2.0f, 0.3f, -0.2f}, {-1.0f, 4.0f, 0.6f}};
+  const MeasurementBatch& out = builder.build(cloud, yaw);
+  ASSERT_EQ(out.measurements.size(), 2u);
+  // (2, 0.3, -0.2) -> (10.2 - 0.3, 20.1 + 2, 0.8) = (9.9, 22.1, 0.8): cell (9, 22).
+  // (-1, 4, 0.6)   -> (10.2 - 4, 20.1 - 1, 1.6)  = (6.2, 19.1, 1.6): cell (6, 19).
+  EXPECT_EQ(out.measurements[0].index, (CellIndex{6, 19}));
+  EXPECT_NEAR(out.measurements[0].measurement.height, 1.6, 1e-6);
+  EXPECT_EQ(out.measurements[1].index, (CellIndex{9, 22}));
+  EXPECT_NEAR(out.measurements[1].measurement.height, 0.8, 1e-6);
+  // Variance from the range in the sensor frame, not the map frame.
+  const RgbdNoiseModel m;
+  EXPECT_NEAR(out.measurements[1].measurement.variance, m.variance(std::sqrt(4.0 + 0.09 + 0.04)),
+              1e-9);
+}
+
+TEST(HeightMeasurementBuilder, TransformsPointsByGeneralRotation) {
+  const MapGeometry geo(0.05);
+  HeightMeasurementBuilder builder(geo, RgbdNoiseModel{}, no_surface_filter());
+  const Eigen::Matrix3d r = rodrigues({1.0, 2.0, -0.5}, 0.9);
+  const Eigen::Vector3d t(-3.3, 7.1, 0.4);
+  const Pose pose = make_pose(r, t);
+  PointCloud cloud;
+  cloud.points = {{1.0f, 0.0f, 0.0f}, {0.0f, 2.0f, 0.0f}, {0.0f, 0.0f, 3.0f}, {1.5f, -2.5f, 0.7f}};
+  const MeasurementBatch& out = builder.build(cloud, pose);
+  ASSERT_EQ(out.measurements.size(), cloud.size());
+  for (const auto& pf : cloud.points) {
+    // q_a = sum_b R_ab p_b + t_a, by hand.
+    double q[3];
+    for (int a = 0; a < 3; ++a) {
+      q[a] = t[a];
+      for (int b = 0; b < 3; ++b) q[a] += r(a, b) * static_cast<double>(pf[b]);
+    }
+    const double fi = q[0] / 0.05 - std::floor(q[0] / 0.05);
+    const double fj = q[1] / 0.05 - std::floor(q[1] / 0.05);
+    ASSERT_TRUE(fi > 1e-3 && fi < 1 - 1e-3 && fj > 1e-3 && fj < 1 - 1e-3) << "point on a cell edge";
+    const CellIndex want{static_cast<std::int32_t>(std::floor(q[0] / 0.05)),
+                         static_cast<std::int32_t>(std::floor(q[1] / 0.05))};
+    auto it = std::find_if(out.measurements.begin(), out.measurements.end(),
+                           [&](const CellMeasurement& m) { return m.index == want; });
+    ASSERT_NE(it, out.measurements.end()) << want.i << "," << want.j;
+    EXPECT_NEAR(it->measurement.height, q[2], 1e-6);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Top-surface filter on a tunnel cross-section
+
+struct Tunnel {
+  std::vector<Eigen::Vector3d> points;
+  std::map<CellIndex, double> expected;  // cell -> the height the output must keep
+  MeasurementStats stats;                // what the builder must count
+};
+
+// 0.1 m cells. Floor over cells i in [5, 30), j in [-15, 15) at z = 0, with a 0.2 m bump; walls
+// in the cells j = -16 and j = 15 rising to 2.65 m; ceiling at 2.7 m; a rock shelf at 1.2 m
+// sticking out of the +y wall over the floor. Robot base at z = 0: clearance height 1.5 m; the
+// cell gap is 0.95 m.
+Tunnel tunnel_scene() {
+  Tunnel t;
+  const double res = 0.1;
+  auto centre = [&](int i, int j, double z) {
+    return Eigen::Vector3d((i + 0.5) * res, (j + 0.5) * res, z);
+  };
+  for (int i = 5; i < 30; ++i) {
+    for (int j = -15; j < 15; ++j) {
+      const bool bump = i >= 12 && i <= 15 && j >= -3 && j <= 2;
+      const double h = bump ? 0.2 : 0.0;
+      for (double di : {0.25, 0.75}) {
+        for (double dj : {0.25, 0.75}) {
+          t.points.emplace_back((i + di) * res, (j + dj) * res, h);
+          ++t.stats.points_used;
+        }
+      }
+      t.expected[{i, j}] = h;
+      t.points.push_back(centre(i, j, 2.7));  // ceiling
+      ++t.stats.above_clearance;
+      if (i >= 18 && i <= 22 && j >= 10) {  // shelf, two points a cell
+        t.points.push_back(centre(i, j, 1.2));
+        t.points.push_back(centre(i, j, 1.21));
+        t.stats.above_cell_floor += 2;
+      }
+    }
+    for (int j : {-16, 15}) {
+      for (int k = 0; k <= 26; ++k) {  // wall, z = 0.05 ... 2.65
+        t.points.push_back(centre(i, j, 0.05 + 0.1 * k));
+        if (k >= 15) {
+          ++t.stats.above_clearance;  // z > 1.5
+        } else if (k >= 10) {
+          ++t.stats.above_cell_floor;  // z > 0.05 + 0.95
+        } else {
+          ++t.stats.points_used;
+        }
+      }
+      t.expected[{i, j}] = 0.95;  // the wall's top below the gap: an obstacle, not the roof
+    }
+  }
+  t.stats.points_in = t.points.size();
+  t.stats.cells_measured = t.expected.size();
+  return t;
+}
+
+SurfaceFilterConfig tunnel_filter() {
+  SurfaceFilterConfig f;
+  f.sensor_height_m = 0.5;
+  f.clearance_m = 1.5;
+  f.cell_gap_m = 0.95;
+  return f;
+}
+
+// Sensor 0.5 m above the floor at the tunnel's start, pitched 20 degrees down, yawed a little.
+Pose tunnel_pose() {
+  return make_pose(
+      rodrigues({0, 0, 1}, 0.1) * rodrigues({0, 1, 0}, 20.0 * std::numbers::pi / 180.0),
+      {0.0, 0.05, 0.5});
+}
+
+void expect_tunnel_output(const MeasurementBatch& out, const Tunnel& scene) {
+  EXPECT_EQ(out.stats, scene.stats);
+  ASSERT_EQ(out.measurements.size(), scene.expected.size());
+  auto want = scene.expected.begin();  // std::map order is (i, j): the output order
+  for (const CellMeasurement& m : out.measurements) {
+    EXPECT_EQ(m.index, want->first);
+    EXPECT_NEAR(m.measurement.height, want->second, 1e-5) << m.index.i << "," << m.index.j;
+    EXPECT_TRUE(map::is_valid(m.measurement));
+    ++want;
+  }
+}
+
+TEST(HeightMeasurementBuilder, TunnelKeepsOnlyTheFloorSurface) {
+  const Tunnel scene = tunnel_scene();
+  const Pose pose = tunnel_pose();
+  HeightMeasurementBuilder builder(MapGeometry(0.1), RgbdNoiseModel{}, tunnel_filter());
+  expect_tunnel_output(builder.build(to_sensor_frame(scene.points, pose), pose), scene);
+  // The sparse path agrees.
+  HeightMeasurementBuilder sorting(MapGeometry(0.1), RgbdNoiseModel{}, tunnel_filter(), 0);
+  expect_tunnel_output(sorting.build(to_sensor_frame(scene.points, pose), pose), scene);
+}
+
+TEST(HeightMeasurementBuilder, WithoutFiltersTheRoofWins) {
+  // The same scene with the tests switched off: the ceiling becomes every cell's height. This is
+  // what the filter is for, and shows the scene does exercise it.
+  const Tunnel scene = tunnel_scene();
+  const Pose pose = tunnel_pose();
+  HeightMeasurementBuilder builder(MapGeometry(0.1), RgbdNoiseModel{}, no_surface_filter());
+  const MeasurementBatch& out = builder.build(to_sensor_frame(scene.points, pose), pose);
+  EXPECT_EQ(out.stats.points_used, scene.points.size());
+  for (const CellMeasurement& m : out.measurements) {
+    EXPECT_NEAR(m.measurement.height, m.index.j == -16 || m.index.j == 15 ? 2.65 : 2.7, 1e-5);
+  }
+}
+
+TEST(HeightMeasurementBuilder, ClearanceFollowsTheRobotBase) {
+  // One cell, points at 0.1 m steps from 0 to 3 m. Sensor at z = 1.2 mounted 0.4 m above the
+  // base: base at 0.8, clearance height 0.8 + 1.5 = 2.3, so 2.25 is kept and 2.35 dropped.
+  SurfaceFilterConfig f = no_surface_filter();
+  f.sensor_height_m = 0.4;
+  f.clearance_m = 1.5;
+  HeightMeasurementBuilder builder(MapGeometry(1.0), LidarNoiseModel{}, f);
+  const Pose pose = make_pose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 1.2});
+  std::vector<Eigen::Vector3d> pts;
+  for (int k = 0; k <= 30; ++k) pts.emplace_back(3.5, 0.5, 0.05 + 0.1 * k);
+  const MeasurementBatch& out = builder.build(to_sensor_frame(pts, pose), pose);
+  ASSERT_EQ(out.measurements.size(), 1u);
+  EXPECT_NEAR(out.measurements[0].measurement.height, 2.25, 1e-6);
+  EXPECT_EQ(out.stats.above_clearance, 8u);  // 2.35 ... 3.05
+  EXPECT_EQ(out.stats.points_used, 23u);
+}
+
+TEST(HeightMeasurementBuilder, EqualHeightsTakeTheShorterRange) {
+  // Two points of one 1 m cell at the same height; the nearer one (lower variance) is measured,
+  // whichever comes first in the cloud and on either path.
+  const Eigen::Vector3f near(1.2f, 0.5f, -0.2f), far(1.9f, 0.5f, -0.2f);
+  const double want = RgbdNoiseModel{}.variance(near.cast<double>().norm());
+  for (std::int64_t scratch :
+       {HeightMeasurementBuilder::kDefaultMaxScratchCells, std::int64_t{0}}) {
+    HeightMeasurementBuilder builder(MapGeometry(1.0), RgbdNoiseModel{}, {}, scratch);
+    for (const PointCloud& cloud : {PointCloud{{near, far}}, PointCloud{{far, near}}}) {
+      const MeasurementBatch& out = builder.build(cloud, Pose::Identity());
+      ASSERT_EQ(out.measurements.size(), 1u);
+      EXPECT_NEAR(out.measurements[0].measurement.variance, want, 1e-6 * want);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Test (c): against the surface already in the map
+
+TEST(HeightMeasurementBuilder, ShelfOverOccludedFloorIsDroppedByMapSurface) {
+  // Cells i in [0, 10), j = 0: this cloud sees a shelf at 1.2 m over cells 4..6 and no floor
+  // there (occluded); elsewhere floor at z = 0.
+  const MapGeometry geo(0.1);
+  const Pose pose = make_pose(Eigen::Matrix3d::Identity(), {-1.0, 0.05, 0.5});
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 10; ++i) {
+    const bool shelf = i >= 4 && i <= 6;
+    pts.emplace_back((i + 0.5) * 0.1, 0.05, shelf ? 1.2 : 0.0);
+  }
+  const PointCloud cloud = to_sensor_frame(pts, pose);
+  SurfaceFilterConfig f = tunnel_filter();
+  f.map_gap_m = 0.95;
+
+  // A map that has not seen these cells: the shelf is the best this cloud knows.
+  HeightMeasurementBuilder builder(geo, RgbdNoiseModel{}, f);
+  const MeasurementBatch& fresh = builder.build(cloud, pose);
+  ASSERT_EQ(fresh.measurements.size(), 10u);
+  EXPECT_NEAR(fresh.measurements[5].measurement.height, 1.2, 1e-6);
+  EXPECT_EQ(fresh.stats.above_map_surface, 0u);
+
+  // A map that saw the floor there before: the shelf is dropped and counted.
+  map::DenseGrid grid(geo);
+  for (int i = 0; i < 10; ++i) grid.set({i, 0}, {0.0f, 1e-4f});
+  const MeasurementBatch& known = builder.build(cloud, pose, grid);
+  ASSERT_EQ(known.measurements.size(), 7u);
+  EXPECT_EQ(known.stats.above_map_surface, 3u);
+  EXPECT_EQ(known.stats.points_used, 7u);
+  for (const auto& m : known.measurements) {
+    EXPECT_TRUE(m.index.i < 4 || m.index.i > 6);
+    EXPECT_NEAR(m.measurement.height, 0.0, 1e-6);
+  }
+
+  // The same through a plain callable; a map height of 0.5 leaves 1.2 within the gap.
+  const auto lookup = [](CellIndex) -> std::optional<float> { return 0.5f; };
+  const MeasurementBatch& high = builder.build(cloud, pose, lookup);
+  EXPECT_EQ(high.measurements.size(), 10u);
+  EXPECT_EQ(high.stats.above_map_surface, 0u);
+
+  // With the map gap switched off the map is not consulted at all.
+  SurfaceFilterConfig open = f;
+  open.map_gap_m = kInf;
+  HeightMeasurementBuilder no_c(geo, RgbdNoiseModel{}, open);
+  int calls = 0;
+  const auto counting = [&calls](CellIndex) -> std::optional<float> {
+    ++calls;
+    return 0.0f;
+  };
+  EXPECT_EQ(no_c.build(cloud, pose, counting).measurements.size(), 10u);
+  EXPECT_EQ(calls, 0);
+}
+
+TEST(HeightMeasurementBuilder, StorageWithOtherResolutionIsRejected) {
+  HeightMeasurementBuilder builder{MapGeometry(0.1)};
+  const map::DenseGrid grid(MapGeometry(0.075));
+  EXPECT_THROW(builder.build(PointCloud{}, Pose::Identity(), grid), std::invalid_argument);
+}
+
+TEST(MapHeightLookup, DefaultKnowsNothing) {
+  const MapHeightLookup none;
+  EXPECT_FALSE(static_cast<bool>(none));
+  EXPECT_EQ(none({1, 2}), std::nullopt);
+  const auto f = [](CellIndex c) -> std::optional<float> {
+    return c.i > 0 ? std::optional<float>(static_cast<float>(c.j)) : std::nullopt;
+  };
+  const MapHeightLookup some(f);
+  EXPECT_TRUE(static_cast<bool>(some));
+  EXPECT_EQ(some({1, 7}), 7.0f);
+  EXPECT_EQ(some({0, 7}), std::nullopt);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Against a brute force on random clouds
+
+struct RandomCase {
+  PointCloud cloud;
+  Pose pose;
+};
+
+RandomCase random_case(std::mt19937_64& rng, int n) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  RandomCase c;
+  const Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
+  c.pose = make_pose(q.normalized().toRotationMatrix(), {50 * u(rng), 50 * u(rng), 2 * u(rng)});
+  for (int k = 0; k < n; ++k) {
+    Eigen::Vector3f p(static_cast<float>(6 * u(rng)), static_cast<float>(6 * u(rng)),
+                      static_cast<float>(3 * u(rng)));
+    const double roll = 0.5 * (u(rng) + 1.0);
+    if (roll < 0.02) p.x() = kNanF;
+    if (roll > 0.99) p.z() = -kInfF;
+    c.cloud.points.push_back(p);
+  }
+  // A few exact duplicates and equal heights at other ranges, for the tie-break.
+  for (int k = 0; k + 1 < n; k += 97) c.cloud.points[k + 1] = c.cloud.points[k];
+  return c;
+}
+
+// A map that knows about a third of the cells, at heights around the sensor's.
+std::optional<float> hashed_map_height(CellIndex c, double around_z) {
+  const std::uint64_t h =
+      map::mix64((std::uint64_t(std::uint32_t(c.i)) << 32) | std::uint32_t(c.j));
+  if (h % 3 != 0) return std::nullopt;
+  return static_cast<float>(around_z - 4.0 +
+                            5.0 * static_cast<double>((h >> 16) & 0xffff) / 65535.0);
+}
+
+// The builder's specification, written the slow and obvious way.
+MeasurementBatch brute_force(const PointCloud& cloud, const Pose& pose, const MapGeometry& geo,
+                             const NoiseModel& noise, const SurfaceFilterConfig& f,
+                             const MapHeightLookup& map_height) {
+  MeasurementBatch out;
+  MeasurementStats& st = out.stats;
+  st.points_in = cloud.size();
+  struct P {
+    double z, r;
+  };
+  std::map<CellIndex, std::vector<P>> cells;
+  const double clearance_z = pose.translation().z() - f.sensor_height_m + f.clearance_m;
+  for (const auto& pf : cloud.points) {
+    if (!std::isfinite(pf.x()) || !std::isfinite(pf.y()) || !std::isfinite(pf.z())) {
+      ++st.non_finite;
+      continue;
+    }
+    const Eigen::Vector3d p = pf.cast<double>();
+    const double r = p.norm();
+    if (r < noise.min_range_m() || r > noise.max_range_m()) {
+      ++st.out_of_range;
+      continue;
+    }
+    const Eigen::Vector3d q = pose * p;
+    if (q.z() > clearance_z) {
+      ++st.above_clearance;
+      continue;
+    }
+    const auto c = geo.try_index_of(q.x(), q.y());
+    if (!c) {
+      ++st.outside_map;
+      continue;
+    }
+    cells[*c].push_back({q.z(), r});
+  }
+  for (const auto& [index, ps] : cells) {
+    double lowest = kInf;
+    for (const P& p : ps) lowest = std::min(lowest, p.z);
+    const std::optional<float> h = map_height(index);
+    std::vector<P> kept;
+    for (const P& p : ps) {
+      if (p.z > lowest + f.effective_cell_gap_m()) {
+        ++st.above_cell_floor;
+      } else if (h && p.z > *h + f.effective_map_gap_m()) {
+        ++st.above_map_surface;
+      } else {
+        kept.push_back(p);
+      }
+    }
+    st.points_used += kept.size();
+    if (kept.empty()) continue;
+    const P best = *std::max_element(kept.begin(), kept.end(), [](const P& a, const P& b) {
+      return a.z < b.z || (a.z == b.z && a.r > b.r);
+    });
+    out.measurements.push_back(
+        {index, {static_cast<float>(best.z), static_cast<float>(noise.variance(best.r))}});
+  }
+  st.cells_measured = out.measurements.size();
+  return out;
+}
+
+void expect_matches_brute_force(const MeasurementBatch& got, const MeasurementBatch& want) {
+  EXPECT_EQ(got.stats, want.stats);
+  EXPECT_EQ(accounted(got.stats), got.stats.points_in);
+  ASSERT_EQ(got.measurements.size(), want.measurements.size());
+  for (std::size_t k = 0; k < got.measurements.size(); ++k) {
+    const auto& a = got.measurements[k];
+    const auto& b = want.measurements[k];
+    ASSERT_EQ(a.index, b.index) << k;
+    EXPECT_NEAR(a.measurement.height, b.measurement.height, 1e-6) << k;
+    EXPECT_NEAR(a.measurement.variance, b.measurement.variance, 1e-6 * b.measurement.variance) << k;
+    EXPECT_TRUE(map::is_valid(a.measurement));
+  }
+}
+
+TEST(HeightMeasurementBuilder, MatchesBruteForceOnRandomClouds) {
+  std::mt19937_64 rng(20240611);
+  SurfaceFilterConfig f;
+  f.sensor_height_m = 0.4;
+  f.clearance_m = 1.5;
+  f.cell_gap_m = 0.8;
+  f.map_gap_m = 0.6;
+  RgbdNoiseModel rgbd;
+  rgbd.max_range_m = 6.0;  // the random box reaches ~9 m: some points out of range
+  LidarNoiseModel lidar;
+  lidar.min_range_m = 1.0;
+  lidar.max_range_m = 6.5;
+  // Coarse cells hold several points each, so the gaps matter; at fine cells the cloud is sparse
+  // in its bounding box, which takes the dense path's sorting branch.
+  for (const double res : {0.5, 0.05}) {
+    const MapGeometry geo(res);
+    for (const NoiseModel& noise : {NoiseModel(rgbd), NoiseModel(lidar)}) {
+      // One dense and one sorting builder, reused over all clouds: stale scratch would show.
+      HeightMeasurementBuilder dense(geo, noise, f);
+      HeightMeasurementBuilder sorting(geo, noise, f, 0);
+      MeasurementStats total;
+      for (int trial = 0; trial < 20; ++trial) {
+        const RandomCase c = random_case(rng, 500 + 250 * trial);
+        const double z0 = c.pose.translation().z();
+        const auto map_height = [z0](CellIndex i) { return hashed_map_height(i, z0); };
+        const MeasurementBatch want = brute_force(c.cloud, c.pose, geo, noise, f, map_height);
+        SCOPED_TRACE(testing::Message()
+                     << "res " << res << " " << noise.name() << " trial " << trial);
+        expect_matches_brute_force(dense.build(c.cloud, c.pose, map_height), want);
+        expect_matches_brute_force(sorting.build(c.cloud, c.pose, map_height), want);
+        total.non_finite += want.stats.non_finite;
+        total.out_of_range += want.stats.out_of_range;
+        total.above_clearance += want.stats.above_clearance;
+        total.above_cell_floor += want.stats.above_cell_floor;
+        total.above_map_surface += want.stats.above_map_surface;
+      }
+      // Every test did drop points somewhere, or this comparison proves little.
+      EXPECT_GT(total.non_finite, 0u);
+      EXPECT_GT(total.out_of_range, 0u);
+      EXPECT_GT(total.above_clearance, 0u);
+      EXPECT_GT(total.above_cell_floor, 0u);
+      EXPECT_GT(total.above_map_surface, 0u);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad input
+
+TEST(HeightMeasurementBuilder, SkipsAndCountsNonFinitePoints) {
+  HeightMeasurementBuilder builder{MapGeometry(0.1)};
+  PointCloud cloud;
+  cloud.points = {{1.05f, 0.05f, 0.0f}, {kNanF, 0.0f, 0.0f},   {2.0f, kInfF, 0.0f},
+                  {2.0f, 0.5f, -kInfF}, {kNanF, kNanF, kNanF}, {3.05f, 0.05f, 0.0f}};
+  const MeasurementBatch& out = builder.build(cloud, Pose::Identity());
+  EXPECT_EQ(out.stats.points_in, 6u);
+  EXPECT_EQ(out.stats.non_finite, 4u);
+  EXPECT_EQ(out.stats.points_used, 2u);
+  ASSERT_EQ(out.measurements.size(), 2u);
+  EXPECT_EQ(out.measurements[0].index, (CellIndex{10, 0}));
+  EXPECT_EQ(out.measurements[1].index, (CellIndex{30, 0}));
+  for (const auto& m : out.measurements) EXPECT_TRUE(map::is_valid(m.measurement));
+}
+
+TEST(HeightMeasurementBuilder, DropsAndCountsPointsOutsideSensorRange) {
+  HeightMeasurementBuilder builder(MapGeometry(0.1), RgbdNoiseModel{}, no_surface_filter());
+  PointCloud cloud;
+  // Ranges 0.1 (too close), 0.25, 5, 9.5, 10.5 and 40 (too far): D435 keeps [0.2, 10].
+  cloud.points = {{0.1f, 0.0f, 0.0f}, {0.0f, 0.25f, 0.0f}, {3.0f, 4.0f, 0.0f},
+                  {0.0f, 0.0f, 9.5f}, {10.5f, 0.0f, 0.0f}, {0.0f, -40.0f, 0.0f}};
+  const MeasurementBatch& out = builder.build(cloud, Pose::Identity());
+  EXPECT_EQ(out.stats.out_of_range, 3u);
+  EXPECT_EQ(out.stats.cells_measured, 3u);
+}
+
+TEST(HeightMeasurementBuilder, CountsPointsBeyondTheIndexRange) {
+  // The sensor stands 1 m short of the last addressable cell (i = INT32_MAX covers up to
+  // 2^31 * 0.075 m); of its points at x = 0.55, 0.75, 1.25, 1.5, 2.5 ahead, three lie beyond.
+  const double res = 0.075;
+  const double edge = 2147483648.0 * res;
+  HeightMeasurementBuilder builder{MapGeometry(res)};
+  PointCloud cloud;
+  for (float x : {0.55f, 0.75f, 1.25f, 1.5f, 2.5f}) cloud.points.emplace_back(x, 0.3f, 0.0f);
+  const MeasurementBatch& ahead =
+      builder.build(cloud, make_pose(Eigen::Matrix3d::Identity(), {edge - 1.0, 0.0, 0.5}));
+  EXPECT_EQ(ahead.stats.outside_map, 3u);
+  ASSERT_EQ(ahead.measurements.size(), 2u);
+  EXPECT_EQ(ahead.measurements[0].index.i,
+            static_cast<std::int32_t>(std::floor((edge - 1.0 + 0.55) / res)));
+  EXPECT_EQ(ahead.measurements[1].index.i,
+            static_cast<std::int32_t>(std::floor((edge - 1.0 + 0.75) / res)));
+
+  // Same at the negative end (i = INT32_MIN is the first addressable cell), looking back.
+  const MeasurementBatch& behind = builder.build(
+      cloud, make_pose(rodrigues({0, 0, 1}, std::numbers::pi), {-edge + 1.0, 0.0, 0.5}));
+  EXPECT_EQ(behind.stats.outside_map, 3u);
+  ASSERT_EQ(behind.measurements.size(), 2u);
+  EXPECT_LT(behind.measurements[0].index.i, -2147483000);
+}
+
+TEST(HeightMeasurementBuilder, HugeCellBoxFallsBackToSorting) {
+  // 0.1 mm cells and points 200 km apart: the box has ~4e9 x 4e9 cells, more than 64 bits can
+  // count. The builder must neither overflow nor try to allocate it.
+  LidarNoiseModel far;
+  far.max_range_m = 1e6;
+  HeightMeasurementBuilder builder(MapGeometry(1e-4), far);
+  PointCloud cloud;
+  for (float x : {-2e5f, 2e5f}) {
+    for (float y : {-2e5f, 2e5f}) cloud.points.emplace_back(x, y, 0.0f);
+  }
+  const MeasurementBatch& out = builder.build(cloud, Pose::Identity());
+  ASSERT_EQ(out.measurements.size(), 4u);
+  EXPECT_TRUE(sorted_strictly(out.measurements));
+  EXPECT_LT(out.measurements.front().index.i, -1999000000);
+  EXPECT_GT(out.measurements.back().index.j, 1999000000);
+}
+
+TEST(HeightMeasurementBuilder, HeightsBeyondFloatAreOutsideTheMap) {
+  HeightMeasurementBuilder builder(MapGeometry(0.1), RgbdNoiseModel{}, no_surface_filter());
+  PointCloud cloud;
+  cloud.points = {{1.05f, 0.05f, 0.0f}};
+  const MeasurementBatch& out =
+      builder.build(cloud, make_pose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 1e39}));
+  EXPECT_EQ(out.stats.outside_map, 1u);
+  EXPECT_TRUE(out.measurements.empty());
+}
+
+TEST(HeightMeasurementBuilder, RejectsInvalidPoseWithReason) {
+  HeightMeasurementBuilder builder{MapGeometry(0.1)};
+  PointCloud cloud;
+  cloud.points = {{1.0f, 0.0f, 0.0f}};
+  Pose bad = Pose::Identity();
+  bad.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  try {
+    builder.build(cloud, bad);
+    FAIL() << "a NaN pose was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not finite"), std::string::npos) << e.what();
+  }
+  bad = Pose::Identity();
+  bad.linear() *= 2.0;
+  try {
+    builder.build(cloud, bad);
+    FAIL() << "a scaled rotation was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("orthonormal"), std::string::npos) << e.what();
+  }
+  // The builder still works afterwards.
+  EXPECT_EQ(builder.build(cloud, Pose::Identity()).measurements.size(), 1u);
+}
+
+TEST(HeightMeasurementBuilder, RejectsBadConfig) {
+  const MapGeometry geo(0.1);
+  RgbdNoiseModel silent;
+  silent.sigma0_m = silent.k_per_m = 0.0;
+  EXPECT_THROW(HeightMeasurementBuilder(geo, silent), std::invalid_argument);
+  SurfaceFilterConfig f;
+  f.clearance_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(HeightMeasurementBuilder(geo, {}, f), std::invalid_argument);
+  f = {};
+  f.cell_gap_m = -0.1;
+  EXPECT_THROW(HeightMeasurementBuilder(geo, {}, f), std::invalid_argument);
+  f = {};
+  f.sensor_height_m = kInf;
+  EXPECT_THROW(HeightMeasurementBuilder(geo, {}, f), std::invalid_argument);
+  EXPECT_THROW(HeightMeasurementBuilder(geo, {}, {}, -1), std::invalid_argument);
+  // The gaps default to the clearance.
+  f = {};
+  f.clearance_m = 1.1;
+  EXPECT_DOUBLE_EQ(f.effective_cell_gap_m(), 1.1);
+  EXPECT_DOUBLE_EQ(f.effective_map_gap_m(), 1.1);
+  EXPECT_EQ(f.validation_error(), std::nullopt);
+}
+
+TEST(HeightMeasurementBuilder, EmptyCloudGivesNothing) {
+  HeightMeasurementBuilder builder{MapGeometry(0.1)};
+  const MeasurementBatch& out = builder.build(PointCloud{}, Pose::Identity());
+  EXPECT_TRUE(out.measurements.empty());
+  EXPECT_EQ(out.stats, MeasurementStats{});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Determinism
+
+TEST(HeightMeasurementBuilder, OutputOrderIsDeterministic) {
+  std::mt19937_64 rng(7);
+  const MapGeometry geo(0.075);
+  const RandomCase c = random_case(rng, 20000);
+  HeightMeasurementBuilder builder(geo);
+  const MeasurementBatch first = builder.build(c.cloud, c.pose);
+  ASSERT_GT(first.measurements.size(), 1000u);
+  EXPECT_TRUE(sorted_strictly(first.measurements));
+
+  // Point order does not matter, down to the bits.
+  PointCloud shuffled = c.cloud;
+  std::shuffle(shuffled.points.begin(), shuffled.points.end(), rng);
+  expect_same_bits(builder.build(shuffled, c.pose), first);
+  // Nor which path, nor whether the builder is fresh or has seen another cloud.
+  HeightMeasurementBuilder sorting(geo, {}, {}, 0);
+  expect_same_bits(sorting.build(shuffled, c.pose), first);
+  const RandomCase other = random_case(rng, 5000);
+  builder.build(other.cloud, other.pose);
+  expect_same_bits(builder.build(c.cloud, c.pose), first);
+}
+
+}  // namespace
+}  // namespace burrow::sensor
