@@ -1,8 +1,8 @@
 # The access benchmark as a library (the CLI's `burrow bench access`) and the Google Benchmark
 # micro-benchmarks of the hot paths.
-add_library(burrow_bench_access access_benchmark.cc)
+add_library(burrow_bench_access access_benchmark.cc terrain_benchmark.cc)
 target_include_directories(burrow_bench_access PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(burrow_bench_access PUBLIC burrow::map burrow::sim nlohmann_json::nlohmann_json
+target_link_libraries(burrow_bench_access PUBLIC burrow::map burrow::sim burrow::terrain nlohmann_json::nlohmann_json
                                           PRIVATE burrow_warnings)
 
 file(GLOB micro_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/micro/*.cc)

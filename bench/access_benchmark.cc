@@ -9,6 +9,7 @@
 
 #include "map/checksum.h"
 #include "map/storage_kind.h"
+#include "scene_workload.h"
 #include "stencil.h"
 
 namespace burrow::bench {
@@ -36,17 +37,7 @@ Workload make_workload(const sim::TunnelScene& scene, const AccessBenchConfig& c
   for (std::size_t k = 0; k < cfg.random_reads; ++k) {
     w.reads.push_back(k % 2 == 0 ? scene.cells[pick(rng)] : map::CellIndex{any(rng), any(rng)});
   }
-  double since = cfg.window_spacing_m;
-  for (const auto& line : scene.tunnels) {
-    for (std::size_t k = 1; k < line.size(); ++k) {
-      since += std::hypot(line[k].x - line[k - 1].x, line[k].y - line[k - 1].y);
-      if (since >= cfg.window_spacing_m) {
-        since = 0.0;
-        w.window_path.push_back(scene.geometry.index_of(line[k]));
-        if (static_cast<int>(w.window_path.size()) >= cfg.window_positions) return w;
-      }
-    }
-  }
+  w.window_path = positions_along_tunnels(scene, cfg.window_spacing_m, cfg.window_positions);
   return w;
 }
 
@@ -59,23 +50,14 @@ StorageAccessResult measure(const std::string& name, Storage& s, const Workload&
 
   // Insertion: the scene in tunnel order, one batch per "cloud"; the window follows the batch
   // (its update is not part of the insertion time).
-  std::vector<map::CellMeasurement> batch;
   double insert_s = 1e300;
   for (int rep = 0; rep < cfg.repeats; ++rep) {
     s.clear();
-    double t = 0.0;
-    for (std::size_t k0 = 0; k0 < scene.cells.size(); k0 += cfg.insert_batch) {
-      const std::size_t k1 = std::min(scene.cells.size(), k0 + cfg.insert_batch);
-      batch.clear();
-      for (std::size_t k = k0; k < k1; ++k) {
-        batch.push_back({scene.cells[k], {scene.values[k].height, scene.values[k].variance}});
-      }
-      s.update_window(scene.cells[(k0 + k1) / 2]);
-      const auto t0 = Clock::now();
-      s.fuse_all(batch);
-      t += seconds_since(t0);
-    }
-    insert_s = std::min(insert_s, t);
+    insert_s = std::min(insert_s, fill_with_scene(s, scene, cfg.insert_batch, [](auto&& work) {
+                          const auto t0 = Clock::now();
+                          work();
+                          return seconds_since(t0);
+                        }));
   }
   r.insert_ns_per_cell = insert_s * 1e9 / static_cast<double>(scene.cells.size());
 

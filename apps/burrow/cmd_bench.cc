@@ -6,6 +6,7 @@
 
 #include "access_benchmark.h"
 #include "commands.h"
+#include "terrain_benchmark.h"
 
 namespace burrow::cli {
 namespace {
@@ -56,6 +57,40 @@ void run_access(AccessOptions& o) {
   }
 }
 
+struct TerrainOptions {
+  bench::TerrainBenchConfig config;
+  double tunnel_km = 5.0;
+  bool json = false;
+  bool quick = false;
+  std::string markdown;
+  std::string storages;
+};
+
+void run_terrain(TerrainOptions& o) {
+  auto& c = o.config;
+  if (o.quick) {
+    c.scene.size_m = 200.0;
+    o.tunnel_km = 0.6;
+    c.positions = 8;
+  }
+  c.scene.tunnel_length_m = o.tunnel_km * 1000.0;
+  if (!o.storages.empty()) c.storages = split_commas(o.storages);
+  const auto report = bench::run_terrain_benchmark(c, [](const std::string& what) {
+    std::cerr << "bench terrain: " << what << "..." << std::endl;
+  });
+  const std::string table = bench::to_markdown(report);
+  if (o.json) {
+    std::cout << bench::to_json(report).dump(2) << std::endl;
+  } else {
+    std::cout << table;
+  }
+  if (!o.markdown.empty()) {
+    std::ofstream md(o.markdown);
+    md << table;
+    if (!md) throw UserError("cannot write " + o.markdown);
+  }
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
@@ -84,6 +119,26 @@ void add_bench_command(CLI::App& app) {
                      "Comma-separated subset of grid,quadtree,cached_quadtree,tiled");
   access->add_option("--markdown", o->markdown, "Also write the Markdown table to this file");
   access->callback([o] { run_access(*o); });
+
+  auto t = std::make_shared<TerrainOptions>();
+  auto* terr = bench->add_subcommand(
+      "terrain", "Per-scan terrain processes through each storage's window, in one run");
+  terr->add_flag("--json", t->json, "Print JSON instead of Markdown tables");
+  terr->add_flag("--quick", t->quick, "Small scene, few positions (seconds, for CI)");
+  terr->add_option("--tunnel-km", t->tunnel_km, "Total tunnel length, km")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 100.0));
+  terr->add_option("--size-m", t->config.scene.size_m, "Side of the square scene, metres")
+      ->capture_default_str()
+      ->check(CLI::Range(50.0, 20000.0));
+  terr->add_option("--seed", t->config.scene.seed, "Scene seed")->capture_default_str();
+  terr->add_option("--positions", t->config.positions, "Robot positions along the tunnels")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  terr->add_option("--storages", t->storages,
+                   "Comma-separated subset of grid,quadtree,cached_quadtree,tiled,tiled_quantised");
+  terr->add_option("--markdown", t->markdown, "Also write the Markdown tables to this file");
+  terr->callback([t] { run_terrain(*t); });
 }
 
 }  // namespace burrow::cli

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "cli_helpers.h"
@@ -41,6 +42,31 @@ TEST(BenchAccessCli, BadInputIsAUsageErrorWithExitCode2) {
   EXPECT_NE(r.err.find("no-such-option"), std::string::npos) << r.err;
   r = run_burrow("frobnicate");
   EXPECT_EQ(r.exit_code, 2);
+}
+
+}  // namespace
+}  // namespace burrow::testing
+
+namespace burrow::testing {
+namespace {
+
+TEST(BenchTerrainCli, QuickRunGivesTheSameResultsOnEveryStorage) {
+  const auto r = run_burrow("bench terrain --quick --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["rows"].size(), 8u);  // four storages x two windows
+  std::map<double, std::string> digest;
+  for (const auto& row : j["rows"]) {
+    const double side = row["window_side_m"];
+    for (const char* f : {"cache_update_ms", "traversability_ms", "growing_ms", "cost_map_ms",
+                          "frontiers_ms", "total_ms", "goal_astar_ms", "goal_dijkstra_ms"}) {
+      EXPECT_GE(row[f].get<double>(), 0.0) << f;
+    }
+    EXPECT_GT(row["total_ms"].get<double>(), 0.0);
+    EXPECT_GT(row["clusters"].get<int>(), 0);
+    if (!digest.count(side)) digest[side] = row["result_digest"];
+    EXPECT_EQ(row["result_digest"], digest[side]) << row["storage"] << " " << side;
+  }
 }
 
 }  // namespace
