@@ -32,8 +32,9 @@ demo: build
 
 bench: build
 	@mkdir -p out
-	@$(BURROW) bench access --json --markdown docs/performance-access.md > out/bench-access.json
-	@build/release/bin/burrow_microbench
+	$(BURROW) bench access --json --markdown out/bench-access.md > out/bench-access.json
+	$(BURROW) bench terrain --json --markdown out/bench-terrain.md > out/bench-terrain.json
+	build/release/bin/burrow_microbench --benchmark_out=out/microbench.json
 
 format:
 	@find src apps tests bench -name '*.h' -o -name '*.cc' | xargs clang-format -i

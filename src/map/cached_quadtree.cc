@@ -23,6 +23,10 @@ std::int32_t checked_half_cells(const MapGeometry& geometry, const WindowConfig&
 
 void copy_references(const Quadtree::Node* const* refs, std::int64_t count, float* h,
                      std::uint8_t* known) {
+  if (h == nullptr) {  // known flags only: a null reference is an unknown cell
+    for (std::int64_t k = 0; k < count; ++k) known[k] = refs[k] != nullptr ? 1 : 0;
+    return;
+  }
   for (std::int64_t k = 0; k < count; ++k) {
     const Quadtree::Node* leaf = refs[k];
     h[k] = leaf != nullptr ? leaf->height : 0.0f;
@@ -211,7 +215,7 @@ void CachedQuadtree::View::read_row(std::int32_t i, std::int32_t j0, std::int32_
   auto from_tree = [&](std::int64_t a, std::int64_t b) {
     for (std::int64_t j = a; j < b; ++j) {
       const Node* leaf = m.tree_.find_leaf({i, static_cast<std::int32_t>(j)});
-      h[j - j0] = leaf != nullptr ? leaf->height : 0.0f;
+      if (h != nullptr) h[j - j0] = leaf != nullptr ? leaf->height : 0.0f;
       known[j - j0] = leaf != nullptr ? 1 : 0;
     }
   };
@@ -222,8 +226,10 @@ void CachedQuadtree::View::read_row(std::int32_t i, std::int32_t j0, std::int32_
     const std::int32_t c0 = m.physical_col(static_cast<std::int32_t>(lo));
     const std::int64_t len = hi - lo;
     const std::int64_t first = std::min<std::int64_t>(len, m.side_ - c0);
-    copy_references(row + c0, first, h + (lo - j0), known + (lo - j0));
-    copy_references(row, len - first, h + (lo - j0 + first), known + (lo - j0 + first));
+    float* const hl = h != nullptr ? h + (lo - j0) : nullptr;
+    copy_references(row + c0, first, hl, known + (lo - j0));
+    copy_references(row, len - first, hl != nullptr ? hl + first : nullptr,
+                    known + (lo - j0 + first));
   }
   from_tree(hi, end);
 }

@@ -71,28 +71,25 @@ DenseGrid::View DenseGrid::view(const CellBox& box) const {
 
 void DenseGrid::View::read_row(std::int32_t i, std::int32_t j0, std::int32_t n, float* h,
                                std::uint8_t* known) const {
+  if (n <= 0) return;
   const CellBox& a = grid_->allocated_;
-  if (i < a.min.i || i >= a.max.i || n <= 0) {
-    std::fill_n(h, std::max(n, 0), 0.0f);
-    std::fill_n(known, std::max(n, 0), std::uint8_t{0});
-    return;
-  }
   // Columns of the row that fall inside the allocated grid are copied; the rest is unknown.
-  const std::int32_t lo = std::clamp(a.min.j, j0, j0 + n);
-  const std::int32_t hi = std::clamp(a.max.j, j0, j0 + n);
-  std::fill_n(h, lo - j0, 0.0f);
+  // (Cells that were never known hold height 0, so heights copy as they are.)
+  const bool inside = i >= a.min.i && i < a.max.i;
+  const std::int32_t lo = inside ? std::clamp(a.min.j, j0, j0 + n) : j0 + n;
+  const std::int32_t hi = inside ? std::clamp(a.max.j, j0, j0 + n) : j0 + n;
   std::fill_n(known, lo - j0, std::uint8_t{0});
+  std::fill_n(known + (hi - j0), j0 + n - hi, std::uint8_t{0});
+  if (h != nullptr) {
+    std::fill_n(h, lo - j0, 0.0f);
+    std::fill_n(h + (hi - j0), j0 + n - hi, 0.0f);
+  }
   if (hi > lo) {
     const std::int64_t k = (std::int64_t{i} - a.min.i) * a.cols() + (lo - a.min.j);
-    const std::uint8_t* kn = grid_->known_.data() + k;
-    const float* src = grid_->height_.data() + k;
-    for (std::int32_t t = 0; t < hi - lo; ++t) {
-      known[lo - j0 + t] = kn[t];
-      h[lo - j0 + t] = kn[t] ? src[t] : 0.0f;
-    }
+    const auto len = static_cast<std::size_t>(hi - lo);
+    std::memcpy(known + (lo - j0), grid_->known_.data() + k, len);
+    if (h != nullptr) std::memcpy(h + (lo - j0), grid_->height_.data() + k, len * sizeof(float));
   }
-  std::fill_n(h + (hi - j0), j0 + n - hi, 0.0f);
-  std::fill_n(known + (hi - j0), j0 + n - hi, std::uint8_t{0});
 }
 
 std::int64_t DenseGrid::ensure(CellIndex c) {

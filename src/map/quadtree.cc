@@ -210,7 +210,7 @@ void Quadtree::View::read_row(std::int32_t i, std::int32_t j0, std::int32_t n, f
                               std::uint8_t* known) const {
   for (std::int32_t t = 0; t < n; ++t) {
     const Node* leaf = tree_->find_leaf({i, static_cast<std::int32_t>(std::int64_t{j0} + t)});
-    h[t] = leaf != nullptr ? leaf->height : 0.0f;
+    if (h != nullptr) h[t] = leaf != nullptr ? leaf->height : 0.0f;
     known[t] = leaf != nullptr ? 1 : 0;
   }
 }

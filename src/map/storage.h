@@ -60,7 +60,9 @@ concept MapView = requires(const V& v, CellIndex c, std::int32_t i, std::int32_t
   { v.box() } -> std::same_as<CellBox>;
   { v.sample(c) } -> std::same_as<CellSample>;
   // Heights and known flags (1 known, 0 unknown; height 0 where unknown) of cells
-  // (i, j0) ... (i, j0 + n - 1), which must lie inside box().
+  // (i, j0) ... (i, j0 + n - 1), which must lie inside box(). With h == nullptr only the known
+  // flags are read: processes that need no heights (growing, cost map, frontiers) skip the
+  // height loads, which for CachedQuadtree means no dereference of the leaf references.
   {v.read_row(i, j0, n, h, known)};
 };
 

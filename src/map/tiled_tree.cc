@@ -503,16 +503,18 @@ void TiledTree::View::read_row(std::int32_t i, std::int32_t j0, std::int32_t n, 
     const auto dj = static_cast<std::uint32_t>(tj - tree.wt0j_);
     const TileHeader* t =
         list_row != nullptr && dj < tree.active_side_ ? list_row[dj] : tree.lookup(cache_, ti, tj);
-    float* hd = h + (j - j0);
+    float* hd = h != nullptr ? h + (j - j0) : nullptr;
     std::uint8_t* kd = known + (j - j0);
     if (t == nullptr) {
-      std::memset(hd, 0, static_cast<std::size_t>(len) * sizeof(float));
+      if (hd != nullptr) std::memset(hd, 0, static_cast<std::size_t>(len) * sizeof(float));
       std::memset(kd, 0, static_cast<std::size_t>(len));
     } else {
       const unsigned first = row_first + col;
       const std::uint64_t bits = t->known >> first;
       expand_known(bits, len, kd);
-      if (!tree.quantised_) {
+      if (hd == nullptr) {
+        // known flags only
+      } else if (!tree.quantised_) {
         // A plain tile's unknown cells hold 0 (tiles start zeroed and only a write that makes a
         // cell known stores into it), so the heights copy as they are.
         std::memcpy(hd, static_cast<const LeafTile*>(t)->height + first,

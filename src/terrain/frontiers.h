@@ -34,7 +34,7 @@ void detect_frontiers(const V& view, TerrainLayers& layers) {
   const std::int32_t cols = layers.cols();
   detail::RollingRows<V> window(view);
   for (std::int32_t r = 0; r < rows; ++r) {
-    window.advance(r);
+    window.advance(r, /*known_only=*/true);
     const std::size_t base = static_cast<std::size_t>(r) * cols;
     detail::frontier_row(window.prev().known(), window.cur().known(), window.next().known(),
                          layers.grown.data() + base, cols, layers.frontier.data() + base);

@@ -45,7 +45,7 @@ void grow_obstacles(const V& view, const TerrainConfig& config, TerrainLayers& l
   const std::int64_t limit = grow_limit_squared_cells(config);
   detail::PaddedRow<V> row(view);
   for (std::int32_t r = 0; r < rows; ++r) {
-    row.read(r);
+    row.read_known(r);
     const std::size_t base = static_cast<std::size_t>(r) * cols;
     detail::grow_row(edt.squared().data() + base, row.known(), cols, config.resolution, limit,
                      layers.distance.data() + base, layers.grown.data() + base);
@@ -72,7 +72,7 @@ void build_cost_map(const V& view, const TerrainConfig& config, TerrainLayers& l
   const std::int32_t cols = layers.cols();
   detail::PaddedRow<V> row(view);
   for (std::int32_t r = 0; r < rows; ++r) {
-    row.read(r);
+    row.read_known(r);
     const std::size_t base = static_cast<std::size_t>(r) * cols;
     detail::cost_row(layers.distance.data() + base, layers.grown.data() + base, row.known(), cols,
                      config, layers.cost.data() + base);

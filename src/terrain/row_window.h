@@ -27,6 +27,10 @@ class PaddedRow {
   void read(std::int32_t r) {
     view_->read_row(box_.min.i + r, box_.min.j, n_, h_.data() + 1, known_.data() + 1);
   }
+  // Reads only the known flags of row r (h() is then stale): for processes that need no heights.
+  void read_known(std::int32_t r) {
+    view_->read_row(box_.min.i + r, box_.min.j, n_, nullptr, known_.data() + 1);
+  }
   const float* h() const { return h_.data() + 1; }
   const std::uint8_t* known() const { return known_.data() + 1; }
 
@@ -49,10 +53,18 @@ class RollingRows {
         slots_{PaddedRow<V>(view), PaddedRow<V>(view), PaddedRow<V>(view)},
         outside_(view) {}
 
-  // Makes r the current row; call with r = 0, 1, 2, ... in order.
-  void advance(std::int32_t r) {
-    if (r == 0 && rows_ > 0) slots_[0].read(0);
-    if (r + 1 < rows_) slots_[(r + 1) % 3].read(r + 1);
+  // Makes r the current row; call with r = 0, 1, 2, ... in order. With known_only, rows are
+  // read without heights.
+  void advance(std::int32_t r, bool known_only = false) {
+    auto fetch = [&](PaddedRow<V>& row, std::int32_t k) {
+      if (known_only) {
+        row.read_known(k);
+      } else {
+        row.read(k);
+      }
+    };
+    if (r == 0 && rows_ > 0) fetch(slots_[0], 0);
+    if (r + 1 < rows_) fetch(slots_[(r + 1) % 3], r + 1);
     prev_ = r > 0 ? &slots_[(r - 1) % 3] : &outside_;
     cur_ = &slots_[r % 3];
     next_ = r + 1 < rows_ ? &slots_[(r + 1) % 3] : &outside_;

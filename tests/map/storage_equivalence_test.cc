@@ -57,6 +57,10 @@ void expect_same_view(const A& a, const B& b, const CellBox& box, const char* wh
   for (std::int32_t i = box.min.i; i < box.max.i; ++i) {
     va.read_row(i, box.min.j, n, ha.data(), ka.data());
     vb.read_row(i, box.min.j, n, hb.data(), kb.data());
+    // Known flags only (no heights) give the same flags.
+    std::vector<std::uint8_t> kk(n, 7);
+    vb.read_row(i, box.min.j, n, nullptr, kk.data());
+    ASSERT_EQ(kk, kb) << what << " known-only row " << i;
     for (std::int32_t c = 0; c < n; ++c) {
       ASSERT_EQ(ka[c], kb[c]) << what << " row " << i << " col " << box.min.j + c;
       ASSERT_EQ(ha[c], hb[c]) << what << " row " << i << " col " << box.min.j + c;

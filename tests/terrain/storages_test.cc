@@ -36,7 +36,7 @@ class HashView {
                 std::uint8_t* known) const {
     for (std::int32_t t = 0; t < n; ++t) {
       const auto s = sample({i, j0 + t});
-      h[t] = s.height;
+      if (h != nullptr) h[t] = s.height;
       known[t] = s.known ? 1 : 0;
     }
   }
