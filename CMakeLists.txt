@@ -32,8 +32,12 @@ find_package(benchmark REQUIRED)
 add_subdirectory(src/map)      # the elevation map and its storages (no I/O, no simulator)
 add_subdirectory(src/terrain)  # processes that run on the map (traversability, ...)
 add_subdirectory(src/sensor)   # point clouds, noise models, cloud -> measurements
+add_subdirectory(src/control)  # path following
+add_subdirectory(src/explore)  # exploration loop: goals, global memory, route graph
 add_subdirectory(src/io)       # .npy, PNG
-add_subdirectory(src/sim)      # procedural scenes
+add_subdirectory(src/report)   # the mission report page (HTML)
+add_subdirectory(src/sim)      # the simulator: worlds, sensors, robots, drift; procedural scenes
+add_subdirectory(src/mission)  # a whole simulated mission and its outputs
 add_subdirectory(bench)        # benchmarks (library for the CLI + Google Benchmark binary)
 add_subdirectory(apps/burrow)  # the CLI
 

@@ -16,6 +16,7 @@ struct UserError : std::runtime_error {
 // sets does the work; errors propagate as exceptions.
 void add_demo_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_explore_command(CLI::App& app);
 void add_costmap_command(CLI::App& app);
 void add_plan_command(CLI::App& app);
 

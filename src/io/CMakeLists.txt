@@ -1,2 +1,2 @@
-# burrow::io: .npy arrays and PNG pictures of maps.
-burrow_module(io PUBLIC burrow::map PRIVATE PNG::PNG)
+# burrow::io: .npy arrays, PNG pictures of maps, saved map files (checksummed with xxhash).
+burrow_module(io PUBLIC burrow::map PRIVATE PNG::PNG xxhash)

@@ -1,0 +1,131 @@
+// `burrow explore`: an autonomous exploration mission in simulation (see src/mission/).
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "mission/mission.h"
+#include "sim/builtin_worlds.h"
+
+namespace burrow::cli {
+namespace {
+
+struct ExploreOptions {
+  mission::MissionConfig config;
+  std::string storage = "tiled";
+  std::string up = "auto";
+  std::string out = "out/explore";
+  std::vector<double> start;  // x, y[, yaw]
+  double g_max = 0.0;
+  double robot_radius = -1.0;
+  bool local_only = false;
+};
+
+// A progress bar on a terminal, a line now and then otherwise.
+class ProgressPrinter {
+ public:
+  ProgressPrinter() : tty_(::isatty(STDERR_FILENO) != 0), start_(Clock::now()) {}
+  void operator()(const mission::MissionProgress& p) {
+    const double frac = std::clamp(p.sim_time_s / p.max_sim_time_s, 0.0, 1.0);
+    const double wall = std::chrono::duration<double>(Clock::now() - start_).count();
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "sim %7.1f s  coverage %5.1f %%  distance %7.1f m  decisions %5lld  cells %zu",
+                  p.sim_time_s, 100.0 * p.coverage, p.distance_m,
+                  static_cast<long long>(p.decisions), p.known_cells);
+    if (tty_) {
+      const int width = 24;
+      const int filled = static_cast<int>(std::lround(frac * width));
+      std::cerr << "\r[" << std::string(filled, '#') << std::string(width - filled, '-') << "] "
+                << line << std::flush;
+    } else if (wall - last_print_ >= 10.0 || frac >= 1.0) {
+      last_print_ = wall;
+      std::cerr << "explore: " << line << std::endl;
+    }
+  }
+  ~ProgressPrinter() {
+    if (tty_) std::cerr << std::endl;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  bool tty_;
+  Clock::time_point start_;
+  double last_print_ = -1e9;
+};
+
+void run_explore(ExploreOptions& o) {
+  auto& c = o.config;
+  c.storage = map::parse_storage_kind(o.storage);
+  const auto up = sim::parse_up_axis(o.up);
+  if (!up) throw UserError("--up must be auto, +x, -x, +y, -y, +z or -z, got '" + o.up + "'");
+  c.up = *up;
+  if (!o.start.empty()) {
+    if (o.start.size() < 2 || o.start.size() > 3) throw UserError("--start takes X,Y[,YAW]");
+    sim::StartPose start;
+    start.x = o.start[0];
+    start.y = o.start[1];
+    start.yaw = o.start.size() == 3 ? o.start[2] : 0.0;
+    c.start = start;
+  }
+  if (o.g_max > 0.0) c.g_max = o.g_max;
+  if (o.robot_radius >= 0.0) c.robot_radius = o.robot_radius;
+  c.global_memory = !o.local_only;
+  mission::MissionResult result;
+  {
+    ProgressPrinter printer;
+    result = mission::run_mission(c, o.out, [&](const mission::MissionProgress& p) { printer(p); });
+  }
+  const auto& r = result.report;
+  std::printf(
+      "explore: %s, %s, %s: %s after %.0f s sim (%.1f s wall), coverage %.3f, %.1f m, "
+      "%s known cells, checksum %s -> %s/report.html\n",
+      r["world"].get<std::string>().c_str(), r["robot"].get<std::string>().c_str(),
+      r["storage"].get<std::string>().c_str(), r["termination"].get<std::string>().c_str(),
+      r["sim_time_s"].get<double>(), r["wall_time_s"].get<double>(), r["coverage"].get<double>(),
+      r["distance_m"].get<double>(),
+      std::to_string(r["map"]["known_cells"].get<std::size_t>()).c_str(),
+      r["map"]["checksum"].get<std::string>().c_str(), o.out.c_str());
+}
+
+}  // namespace
+
+void add_explore_command(CLI::App& app) {
+  auto o = std::make_shared<ExploreOptions>();
+  std::string worlds;
+  for (const auto& n : sim::builtin_world_names()) worlds += (worlds.empty() ? "" : ", ") + n;
+  auto* cmd = app.add_subcommand("explore", "Autonomous exploration mission in simulation");
+  cmd->add_option("--world", o->config.world, "Built-in world (" + worlds + ") or a mesh file")
+      ->capture_default_str();
+  cmd->add_option("--robot", o->config.robot, "hexapod or wheeled")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"hexapod", "wheeled"}));
+  cmd->add_option("--storage", o->storage,
+                  "grid, quadtree, cached_quadtree, tiled, tiled_quantised")
+      ->capture_default_str();
+  cmd->add_option("--seed", o->config.seed, "World, sensor noise and drift seed")
+      ->capture_default_str();
+  cmd->add_option("--max-sim-time", o->config.max_sim_time_s, "Mission time limit, simulated s")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e6));
+  cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
+  cmd->add_flag("--perfect-localization", o->config.perfect_localization,
+                "The mapping sees the true pose (no drift)");
+  cmd->add_option("--up", o->up, "Up axis of a mesh file: auto, +x, -x, +y, -y, +z, -z")
+      ->capture_default_str();
+  cmd->add_option("--start", o->start, "Start position X,Y[,YAW] (default: the world's)")
+      ->delimiter(',');
+  cmd->add_option("--gmax", o->g_max, "Override the robot's g_max, metres")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--robot-radius", o->robot_radius, "Override the robot's radius, metres")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--local-only", o->local_only,
+                "The paper's explorer alone: no global frontier memory");
+  cmd->callback([o] { run_explore(*o); });
+}
+
+}  // namespace burrow::cli

@@ -1,0 +1,83 @@
+#pragma once
+
+// The paper's path following module (section 3): the path is a sequence of waypoints processed
+// in order; the forward and angular velocities come from the distance and the angle to the
+// current waypoint, and the next waypoint is taken once the robot is closer than 1 cm to it.
+
+#include <cstddef>
+#include <vector>
+
+#include "control/pose2.h"
+#include "map/geometry.h"
+
+namespace burrow::control {
+
+struct FollowerConfig {
+  // The robot has reached a waypoint when it is closer than this (the paper's 1 cm).
+  double waypoint_tolerance_m = 0.01;
+  double max_speed_mps = 0.2;      // forward speed limit
+  double max_angular_radps = 0.6;  // yaw rate limit
+  // Heading gain (1/s): the heading error decays like exp(-gain t) while driving.
+  double angular_gain = 2.0;
+  // Speed falls to zero over this distance before a stop (the last waypoint, or one where the
+  // path turns by more than turn_in_place_angle_rad): a constant deceleration of
+  // max_speed^2 / (2 slow_down_distance), so the robot arrives in finite time and slowly enough
+  // to hit the tolerance instead of overshooting it.
+  double slow_down_distance_m = 0.2;
+  // A heading error above this is first turned away on the spot (no forward motion): a robot
+  // driving while it turns hard would orbit a waypoint it cannot hit within the tolerance.
+  double turn_in_place_angle_rad = 0.5;
+  // The interval between command() calls. The speed is capped so that one interval never
+  // carries the robot past the current waypoint.
+  double control_period_s = 0.05;
+};
+
+// Throws std::invalid_argument naming the field when a value is not finite and positive
+// (turn_in_place_angle_rad must also be at most pi).
+void validate(const FollowerConfig& config);
+
+// Steers a unicycle along a waypoint sequence.
+//
+// Control law for the current waypoint w at distance rho and heading error alpha:
+//  - |alpha| > turn_in_place_angle (or too large for the yaw-rate limit): v = 0 and
+//    omega = clamp(angular_gain * alpha), turning on the spot;
+//  - otherwise v = min(max_speed, the deceleration profile towards the next stop, rho / period)
+//    * cos(alpha), and omega = angular_gain * alpha + v sin(alpha) / rho. The second term cancels
+//    the change of the bearing that driving causes (rho' = -v cos alpha, alpha' = -omega +
+//    v sin(alpha) / rho), so the heading error decays exponentially and the distance shrinks
+//    monotonically: no orbit. When that omega would exceed the yaw-rate limit, v is lowered until
+//    it fits.
+// Waypoints where the path bends by less than turn_in_place_angle are passed at a speed that
+// falls linearly with the bend; sharper bends and the last waypoint are stops.
+class PathFollower {
+ public:
+  explicit PathFollower(const FollowerConfig& config = {});
+
+  // Replaces the path; the first waypoint becomes the current one. Consecutive duplicates (closer
+  // than 1e-9 m) are merged.
+  void set_path(std::vector<map::Point2> waypoints);
+  void clear() { set_path({}); }
+
+  // The command for the robot at `estimate`. Advances past every waypoint within the tolerance
+  // first; returns a zero twist once the last waypoint is reached (or without a path).
+  Twist command(const Pose2& estimate);
+
+  // Every waypoint reached (true for an empty path).
+  bool finished() const { return current_ >= path_.size(); }
+  // Index of the waypoint being approached (== path().size() when finished).
+  std::size_t current_waypoint() const { return current_; }
+  const std::vector<map::Point2>& path() const { return path_; }
+  const FollowerConfig& config() const { return config_; }
+
+ private:
+  // Speed allowed at distance `rho` from the current waypoint by the stops and bends ahead.
+  double profile_speed(const Pose2& estimate, double rho) const;
+  // The speed at which waypoint k may be passed (0 for a stop).
+  double pass_speed(std::size_t k, const map::Point2& from) const;
+
+  FollowerConfig config_;
+  std::vector<map::Point2> path_;
+  std::size_t current_ = 0;
+};
+
+}  // namespace burrow::control

@@ -1,0 +1,58 @@
+#include "explore/config.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace burrow::explore {
+
+namespace {
+
+void require(bool ok, const char* field, double value, const char* what) {
+  if (!ok) {
+    throw std::invalid_argument(std::string("ExplorerConfig: ") + field + " must be " + what +
+                                ", got " + std::to_string(value));
+  }
+}
+
+bool positive(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
+bool non_negative(double v) {
+  return std::isfinite(v) && v >= 0.0;
+}
+
+}  // namespace
+
+void validate(const ExplorerConfig& c) {
+  terrain::validate(c.terrain);
+  control::validate(c.follower);
+  if (auto e = c.noise.validation_error()) throw std::invalid_argument("ExplorerConfig: " + *e);
+  if (auto e = c.surface_filter.validation_error()) {
+    throw std::invalid_argument("ExplorerConfig: " + *e);
+  }
+  require(non_negative(c.window.half_extent_m), "window.half_extent_m", c.window.half_extent_m,
+          "finite and >= 0");
+  require(positive(c.exploration_period_s), "exploration_period_s", c.exploration_period_s,
+          "finite and positive");
+  require(non_negative(c.start_search_radius_m), "start_search_radius_m", c.start_search_radius_m,
+          "finite and >= 0");
+  require(c.max_goal_visits >= 1, "max_goal_visits", c.max_goal_visits, ">= 1");
+  require(non_negative(c.goal_visit_radius_m), "goal_visit_radius_m", c.goal_visit_radius_m,
+          "finite and >= 0");
+  require(non_negative(c.path_simplify_tolerance_m), "path_simplify_tolerance_m",
+          c.path_simplify_tolerance_m, "finite and >= 0");
+  const GlobalMemoryConfig& m = c.memory;
+  require(positive(m.route_node_spacing_m), "memory.route_node_spacing_m", m.route_node_spacing_m,
+          "finite and positive");
+  require(non_negative(m.route_link_radius_m), "memory.route_link_radius_m", m.route_link_radius_m,
+          "finite and >= 0");
+  require(non_negative(m.node_snap_radius_m), "memory.node_snap_radius_m", m.node_snap_radius_m,
+          "finite and >= 0");
+  require(non_negative(m.frontier_merge_distance_m), "memory.frontier_merge_distance_m",
+          m.frontier_merge_distance_m, "finite and >= 0");
+  require(non_negative(m.unreachable_radius_m), "memory.unreachable_radius_m",
+          m.unreachable_radius_m, "finite and >= 0");
+}
+
+}  // namespace burrow::explore

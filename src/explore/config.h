@@ -1,0 +1,65 @@
+#pragma once
+
+#include "control/path_follower.h"
+#include "map/storage.h"
+#include "sensor/cloud_to_measurements.h"
+#include "sensor/noise_model.h"
+#include "terrain/config.h"
+
+namespace burrow::explore {
+
+// Beyond the paper: what the explorer remembers outside its window so that a mission ends only
+// when no frontier is reachable anywhere, not merely within the local planning horizon.
+struct GlobalMemoryConfig {
+  // false: the paper's explorer alone (local goals only; the mission ends as soon as no
+  // representative in the window is reachable within the budget).
+  bool enabled = true;
+  // Route graph: a node is laid on the driven trajectory whenever the robot is this far from the
+  // node it is attached to (or the straight line back to it stops being passable).
+  double route_node_spacing_m = 1.5;
+  // A new node is also linked to every node within this distance whose straight line to it lies
+  // on known cells that are traversable after growing (junctions, loops).
+  double route_link_radius_m = 3.0;
+  // A route node whose cell is not a planning node (unknown, or inside grown obstacles) is
+  // reached through the nearest node cell within this distance.
+  double node_snap_radius_m = 0.5;
+  // A frontier cluster seen again within this distance of a remembered one continues it (keeps
+  // its identity and best anchor).
+  double frontier_merge_distance_m = 1.0;
+  // A remembered frontier that could not be reached from its anchor is "proved unreachable":
+  // remembered frontiers within this distance of it are no longer travelled to.
+  double unreachable_radius_m = 1.0;
+};
+
+struct ExplorerConfig {
+  // The terrain processes and the planner: resolution (must be the map's), g_max, robot radius,
+  // cost map, cluster size and the A* budget per representative (the paper's 20 000).
+  terrain::TerrainConfig terrain;
+  // The robot-centric window the processes run on; storages built by the explorer use it.
+  map::WindowConfig window;
+  // Cloud -> per-cell measurements.
+  sensor::NoiseModel noise;
+  sensor::SurfaceFilterConfig surface_filter;
+  // T_exp: a new goal is chosen after this long even when the path is not finished.
+  double exploration_period_s = 8.0;
+  control::FollowerConfig follower;
+  GlobalMemoryConfig memory;
+  // The robot's own cell may be unknown (under the robot the sensor sees nothing) or inside the
+  // grown obstacles; planning then starts from the nearest node cell within this distance.
+  double start_search_radius_m = 1.0;
+  // A frontier the robot reached but could not clear (it stays a frontier, e.g. a cell the
+  // sensor cannot see from where the robot stands) would be chosen again and again. After this
+  // many completed paths to goals within goal_visit_radius_m of a spot, clusters there are no
+  // longer goals.
+  int max_goal_visits = 3;
+  double goal_visit_radius_m = 0.5;
+  // The A* cell path is reduced to the cells where it bends (Douglas-Peucker within this
+  // distance, shortcuts only over known traversable cells); 0 keeps every cell.
+  double path_simplify_tolerance_m = 0.04;
+};
+
+// Throws std::invalid_argument naming the field when a value is out of range (and validates the
+// terrain and follower configs).
+void validate(const ExplorerConfig& config);
+
+}  // namespace burrow::explore

@@ -1,0 +1,293 @@
+#include "explore/exploration_core.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "explore/layer_queries.h"
+
+namespace burrow::explore {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double distance(map::Point2 a, map::Point2 b) {
+  return std::hypot(b.x - a.x, b.y - a.y);
+}
+
+const ExplorerConfig& validated(const ExplorerConfig& c) {
+  validate(c);
+  return c;
+}
+
+}  // namespace
+
+std::string_view decision_name(DecisionKind kind) {
+  switch (kind) {
+    case DecisionKind::kWaiting:
+      return "waiting";
+    case DecisionKind::kKeep:
+      return "keep";
+    case DecisionKind::kLocalGoal:
+      return "local_goal";
+    case DecisionKind::kTravel:
+      return "travel";
+    case DecisionKind::kNoReachableGoal:
+      return "no_reachable_goal";
+  }
+  return "unknown";
+}
+
+ExplorationCore::ExplorationCore(const ExplorerConfig& config, const map::MapGeometry& geometry)
+    : config_(validated(config)),
+      geometry_(geometry),
+      start_radius_cells_(geometry.cells_for(config.start_search_radius_m)),
+      snap_radius_cells_(geometry.cells_for(config.memory.node_snap_radius_m)),
+      border_margin_(unreliable_border_cells(config.terrain)),
+      planner_(config.terrain),
+      follower_(config.follower),
+      memory_(config.memory.frontier_merge_distance_m),
+      route_(
+          RouteGraphConfig{config.memory.route_node_spacing_m, config.memory.route_link_radius_m}),
+      visits_(config.goal_visit_radius_m),
+      unreachable_(config.memory.unreachable_radius_m) {
+  if (std::fabs(geometry.resolution() - config.terrain.resolution) >
+      1e-12 * config.terrain.resolution) {
+    throw std::invalid_argument(
+        "ExplorationCore: the map's resolution (" + std::to_string(geometry.resolution()) +
+        ") differs from terrain.resolution (" + std::to_string(config.terrain.resolution) + ")");
+  }
+}
+
+void ExplorationCore::after_run(const control::Pose2& robot, double time_s) {
+  if (!config_.memory.enabled) return;
+  route_.update({robot.x, robot.y}, layers_, geometry_);
+  std::vector<map::Point2> positions;
+  positions.reserve(route_.nodes().size());
+  for (const RouteNode& n : route_.nodes()) positions.push_back(n.position);
+  memory_.update(interior_, clusters_, geometry_, route_.attached(), positions, time_s);
+}
+
+bool ExplorationCore::excluded_as_goal(map::Point2 p) const {
+  return visits_.count_near(p) >= config_.max_goal_visits;
+}
+
+control::Twist ExplorationCore::command(const control::Pose2& robot) {
+  if (finished_) return {};
+  return follower_.command(robot);
+}
+
+Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
+  Decision d;
+  d.time_s = time_s;
+  if (finished_) {
+    d.kind = DecisionKind::kNoReachableGoal;
+    return d;
+  }
+  if (runs_ == 0) {
+    d.kind = DecisionKind::kWaiting;
+    return d;
+  }
+  const bool path_done = follower_.finished();
+  const bool due = decisions_ == 0 || (path_done && runs_ > runs_at_decision_) ||
+                   time_s - last_decision_s_ >= config_.exploration_period_s;
+  if (!due) {
+    d.kind = DecisionKind::kKeep;
+    return d;
+  }
+  const auto t0 = Clock::now();
+  ++decisions_;
+  last_decision_s_ = time_s;
+  runs_at_decision_ = runs_;
+
+  // What the path that has just ended says about its goal.
+  int arrived_at_target = -1;
+  if (path_done) {
+    if (mode_ == DecisionKind::kLocalGoal) visits_.add(goal_position_);
+    if (mode_ == DecisionKind::kTravel) arrived_at_target = travel_target_;
+  }
+
+  const std::optional<map::CellIndex> robot_cell = geometry_.try_index_of(robot.x, robot.y);
+  std::optional<map::CellIndex> start;
+  if (robot_cell) start = nearest_planning_node(layers_, *robot_cell, start_radius_cells_);
+  d.start = start ? *start : robot_cell.value_or(map::CellIndex{});
+
+  unreachable_live_.clear();
+  bool chosen = start && choose_local(*start, robot_cell, d);
+  if (!chosen && config_.memory.enabled) {
+    // The robot came back to the anchor of a remembered frontier and still cannot reach it, nor
+    // any frontier in its window: they are proved unreachable (the target may since have merged
+    // into one of this run's clusters, so its last position and those clusters all count).
+    if (arrived_at_target >= 0) {
+      unreachable_.add(travel_target_position_);
+      for (const map::Point2 p : unreachable_live_) unreachable_.add(p);
+      memory_.remove(arrived_at_target);
+    }
+    chosen = choose_travel(start, robot, robot_cell, d);
+  }
+  if (!chosen) {
+    d.kind = DecisionKind::kNoReachableGoal;
+    finished_ = true;
+    follower_.clear();
+  }
+  mode_ = d.kind;
+  goals_.push_back(d);
+  timings_.planning.add(ms(t0, Clock::now()));
+  return d;
+}
+
+bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::CellIndex> robot_cell,
+                                   Decision& d) {
+  const std::int64_t budget = config_.terrain.max_expansions;
+  std::vector<double> costs(clusters_.size(), kInf);
+  std::vector<std::vector<map::CellIndex>> paths(clusters_.size());
+  std::vector<std::size_t> over_budget;
+  for (std::size_t c = 0; c < clusters_.size(); ++c) {
+    if (excluded_as_goal(geometry_.centre_of(clusters_[c].representative))) continue;
+    terrain::PathResult p = planner_.plan(layers_, start, clusters_[c].representative, budget);
+    if (p.found) {
+      costs[c] = p.cost;
+      paths[c] = std::move(p.path);
+    } else if (budget > 0 && p.expansions >= budget) {
+      ++local_budget_hits_;
+      over_budget.push_back(c);
+    }
+  }
+  int best = terrain::cheapest(costs);
+  if (best < 0 && config_.memory.enabled && !over_budget.empty()) {
+    // Beyond the paper: these may well be reachable inside the window, only farther than the
+    // budget allows; lift it (the window bounds the search) before leaving the window.
+    for (const std::size_t c : over_budget) {
+      terrain::PathResult p = planner_.plan(layers_, start, clusters_[c].representative, 0);
+      if (p.found) {
+        costs[c] = p.cost;
+        paths[c] = std::move(p.path);
+      }
+    }
+    best = terrain::cheapest(costs);
+    d.extended_budget = best >= 0;
+  }
+  if (best < 0) {
+    for (std::size_t c = 0; c < clusters_.size(); ++c) {
+      const map::Point2 p = geometry_.centre_of(clusters_[c].representative);
+      if (!excluded_as_goal(p)) unreachable_live_.push_back(p);
+    }
+    return false;
+  }
+  const terrain::FrontierCluster& cluster = clusters_[best];
+  d.kind = DecisionKind::kLocalGoal;
+  d.cluster = best;
+  d.goal_cell = cluster.representative;
+  d.goal = geometry_.centre_of(cluster.representative);
+  d.cost = costs[best];
+  std::vector<map::Point2> waypoints =
+      simplify_path(layers_, geometry_, paths[best], config_.path_simplify_tolerance_m);
+  // The robot stands in its own cell: driving to that cell's centre first is a wasted wiggle.
+  if (waypoints.size() > 1 && robot_cell && paths[best].front() == *robot_cell) {
+    waypoints.erase(waypoints.begin());
+  }
+  follower_.set_path(std::move(waypoints));
+  goal_position_ = d.goal;
+  travel_target_ = -1;
+  return true;
+}
+
+bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
+                                    const control::Pose2& robot,
+                                    std::optional<map::CellIndex> robot_cell, Decision& d) {
+  if (route_.empty()) return false;
+  const std::vector<RouteNode>& nodes = route_.nodes();
+  // Remembered frontiers outside the window (those inside are this run's clusters, just tried),
+  // not near a spot proved unreachable or visited to no avail.
+  std::vector<const RememberedFrontier*> candidates;
+  for (const RememberedFrontier& f : memory_.frontiers()) {
+    if (f.live || f.anchor < 0) continue;
+    if (unreachable_.count_near(f.position) > 0 || excluded_as_goal(f.position)) continue;
+    candidates.push_back(&f);
+  }
+  if (candidates.empty()) return false;
+
+  // Entry points: route nodes in the window that the robot can reach, priced by one Dijkstra
+  // over the window (no budget: it is bounded by the window).
+  std::vector<int> entry_nodes;
+  std::vector<map::CellIndex> entry_cells;
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    const std::optional<map::CellIndex> cell = geometry_.try_index_of(nodes[n].position);
+    if (!cell || !layers_.contains(*cell)) continue;
+    if (auto snapped = nearest_planning_node(layers_, *cell, snap_radius_cells_)) {
+      entry_nodes.push_back(static_cast<int>(n));
+      entry_cells.push_back(*snapped);
+    }
+  }
+  std::vector<int> sources;
+  std::vector<double> source_cost;
+  std::vector<double> local_cost(nodes.size(), kInf);
+  std::vector<map::CellIndex> local_cell(nodes.size());
+  if (start && !entry_cells.empty()) {
+    const terrain::PathPlanner::Pricing pricing =
+        planner_.price_all(layers_, *start, entry_cells, 0);
+    for (std::size_t k = 0; k < entry_nodes.size(); ++k) {
+      if (!std::isfinite(pricing.costs[k])) continue;
+      sources.push_back(entry_nodes[k]);
+      source_cost.push_back(pricing.costs[k]);
+      local_cost[entry_nodes[k]] = pricing.costs[k];
+      local_cell[entry_nodes[k]] = entry_cells[k];
+    }
+  }
+  if (sources.empty()) {
+    // No node reachable through the window (the robot is off the known map): the nearest node,
+    // in a straight line.
+    const int n = route_.nearest({robot.x, robot.y});
+    sources.push_back(n);
+    source_cost.push_back(distance(nodes[n].position, {robot.x, robot.y}));
+  }
+  const RouteGraph::ShortestPaths sp = route_.shortest_paths(sources, source_cost);
+
+  const RememberedFrontier* best = nullptr;
+  double best_score = kInf;
+  for (const RememberedFrontier* f : candidates) {
+    const double score = sp.dist[f->anchor] + distance(nodes[f->anchor].position, f->position);
+    if (score < best_score) {  // candidates are in id order: ties to the lower id
+      best_score = score;
+      best = f;
+    }
+  }
+  if (best == nullptr) return false;
+
+  // The route starts at an entry node; drive the window part on the planner's path to the last
+  // route node the robot can reach through the window, then node to node.
+  const std::vector<int> route = RouteGraph::route_to(sp, best->anchor);
+  std::size_t last_local = route.size();
+  for (std::size_t k = 0; k < route.size(); ++k) {
+    if (std::isfinite(local_cost[route[k]])) last_local = k;
+  }
+  std::vector<map::Point2> waypoints;
+  std::size_t next_node = 0;
+  if (last_local < route.size()) {
+    const std::vector<map::CellIndex> cells =
+        planner_.path_to(layers_, local_cell[route[last_local]]);
+    waypoints = simplify_path(layers_, geometry_, cells, config_.path_simplify_tolerance_m);
+    if (waypoints.size() > 1 && robot_cell && cells.front() == *robot_cell) {
+      waypoints.erase(waypoints.begin());
+    }
+    next_node = last_local + 1;
+  }
+  for (std::size_t k = next_node; k < route.size(); ++k) {
+    waypoints.push_back(nodes[route[k]].position);
+  }
+  if (waypoints.empty()) waypoints.push_back(nodes[best->anchor].position);
+
+  d.kind = DecisionKind::kTravel;
+  d.goal = best->position;
+  d.goal_cell = best->cell;
+  d.cost = best_score;
+  d.frontier_id = best->id;
+  follower_.set_path(std::move(waypoints));
+  travel_target_ = best->id;
+  travel_target_position_ = best->position;
+  return true;
+}
+
+}  // namespace burrow::explore

@@ -1,0 +1,201 @@
+#pragma once
+
+// The decision-making half of the explorer, independent of the storage: the terrain processes
+// over a view of the window, the paper's goal selection, the global memory (remembered frontiers,
+// route graph) and the path follower. Explorer<Storage> feeds it.
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "control/path_follower.h"
+#include "control/pose2.h"
+#include "explore/border_frontiers.h"
+#include "explore/config.h"
+#include "explore/frontier_memory.h"
+#include "explore/route_graph.h"
+#include "explore/stats.h"
+#include "map/geometry.h"
+#include "map/storage.h"
+#include "terrain/distance_transform.h"
+#include "terrain/frontiers.h"
+#include "terrain/layers.h"
+#include "terrain/obstacles.h"
+#include "terrain/planner.h"
+#include "terrain/traversability.h"
+
+namespace burrow::explore {
+
+enum class DecisionKind {
+  kWaiting,          // no map processed yet: nothing to decide on
+  kKeep,             // the current path stays (not finished, T_exp not elapsed)
+  kLocalGoal,        // the paper's rule: the cheapest reachable representative in the window
+  kTravel,           // no local goal: back along the route graph to a remembered frontier
+  kNoReachableGoal,  // no frontier reachable anywhere: the mission is over
+};
+
+std::string_view decision_name(DecisionKind kind);
+
+struct Decision {
+  DecisionKind kind = DecisionKind::kWaiting;
+  double time_s = 0.0;
+  map::CellIndex start{};      // the cell planning started from
+  map::Point2 goal{};          // local: the representative; travel: the remembered frontier
+  map::CellIndex goal_cell{};  // its cell
+  // Local: the A* cost of the path (metres plus the cost map's penalties). Travel: the route
+  // length estimate (local cost to the route graph, graph distance, and the straight line from
+  // the anchor node to the frontier).
+  double cost = 0.0;
+  int cluster = -1;      // local: index into clusters() at decision time
+  int frontier_id = -1;  // travel: RememberedFrontier::id
+  // Local goal found only after lifting the A* budget for representatives that hit it (beyond
+  // the paper: a representative in the window is not given up because of the budget alone).
+  bool extended_budget = false;
+};
+
+class ExplorationCore {
+ public:
+  // Throws std::invalid_argument for an invalid config or a geometry whose resolution is not
+  // config.terrain.resolution.
+  ExplorationCore(const ExplorerConfig& config, const map::MapGeometry& geometry);
+
+  // One terrain run over `view` (the robot window): traversability, growing, cost map, frontier
+  // detection (frontiers only in interior(), see border_frontiers.h) and clustering; then the
+  // global memory is brought up to date with the robot at `robot`.
+  template <map::MapView V>
+  void process(const V& view, const control::Pose2& robot, double time_s);
+
+  // Re-checks the remembered frontiers outside the window against the map: one none of whose
+  // cells has an unknown 4-neighbour any more (mapped from afar, e.g. by a long-range sensor) is
+  // no longer a frontier and is forgotten. is_known(c) asks the map. Returns how many.
+  template <class IsKnown>
+  std::size_t forget_closed_frontiers(IsKnown&& is_known) {
+    return memory_.remove_if([&](const RememberedFrontier& f) {
+      if (f.live) return false;
+      for (const map::CellIndex c : f.cells) {
+        if (!is_known(map::CellIndex{c.i - 1, c.j}) || !is_known(map::CellIndex{c.i + 1, c.j}) ||
+            !is_known(map::CellIndex{c.i, c.j - 1}) || !is_known(map::CellIndex{c.i, c.j + 1})) {
+          return false;
+        }
+      }
+      return true;
+    });
+  }
+
+  // Chooses a new goal when one is due: no goal yet, the path finished (and the map has changed
+  // since the last decision), or T_exp elapsed since the last decision.
+  Decision decide(const control::Pose2& robot, double time_s);
+
+  // The path follower's command (zero once the mission is over or without a path).
+  control::Twist command(const control::Pose2& robot);
+
+  // Wall times of the map update, for timings().
+  void record_map_update(double window_update_ms, double insert_ms) {
+    timings_.window_update.add(window_update_ms);
+    timings_.insert.add(insert_ms);
+  }
+
+  bool finished() const { return finished_; }
+  const ExplorerConfig& config() const { return config_; }
+  const map::MapGeometry& geometry() const { return geometry_; }
+  const terrain::TerrainLayers& layers() const { return layers_; }
+  const std::vector<terrain::FrontierCluster>& clusters() const { return clusters_; }
+  const control::PathFollower& follower() const { return follower_; }
+  // The waypoints being followed (map frame).
+  const std::vector<map::Point2>& path() const { return follower_.path(); }
+  // Every decision that chose a goal or ended the mission, in order.
+  const std::vector<Decision>& goals() const { return goals_; }
+  std::int64_t decision_count() const { return decisions_; }
+  std::int64_t terrain_runs() const { return runs_; }
+  // Representatives that could not be reached within the A* budget, summed over decisions.
+  std::int64_t local_budget_hits() const { return local_budget_hits_; }
+  // The part of the window whose layers equal those of a run over the whole map: frontiers,
+  // goals and the memory's "seen" area are restricted to it.
+  const map::CellBox& interior() const { return interior_; }
+  // Frontier cells dropped in the unreliable border ring, summed over runs.
+  std::int64_t border_frontiers_dropped() const { return border_dropped_; }
+  const FrontierMemory& memory() const { return memory_; }
+  const RouteGraph& route_graph() const { return route_; }
+  // Spots proved unreachable (remembered frontiers not reachable from their anchor).
+  const SpotList& unreachable_spots() const { return unreachable_; }
+  // Where completed paths to local goals ended; clusters near a spot with max_goal_visits visits
+  // are no longer goals.
+  const SpotList& goal_visits() const { return visits_; }
+  bool excluded_as_goal(map::Point2 p) const;
+  const StepTimings& timings() const { return timings_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static double ms(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  }
+
+  void after_run(const control::Pose2& robot, double time_s);
+  bool choose_local(map::CellIndex start, std::optional<map::CellIndex> robot_cell, Decision& d);
+  bool choose_travel(std::optional<map::CellIndex> start, const control::Pose2& robot,
+                     std::optional<map::CellIndex> robot_cell, Decision& d);
+
+  ExplorerConfig config_;
+  map::MapGeometry geometry_;
+  std::int32_t start_radius_cells_;
+  std::int32_t snap_radius_cells_;
+  std::int32_t border_margin_;
+  map::CellBox interior_{};
+
+  terrain::TerrainLayers layers_;
+  terrain::DistanceTransform edt_;
+  terrain::PathPlanner planner_;
+  std::vector<terrain::FrontierCluster> clusters_;
+  control::PathFollower follower_;
+
+  FrontierMemory memory_;
+  RouteGraph route_;
+  SpotList visits_;
+  SpotList unreachable_;
+
+  bool finished_ = false;
+  std::int64_t runs_ = 0;
+  std::int64_t decisions_ = 0;
+  std::int64_t runs_at_decision_ = -1;
+  double last_decision_s_ = 0.0;
+  DecisionKind mode_ = DecisionKind::kWaiting;  // what the current path is for
+  map::Point2 goal_position_{};
+  int travel_target_ = -1;
+  map::Point2 travel_target_position_{};
+  // Representatives of this decision's clusters that no local search reached.
+  std::vector<map::Point2> unreachable_live_;
+  std::int64_t local_budget_hits_ = 0;
+  std::int64_t border_dropped_ = 0;
+  std::vector<Decision> goals_;
+  StepTimings timings_;
+};
+
+template <map::MapView V>
+void ExplorationCore::process(const V& view, const control::Pose2& robot, double time_s) {
+  const terrain::TerrainConfig& tc = config_.terrain;
+  auto t0 = Clock::now();
+  terrain::assess_traversability(view, tc, layers_);
+  auto t1 = Clock::now();
+  timings_.traversability.add(ms(t0, t1));
+  terrain::grow_obstacles(view, tc, layers_, edt_);
+  t0 = Clock::now();
+  timings_.growing.add(ms(t1, t0));
+  terrain::build_cost_map(view, tc, layers_);
+  t1 = Clock::now();
+  timings_.cost_map.add(ms(t0, t1));
+  terrain::detect_frontiers(view, layers_);
+  interior_ = interior_of(layers_.box, border_margin_);
+  border_dropped_ += static_cast<std::int64_t>(drop_frontiers_outside(layers_, interior_));
+  t0 = Clock::now();
+  timings_.frontiers.add(ms(t1, t0));
+  clusters_ = terrain::cluster_frontiers(layers_, tc);
+  t1 = Clock::now();
+  timings_.clustering.add(ms(t0, t1));
+  ++runs_;
+  after_run(robot, time_s);
+  timings_.memory.add(ms(t1, Clock::now()));
+}
+
+}  // namespace burrow::explore

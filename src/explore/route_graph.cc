@@ -1,0 +1,160 @@
+#include "explore/route_graph.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <stdexcept>
+#include <utility>
+
+#include "explore/layer_queries.h"
+
+namespace burrow::explore {
+
+namespace {
+
+double distance(map::Point2 a, map::Point2 b) {
+  return std::hypot(b.x - a.x, b.y - a.y);
+}
+
+}  // namespace
+
+int RouteGraph::add_node(map::Point2 p) {
+  nodes_.push_back({p, {}});
+  return static_cast<int>(nodes_.size()) - 1;
+}
+
+void RouteGraph::link(int a, int b) {
+  if (a == b) return;
+  auto insert = [](std::vector<int>& links, int n) {
+    const auto it = std::lower_bound(links.begin(), links.end(), n);
+    if (it != links.end() && *it == n) return false;
+    links.insert(it, n);
+    return true;
+  };
+  if (insert(nodes_[a].links, b)) {
+    insert(nodes_[b].links, a);
+    ++edge_count_;
+  }
+}
+
+int RouteGraph::nearest(map::Point2 p) const {
+  int best = -1;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < nodes_.size(); ++k) {
+    const double dx = nodes_[k].position.x - p.x, dy = nodes_[k].position.y - p.y;
+    const double d2 = dx * dx + dy * dy;
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = static_cast<int>(k);
+    }
+  }
+  return best;
+}
+
+void RouteGraph::update(map::Point2 robot, const terrain::TerrainLayers& layers,
+                        const map::MapGeometry& geometry) {
+  if (nodes_.empty()) {
+    attached_ = add_node(robot);
+    last_clear_ = robot;
+    return;
+  }
+  const map::Point2 a = nodes_[attached_].position;
+  const double d = distance(a, robot);
+  const bool passable = segment_passable(layers, geometry, a, robot);
+  if (d <= config_.node_spacing_m && passable) {
+    last_clear_ = robot;
+    // Back at another node (a loop, or returning along the route): attach to it when it is
+    // nearer, linking the two if the straight line between them is passable.
+    const int n = nearest(robot);
+    if (n != attached_ && distance(nodes_[n].position, robot) < d &&
+        segment_passable(layers, geometry, nodes_[n].position, robot)) {
+      if (segment_passable(layers, geometry, a, nodes_[n].position)) link(attached_, n);
+      attached_ = n;
+    }
+    return;
+  }
+  // Leaving the attached node's neighbourhood: join an existing node near the robot ...
+  const int n = nearest(robot);
+  if (n != attached_ && distance(nodes_[n].position, robot) <= config_.node_spacing_m &&
+      segment_passable(layers, geometry, nodes_[n].position, robot) &&
+      segment_passable(layers, geometry, a, nodes_[n].position)) {
+    link(attached_, n);
+    attached_ = n;
+    last_clear_ = robot;
+    return;
+  }
+  // ... or lay a new one: where the robot is when the line back is passable, else at the last
+  // position from which it was (unless that is the attached node itself).
+  const double min_separation = geometry.resolution();
+  const map::Point2 p = passable || distance(last_clear_, a) < min_separation ? robot : last_clear_;
+  const int id = add_node(p);
+  link(attached_, id);  // the robot drove from the attached node to here
+  for (std::size_t m = 0; m + 1 < nodes_.size(); ++m) {
+    const auto mi = static_cast<int>(m);
+    if (mi == attached_) continue;
+    if (distance(nodes_[m].position, p) <= config_.link_radius_m &&
+        segment_on_nodes(layers, geometry, p, nodes_[m].position)) {
+      link(id, mi);
+    }
+  }
+  attached_ = id;
+  last_clear_ = robot;
+}
+
+std::vector<RouteEdge> RouteGraph::edges() const {
+  std::vector<RouteEdge> out;
+  out.reserve(edge_count_);
+  for (std::size_t a = 0; a < nodes_.size(); ++a) {
+    for (const int b : nodes_[a].links) {
+      if (static_cast<std::size_t>(b) > a) out.push_back({static_cast<int>(a), b});
+    }
+  }
+  return out;
+}
+
+RouteGraph::ShortestPaths RouteGraph::shortest_paths(std::span<const int> sources,
+                                                     std::span<const double> source_cost) const {
+  if (sources.size() != source_cost.size()) {
+    throw std::invalid_argument("RouteGraph::shortest_paths: one cost per source");
+  }
+  ShortestPaths sp;
+  sp.dist.assign(nodes_.size(), std::numeric_limits<double>::infinity());
+  sp.predecessor.assign(nodes_.size(), -1);
+  using Entry = std::pair<double, int>;  // (distance, node): ties to the lower id
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  for (std::size_t k = 0; k < sources.size(); ++k) {
+    const int s = sources[k];
+    if (s < 0 || static_cast<std::size_t>(s) >= nodes_.size()) continue;
+    if (source_cost[k] < sp.dist[s]) {
+      sp.dist[s] = source_cost[k];
+      open.push({source_cost[k], s});
+    }
+  }
+  while (!open.empty()) {
+    const auto [d, n] = open.top();
+    open.pop();
+    if (d > sp.dist[n]) continue;
+    for (const int m : nodes_[n].links) {
+      const double nd = d + distance(nodes_[n].position, nodes_[m].position);
+      if (nd < sp.dist[m]) {
+        sp.dist[m] = nd;
+        sp.predecessor[m] = n;
+        open.push({nd, m});
+      }
+    }
+  }
+  return sp;
+}
+
+std::vector<int> RouteGraph::route_to(const ShortestPaths& sp, int target) {
+  std::vector<int> route;
+  if (target < 0 || static_cast<std::size_t>(target) >= sp.dist.size() ||
+      !std::isfinite(sp.dist[target])) {
+    return route;
+  }
+  for (int n = target; n >= 0; n = sp.predecessor[n]) route.push_back(n);
+  std::reverse(route.begin(), route.end());
+  return route;
+}
+
+}  // namespace burrow::explore

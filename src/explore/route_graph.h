@@ -1,0 +1,81 @@
+#pragma once
+
+// A coarse graph of places the robot has been, for travelling back to frontiers left behind:
+// nodes about every route_node_spacing_m along the driven trajectory, edges between consecutive
+// nodes (the robot drove there) and junction links to nearby nodes whose straight line is known
+// to be traversable. Edges are straight segments the path follower can drive; their weight is
+// their length.
+
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "map/geometry.h"
+#include "terrain/layers.h"
+
+namespace burrow::explore {
+
+struct RouteNode {
+  map::Point2 position;
+  std::vector<int> links;  // neighbour node ids, ascending
+};
+
+struct RouteEdge {
+  int a = 0;
+  int b = 0;
+};
+
+struct RouteGraphConfig {
+  double node_spacing_m = 1.5;
+  double link_radius_m = 3.0;
+};
+
+class RouteGraph {
+ public:
+  explicit RouteGraph(const RouteGraphConfig& config = {}) : config_(config) {}
+
+  // The robot is at `robot` (map frame); `layers` are the terrain layers of its window, used to
+  // check straight lines. Lays a node when the robot has left the attached node's neighbourhood
+  // (farther than the spacing, or the straight line back to it is no longer passable) and links
+  // it; attaches to an existing node when the robot comes back to one.
+  void update(map::Point2 robot, const terrain::TerrainLayers& layers,
+              const map::MapGeometry& geometry);
+
+  const std::vector<RouteNode>& nodes() const { return nodes_; }
+  std::size_t edge_count() const { return edge_count_; }
+  std::vector<RouteEdge> edges() const;  // each once, a < b
+  // The node the robot was last attached to (-1 before the first update).
+  int attached() const { return attached_; }
+  bool empty() const { return nodes_.empty(); }
+
+  // Shortest distances over the graph from several sources at once: dist[n] starts at
+  // source_cost[k] for node sources[k]. Unreached nodes keep +inf and predecessor -1; the
+  // predecessor of a source is -1.
+  struct ShortestPaths {
+    std::vector<double> dist;
+    std::vector<int> predecessor;
+  };
+  ShortestPaths shortest_paths(std::span<const int> sources,
+                               std::span<const double> source_cost) const;
+
+  // Node ids from a source to `target` along the predecessors (empty when unreached).
+  static std::vector<int> route_to(const ShortestPaths& sp, int target);
+
+  // The node nearest to p (ties to the lower id), -1 for an empty graph.
+  int nearest(map::Point2 p) const;
+
+ private:
+  int add_node(map::Point2 p);
+  void link(int a, int b);
+
+  RouteGraphConfig config_;
+  std::vector<RouteNode> nodes_;
+  std::size_t edge_count_ = 0;
+  int attached_ = -1;
+  // The last robot position from which the straight line to the attached node was passable:
+  // a node laid there is linked by a segment known to be drivable.
+  map::Point2 last_clear_{};
+};
+
+}  // namespace burrow::explore

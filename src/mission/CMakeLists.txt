@@ -1,0 +1,4 @@
+# burrow::mission: a whole simulated exploration mission (the paper's Figure 2): simulator,
+# mapping, exploration, path following, and what a mission writes.
+burrow_module(mission PUBLIC burrow::sim burrow::explore burrow::io burrow::report
+              nlohmann_json::nlohmann_json)

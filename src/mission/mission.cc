@@ -1,0 +1,308 @@
+#include "mission/mission.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+#include "explore/explorer.h"
+#include "io/map_export.h"
+#include "io/map_file.h"
+#include "io/map_render.h"
+#include "io/npy.h"
+#include "io/png_image.h"
+#include "map/checksum.h"
+#include "report/report_html.h"
+#include "sim/builtin_worlds.h"
+#include "sim/ground_truth.h"
+#include "sim/localization.h"
+#include "sim/robot_motion.h"
+#include "sim/robot_profile.h"
+#include "sim/sim_sensors.h"
+
+namespace burrow::mission {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The robot's motion asks the ground truth what the floor is like.
+class GroundTruthOracle final : public sim::TerrainOracle {
+ public:
+  explicit GroundTruthOracle(const sim::GroundTruth& gt) : gt_(&gt) {}
+  map::MapGeometry geometry() const override { return gt_->geometry(); }
+  std::optional<float> floor_height(map::CellIndex c) const override {
+    return gt_->floor_height(c);
+  }
+  bool is_traversable(map::CellIndex c) const override { return gt_->is_traversable(c); }
+
+ private:
+  const sim::GroundTruth* gt_;
+};
+
+control::Pose2 pose2_of(const sensor::Pose& p) {
+  const Eigen::Vector3d x = p.rotation().col(0);
+  return {p.translation().x(), p.translation().y(), std::atan2(x.y(), x.x())};
+}
+
+sim::World make_world(const MissionConfig& c) {
+  if (sim::is_builtin_world(c.world)) return sim::make_builtin_world(c.world, c.seed);
+  if (!std::filesystem::exists(c.world)) {
+    std::string names;
+    for (const auto& n : sim::builtin_world_names()) names += (names.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("world '" + c.world + "' is neither a built-in world (" + names +
+                                ") nor a file");
+  }
+  sim::MeshLoadOptions options;
+  options.up = c.up;
+  return sim::load_world_file(c.world, options, c.start);
+}
+
+double window_half_extent(const sim::RobotProfile& p) {
+  // The window covers what the sensor sees plus a margin (capped: a 30 m lidar's full range
+  // would make every scan's processes 9 times the work for cells seen at grazing angles).
+  const double range = std::visit([](const auto& s) { return s.max_range_m; }, p.sensor);
+  return std::min(range, 10.0) + 2.0;
+}
+
+// Radius around the robot's centre inside which the sensor never sees the floor.
+double blind_radius(const sim::RobotProfile& p) {
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  // The lowest ray of a camera or the lowest beam of a lidar, degrees below the horizon.
+  const double down_deg =
+      p.sensor_pitch_deg +
+      std::visit([](const auto& s) { return s.vertical_fov_deg / 2.0; }, p.sensor);
+  if (down_deg <= 1.0) return 10.0;
+  return p.sensor_height_m / std::tan(std::min(down_deg, 89.0) * kDeg) +
+         std::abs(p.sensor_forward_m);
+}
+
+explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::RobotProfile& p) {
+  explore::ExplorerConfig e;
+  e.terrain.resolution = c.resolution;
+  e.terrain.g_max = c.g_max.value_or(p.g_max_m);
+  e.terrain.robot_radius = c.robot_radius.value_or(p.radius_m);
+  e.window.half_extent_m = window_half_extent(p);
+  e.noise = sim::noise_model(p.sensor);
+  e.surface_filter.sensor_height_m = p.sensor_height_m;
+  e.surface_filter.clearance_m = p.clearance_m;
+  e.follower.max_speed_mps = p.max_speed_mps;
+  e.follower.max_angular_radps = p.max_angular_radps;
+  e.follower.control_period_s = c.control_period_s;
+  // Room to brake from full speed at the acceleration limit, so the 1 cm tolerance holds.
+  e.follower.slow_down_distance_m =
+      std::max(e.follower.slow_down_distance_m,
+               1.2 * p.max_speed_mps * p.max_speed_mps / (2.0 * p.max_accel_mps2));
+  e.memory.enabled = c.global_memory;
+  // The sensor does not see the floor right around the robot (a level lidar's lowest beam meets
+  // it metres away); planning starts from the nearest known cell beyond that blind disc.
+  e.start_search_radius_m = std::max(e.start_search_radius_m, blind_radius(p) + 0.5);
+  return e;
+}
+
+nlohmann::json stats_json(const explore::Stats& s) {
+  return {{"mean_ms", s.mean()}, {"p95_ms", s.p95()}, {"max_ms", s.max()}, {"count", s.count()}};
+}
+
+std::string hex64(std::uint64_t v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
+  return b;
+}
+
+std::vector<std::uint8_t> read_bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void validate(const MissionConfig& c) {
+  if (!(c.max_sim_time_s > 0.0) || !std::isfinite(c.max_sim_time_s)) {
+    throw std::invalid_argument("max sim time must be a positive number of seconds");
+  }
+  if (!(c.control_period_s > 0.0 && c.control_period_s <= 0.5)) {
+    throw std::invalid_argument("control period must be in (0, 0.5] s");
+  }
+  if (!(c.coverage_period_s > 0.0)) throw std::invalid_argument("coverage period must be > 0");
+  if (c.g_max && !(*c.g_max > 0.0)) throw std::invalid_argument("g_max must be > 0");
+  if (c.robot_radius && !(*c.robot_radius >= 0.0)) {
+    throw std::invalid_argument("robot radius must be >= 0");
+  }
+}
+
+}  // namespace
+
+MissionResult run_mission(const MissionConfig& config, const std::filesystem::path& out_dir,
+                          const ProgressCallback& progress) {
+  validate(config);
+  const auto wall_start = Clock::now();
+  const sim::RobotProfile profile = sim::robot_profile(config.robot);
+  const sim::World world = make_world(config);
+
+  sim::GroundTruthConfig gtc;
+  gtc.resolution = config.resolution;
+  gtc.g_max = config.g_max.value_or(profile.g_max_m);
+  gtc.robot_radius = config.robot_radius.value_or(profile.radius_m);
+  gtc.max_step = profile.max_step_m;
+  gtc.min_headroom = profile.clearance_m;  // the same ceiling rule as the map's filter
+  gtc.start = config.start;
+  const sim::GroundTruth truth = sim::compute_ground_truth(world, gtc);
+  if (!truth.start_found() || truth.reachable_cells() == 0) {
+    throw std::invalid_argument("world '" + world.name() +
+                                "': the start pose is not on traversable floor for this robot");
+  }
+  const GroundTruthOracle oracle(truth);
+  const sim::StartPose start = config.start.value_or(world.start());
+  sim::RobotMotion motion(profile, oracle, start.x, start.y, start.yaw);
+  sim::DriftingLocalization localization(profile.drift, config.seed ^ 0x10ca112a7e0ULL,
+                                         config.perfect_localization);
+  const sim::Scanner scanner(profile.sensor);
+  const explore::ExplorerConfig ecfg = explorer_config(config, profile);
+
+  MissionResult result;
+  std::filesystem::create_directories(out_dir);
+
+  explore::with_explorer(config.storage, ecfg, [&](auto& explorer) {
+    const double scan_period = 1.0 / scanner.rate_hz();
+    const double dt = config.control_period_s;
+    double t = 0.0;
+    double next_scan = 0.0;
+    double next_coverage = 0.0;
+    std::int64_t scans = 0;
+    std::string termination = "time_limit";
+    nlohmann::json coverage_curve = nlohmann::json::array();
+    double coverage = 0.0;
+    std::int64_t explored_cells = 0;
+    std::int64_t blocked_events = 0;
+
+    auto measure_coverage = [&] {
+      explored_cells = 0;
+      truth.for_each_reachable([&](map::CellIndex c) {
+        if (explorer.map().is_known(c)) ++explored_cells;
+      });
+      coverage = static_cast<double>(explored_cells) / static_cast<double>(truth.reachable_cells());
+      coverage_curve.push_back({t, coverage});
+    };
+    auto report_progress = [&] {
+      if (progress) {
+        progress({t, config.max_sim_time_s, coverage, motion.distance_travelled(),
+                  explorer.decision_count(), explorer.map().known_cells()});
+      }
+    };
+
+    sensor::Pose estimate = localization.update(motion.body_pose());
+    while (t < config.max_sim_time_s) {
+      if (t + 1e-9 >= next_scan) {
+        const sensor::Pose true_sensor = motion.sensor_pose();
+        const sensor::Pose est_sensor = estimate * sim::sensor_mount(profile);
+        const auto cloud =
+            scanner.scan(world, true_sensor,
+                         config.seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(scans));
+        explorer.integrate(cloud, est_sensor, pose2_of(estimate), t);
+        explorer.decide(pose2_of(estimate), t);
+        ++scans;
+        next_scan += scan_period;
+        if (explorer.finished()) {
+          termination = "no_reachable_goal";
+          break;
+        }
+      }
+      if (t + 1e-9 >= next_coverage) {
+        measure_coverage();
+        report_progress();
+        next_coverage += config.coverage_period_s;
+      }
+      const control::Twist cmd = explorer.command(pose2_of(estimate));
+      const sim::StepResult step = motion.step(cmd.linear, cmd.angular, dt);
+      if (step.blocked) ++blocked_events;
+      estimate = localization.update(motion.body_pose());
+      t += dt;
+      const auto& s = motion.state();
+      result.trajectory.push_back({t, s.x, s.y, s.z, s.yaw, estimate.translation().x(),
+                                   estimate.translation().y(), pose2_of(estimate).yaw});
+      if (motion.blocked_time_s() > config.stuck_after_s) {
+        termination = "stuck";
+        break;
+      }
+    }
+    measure_coverage();
+    report_progress();
+
+    // Outputs.
+    const auto& storage = explorer.map();
+    const io::MapLayers layers = io::extract_layers(storage);
+    io::write_layers_npy(layers, out_dir / "map.npy", out_dir / "map_variance.npy");
+    io::RenderOptions ro;
+    ro.cells_per_pixel = io::cells_per_pixel_to_fit(layers.rows, layers.cols, 2048);
+    ro.pixels_per_cell =
+        std::max(1, 1024 / static_cast<int>(std::max<std::size_t>(
+                               1, std::max(layers.rows, layers.cols) /
+                                      static_cast<std::size_t>(ro.cells_per_pixel))));
+    io::RgbImage image = io::render_hillshade(layers, ro);
+    const double scale = static_cast<double>(ro.pixels_per_cell) / ro.cells_per_pixel;
+    const double r = config.resolution;
+    auto px = [&](double x, double y) {
+      return std::pair<double, double>{(x / r - layers.box.min.i) * scale,
+                                       (static_cast<double>(layers.box.max.j) - y / r) * scale};
+    };
+    for (std::size_t k = 1; k < result.trajectory.size(); k += 1) {
+      const auto [x0, y0] = px(result.trajectory[k - 1].est_x, result.trajectory[k - 1].est_y);
+      const auto [x1, y1] = px(result.trajectory[k].est_x, result.trajectory[k].est_y);
+      image.draw_line(static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1),
+                      static_cast<int>(y1), io::Rgb{230, 40, 40});
+    }
+    for (const auto& f : explorer.memory().frontiers()) {
+      const auto [x, y] = px(f.position.x, f.position.y);
+      image.fill_circle(x, y, 3.0, io::Rgb{255, 140, 0});
+    }
+    for (const auto& g : explorer.goals()) {
+      const auto [x, y] = px(g.goal.x, g.goal.y);
+      image.fill_circle(x, y, 2.0, io::Rgb{255, 255, 255});
+    }
+    io::write_png(out_dir / "map.png", image);
+    io::save_map(out_dir / "map.burrow", storage);
+    {
+      std::ofstream csv(out_dir / "trajectory.csv");
+      csv << "t,x,y,z,yaw,est_x,est_y,est_yaw\n";
+      for (const auto& s : result.trajectory) {
+        csv << s.t << ',' << s.x << ',' << s.y << ',' << s.z << ',' << s.yaw << ',' << s.est_x
+            << ',' << s.est_y << ',' << s.est_yaw << '\n';
+      }
+      if (!csv) throw std::runtime_error("cannot write " + (out_dir / "trajectory.csv").string());
+    }
+
+    const map::MemoryUsage mem = storage.memory();
+    nlohmann::json steps = nlohmann::json::object();
+    explorer.timings().for_each(
+        [&](const char* name, const explore::Stats& s) { steps[name] = stats_json(s); });
+    const double cell_area = r * r;
+    nlohmann::json& rep = result.report;
+    rep["world"] = world.name();
+    rep["robot"] = profile.name;
+    rep["storage"] = std::string(map::storage_name(config.storage));
+    rep["seed"] = config.seed;
+    rep["sim_time_s"] = t;
+    rep["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    rep["distance_m"] = motion.distance_travelled();
+    rep["explored_area_m2"] = static_cast<double>(explored_cells) * cell_area;
+    rep["reachable_area_m2"] = truth.reachable_area_m2();
+    rep["coverage"] = coverage;
+    rep["termination"] = termination;
+    rep["perfect_localization"] = config.perfect_localization;
+    rep["scans"] = scans;
+    rep["decisions"] = explorer.decision_count();
+    rep["blocked_steps"] = blocked_events;
+    rep["map"] = {{"known_cells", storage.known_cells()},
+                  {"memory_bytes", mem.bytes},
+                  {"bytes_per_known_cell", mem.bytes_per_known_cell()},
+                  {"checksum", hex64(map::content_checksum(storage))}};
+    rep["steps"] = steps;
+    rep["local_budget_hits"] = explorer.local_budget_hits();
+    rep["remembered_frontiers"] = explorer.memory().frontiers().size();
+    rep["coverage_curve"] = coverage_curve;
+    std::ofstream(out_dir / "report.json") << rep.dump(2) << "\n";
+    report::write_report_html(out_dir / "report.html", rep, read_bytes(out_dir / "map.png"));
+  });
+  return result;
+}
+
+}  // namespace burrow::mission

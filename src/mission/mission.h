@@ -1,0 +1,69 @@
+#pragma once
+
+// One simulated exploration mission: the simulator stands in for the robot (world, sensor,
+// motion, localization drift) and burrow runs on what the robot would see (mapping, terrain
+// processes, exploration, path following). Deterministic from the seed: the same config gives the
+// same map and the same report, wall-clock timings aside.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "map/storage_kind.h"
+#include "sim/mesh_loader.h"
+#include "sim/world.h"
+
+namespace burrow::mission {
+
+struct MissionConfig {
+  std::string world = "demo_tunnel";  // a built-in world name, or a mesh file
+  std::string robot = "wheeled";      // hexapod | wheeled
+  map::StorageKind storage = map::StorageKind::kTiled;
+  std::uint64_t seed = 1;
+  double max_sim_time_s = 3600.0;
+  bool perfect_localization = false;
+  double resolution = map::kDefaultResolution;
+  std::optional<double> g_max;          // default: the robot profile's
+  std::optional<double> robot_radius;   // default: the robot profile's
+  sim::UpAxis up = sim::UpAxis::kAuto;  // mesh files only
+  std::optional<sim::StartPose> start;  // default: the world's
+  double control_period_s = 0.05;
+  double coverage_period_s = 2.0;  // how often coverage is measured (sim time)
+  double stuck_after_s = 30.0;     // blocked this long while commanded: stuck
+  bool global_memory = true;       // false: the paper's local-only explorer
+};
+
+struct MissionProgress {
+  double sim_time_s = 0.0;
+  double max_sim_time_s = 0.0;
+  double coverage = 0.0;
+  double distance_m = 0.0;
+  std::int64_t decisions = 0;
+  std::size_t known_cells = 0;
+};
+
+struct TrajectorySample {
+  double t = 0.0;
+  double x = 0.0, y = 0.0, z = 0.0, yaw = 0.0;     // true pose
+  double est_x = 0.0, est_y = 0.0, est_yaw = 0.0;  // what the mapping saw
+};
+
+struct MissionResult {
+  nlohmann::json report;  // the fields of report.json
+  std::vector<TrajectorySample> trajectory;
+};
+
+using ProgressCallback = std::function<void(const MissionProgress&)>;
+
+// Runs the mission and writes its outputs into out_dir (report.json, report.html, map.npy,
+// map_variance.npy, map.png, trajectory.csv, map.burrow). Throws std::invalid_argument for a
+// bad config (unknown world or robot, out-of-range values) and std::runtime_error for a world
+// file that cannot be read.
+MissionResult run_mission(const MissionConfig& config, const std::filesystem::path& out_dir,
+                          const ProgressCallback& progress = {});
+
+}  // namespace burrow::mission

@@ -1,0 +1,77 @@
+#include "sim/localization.h"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace burrow::sim {
+namespace {
+
+void require_non_negative(double value, const char* name) {
+  if (!(std::isfinite(value) && value >= 0.0)) {
+    throw std::invalid_argument(std::string("localization drift: ") + name +
+                                " must be finite and >= 0, got " + std::to_string(value));
+  }
+}
+
+double yaw_of(const Eigen::Matrix3d& r) {
+  return std::atan2(r(1, 0), r(0, 0));
+}
+
+}  // namespace
+
+DriftingLocalization::DriftingLocalization(const LocalizationDrift& drift, std::uint64_t seed,
+                                           bool perfect)
+    : drift_(drift), perfect_(perfect), rng_(seed) {
+  require_non_negative(drift.position_per_m, "position_per_m");
+  require_non_negative(drift.yaw_per_rad, "yaw_per_rad");
+  require_non_negative(drift.yaw_per_m, "yaw_per_m");
+  require_non_negative(drift.height_per_m, "height_per_m");
+}
+
+// A standard normal from the Box-Muller transform of two 53-bit uniforms. Written out rather
+// than std::normal_distribution, whose algorithm differs between standard libraries: the same
+// seed gives the same drift everywhere.
+double DriftingLocalization::gaussian() {
+  constexpr double kScale = 1.0 / 9007199254740992.0;                    // 2^-53
+  const double u1 = (static_cast<double>(rng_() >> 11) + 1.0) * kScale;  // (0, 1]
+  const double u2 = static_cast<double>(rng_() >> 11) * kScale;          // [0, 1)
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+sensor::Pose DriftingLocalization::update(const sensor::Pose& true_pose) {
+  if (!started_) {
+    started_ = true;
+    last_true_ = true_pose;
+    estimate_ = true_pose;
+    return estimate_;
+  }
+  const double d = (true_pose.translation() - last_true_.translation()).norm();
+  const double turn = std::abs(std::remainder(
+      yaw_of(true_pose.linear()) - yaw_of(last_true_.linear()), 2.0 * std::numbers::pi));
+  last_true_ = true_pose;
+  distance_ += d;
+  turned_ += turn;
+  if (perfect_) {
+    estimate_ = true_pose;
+    return estimate_;
+  }
+  // Independent increments whose variances add up: after D metres and A radians the error has
+  // the variances documented on LocalizationDrift, whatever the step sizes.
+  const double sd = std::sqrt(d);
+  position_error_.x() += drift_.position_per_m * sd * gaussian();
+  position_error_.y() += drift_.position_per_m * sd * gaussian();
+  position_error_.z() += drift_.height_per_m * sd * gaussian();
+  const double yaw_var =
+      drift_.yaw_per_rad * drift_.yaw_per_rad * turn + drift_.yaw_per_m * drift_.yaw_per_m * d;
+  yaw_error_ += std::sqrt(yaw_var) * gaussian();
+
+  estimate_ = sensor::Pose::Identity();
+  estimate_.translation() = true_pose.translation() + position_error_;
+  estimate_.linear() = Eigen::AngleAxisd(yaw_error_, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                       true_pose.linear();
+  return estimate_;
+}
+
+}  // namespace burrow::sim

@@ -1,0 +1,54 @@
+#pragma once
+
+// The pose the mapping sees: the true pose with an error that drifts like a real tracker's (a
+// visual-inertial odometry such as the paper's T265, or ICP with wheel odometry). The error is a
+// random walk in x, y, z and yaw whose variance grows with the distance travelled and the angle
+// turned (see LocalizationDrift), so a robot that stands still does not drift.
+
+#include <cstdint>
+#include <random>
+
+#include "sensor/point_cloud.h"
+#include "sim/robot_profile.h"
+
+namespace burrow::sim {
+
+class DriftingLocalization {
+ public:
+  // `perfect` turns the drift off: the estimate is the true pose. Deterministic from the seed.
+  // Throws std::invalid_argument when a drift coefficient is negative or not finite.
+  DriftingLocalization(const LocalizationDrift& drift, std::uint64_t seed, bool perfect = false);
+
+  // Feeds the next true body pose and returns the estimate of it. The first call starts the
+  // track (the estimate is the true pose there); each later call adds the drift of the increment
+  // since the previous one: distance = the translation's length, turn = |change of yaw|. The
+  // error is applied about the robot: the estimate's position is the true one plus the position
+  // error, its orientation the true one turned about the vertical by the yaw error, so it is
+  // always a proper rigid transform.
+  sensor::Pose update(const sensor::Pose& true_pose);
+
+  // The last estimate (identity before the first update).
+  const sensor::Pose& estimate() const { return estimate_; }
+  // The current error: estimate translation - true translation, and estimate yaw - true yaw.
+  const Eigen::Vector3d& position_error() const { return position_error_; }
+  double yaw_error() const { return yaw_error_; }
+  double distance_travelled() const { return distance_; }
+  double angle_turned() const { return turned_; }
+  bool perfect() const { return perfect_; }
+
+ private:
+  double gaussian();
+
+  LocalizationDrift drift_;
+  bool perfect_;
+  std::mt19937_64 rng_;
+  bool started_ = false;
+  sensor::Pose last_true_ = sensor::Pose::Identity();
+  sensor::Pose estimate_ = sensor::Pose::Identity();
+  Eigen::Vector3d position_error_ = Eigen::Vector3d::Zero();
+  double yaw_error_ = 0.0;
+  double distance_ = 0.0;
+  double turned_ = 0.0;
+};
+
+}  // namespace burrow::sim

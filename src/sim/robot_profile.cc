@@ -1,0 +1,89 @@
+#include "sim/robot_profile.h"
+
+#include <stdexcept>
+
+namespace burrow::sim {
+
+RobotProfile hexapod_profile() {
+  RobotProfile p;
+  p.name = "hexapod";
+  // A six-legged walker of the PhantomX class: about 0.55 m across the legs when standing, so a
+  // 0.3 m circumscribed radius (exactly 4 cells at 7.5 cm, the terrain default).
+  p.radius_m = 0.3;
+  // A leg lifts about 10 cm at the paper's resolution: a height difference of more than that
+  // between neighbouring 7.5 cm cells is a step the gait cannot take.
+  p.g_max_m = 0.1;
+  // The body stands about 0.3 m tall; anything more than 1.2 m above its feet cannot touch it,
+  // and the lowest mine drifts are still well above that, so ceiling points are dropped.
+  p.clearance_m = 1.2;
+  // A tripod gait walks at 0.1-0.2 m/s; 0.15 m/s keeps the simulated missions to a sensible sim
+  // time (the paper's robot averaged far less, 46 m in 44 min, because it paused to think).
+  p.max_speed_mps = 0.15;
+  p.max_angular_radps = 0.5;  // turning on the spot takes several gait cycles
+  p.max_accel_mps2 = 0.3;     // reaches full speed within one step cycle (0.5 s)
+  p.max_angular_accel_radps2 = 1.0;
+  // The physical limit of a single step: a little above g_max so that every move between cells
+  // the traversability calls passable is also one the body can make (g_max <= max_step), while a
+  // wall or a ledge is not.
+  p.max_step_m = 0.12;
+  // The D435 sits on the front of the body, 25 cm above the feet, pitched down 20 degrees so the
+  // 58 degree vertical field of view sees the floor from 0.22 m ahead up to the horizon.
+  p.sensor_forward_m = 0.15;
+  p.sensor_height_m = 0.25;
+  p.sensor_pitch_deg = 20.0;
+  // The D435 at 320 x 192 (61 440 rays, the paper's "more than 60 000 points"), 5 Hz, with
+  // Intel's RMS depth error (see sensor::RgbdNoiseModel for the derivation of k).
+  p.sensor = RgbdCameraSpec{};
+  // The T265 visual-inertial tracker: Intel quotes a drift below 1 % of the distance travelled.
+  // A random walk whose standard deviation is 1 % of the distance at 25 m (a typical stretch
+  // between revisits of the paper's 46 m run) has 0.01 * sqrt(25) = 5 cm per sqrt(metre).
+  // Heading: a gyro scale error of about 1 % when turning and a slow visual yaw drift of about
+  // 0.6 degrees over 25 m. Height drifts a little less than x and y (gravity is observed).
+  p.drift.position_per_m = 0.05;
+  p.drift.yaw_per_rad = 0.01;
+  p.drift.yaw_per_m = 0.002;
+  p.drift.height_per_m = 0.01;
+  return p;
+}
+
+RobotProfile wheeled_profile() {
+  RobotProfile p;
+  p.name = "wheeled";
+  // A Clearpath Husky: 0.99 m x 0.67 m. The planner plans for the centre and grows obstacles by
+  // 0.5 m (half the length); the cost map keeps it further off walls when it turns.
+  p.radius_m = 0.5;
+  // 33 cm wheels roll over about 8 cm between neighbouring 7.5 cm cells without bottoming out.
+  p.g_max_m = 0.08;
+  // The robot with its lidar mast is about 0.9 m tall; 1.5 m leaves margin for noise and stays
+  // below the ceilings of mine drifts.
+  p.clearance_m = 1.5;
+  p.max_speed_mps = 1.0;      // the Husky's top speed
+  p.max_angular_radps = 1.0;  // skid steering, about half its top yaw rate for a smooth ride
+  p.max_accel_mps2 = 1.0;
+  p.max_angular_accel_radps2 = 2.0;
+  // A wheel climbs a curb of about a third of its diameter; 10 cm stays above g_max.
+  p.max_step_m = 0.1;
+  // A 16-beam lidar (VLP-16 class: +-15 degrees, 2 degrees apart) on a mast 0.6 m above the
+  // ground, level; the lowest beam meets a flat floor 2.2 m away.
+  p.sensor_forward_m = 0.0;
+  p.sensor_height_m = 0.6;
+  p.sensor_pitch_deg = 0.0;
+  p.sensor = LidarSpec{};
+  // ICP against the map plus wheel odometry drifts a few tenths of a percent of the distance:
+  // 0.2 % at 100 m for a random walk is 0.002 * sqrt(100) = 2 cm per sqrt(metre). The lidar's
+  // 360 degree view keeps the heading much better than a camera (0.5 % of a turn, 0.6 degrees
+  // over 100 m); the floor in every scan keeps the height within a few centimetres.
+  p.drift.position_per_m = 0.02;
+  p.drift.yaw_per_rad = 0.005;
+  p.drift.yaw_per_m = 0.001;
+  p.drift.height_per_m = 0.005;
+  return p;
+}
+
+RobotProfile robot_profile(const std::string& name) {
+  if (name == "hexapod") return hexapod_profile();
+  if (name == "wheeled") return wheeled_profile();
+  throw std::invalid_argument("unknown robot '" + name + "': choose hexapod or wheeled");
+}
+
+}  // namespace burrow::sim

@@ -1,0 +1,75 @@
+#pragma once
+
+// The simulated robots: size, terrain limits, speeds, sensor and localization quality. A profile
+// sets everything a mission needs to know about the robot; options on the CLI override parts.
+
+#include <string>
+#include <variant>
+
+namespace burrow::sim {
+
+// A depth camera ray-cast against the world (the paper's Intel RealSense D435).
+struct RgbdCameraSpec {
+  double horizontal_fov_deg = 87.0;
+  double vertical_fov_deg = 58.0;
+  int columns = 320;  // 320 x 192 = 61 440 rays, "at least 60 000 points"
+  int rows = 192;
+  double min_range_m = 0.2;
+  double max_range_m = 10.0;
+  double rate_hz = 5.0;
+  // Structured-light depth noise: sigma(r) = sigma0 + k r^2.
+  double sigma0_m = 0.001;
+  double k_per_m = 0.0024;
+};
+
+// A spinning 3-D lidar (16-32 beams, 360 degrees).
+struct LidarSpec {
+  int beams = 16;
+  double vertical_fov_deg = 30.0;  // symmetric about the horizon
+  int azimuth_steps = 1024;
+  double min_range_m = 0.5;
+  double max_range_m = 30.0;
+  double rate_hz = 10.0;
+  double sigma_m = 0.015;
+};
+
+using SensorSpec = std::variant<RgbdCameraSpec, LidarSpec>;
+
+// Drift of the pose the mapping sees, as a random walk growing with distance travelled and turn:
+// after D metres and A radians turned, each of the x, y errors has standard deviation
+// position_per_m * sqrt(D), the height error height_per_m * sqrt(D) and the heading error
+// sqrt(yaw_per_rad^2 A + yaw_per_m^2 D). So each coefficient is the standard deviation after one
+// metre (or radian); a random walk grows like the square root of the distance.
+struct LocalizationDrift {
+  double position_per_m = 0.01;  // metres per sqrt(metre travelled), each of x and y
+  double yaw_per_rad = 0.005;    // radians per sqrt(radian turned)
+  double yaw_per_m = 0.0005;     // radians per sqrt(metre travelled)
+  double height_per_m = 0.002;   // metres per sqrt(metre travelled)
+};
+
+struct RobotProfile {
+  std::string name;
+  double radius_m = 0.3;     // radius of the body's circumference (growing)
+  double g_max_m = 0.1;      // equation (3) threshold between neighbouring cells
+  double clearance_m = 1.5;  // points higher than this above the base are ceiling
+  double max_speed_mps = 0.2;
+  double max_angular_radps = 0.6;
+  double max_accel_mps2 = 0.5;
+  double max_angular_accel_radps2 = 2.0;
+  double max_step_m = 0.1;  // a floor step up the body can climb between cells
+  // Sensor mount on the body: ahead of the centre, above the base, pitched down.
+  double sensor_forward_m = 0.1;
+  double sensor_height_m = 0.3;
+  double sensor_pitch_deg = 20.0;
+  SensorSpec sensor = RgbdCameraSpec{};
+  LocalizationDrift drift;
+};
+
+// The paper's small walking robot with the RGB-D camera.
+RobotProfile hexapod_profile();
+// A Husky-class wheeled robot with a 16-beam lidar.
+RobotProfile wheeled_profile();
+// By name ("hexapod", "wheeled"); throws std::invalid_argument naming the choices.
+RobotProfile robot_profile(const std::string& name);
+
+}  // namespace burrow::sim

@@ -1,0 +1,158 @@
+#include "sim/sim_sensors.h"
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+namespace burrow::sim {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Standard normals in pairs from the Box-Muller transform of 53-bit uniforms: written out rather
+// than std::normal_distribution, whose algorithm differs between standard libraries, so a seed
+// gives the same cloud everywhere.
+class GaussianPairs {
+ public:
+  explicit GaussianPairs(std::uint64_t seed) : rng_(seed) {}
+  double next() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    constexpr double kScale = 1.0 / 9007199254740992.0;                    // 2^-53
+    const double u1 = (static_cast<double>(rng_() >> 11) + 1.0) * kScale;  // (0, 1]
+    const double u2 = static_cast<double>(rng_() >> 11) * kScale;          // [0, 1)
+    const double radius = std::sqrt(-2.0 * std::log(u1));
+    const double angle = 2.0 * std::numbers::pi * u2;
+    spare_ = radius * std::sin(angle);
+    has_spare_ = true;
+    return radius * std::cos(angle);
+  }
+
+ private:
+  std::mt19937_64 rng_;
+  double spare_ = 0.0;
+  bool has_spare_ = false;
+};
+
+void check(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+std::vector<Eigen::Vector3f> camera_rays(const RgbdCameraSpec& c) {
+  check(c.columns >= 1 && c.rows >= 1, "rgbd camera: columns and rows must be >= 1");
+  check(c.horizontal_fov_deg > 0.0 && c.horizontal_fov_deg < 180.0 && c.vertical_fov_deg > 0.0 &&
+            c.vertical_fov_deg < 180.0,
+        "rgbd camera: fields of view must lie in (0, 180) degrees");
+  // Image plane at x = 1: pixel centres at u = (c + 0.5) / columns in (0, 1) map to y from
+  // +tan(h/2) (left) to -tan(h/2) (right), rows likewise from the top down.
+  const double ty = std::tan(0.5 * c.horizontal_fov_deg * kDeg);
+  const double tz = std::tan(0.5 * c.vertical_fov_deg * kDeg);
+  std::vector<Eigen::Vector3f> dirs;
+  dirs.reserve(static_cast<std::size_t>(c.columns) * static_cast<std::size_t>(c.rows));
+  for (int r = 0; r < c.rows; ++r) {
+    const double z = tz * (1.0 - 2.0 * (r + 0.5) / c.rows);
+    for (int col = 0; col < c.columns; ++col) {
+      const double y = ty * (1.0 - 2.0 * (col + 0.5) / c.columns);
+      dirs.push_back(Eigen::Vector3d(1.0, y, z).normalized().cast<float>());
+    }
+  }
+  return dirs;
+}
+
+std::vector<Eigen::Vector3f> lidar_rays(const LidarSpec& l) {
+  check(l.beams >= 1 && l.azimuth_steps >= 1, "lidar: beams and azimuth_steps must be >= 1");
+  check(l.vertical_fov_deg > 0.0 && l.vertical_fov_deg <= 180.0,
+        "lidar: vertical_fov_deg must lie in (0, 180]");
+  std::vector<double> elevations(static_cast<std::size_t>(l.beams), 0.0);
+  for (int b = 0; b < l.beams && l.beams > 1; ++b) {
+    elevations[static_cast<std::size_t>(b)] =
+        (-0.5 + static_cast<double>(b) / (l.beams - 1)) * l.vertical_fov_deg * kDeg;
+  }
+  std::vector<Eigen::Vector3f> dirs;
+  dirs.reserve(static_cast<std::size_t>(l.beams) * static_cast<std::size_t>(l.azimuth_steps));
+  // Azimuth outer, beams inner: the order a spinning head fires them.
+  for (int a = 0; a < l.azimuth_steps; ++a) {
+    const double az = 2.0 * std::numbers::pi * a / l.azimuth_steps;
+    for (const double el : elevations) {
+      dirs.emplace_back(static_cast<float>(std::cos(el) * std::cos(az)),
+                        static_cast<float>(std::cos(el) * std::sin(az)),
+                        static_cast<float>(std::sin(el)));
+    }
+  }
+  return dirs;
+}
+
+}  // namespace
+
+sensor::NoiseModel noise_model(const SensorSpec& spec) {
+  if (const auto* c = std::get_if<RgbdCameraSpec>(&spec)) {
+    sensor::RgbdNoiseModel m;
+    m.sigma0_m = c->sigma0_m;
+    m.k_per_m = c->k_per_m;
+    m.min_range_m = c->min_range_m;
+    m.max_range_m = c->max_range_m;
+    return m;
+  }
+  const auto& l = std::get<LidarSpec>(spec);
+  sensor::LidarNoiseModel m;
+  m.sigma_c_m = l.sigma_m;
+  m.k = 0.0;  // the simulated lidar's noise is constant over the range
+  m.min_range_m = l.min_range_m;
+  m.max_range_m = l.max_range_m;
+  return m;
+}
+
+Scanner::Scanner(const SensorSpec& spec) : spec_(spec) {
+  if (const auto error = noise_model(spec).validation_error()) throw std::invalid_argument(*error);
+  directions_ = std::visit(
+      [](const auto& s) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(s)>, RgbdCameraSpec>) {
+          return camera_rays(s);
+        } else {
+          return lidar_rays(s);
+        }
+      },
+      spec_);
+}
+
+double Scanner::rate_hz() const {
+  return std::visit([](const auto& s) { return s.rate_hz; }, spec_);
+}
+
+sensor::PointCloud Scanner::scan(const World& world, const sensor::Pose& true_sensor_pose,
+                                 std::uint64_t seed) const {
+  const sensor::NoiseModel noise = noise_model(spec_);
+  const double min_range = noise.min_range_m();
+  const double max_range = noise.max_range_m();
+
+  const Eigen::Matrix3f rot = true_sensor_pose.linear().cast<float>();
+  std::vector<Eigen::Vector3f> world_dirs(directions_.size());
+  for (std::size_t k = 0; k < directions_.size(); ++k) world_dirs[k] = rot * directions_[k];
+  std::vector<float> distances;
+  world.raycast_fan(true_sensor_pose.translation(), world_dirs, max_range, distances);
+
+  sensor::PointCloud cloud;
+  cloud.points.reserve(directions_.size());
+  GaussianPairs gauss(seed);
+  const auto n = std::min(distances.size(), directions_.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const double r = distances[k];
+    if (!(r >= 0.0)) continue;  // no hit (negative), or NaN
+    const double measured = r + noise.sigma(r) * gauss.next();
+    if (!(measured >= min_range && measured <= max_range)) continue;
+    cloud.points.push_back(directions_[k] * static_cast<float>(measured));
+  }
+  return cloud;
+}
+
+sensor::PointCloud scan(const World& world, const SensorSpec& spec,
+                        const sensor::Pose& true_sensor_pose, std::uint64_t seed) {
+  return Scanner(spec).scan(world, true_sensor_pose, seed);
+}
+
+}  // namespace burrow::sim

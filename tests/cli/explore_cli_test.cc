@@ -1,0 +1,105 @@
+// `burrow explore` as a user runs it: outputs, determinism, and the same map on every storage.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli_helpers.h"
+
+namespace burrow::testing {
+namespace {
+
+nlohmann::json read_json(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+// report.json without the fields that measure wall-clock time.
+nlohmann::json without_wall_clock(nlohmann::json r) {
+  r.erase("wall_time_s");
+  r.erase("steps");
+  return r;
+}
+
+const char* kShortMission =
+    "explore --world demo_tunnel --robot wheeled --max-sim-time 40 --seed 3";
+
+TEST(ExploreCli, WritesEveryOutputWithTheReportFields) {
+  const auto dir = fresh_dir("explore_outputs");
+  const auto r = run_burrow(std::string(kShortMission) + " --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"report.json", "report.html", "map.npy", "map_variance.npy", "map.png",
+                        "trajectory.csv", "map.burrow"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+    EXPECT_GT(std::filesystem::file_size(dir / f), 0u) << f;
+  }
+  const auto rep = read_json(dir / "report.json");
+  for (const char* k : {"world", "robot", "storage", "seed", "sim_time_s", "wall_time_s",
+                        "distance_m", "explored_area_m2", "reachable_area_m2", "coverage",
+                        "termination", "map", "steps", "local_budget_hits", "coverage_curve"}) {
+    EXPECT_TRUE(rep.contains(k)) << k;
+  }
+  for (const char* k : {"known_cells", "memory_bytes", "bytes_per_known_cell", "checksum"}) {
+    EXPECT_TRUE(rep["map"].contains(k)) << k;
+  }
+  for (const char* step : {"insert", "window_update", "traversability", "growing", "cost_map",
+                           "frontiers", "clustering", "planning"}) {
+    ASSERT_TRUE(rep["steps"].contains(step)) << step;
+    for (const char* k : {"mean_ms", "p95_ms", "max_ms", "count"}) {
+      EXPECT_TRUE(rep["steps"][step].contains(k)) << step << " " << k;
+    }
+  }
+  EXPECT_EQ(rep["world"], "demo_tunnel");
+  EXPECT_EQ(rep["robot"], "wheeled");
+  EXPECT_EQ(rep["storage"], "tiled");
+  EXPECT_GT(rep["coverage"].get<double>(), 0.05);
+  EXPECT_LE(rep["coverage"].get<double>(), 1.0);
+  EXPECT_GT(rep["distance_m"].get<double>(), 1.0);
+  EXPECT_GT(rep["reachable_area_m2"].get<double>(), 50.0);
+  EXPECT_GT(rep["coverage_curve"].size(), 5u);
+  const std::string kinds[] = {"no_reachable_goal", "time_limit", "stuck"};
+  EXPECT_NE(std::find(std::begin(kinds), std::end(kinds), rep["termination"]), std::end(kinds));
+  const std::string csv = slurp(dir / "trajectory.csv");
+  EXPECT_EQ(csv.rfind("t,x,y,z,yaw,", 0), 0u);
+}
+
+TEST(ExploreCli, SameSeedSameReportAndEveryStorageTheSameMap) {
+  nlohmann::json first;
+  for (const char* storage : {"tiled", "tiled", "grid", "quadtree", "cached_quadtree"}) {
+    const auto dir = fresh_dir(std::string("explore_") + storage);
+    const auto r =
+        run_burrow(std::string(kShortMission) + " --storage " + storage + " --out " + dir.string());
+    ASSERT_EQ(r.exit_code, 0) << storage << ": " << r.err;
+    auto rep = without_wall_clock(read_json(dir / "report.json"));
+    if (first.is_null()) {
+      first = rep;
+      continue;
+    }
+    // Everything but the storage's own memory figures is the same mission.
+    EXPECT_EQ(rep["map"]["checksum"], first["map"]["checksum"]) << storage;
+    EXPECT_EQ(rep["map"]["known_cells"], first["map"]["known_cells"]) << storage;
+    rep["storage"] = first["storage"];
+    rep["map"]["memory_bytes"] = first["map"]["memory_bytes"];
+    rep["map"]["bytes_per_known_cell"] = first["map"]["bytes_per_known_cell"];
+    EXPECT_EQ(rep, first) << storage;
+  }
+}
+
+TEST(ExploreCli, BadOptionsAreUsageErrors) {
+  auto r = run_burrow("explore --world no_such_world --max-sim-time 5 --out /tmp/x_burrow");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no_such_world"), std::string::npos) << r.err;
+  r = run_burrow("explore --robot tank");
+  EXPECT_EQ(r.exit_code, 2);
+  r = run_burrow("explore --storage octree --max-sim-time 5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("octree"), std::string::npos) << r.err;
+  r = run_burrow("explore --max-sim-time -3");
+  EXPECT_EQ(r.exit_code, 2);
+  r = run_burrow("explore --up sideways --max-sim-time 5");
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+}  // namespace
+}  // namespace burrow::testing

@@ -1,0 +1,272 @@
+// The path follower against an ideal unicycle: every waypoint is passed within the tolerance, in
+// order; commands stay within their limits; the robot does not orbit.
+
+#include "control/path_follower.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+namespace burrow::control {
+namespace {
+
+using map::Point2;
+
+// Exact integration of a unicycle over dt at constant (v, omega).
+Pose2 integrate(const Pose2& p, const Twist& t, double dt) {
+  Pose2 q = p;
+  const double dth = t.angular * dt;
+  if (std::fabs(t.angular) < 1e-12) {
+    q.x += t.linear * dt * std::cos(p.yaw);
+    q.y += t.linear * dt * std::sin(p.yaw);
+  } else {
+    const double r = t.linear / t.angular;
+    q.x += r * (std::sin(p.yaw + dth) - std::sin(p.yaw));
+    q.y -= r * (std::cos(p.yaw + dth) - std::cos(p.yaw));
+  }
+  q.yaw = wrap_angle(p.yaw + dth);
+  return q;
+}
+
+struct DriveResult {
+  bool finished = false;
+  int steps = 0;
+  std::size_t waypoints_hit = 0;  // by the trajectory itself, in order
+  double total_rotation = 0.0;    // sum of |yaw change|
+  // Per waypoint: the yaw turned while approaching it, and the heading error (to it) at the
+  // start of the approach.
+  std::vector<double> approach_rotation;
+  std::vector<double> approach_error;
+  double max_linear = 0.0;
+  double min_linear = 0.0;
+  double max_angular = 0.0;
+};
+
+// Drives the unicycle with the follower's commands, one control period per step. The hits are
+// counted from the trajectory (not from the follower's index): waypoint m counts once a sampled
+// position comes within the tolerance of it, after waypoint m - 1 did.
+DriveResult drive(PathFollower& f, const std::vector<Point2>& path, Pose2 pose, int max_steps) {
+  f.set_path(path);
+  DriveResult run;
+  const double tol = f.config().waypoint_tolerance_m;
+  double rotation = 0.0;
+  auto error_to = [&](const Pose2& p, std::size_t m) {
+    return std::fabs(wrap_angle(std::atan2(path[m].y - p.y, path[m].x - p.x) - p.yaw));
+  };
+  double error = path.empty() ? 0.0 : error_to(pose, 0);
+  auto count_hits = [&](const Pose2& p) {
+    while (run.waypoints_hit < path.size() &&
+           std::hypot(p.x - path[run.waypoints_hit].x, p.y - path[run.waypoints_hit].y) < tol) {
+      run.approach_rotation.push_back(rotation);
+      run.approach_error.push_back(error);
+      rotation = 0.0;
+      ++run.waypoints_hit;
+      if (run.waypoints_hit < path.size()) error = error_to(p, run.waypoints_hit);
+    }
+  };
+  count_hits(pose);
+  for (; run.steps < max_steps; ++run.steps) {
+    const Twist t = f.command(pose);
+    if (f.finished()) {
+      EXPECT_EQ(t.linear, 0.0);
+      EXPECT_EQ(t.angular, 0.0);
+      run.finished = true;
+      break;
+    }
+    run.max_linear = std::max(run.max_linear, t.linear);
+    run.min_linear = std::min(run.min_linear, t.linear);
+    run.max_angular = std::max(run.max_angular, std::fabs(t.angular));
+    const double turned = std::fabs(t.angular) * f.config().control_period_s;
+    run.total_rotation += turned;
+    rotation += turned;
+    pose = integrate(pose, t, f.config().control_period_s);
+    count_hits(pose);
+  }
+  return run;
+}
+
+double path_length(const std::vector<Point2>& path, const Pose2& start) {
+  double len = 0.0;
+  Point2 prev{start.x, start.y};
+  for (const Point2& p : path) {
+    len += std::hypot(p.x - prev.x, p.y - prev.y);
+    prev = p;
+  }
+  return len;
+}
+
+// Sum of the heading changes an ideal robot needs: from the start heading to the first segment,
+// then at every bend.
+double needed_rotation(const std::vector<Point2>& path, const Pose2& start) {
+  double total = 0.0;
+  double heading = start.yaw;
+  Point2 prev{start.x, start.y};
+  for (const Point2& p : path) {
+    const double dir = std::atan2(p.y - prev.y, p.x - prev.x);
+    total += std::fabs(wrap_angle(dir - heading));
+    heading = dir;
+    prev = p;
+  }
+  return total;
+}
+
+void expect_good_run(const DriveResult& run, const std::vector<Point2>& path, const Pose2& start,
+                     const FollowerConfig& c) {
+  EXPECT_TRUE(run.finished);
+  EXPECT_EQ(run.waypoints_hit, path.size());
+  EXPECT_LE(run.max_linear, c.max_speed_mps + 1e-12);
+  EXPECT_GE(run.min_linear, 0.0);
+  EXPECT_LE(run.max_angular, c.max_angular_radps + 1e-12);
+  // No orbiting: approaching a waypoint, the robot turns at most about twice its initial heading
+  // error to it (steering towards a point off the heading curves the approach); one loop around
+  // the waypoint would add 2 pi.
+  for (std::size_t m = 0; m < run.approach_rotation.size(); ++m) {
+    EXPECT_LE(run.approach_rotation[m], 2.0 * run.approach_error[m] + 0.3)
+        << "waypoint " << m << " of " << path.size();
+  }
+  const double needed = needed_rotation(path, start);
+  EXPECT_LE(run.total_rotation, 2.0 * needed + 0.3 * static_cast<double>(path.size()));
+}
+
+TEST(PathFollower, EmptyPathIsFinishedAndStill) {
+  PathFollower f;
+  EXPECT_TRUE(f.finished());
+  const Twist t = f.command({1.0, 2.0, 0.3});
+  EXPECT_EQ(t.linear, 0.0);
+  EXPECT_EQ(t.angular, 0.0);
+}
+
+TEST(PathFollower, MergesDuplicatesAndSkipsWaypointsAlreadyReached) {
+  PathFollower f;
+  f.set_path({{0.0, 0.0}, {0.0, 0.0}, {0.005, 0.0}, {1.0, 0.0}});
+  EXPECT_EQ(f.path().size(), 3u);
+  EXPECT_EQ(f.current_waypoint(), 0u);
+  const Twist t = f.command({0.0, 0.0, 0.0});  // within 1 cm of the first two
+  EXPECT_EQ(f.current_waypoint(), 2u);
+  EXPECT_GT(t.linear, 0.0);
+  EXPECT_NEAR(t.angular, 0.0, 1e-12);
+}
+
+TEST(PathFollower, StraightDensePathIsDrivenWithoutStoppingAtEveryWaypoint) {
+  // A* paths come cell by cell: 40 waypoints 7.5 cm apart on a line.
+  FollowerConfig c;
+  PathFollower f(c);
+  std::vector<Point2> path;
+  for (int k = 1; k <= 40; ++k) path.push_back({0.075 * k, 0.0});
+  const Pose2 start{0.0, 0.0, 0.0};
+  const DriveResult run = drive(f, path, start, 100000);
+  expect_good_run(run, path, start, c);
+  // 3 m at 0.2 m/s is 15 s; stopping at every waypoint would take several times that.
+  const double time = run.steps * c.control_period_s;
+  EXPECT_LT(time, 3.0 / c.max_speed_mps + 2.0 * c.slow_down_distance_m / c.max_speed_mps + 1.0);
+}
+
+TEST(PathFollower, TurnsInPlaceForAWaypointBehind) {
+  FollowerConfig c;
+  PathFollower f(c);
+  f.set_path({{-1.0, 0.0}});
+  const Twist t = f.command({0.0, 0.0, 0.0});
+  EXPECT_EQ(t.linear, 0.0);
+  EXPECT_NEAR(std::fabs(t.angular), c.max_angular_radps, 1e-12);
+  const Pose2 start{0.0, 0.0, 0.0};
+  const std::vector<Point2> path{{-1.0, 0.0}};
+  expect_good_run(drive(f, path, start, 100000), path, start, c);
+}
+
+TEST(PathFollower, SharpBendsAndReversals) {
+  FollowerConfig c;
+  PathFollower f(c);
+  const std::vector<std::vector<Point2>> paths = {
+      {{1, 0}, {1, 1}, {0, 1}, {0, 0}},                     // square, 90 degree corners
+      {{1, 0}, {0.1, 0.3}, {1.1, 0.6}, {0.2, 0.9}},         // zig-zag, ~160 degree bends
+      {{0.5, 0}, {0, 0}, {0.5, 0}},                         // reversals
+      {{0.02, 0.0}, {0.02, 0.02}, {0.0, 0.02}, {0.0, 0.0}}  // a 2 cm square
+  };
+  const Pose2 start{0.0, 0.0, 0.0};
+  for (const auto& path : paths) {
+    const DriveResult run = drive(f, path, start, 100000);
+    expect_good_run(run, path, start, c);
+  }
+}
+
+TEST(PathFollower, FastRobotStillHitsEveryWaypointWithinTheTolerance) {
+  FollowerConfig c;
+  c.max_speed_mps = 1.5;
+  c.max_angular_radps = 1.2;
+  c.slow_down_distance_m = 0.8;
+  c.control_period_s = 0.1;
+  PathFollower f(c);
+  std::vector<Point2> path;
+  // A staircase, as an 8-connected grid path has them.
+  Point2 p{0.0, 0.0};
+  for (int k = 0; k < 30; ++k) {
+    p.x += 0.075;
+    if (k % 3 == 0) p.y += 0.075;
+    path.push_back(p);
+  }
+  const Pose2 start{0.0, 0.0, 0.4};
+  expect_good_run(drive(f, path, start, 100000), path, start, c);
+}
+
+TEST(PathFollower, RandomPathsAndStartPoses) {
+  std::mt19937_64 rng(20240607);
+  std::uniform_real_distribution<double> len(0.02, 3.0), ang(-std::numbers::pi, std::numbers::pi);
+  std::uniform_int_distribution<int> count(1, 12);
+  for (int trial = 0; trial < 40; ++trial) {
+    FollowerConfig c;
+    if (trial % 2 == 1) {
+      c.max_speed_mps = 1.0;
+      c.max_angular_radps = 1.0;
+      c.slow_down_distance_m = 0.5;
+    }
+    PathFollower f(c);
+    const Pose2 start{0.3, -0.2, ang(rng)};
+    std::vector<Point2> path;
+    Point2 p{start.x, start.y};
+    const int n = count(rng);
+    for (int k = 0; k < n; ++k) {
+      const double a = ang(rng);
+      const double l = len(rng);
+      p = {p.x + l * std::cos(a), p.y + l * std::sin(a)};
+      path.push_back(p);
+    }
+    const DriveResult run = drive(f, path, start, 200000);
+    SCOPED_TRACE(trial);
+    expect_good_run(run, path, start, c);
+    // Time: the length at a fifth of the top speed plus the turns at half the top rate is very
+    // generous; an orbiting or dithering follower exceeds it.
+    const double bound = path_length(path, start) / (0.2 * c.max_speed_mps) +
+                         needed_rotation(path, start) / (0.5 * c.max_angular_radps) + 2.0 * n;
+    EXPECT_LT(run.steps * c.control_period_s, bound);
+  }
+}
+
+TEST(PathFollower, ValidationNamesTheField) {
+  FollowerConfig c;
+  c.waypoint_tolerance_m = 0.0;
+  try {
+    PathFollower f(c);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("waypoint_tolerance_m"), std::string::npos);
+  }
+  c = {};
+  c.turn_in_place_angle_rad = 4.0;
+  EXPECT_THROW(PathFollower{c}, std::invalid_argument);
+  c = {};
+  c.control_period_s = std::nan("");
+  EXPECT_THROW(PathFollower{c}, std::invalid_argument);
+}
+
+TEST(WrapAngle, IntoHalfOpenInterval) {
+  EXPECT_DOUBLE_EQ(wrap_angle(3.0 * std::numbers::pi), std::numbers::pi);
+  EXPECT_DOUBLE_EQ(wrap_angle(-std::numbers::pi), std::numbers::pi);
+  EXPECT_NEAR(wrap_angle(2.5 * std::numbers::pi), 0.5 * std::numbers::pi, 1e-12);
+  EXPECT_NEAR(wrap_angle(-0.5), -0.5, 1e-15);
+}
+
+}  // namespace
+}  // namespace burrow::control

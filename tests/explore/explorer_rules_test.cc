@@ -1,0 +1,129 @@
+// When decisions are made (first map, path finished, T_exp), how a frontier that cannot be
+// cleared stops being chosen, and how a frontier that cannot be reached ends the mission.
+
+#include <gtest/gtest.h>
+
+#include "explore/exploration_core.h"
+#include "map/dense_grid.h"
+#include "mission.h"
+
+namespace burrow::explore::testing {
+namespace {
+
+// A known 3 m square of flat floor around the origin, unknown beyond: frontiers all round.
+map::DenseGrid square_floor(const ExplorerConfig& config) {
+  map::DenseGrid grid(map::MapGeometry(config.terrain.resolution), config.window);
+  for (int i = -15; i < 15; ++i) {
+    for (int j = -15; j < 15; ++j) grid.set({i, j}, {0.0f, 1e-4f});
+  }
+  return grid;
+}
+
+void run_once(ExplorationCore& core, map::DenseGrid& grid, const control::Pose2& robot, double t) {
+  grid.update_window(grid.geometry().index_of(robot.x, robot.y));
+  core.process(grid.view(grid.window()), robot, t);
+}
+
+// Moves an ideal robot through every waypoint of the current path.
+control::Pose2 follow_to_end(ExplorationCore& core, control::Pose2 pose) {
+  for (int guard = 0; guard < 10000 && !core.follower().finished(); ++guard) {
+    const map::Point2 w = core.path()[core.follower().current_waypoint()];
+    pose = {w.x, w.y, pose.yaw};
+    core.command(pose);
+  }
+  EXPECT_TRUE(core.follower().finished());
+  return pose;
+}
+
+TEST(DecisionRules, FirstMapThenPathFinishedOrTExp) {
+  const ExplorerConfig config = test_config();
+  map::DenseGrid grid = square_floor(config);
+  ExplorationCore core(config, grid.geometry());
+  control::Pose2 robot{0.05, 0.05, 0.0};
+  EXPECT_EQ(core.decide(robot, 0.0).kind, DecisionKind::kWaiting);
+  run_once(core, grid, robot, 0.0);
+  EXPECT_EQ(core.decide(robot, 0.0).kind, DecisionKind::kLocalGoal);
+  EXPECT_EQ(core.decision_count(), 1);
+  EXPECT_FALSE(core.follower().finished());
+  // The path is not finished: the goal stays until T_exp has elapsed ...
+  run_once(core, grid, robot, 4.0);
+  EXPECT_EQ(core.decide(robot, 7.99).kind, DecisionKind::kKeep);
+  // ... then a new one is chosen even though the path is not finished.
+  EXPECT_EQ(core.decide(robot, 8.0).kind, DecisionKind::kLocalGoal);
+  EXPECT_EQ(core.decision_count(), 2);
+  // Path finished: a new goal once the map has been processed again (not before, which would
+  // choose again from the same map on every tick).
+  robot = follow_to_end(core, robot);
+  EXPECT_EQ(core.decide(robot, 9.0).kind, DecisionKind::kKeep);
+  run_once(core, grid, robot, 9.2);
+  EXPECT_EQ(core.decide(robot, 9.2).kind, DecisionKind::kLocalGoal);
+  EXPECT_EQ(core.decision_count(), 3);
+  EXPECT_EQ(core.goals().size(), 3u);
+  EXPECT_EQ(core.timings().planning.count(), 3u);
+}
+
+TEST(DecisionRules, FrontierThatCannotBeClearedIsGivenUpAfterMaxVisits) {
+  // The map never changes (no sensor): reaching a frontier does not clear it. The explorer must
+  // not chase the same frontiers for ever.
+  ExplorerConfig config = test_config();
+  config.max_goal_visits = 2;
+  map::DenseGrid grid = square_floor(config);
+  ExplorationCore core(config, grid.geometry());
+  control::Pose2 robot{0.05, 0.05, 0.0};
+  double t = 0.0;
+  int local_goals = 0;
+  for (int step = 0; step < 500 && !core.finished(); ++step) {
+    run_once(core, grid, robot, t);
+    const Decision d = core.decide(robot, t);
+    if (d.kind == DecisionKind::kLocalGoal) {
+      ++local_goals;
+      robot = follow_to_end(core, robot);
+    }
+    t += 0.2;
+  }
+  ASSERT_TRUE(core.finished());
+  EXPECT_EQ(core.goals().back().kind, DecisionKind::kNoReachableGoal);
+  // Each spot was visited at most max_goal_visits times, and the frontiers were all given up.
+  for (const Decision& d : core.goals()) {
+    if (d.kind != DecisionKind::kLocalGoal) continue;
+    EXPECT_LE(core.goal_visits().count_near(d.goal), config.max_goal_visits);
+    EXPECT_TRUE(core.excluded_as_goal(d.goal));
+  }
+  EXPECT_GT(local_goals, 4);
+  EXPECT_LT(local_goals, 200);
+}
+
+TEST(DecisionRules, UnreachableFrontierIsTriedOnceThenTheMissionEnds) {
+  // A corridor with a side room behind a low wall: the sensor sees into the room (and its
+  // unknown far end), the robot cannot get in. After the corridor, the explorer goes back to the
+  // room's frontier, finds it unreachable from there, and ends: no frontier reachable anywhere.
+  GridWorld world(0.1, CellBox{{-20, -20}, {140, 80}});
+  world.add_floor(0.0, 0.0, 10.0, 1.2);
+  world.add_low_wall(4.0, 1.2, 6.0, 1.4);
+  world.add_floor(4.0, 1.4, 6.0, 6.0);
+  const ExplorerConfig config = test_config();
+  Explorer<map::DenseGrid> ex(config);
+  const MissionLog log = run_mission(ex, world, {1.0, 0.6, 0.0}, MissionOptions{});
+  ASSERT_TRUE(log.finished);
+  EXPECT_EQ(log.decisions.back().kind, DecisionKind::kNoReachableGoal);
+  EXPECT_GT(ex.core().unreachable_spots().spots().size(), 0u);
+  bool travelled = false;
+  for (const Decision& d : log.decisions) travelled = travelled || d.kind == DecisionKind::kTravel;
+  EXPECT_TRUE(travelled);
+  // Frontiers remain (the room's far end), but none the robot can reach.
+  const control::Pose2 end = log.trajectory.back();
+  const MapFrontiers mf =
+      brute_force_frontiers(to_grid(ex.map()), config.terrain.g_max, config.terrain.robot_radius,
+                            ex.map().geometry().index_of(end.x, end.y), 1.0);
+  EXPECT_GT(mf.frontiers.size(), 0u);
+  EXPECT_EQ(mf.reachable, 0u);
+  // The whole corridor is mapped.
+  for (double x = 0.05; x < 10.0; x += 0.1) {
+    for (double y = 0.05; y < 1.2; y += 0.1) {
+      EXPECT_TRUE(ex.map().is_known(ex.map().geometry().index_of(x, y))) << x << " " << y;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace burrow::explore::testing

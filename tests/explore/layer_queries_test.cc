@@ -1,0 +1,205 @@
+// Segment traversal, node search and path shortening against brute force.
+
+#include "explore/layer_queries.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <set>
+
+#include "terrain/planner.h"
+
+namespace burrow::explore {
+namespace {
+
+using map::CellBox;
+using map::CellIndex;
+using map::Point2;
+
+// Layers over `box` with the given planning nodes (grown traversable), cost 0 on nodes.
+terrain::TerrainLayers make_layers(const CellBox& box, const std::vector<std::uint8_t>& node) {
+  terrain::TerrainLayers L;
+  L.box = box;
+  L.traversable.assign(L.cells(), terrain::kTraversable);
+  L.grown.resize(L.cells());
+  L.cost.resize(L.cells());
+  L.distance.assign(L.cells(), 1.0f);
+  L.frontier.assign(L.cells(), 0);
+  for (std::size_t k = 0; k < L.cells(); ++k) {
+    L.grown[k] = node[k] ? terrain::kTraversable : terrain::kUntraversable;
+    L.cost[k] = node[k] ? 0.0f : std::nanf("");
+  }
+  return L;
+}
+
+std::vector<CellIndex> cells_on(const map::MapGeometry& g, Point2 a, Point2 b) {
+  std::vector<CellIndex> out;
+  for_each_cell_on_segment(g, a, b, [&](CellIndex c) {
+    out.push_back(c);
+    return true;
+  });
+  return out;
+}
+
+TEST(SegmentCells, CoversEverySampledPointInOrder) {
+  const map::MapGeometry g(0.1);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int trial = 0; trial < 300; ++trial) {
+    const Point2 a{u(rng), u(rng)};
+    const Point2 b = trial % 3 == 0 ? Point2{a.x + 0.03, a.y - 0.02} : Point2{u(rng), u(rng)};
+    const std::vector<CellIndex> cells = cells_on(g, a, b);
+    ASSERT_FALSE(cells.empty());
+    EXPECT_EQ(cells.front(), g.index_of(a));
+    EXPECT_EQ(cells.back(), g.index_of(b));
+    const std::set<CellIndex> visited(cells.begin(), cells.end());
+    for (int s = 0; s <= 4000; ++s) {
+      const double t = s / 4000.0;
+      EXPECT_TRUE(visited.count(g.index_of(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y))))
+          << trial << " " << t;
+    }
+    for (std::size_t k = 1; k < cells.size(); ++k) {
+      EXPECT_LE(std::abs(cells[k].i - cells[k - 1].i), 1);
+      EXPECT_LE(std::abs(cells[k].j - cells[k - 1].j), 1);
+    }
+    // No cell far from the segment: at most one more than a 4-connected walk needs.
+    const CellIndex s0 = g.index_of(a), s1 = g.index_of(b);
+    EXPECT_LE(cells.size(),
+              static_cast<std::size_t>(std::abs(s1.i - s0.i) + std::abs(s1.j - s0.j) + 2));
+  }
+}
+
+TEST(SegmentCells, ThroughCornersVisitsBothSideCells) {
+  const map::MapGeometry g(0.1);
+  const std::vector<CellIndex> cells = cells_on(g, g.centre_of({0, 0}), g.centre_of({3, 3}));
+  const std::vector<CellIndex> expected = {{0, 0}, {1, 0}, {0, 1}, {1, 1}, {2, 1},
+                                           {1, 2}, {2, 2}, {3, 2}, {2, 3}, {3, 3}};
+  EXPECT_EQ(cells, expected);
+  int calls = 0;
+  EXPECT_FALSE(for_each_cell_on_segment(g, g.centre_of({0, 0}), g.centre_of({5, 0}),
+                                        [&](CellIndex) { return ++calls < 3; }));
+  EXPECT_EQ(calls, 3);
+}
+
+TEST(NearestPlanningNode, MatchesBruteForce) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const CellBox box{{-10, -7}, {15, 20}};
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<std::uint8_t> node(static_cast<std::size_t>(box.cells()));
+    for (auto& n : node) n = u(rng) < 0.05 ? 1 : 0;
+    const terrain::TerrainLayers L = make_layers(box, node);
+    const CellIndex q{static_cast<int>(u(rng) * 30) - 12, static_cast<int>(u(rng) * 30) - 8};
+    const int radius = static_cast<int>(u(rng) * 8);
+    std::optional<CellIndex> want;
+    std::int64_t best = -1;
+    for (std::int32_t i = box.min.i; i < box.max.i; ++i) {
+      for (std::int32_t j = box.min.j; j < box.max.j; ++j) {
+        if (!node[L.offset({i, j})]) continue;
+        const std::int64_t d2 =
+            std::int64_t{i - q.i} * (i - q.i) + std::int64_t{j - q.j} * (j - q.j);
+        if (d2 > std::int64_t{radius} * radius) continue;
+        if (best < 0 || d2 < best) {
+          best = d2;
+          want = CellIndex{i, j};
+        }
+      }
+    }
+    EXPECT_EQ(nearest_planning_node(L, q, radius), want) << trial;
+  }
+}
+
+double distance_to_segment(Point2 p, Point2 a, Point2 b) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double t =
+      std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / (dx * dx + dy * dy), 0.0, 1.0);
+  return std::hypot(p.x - a.x - t * dx, p.y - a.y - t * dy);
+}
+
+TEST(SimplifyPath, KeepsEndsStaysCloseAndOnNodes) {
+  const map::MapGeometry g(0.1);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const CellBox box{{0, 0}, {60, 60}};
+  int simplified = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<std::uint8_t> node(static_cast<std::size_t>(box.cells()), 1);
+    // Rectangular obstacles.
+    for (int r = 0; r < 8; ++r) {
+      const int i0 = static_cast<int>(u(rng) * 55), j0 = static_cast<int>(u(rng) * 55);
+      const int h = 1 + static_cast<int>(u(rng) * 12), w = 1 + static_cast<int>(u(rng) * 12);
+      for (int i = i0; i < std::min(60, i0 + h); ++i) {
+        for (int j = j0; j < std::min(60, j0 + w); ++j) node[i * 60 + j] = 0;
+      }
+    }
+    terrain::TerrainConfig tc;
+    tc.resolution = 0.1;
+    const terrain::TerrainLayers L = make_layers(box, node);
+    terrain::PathPlanner planner(tc);
+    const CellIndex s{static_cast<int>(u(rng) * 60), static_cast<int>(u(rng) * 60)};
+    const CellIndex t{static_cast<int>(u(rng) * 60), static_cast<int>(u(rng) * 60)};
+    const terrain::PathResult p = planner.plan(L, s, t, 0);
+    if (!p.found || p.path.size() < 3) continue;
+    const double tol = trial % 2 ? 0.04 : 0.12;
+    const std::vector<Point2> w = simplify_path(L, g, p.path, tol);
+    ASSERT_GE(w.size(), 2u);
+    simplified += w.size() < p.path.size() ? 1 : 0;
+    // Kept points are path cells, in order, ends included.
+    std::size_t k = 0;
+    std::vector<std::size_t> kept;
+    for (const Point2& q : w) {
+      while (k < p.path.size() && !(g.index_of(q) == p.path[k])) ++k;
+      ASSERT_LT(k, p.path.size());
+      kept.push_back(k);
+    }
+    EXPECT_EQ(kept.front(), 0u);
+    EXPECT_EQ(kept.back(), p.path.size() - 1);
+    for (std::size_t m = 1; m < kept.size(); ++m) {
+      const Point2 a = g.centre_of(p.path[kept[m - 1]]), b = g.centre_of(p.path[kept[m]]);
+      for (std::size_t q = kept[m - 1] + 1; q < kept[m]; ++q) {
+        EXPECT_LE(distance_to_segment(g.centre_of(p.path[q]), a, b), tol + 1e-12);
+      }
+      // Dense samples of the straight line stay on nodes.
+      for (int s2 = 0; s2 <= 200; ++s2) {
+        const double f = s2 / 200.0;
+        const CellIndex c = g.index_of(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y));
+        EXPECT_TRUE(L.contains(c) && node[L.offset(c)]) << trial;
+      }
+    }
+  }
+  EXPECT_GT(simplified, 10);
+}
+
+TEST(SimplifyPath, StaircaseOnOpenFloorBecomesOneSegmentAndZeroToleranceKeepsAll) {
+  const map::MapGeometry g(0.1);
+  const CellBox box{{0, 0}, {40, 40}};
+  const terrain::TerrainLayers L =
+      make_layers(box, std::vector<std::uint8_t>(static_cast<std::size_t>(box.cells()), 1));
+  std::vector<CellIndex> path;
+  CellIndex c{2, 2};
+  for (int k = 0; k < 30; ++k) {
+    path.push_back(c);
+    c = k % 3 == 0 ? CellIndex{c.i + 1, c.j + 1} : CellIndex{c.i + 1, c.j};
+  }
+  EXPECT_EQ(simplify_path(L, g, path, 0.08).size(), 2u);
+  EXPECT_EQ(simplify_path(L, g, path, 0.0).size(), path.size());
+}
+
+TEST(Segments, PassableAllowsUnknownOnNodesDoesNot) {
+  const map::MapGeometry g(0.1);
+  const CellBox box{{0, 0}, {20, 20}};
+  std::vector<std::uint8_t> node(static_cast<std::size_t>(box.cells()), 1);
+  terrain::TerrainLayers L = make_layers(box, node);
+  L.grown[L.offset({5, 5})] = terrain::kUnknown;
+  const Point2 a = g.centre_of({5, 0}), b = g.centre_of({5, 15});
+  EXPECT_TRUE(segment_passable(L, g, a, b));
+  EXPECT_FALSE(segment_on_nodes(L, g, a, b));
+  L.grown[L.offset({5, 7})] = terrain::kUntraversable;
+  EXPECT_FALSE(segment_passable(L, g, a, b));
+  // Outside the box: passable (the ground the robot just drove), not on nodes.
+  EXPECT_TRUE(segment_passable(L, g, g.centre_of({1, 1}), g.centre_of({1, -5})));
+  EXPECT_FALSE(segment_on_nodes(L, g, g.centre_of({1, 1}), g.centre_of({1, -5})));
+}
+
+}  // namespace
+}  // namespace burrow::explore

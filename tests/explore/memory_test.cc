@@ -1,0 +1,257 @@
+// The global memory's pieces: the route graph laid along a driven trajectory, its shortest
+// paths against brute force, the remembered frontiers, and the small accumulators.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "explore/config.h"
+#include "explore/frontier_memory.h"
+#include "explore/layer_queries.h"
+#include "explore/route_graph.h"
+#include "explore/stats.h"
+
+namespace burrow::explore {
+namespace {
+
+using map::CellBox;
+using map::CellIndex;
+using map::Point2;
+
+// Open floor at 0.1 m with untraversable cells where `wall(c)`.
+template <class Wall>
+terrain::TerrainLayers floor_layers(const CellBox& box, Wall wall) {
+  terrain::TerrainLayers L;
+  L.box = box;
+  L.traversable.assign(L.cells(), terrain::kTraversable);
+  L.grown.assign(L.cells(), terrain::kTraversable);
+  L.cost.assign(L.cells(), 0.0f);
+  L.distance.assign(L.cells(), 1.0f);
+  L.frontier.assign(L.cells(), 0);
+  for (std::size_t k = 0; k < L.cells(); ++k) {
+    if (wall(L.cell_at(k))) L.grown[k] = terrain::kUntraversable;
+  }
+  return L;
+}
+
+double dist(Point2 a, Point2 b) {
+  return std::hypot(a.x - b.x, a.y - b.y);
+}
+
+// Drives from a to b in 5 cm steps, updating the graph at every step.
+void drive(RouteGraph& graph, const terrain::TerrainLayers& L, const map::MapGeometry& g, Point2 a,
+           Point2 b) {
+  const int steps = static_cast<int>(std::ceil(dist(a, b) / 0.05));
+  for (int s = 0; s <= steps; ++s) {
+    const double t = static_cast<double>(s) / steps;
+    graph.update({a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)}, L, g);
+  }
+}
+
+TEST(RouteGraph, NodesAlongAStraightDriveAreChained) {
+  const map::MapGeometry g(0.1);
+  const auto L = floor_layers(CellBox{{-50, -50}, {200, 200}}, [](CellIndex) { return false; });
+  RouteGraph graph(RouteGraphConfig{1.5, 3.0});
+  drive(graph, L, g, {1.0, 1.0}, {13.0, 1.0});
+  const auto& nodes = graph.nodes();
+  ASSERT_GE(nodes.size(), 8u);
+  EXPECT_LE(nodes.size(), 10u);
+  for (std::size_t k = 1; k < nodes.size(); ++k) {
+    EXPECT_LE(dist(nodes[k].position, nodes[k - 1].position), 1.5 + 0.05 + 1e-9);
+    EXPECT_TRUE(std::count(nodes[k].links.begin(), nodes[k].links.end(), static_cast<int>(k - 1)));
+  }
+  EXPECT_EQ(graph.attached(), static_cast<int>(nodes.size()) - 1);
+}
+
+TEST(RouteGraph, LoopClosesAndWallsAreNotCrossed) {
+  const map::MapGeometry g(0.1);
+  // Two parallel corridors along x separated by a wall at j in [18, 22), joined at x > 9 m.
+  const auto L = floor_layers(CellBox{{-50, -50}, {200, 200}},
+                              [](CellIndex c) { return c.j >= 18 && c.j < 22 && c.i < 90; });
+  RouteGraph graph(RouteGraphConfig{1.5, 3.0});
+  drive(graph, L, g, {0.5, 1.0}, {9.5, 1.0});
+  drive(graph, L, g, {9.5, 1.0}, {9.5, 3.0});
+  drive(graph, L, g, {9.5, 3.0}, {0.5, 3.0});
+  drive(graph, L, g, {0.5, 3.0}, {9.5, 3.0});  // back along the second corridor
+  // No edge crosses the wall (checked by dense sampling).
+  for (const RouteEdge& e : graph.edges()) {
+    const Point2 a = graph.nodes()[e.a].position, b = graph.nodes()[e.b].position;
+    for (int s = 0; s <= 100; ++s) {
+      const double t = s / 100.0;
+      const CellIndex c = g.index_of(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
+      EXPECT_NE(L.grown[L.offset(c)], terrain::kUntraversable);
+    }
+  }
+  // Driving back over the second corridor reused its nodes instead of laying new ones.
+  const std::size_t before = graph.nodes().size();
+  drive(graph, L, g, {9.5, 3.0}, {0.5, 3.0});
+  EXPECT_EQ(graph.nodes().size(), before);
+  // Connected: every node reachable from node 0.
+  const std::vector<int> src{0};
+  const std::vector<double> cost{0.0};
+  const auto sp = graph.shortest_paths(src, cost);
+  for (const double d : sp.dist) EXPECT_TRUE(std::isfinite(d));
+}
+
+TEST(RouteGraph, ShortestPathsMatchBellmanFord) {
+  const map::MapGeometry g(0.1);
+  const auto L = floor_layers(CellBox{{-50, -50}, {200, 200}},
+                              [](CellIndex c) { return c.i >= 40 && c.i < 44 && c.j < 120; });
+  RouteGraph graph(RouteGraphConfig{1.0, 2.5});
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(0.5, 14.0);
+  Point2 p{1.0, 1.0};
+  for (int k = 0; k < 12; ++k) {
+    Point2 q{u(rng), u(rng)};
+    // Stay off the wall: go around its open end when crossing x = 4 m.
+    if ((p.x < 4.0) != (q.x < 4.0)) {
+      drive(graph, L, g, p, {p.x, 13.0});
+      drive(graph, L, g, {p.x, 13.0}, {q.x, 13.0});
+      p = {q.x, 13.0};
+    }
+    drive(graph, L, g, p, q);
+    p = q;
+  }
+  const auto& nodes = graph.nodes();
+  ASSERT_GT(nodes.size(), 20u);
+  const std::vector<int> src{0, static_cast<int>(nodes.size()) / 2};
+  const std::vector<double> cost{0.3, 1.7};
+  const auto sp = graph.shortest_paths(src, cost);
+  std::vector<double> ref(nodes.size(), std::numeric_limits<double>::infinity());
+  ref[src[0]] = cost[0];
+  ref[src[1]] = std::min(ref[src[1]], cost[1]);
+  for (std::size_t round = 0; round < nodes.size(); ++round) {
+    for (const RouteEdge& e : graph.edges()) {
+      const double w = dist(nodes[e.a].position, nodes[e.b].position);
+      ref[e.b] = std::min(ref[e.b], ref[e.a] + w);
+      ref[e.a] = std::min(ref[e.a], ref[e.b] + w);
+    }
+  }
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    EXPECT_NEAR(sp.dist[n], ref[n], 1e-9) << n;
+    // The route's length plus its source cost is the distance.
+    const std::vector<int> route = RouteGraph::route_to(sp, static_cast<int>(n));
+    ASSERT_FALSE(route.empty());
+    EXPECT_EQ(route.back(), static_cast<int>(n));
+    double len = route.front() == src[0] ? cost[0] : cost[1];
+    ASSERT_TRUE(route.front() == src[0] || route.front() == src[1]);
+    for (std::size_t k = 1; k < route.size(); ++k) {
+      len += dist(nodes[route[k - 1]].position, nodes[route[k]].position);
+    }
+    EXPECT_NEAR(len, sp.dist[n], 1e-9);
+  }
+}
+
+terrain::FrontierCluster cluster_at(CellIndex c) {
+  terrain::FrontierCluster f;
+  f.representative = c;
+  f.cells = {c};
+  return f;
+}
+
+TEST(FrontierMemory, ReplacesInsideTheWindowKeepsOutside) {
+  const map::MapGeometry g(0.1);
+  FrontierMemory memory(1.0);
+  const std::vector<Point2> nodes{{0.0, 0.0}, {5.0, 5.0}, {5.5, 5.0}};
+  const CellBox window_a{{-20, -20}, {80, 80}};
+  std::vector<terrain::FrontierCluster> clusters{cluster_at({10, 10}), cluster_at({50, 50})};
+  memory.update(window_a, clusters, g, 0, nodes, 1.0);
+  ASSERT_EQ(memory.frontiers().size(), 2u);
+  EXPECT_TRUE(memory.frontiers()[0].live);
+  EXPECT_EQ(memory.frontiers()[1].anchor, 0);
+
+  // The window moves: (10, 10) is left behind; (50, 50) is seen again 0.3 m away from node 1.
+  const CellBox window_b{{30, 30}, {130, 130}};
+  clusters = {cluster_at({53, 50}), cluster_at({100, 100})};
+  memory.update(window_b, clusters, g, 1, nodes, 2.0);
+  ASSERT_EQ(memory.frontiers().size(), 3u);
+  const RememberedFrontier* left = memory.find(0);
+  ASSERT_NE(left, nullptr);
+  EXPECT_FALSE(left->live);
+  EXPECT_EQ(left->cell, (CellIndex{10, 10}));
+  const RememberedFrontier* again = memory.find(1);
+  ASSERT_NE(again, nullptr);
+  EXPECT_EQ(again->cell, (CellIndex{53, 50}));
+  EXPECT_EQ(again->anchor, 1);  // node 1 is nearer than node 0
+  EXPECT_EQ(again->first_seen_s, 1.0);
+  EXPECT_EQ(again->last_seen_s, 2.0);
+  EXPECT_EQ(memory.find(2)->anchor, 1);
+
+  // Seen from a node farther away: the nearer anchor stays.
+  clusters = {cluster_at({53, 50})};
+  memory.update(window_b, clusters, g, 0, nodes, 3.0);
+  EXPECT_EQ(memory.find(1)->anchor, 1);
+  // Explored: gone from the window, gone from the memory; the one outside stays.
+  memory.update(window_b, {}, g, 2, nodes, 4.0);
+  ASSERT_EQ(memory.frontiers().size(), 1u);
+  EXPECT_EQ(memory.frontiers()[0].id, 0);
+  EXPECT_TRUE(memory.remove(0));
+  EXPECT_FALSE(memory.remove(0));
+  EXPECT_TRUE(memory.frontiers().empty());
+}
+
+TEST(SpotList, CountsVisitsWithinTheRadius) {
+  SpotList spots(0.5);
+  EXPECT_EQ(spots.add({0.0, 0.0}), 1);
+  EXPECT_EQ(spots.add({0.3, 0.0}), 2);
+  EXPECT_EQ(spots.add({2.0, 0.0}), 1);
+  EXPECT_EQ(spots.count_near({0.1, 0.1}), 2);
+  EXPECT_EQ(spots.count_near({1.2, 0.0}), 0);
+  EXPECT_EQ(spots.spots().size(), 2u);
+}
+
+TEST(Stats, MeanMaxAndNearestRankPercentile) {
+  Stats s;
+  EXPECT_EQ(s.count(), 0u);
+  EXPECT_EQ(s.mean(), 0.0);
+  EXPECT_EQ(s.p95(), 0.0);
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(0.0, 10.0);
+  std::vector<double> v;
+  for (int k = 0; k < 137; ++k) {
+    v.push_back(u(rng));
+    s.add(v.back());
+  }
+  std::vector<double> sorted = v;
+  std::sort(sorted.begin(), sorted.end());
+  double sum = 0.0;
+  for (const double x : v) sum += x;
+  EXPECT_EQ(s.count(), 137u);
+  EXPECT_NEAR(s.mean(), sum / 137.0, 1e-12);
+  EXPECT_EQ(s.max(), sorted.back());
+  EXPECT_EQ(s.p95(), sorted[static_cast<std::size_t>(std::ceil(0.95 * 137)) - 1]);
+  EXPECT_EQ(s.percentile(1.0), sorted.back());
+  Stats one;
+  one.add(-2.0);
+  EXPECT_EQ(one.max(), -2.0);
+  EXPECT_EQ(one.p95(), -2.0);
+}
+
+TEST(ExplorerConfig, ValidationNamesTheField) {
+  ExplorerConfig c;
+  EXPECT_NO_THROW(validate(c));
+  c.exploration_period_s = 0.0;
+  try {
+    validate(c);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("exploration_period_s"), std::string::npos);
+  }
+  c = {};
+  c.memory.route_node_spacing_m = -1.0;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c = {};
+  c.follower.waypoint_tolerance_m = 0.0;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c = {};
+  c.terrain.max_expansions = -1;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c = {};
+  c.max_goal_visits = 0;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace burrow::explore

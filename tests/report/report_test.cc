@@ -1,0 +1,354 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "io/png_image.h"
+#include "report/report_html.h"
+
+namespace burrow::report {
+namespace {
+
+using nlohmann::json;
+
+// A fresh directory per test, removed afterwards.
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = std::filesystem::path(::testing::TempDir()) /
+            (std::string("burrow_report_") + info->name() + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::uint8_t> read_binary(const std::filesystem::path& p) {
+  const std::string s = read_text(p);
+  return {s.begin(), s.end()};
+}
+
+std::size_t count_of(const std::string& hay, const std::string& needle) {
+  std::size_t n = 0;
+  for (std::size_t at = hay.find(needle); at != std::string::npos; at = hay.find(needle, at + 1))
+    ++n;
+  return n;
+}
+
+// A mission as `burrow explore` reports it; the curve rises like 1 - exp(-t / 150).
+json sample_report(int curve_points = 50) {
+  json r;
+  r["world"] = "network";
+  r["robot"] = "wheeled";
+  r["storage"] = "tiled";
+  r["seed"] = 42;
+  r["termination"] = "no_reachable_goal";
+  r["sim_time_s"] = 754.2;
+  r["wall_time_s"] = 48.3;
+  r["distance_m"] = 1234.5;
+  r["explored_area_m2"] = 3210.4;
+  r["reachable_area_m2"] = 3231.6;
+  r["coverage"] = 0.9934;
+  r["local_budget_hits"] = 7;
+  r["map"] = {{"known_cells", 1234567},
+              {"memory_bytes", 10485760},
+              {"bytes_per_known_cell", 8.49},
+              {"checksum", 0x123456789abcdef0ULL}};
+  r["steps"] = {
+      {"insert", {{"mean_ms", 1.25}, {"p95_ms", 2.5}, {"max_ms", 9.75}, {"count", 3771}}},
+      {"traversability", {{"mean_ms", 4.5}, {"p95_ms", 6.0}, {"max_ms", 7.0}, {"count", 3771}}},
+      {"planning", {{"mean_ms", 30.0}, {"p95_ms", 55.0}, {"max_ms", 140.0}, {"count", 95}}},
+      {"frontiers", {{"mean_ms", 0.042}, {"p95_ms", 0.08}, {"max_ms", 0.3}, {"count", 3771}}},
+  };
+  json curve = json::array();
+  for (int k = 0; k < curve_points; ++k) {
+    const double t = 754.2 * k / (curve_points - 1);
+    curve.push_back({t, 0.9934 * (1.0 - std::exp(-t / 150.0)) / (1.0 - std::exp(-754.2 / 150.0))});
+  }
+  r["coverage_curve"] = curve;
+  return r;
+}
+
+// A map picture with colours the page itself never uses: a magenta and teal checkerboard.
+std::vector<std::uint8_t> sample_png(const std::filesystem::path& dir, int w = 320, int h = 200) {
+  io::RgbImage img(w, h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      img.put(x, y, ((x / 20) + (y / 20)) % 2 == 0 ? io::Rgb{255, 0, 255} : io::Rgb{0, 160, 140});
+    }
+  }
+  io::write_png(dir / "map.png", img);
+  return read_binary(dir / "map.png");
+}
+
+// The value of attribute `attr` of the element with id `id`.
+std::string attribute_of(const std::string& html, const std::string& id, const std::string& attr) {
+  const std::size_t at = html.find("id=\"" + id + "\"");
+  if (at == std::string::npos) return "";
+  const std::size_t open = html.rfind('<', at);
+  const std::size_t close = html.find('>', at);
+  const std::string tag = html.substr(open, close - open);
+  const std::size_t a = tag.find(" " + attr + "=\"");
+  if (a == std::string::npos) return "";
+  const std::size_t v = a + attr.size() + 3;
+  return tag.substr(v, tag.find('"', v) - v);
+}
+
+TEST(Base64, Rfc4648Vectors) {
+  auto enc = [](const std::string& s) {
+    return base64_encode(std::span(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()));
+  };
+  EXPECT_EQ(enc(""), "");
+  EXPECT_EQ(enc("f"), "Zg==");
+  EXPECT_EQ(enc("fo"), "Zm8=");
+  EXPECT_EQ(enc("foo"), "Zm9v");
+  EXPECT_EQ(enc("foob"), "Zm9vYg==");
+  EXPECT_EQ(enc("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(enc("foobar"), "Zm9vYmFy");
+  const std::vector<std::uint8_t> high = {0xff, 0xfe, 0x00, 0x80};
+  EXPECT_EQ(base64_encode(high), "//4AgA==");
+}
+
+TEST(EscapeHtml, ReplacesEveryMarkupCharacter) {
+  EXPECT_EQ(escape_html("a<b>&\"c'"), "a&lt;b&gt;&amp;&quot;c&#39;");
+  EXPECT_EQ(escape_html("plain text, 1.5 m"), "plain text, 1.5 m");
+  EXPECT_EQ(escape_html(std::string("x\0y", 3)), "x\xEF\xBF\xBDy");
+}
+
+TEST(ReportHtml, HasEveryPartAndTheNumbers) {
+  TempDir dir;
+  const std::vector<std::uint8_t> png = sample_png(dir.path());
+  const std::string html = render_report_html(sample_report(), png);
+  for (const char* id : {"summary", "map", "coverage", "timing", "memory", "coverage-curve"}) {
+    EXPECT_EQ(count_of(html, std::string("id=\"") + id + "\""), 1u) << id;
+  }
+  // Header.
+  for (const char* s : {"network", "wheeled", "tiled", "42", "no reachable goal"}) {
+    EXPECT_NE(html.find(s), std::string::npos) << s;
+  }
+  // Key numbers, as they are formatted.
+  for (const char* s : {"99.3<span class=\"unit\">%", "1,235<span class=\"unit\">m",
+                        "12<span class=\"unit\">min</span> 34<span class=\"unit\">s</span>",
+                        "48.3<span class=\"unit\">s</span>", "3,210", "of 3,232 m&#178;", ">7<",
+                        "15.6&#215; real time"}) {
+    EXPECT_NE(html.find(s), std::string::npos) << s;
+  }
+  // Memory.
+  for (const char* s :
+       {"1,234,567", "10.0 MiB", "8.49", "10,485,760", "123456789abcdef0", "1311768467463790320"}) {
+    EXPECT_NE(html.find(s), std::string::npos) << s;
+  }
+  // The map picture is the PNG, byte for byte, enlarged by a whole factor (3) to fit.
+  EXPECT_NE(html.find("src=\"data:image/png;base64," + base64_encode(png) + "\""),
+            std::string::npos);
+  EXPECT_NE(html.find("width=\"960\" height=\"600\""), std::string::npos);
+  // Self-contained: nothing fetched, nothing run.
+  for (const char* s : {"http://", "https://", "<script", "<link", "url(", "@import"}) {
+    EXPECT_EQ(html.find(s), std::string::npos) << s;
+  }
+}
+
+TEST(ReportHtml, CoverageCurveHasOnePointPerSampleOnAffineAxes) {
+  const json r = sample_report(37);
+  const std::string html = render_report_html(r, {});
+  std::istringstream in(attribute_of(html, "coverage-curve", "points"));
+  std::vector<std::pair<double, double>> pts;
+  std::string p;
+  while (in >> p) {
+    const std::size_t comma = p.find(',');
+    ASSERT_NE(comma, std::string::npos) << p;
+    pts.emplace_back(std::stod(p.substr(0, comma)), std::stod(p.substr(comma + 1)));
+  }
+  ASSERT_EQ(pts.size(), 37u);
+  // Screen coordinates are an affine map of (t, coverage): fit it on the first and last
+  // samples, every other sample must lie on it (to the 0.1 px the page rounds to).
+  const auto& curve = r["coverage_curve"];
+  const double t0 = curve[0][0], t1 = curve[36][0], c0 = curve[0][1], c1 = curve[36][1];
+  const double ax = (pts[36].first - pts[0].first) / (t1 - t0);
+  const double ay = (pts[36].second - pts[0].second) / (c1 - c0);
+  EXPECT_GT(ax, 0.0);  // time to the right
+  EXPECT_LT(ay, 0.0);  // coverage up
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    const double t = curve[k][0], c = curve[k][1];
+    EXPECT_NEAR(pts[k].first, pts[0].first + ax * (t - t0), 0.11) << k;
+    EXPECT_NEAR(pts[k].second, pts[0].second + ay * (c - c0), 0.11) << k;
+  }
+  // Axes: 754 s is drawn in minutes, with labels, and 100 % at the top.
+  EXPECT_NE(html.find("sim time (min)"), std::string::npos);
+  EXPECT_NE(html.find(">100 %</text>"), std::string::npos);
+  EXPECT_NE(html.find(">99.3 %</text>"), std::string::npos);  // the final value, labelled
+}
+
+TEST(ReportHtml, TimingTableAndBarsFollowTheSteps) {
+  const std::string html = render_report_html(sample_report(), {});
+  const std::size_t timing = html.find("id=\"timing\"");
+  ASSERT_NE(timing, std::string::npos);
+  const std::string part = html.substr(timing);
+  EXPECT_EQ(count_of(part, "<tr><td>"), 4u);        // one row a process
+  EXPECT_EQ(count_of(part, "class=\"mean\""), 4u);  // one bar a process
+  // Sorted by total time: traversability 17.0 s, insert 4.7 s, planning 2.9 s, frontiers.
+  const std::size_t a = part.find("<tr><td>traversability"), b = part.find("<tr><td>insert"),
+                    c = part.find("<tr><td>planning"), d = part.find("<tr><td>frontiers");
+  ASSERT_NE(d, std::string::npos);
+  EXPECT_LT(a, b);
+  EXPECT_LT(b, c);
+  EXPECT_LT(c, d);
+  for (const char* s :
+       {"1.25 ms", "2.50 ms", "9.75 ms", "3,771", "0.042 ms", "55.0 ms", "140 ms", "17.0 s"}) {
+    EXPECT_NE(part.find(s), std::string::npos) << s;
+  }
+  // The bar scale ends at the largest p95 (55 ms -> 60 ms); planning's max (140 ms) is beyond
+  // it and so is written out.
+  EXPECT_NE(part.find(">60 ms</text>"), std::string::npos);
+  EXPECT_EQ(part.find(">70 ms</text>"), std::string::npos);
+  EXPECT_NE(part.find("max 140 ms"), std::string::npos);
+}
+
+TEST(ReportHtml, EscapesEveryStringFromTheReport) {
+  json r = sample_report();
+  r["world"] = "<script>alert('w')</script>";
+  r["robot"] = "\"><img src=x onerror=alert(1)>";
+  r["storage"] = "</style><b>s</b>";
+  r["termination"] = "<i>odd</i> & more";
+  r["seed"] = "<u>7</u>";
+  r["map"]["checksum"] = "<em>ck</em>";
+  r["steps"]["<svg onload=alert(2)>"] = {
+      {"mean_ms", 1.0}, {"p95_ms", 2.0}, {"max_ms", 3.0}, {"count", 4}};
+  const std::string html = render_report_html(r, {});
+  for (const char* raw :
+       {"<script", "<img", "<b>s", "<i>odd", "<u>", "<em>", "<svg onload", "onerror=alert(1)>"}) {
+    EXPECT_EQ(html.find(raw), std::string::npos) << raw;
+  }
+  EXPECT_EQ(count_of(html, "</style>"), 1u);  // the page's own
+  for (const char* escaped : {"&lt;script&gt;alert(&#39;w&#39;)&lt;/script&gt;",
+                              "&quot;&gt;&lt;img src=x", "&lt;/style&gt;", "&lt;i&gt;odd",
+                              "&amp; more", "&lt;u&gt;7", "&lt;em&gt;ck", "&lt;svg onload"}) {
+    EXPECT_NE(html.find(escaped), std::string::npos) << escaped;
+  }
+}
+
+TEST(ReportHtml, AnIncompleteReportStillGivesAPage) {
+  const std::string html = render_report_html(json::object(), {});
+  for (const char* id : {"summary", "map", "coverage", "timing", "memory"}) {
+    EXPECT_NE(html.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
+  }
+  EXPECT_NE(html.find("no map picture"), std::string::npos);
+  EXPECT_NE(html.find("no coverage samples"), std::string::npos);
+  EXPECT_NE(html.find("no timing data"), std::string::npos);
+  // Mistyped fields are dashes, not exceptions.
+  json odd;
+  odd["coverage"] = "high";
+  odd["steps"] = {{"insert", "fast"}};
+  odd["coverage_curve"] =
+      json::array({json::array({0, 0.1}), "bad", json::array({1}), json::array({2.0, 0.5})});
+  odd["map"] = 5;
+  const std::string page = render_report_html(odd, {});
+  EXPECT_NE(page.find("Coverage</div><div class=\"value\">&#8212;"), std::string::npos);
+  std::istringstream pts(attribute_of(page, "coverage-curve", "points"));
+  EXPECT_EQ(
+      std::distance(std::istream_iterator<std::string>(pts), std::istream_iterator<std::string>()),
+      2);  // the two well-formed samples
+}
+
+TEST(ReportHtml, WriteIsAtomicAndWritesThePage) {
+  TempDir dir;
+  const auto p = dir.path() / "report.html";
+  write_report_html(p, sample_report(), {});
+  EXPECT_EQ(read_text(p), render_report_html(sample_report(), {}));
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) ++entries;
+  EXPECT_EQ(entries, 1u);  // no temporary left behind
+  EXPECT_THROW(write_report_html(dir.path() / "missing" / "r.html", sample_report(), {}),
+               std::runtime_error);
+}
+
+// --- rendered by a real browser ------------------------------------------------------------
+
+constexpr const char* kChromium = "/usr/bin/chromium";
+
+// Runs headless Chromium on `page` with `mode` (--dump-dom, --screenshot=...), stdout to
+// `out`; returns the exit status. A fresh profile each run, nothing fetched from the network,
+// and a hard limit so a hung browser fails the test instead of stalling it.
+int run_chromium(const std::filesystem::path& work, const std::string& mode,
+                 const std::filesystem::path& page, const std::filesystem::path& out) {
+  // A profile directory per run, named after the output.
+  const auto profile = work / (out.stem().string() + "-profile");
+  const std::string cmd = std::string("timeout 60 ") + kChromium +
+                          " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
+                          " --disable-background-networking --disable-component-update"
+                          " --disable-sync --hide-scrollbars --user-data-dir='" +
+                          profile.string() + "' " + mode + " 'file://" + page.string() + "' > '" +
+                          out.string() + "' 2> '" + (work / "chromium.log").string() + "'";
+  return std::system(cmd.c_str());
+}
+
+TEST(ReportHtmlInChromium, RendersEveryPartAndTheMapPicture) {
+  if (!std::filesystem::exists(kChromium)) {
+    GTEST_SKIP() << "headless Chromium not installed at " << kChromium
+                 << " (Debian package `chromium`, see scripts/bootstrap)";
+  }
+  TempDir dir;
+  const auto page = dir.path() / "report.html";
+  write_report_html(page, sample_report(), sample_png(dir.path()));
+
+  ASSERT_EQ(run_chromium(dir.path(), "--dump-dom", page, dir.path() / "dom.html"), 0)
+      << read_text(dir.path() / "chromium.log");
+  const std::string dom = read_text(dir.path() / "dom.html");
+  for (const char* id : {"summary", "map", "coverage", "timing", "memory", "coverage-curve"}) {
+    EXPECT_NE(dom.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
+  }
+  EXPECT_NE(dom.find("traversability"), std::string::npos);
+  EXPECT_NE(dom.find("<polyline"), std::string::npos);
+
+  const auto shot = dir.path() / "shot.png";
+  ASSERT_EQ(run_chromium(dir.path(), "--screenshot='" + shot.string() + "' --window-size=1200,1600",
+                         page, dir.path() / "shot.log"),
+            0)
+      << read_text(dir.path() / "chromium.log");
+  ASSERT_TRUE(std::filesystem::exists(shot));
+  const io::RgbImage img = io::read_png_rgb(shot);
+  EXPECT_EQ(img.width(), 1200);
+  EXPECT_EQ(img.height(), 1600);
+  std::set<std::uint32_t> colours;
+  std::size_t magenta = 0, teal = 0;
+  for (int y = 0; y < img.height(); ++y) {
+    for (int x = 0; x < img.width(); ++x) {
+      const io::Rgb c = img.at(x, y);
+      colours.insert((std::uint32_t{c.r} << 16) | (std::uint32_t{c.g} << 8) | c.b);
+      magenta += c.r > 235 && c.g < 20 && c.b > 235;
+      teal += c.r < 20 && c.g > 145 && c.g < 175 && c.b > 125 && c.b < 155;
+    }
+  }
+  // Not blank: text, plots and shading give many colours.
+  EXPECT_GT(colours.size(), 200u);
+  // The embedded picture was decoded and drawn: 960 x 600 px on screen, half of it each colour.
+  EXPECT_GT(magenta, 200000u);
+  EXPECT_GT(teal, 200000u);
+}
+
+}  // namespace
+}  // namespace burrow::report

@@ -1,0 +1,171 @@
+#include "sim/localization.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <vector>
+
+namespace burrow::sim {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+sensor::Pose pose_at(double x, double y, double z, double yaw, double pitch = 0.0,
+                     double roll = 0.0) {
+  sensor::Pose p = sensor::Pose::Identity();
+  p.translation() = Eigen::Vector3d(x, y, z);
+  p.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  return p;
+}
+
+double yaw_of(const sensor::Pose& p) {
+  return std::atan2(p.linear()(1, 0), p.linear()(0, 0));
+}
+
+// A winding path with hills: pose k of n.
+sensor::Pose wander(int k) {
+  const double t = 0.05 * k;
+  return pose_at(3.0 * std::sin(0.3 * t) + t, 2.0 * std::cos(0.2 * t), 0.3 * std::sin(t), 0.7 * t,
+                 0.1 * std::sin(2.0 * t), 0.05 * std::cos(3.0 * t));
+}
+
+LocalizationDrift big_drift() {
+  LocalizationDrift d;
+  d.position_per_m = 0.05;
+  d.yaw_per_rad = 0.02;
+  d.yaw_per_m = 0.01;
+  d.height_per_m = 0.02;
+  return d;
+}
+
+TEST(DriftingLocalization, PerfectIsTheTruth) {
+  DriftingLocalization loc(big_drift(), 3, /*perfect=*/true);
+  for (int k = 0; k < 500; ++k) {
+    const sensor::Pose truth = wander(k);
+    const sensor::Pose est = loc.update(truth);
+    ASSERT_TRUE(est.isApprox(truth, 0.0)) << k;
+  }
+  EXPECT_EQ(loc.position_error(), Eigen::Vector3d::Zero());
+  EXPECT_EQ(loc.yaw_error(), 0.0);
+  EXPECT_GT(loc.distance_travelled(), 10.0);
+}
+
+TEST(DriftingLocalization, StartsAtTheTruthAndDriftsOnlyWhenMoving) {
+  DriftingLocalization loc(big_drift(), 11);
+  const sensor::Pose start = pose_at(1.0, 2.0, 0.5, 0.3);
+  EXPECT_TRUE(loc.update(start).isApprox(start, 0.0));
+  for (int k = 0; k < 50; ++k) EXPECT_TRUE(loc.update(start).isApprox(start, 0.0));
+  const sensor::Pose moved = pose_at(2.0, 2.0, 0.5, 0.3);
+  const sensor::Pose est = loc.update(moved);
+  EXPECT_FALSE(est.isApprox(moved, 1e-9));
+  // Standing still again: the error stays what it is.
+  for (int k = 0; k < 50; ++k) EXPECT_TRUE(loc.update(moved).isApprox(est, 1e-15));
+  EXPECT_DOUBLE_EQ(loc.distance_travelled(), 1.0);
+  EXPECT_DOUBLE_EQ(loc.angle_turned(), 0.0);
+}
+
+TEST(DriftingLocalization, EstimateIsARigidTransformAndErrorsAreAsReported) {
+  DriftingLocalization loc(big_drift(), 5);
+  for (int k = 0; k < 2000; ++k) {
+    const sensor::Pose truth = wander(k);
+    const sensor::Pose est = loc.update(truth);
+    ASSERT_TRUE(sensor::is_valid_pose(est, 1e-9)) << *sensor::pose_error(est, 1e-9);
+    ASSERT_TRUE((est.translation() - truth.translation()).isApprox(loc.position_error(), 1e-9));
+    ASSERT_NEAR(std::remainder(yaw_of(est) - yaw_of(truth) - loc.yaw_error(), 2 * kPi), 0.0, 1e-9);
+    // Only the heading is off (a turn about the vertical): the body's tilt is the truth's.
+    ASSERT_NEAR(est.linear()(2, 2), truth.linear()(2, 2), 1e-12);
+    ASSERT_NEAR(est.linear()(2, 0), truth.linear()(2, 0), 1e-12);
+  }
+}
+
+TEST(DriftingLocalization, SameSeedSameDriftOtherSeedOtherDrift) {
+  DriftingLocalization a(big_drift(), 42), b(big_drift(), 42), c(big_drift(), 43);
+  for (int k = 0; k < 300; ++k) {
+    const sensor::Pose truth = wander(k);
+    const sensor::Pose pa = a.update(truth);
+    ASSERT_TRUE(pa.isApprox(b.update(truth), 0.0)) << k;
+    c.update(truth);
+  }
+  EXPECT_NE(a.position_error(), c.position_error());
+  EXPECT_NE(a.yaw_error(), c.yaw_error());
+}
+
+// Sample variance of the errors over many seeds after driving straight: a random walk's
+// variance is the coefficient squared times the distance, whatever the step size.
+TEST(DriftingLocalization, PositionDriftGrowsLikeTheSquareRootOfDistance) {
+  const LocalizationDrift drift = big_drift();
+  constexpr int kSeeds = 2000;
+  const std::vector<double> checkpoints = {1.0, 4.0, 16.0};
+  std::vector<double> sum_xx(checkpoints.size()), sum_yy(checkpoints.size()),
+      sum_zz(checkpoints.size()), sum_yaw(checkpoints.size()), sum_x(checkpoints.size());
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    DriftingLocalization loc(drift, static_cast<std::uint64_t>(seed) * 7919 + 1);
+    loc.update(pose_at(0.0, 0.0, 0.0, 0.0));
+    double x = 0.0;
+    // Uneven steps (0.1 m and 0.15 m alternately) along x.
+    std::size_t next = 0;
+    for (int k = 0; next < checkpoints.size() && k < 1000; ++k) {
+      x += (k % 2 == 0) ? 0.1 : 0.15;
+      loc.update(pose_at(x, 0.0, 0.0, 0.0));
+      if (std::abs(x - checkpoints[next]) < 1e-9) {
+        const Eigen::Vector3d e = loc.position_error();
+        sum_x[next] += e.x();
+        sum_xx[next] += e.x() * e.x();
+        sum_yy[next] += e.y() * e.y();
+        sum_zz[next] += e.z() * e.z();
+        sum_yaw[next] += loc.yaw_error() * loc.yaw_error();
+        ++next;
+      }
+    }
+    ASSERT_EQ(next, checkpoints.size());
+  }
+  // The sample variance of N normals has relative standard deviation sqrt(2 / N) = 3.2 %;
+  // 4 of those is 13 %.
+  const double tol = 4.0 * std::sqrt(2.0 / kSeeds);
+  for (std::size_t c = 0; c < checkpoints.size(); ++c) {
+    const double d = checkpoints[c];
+    SCOPED_TRACE(d);
+    const double var_xy = drift.position_per_m * drift.position_per_m * d;
+    EXPECT_NEAR(sum_xx[c] / kSeeds / var_xy, 1.0, tol);
+    EXPECT_NEAR(sum_yy[c] / kSeeds / var_xy, 1.0, tol);
+    EXPECT_NEAR(sum_zz[c] / kSeeds / (drift.height_per_m * drift.height_per_m * d), 1.0, tol);
+    EXPECT_NEAR(sum_yaw[c] / kSeeds / (drift.yaw_per_m * drift.yaw_per_m * d), 1.0, tol);
+    // Unbiased: the mean error is within 4 standard errors of 0.
+    EXPECT_NEAR(sum_x[c] / kSeeds, 0.0, 4.0 * std::sqrt(var_xy / kSeeds));
+  }
+}
+
+TEST(DriftingLocalization, HeadingDriftGrowsWithTheAngleTurned) {
+  const LocalizationDrift drift = big_drift();
+  constexpr int kSeeds = 2000;
+  double sum_yaw2 = 0.0, sum_pos2 = 0.0;
+  const double turned = 4.0 * kPi;  // two turns on the spot, through +-pi
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    DriftingLocalization loc(drift, static_cast<std::uint64_t>(seed) + 100000);
+    for (int k = 0; k <= 80; ++k) loc.update(pose_at(1.0, 1.0, 0.0, turned * k / 80.0));
+    EXPECT_NEAR(loc.angle_turned(), turned, 1e-9);
+    sum_yaw2 += loc.yaw_error() * loc.yaw_error();
+    sum_pos2 += loc.position_error().squaredNorm();
+  }
+  const double tol = 4.0 * std::sqrt(2.0 / kSeeds);
+  EXPECT_NEAR(sum_yaw2 / kSeeds / (drift.yaw_per_rad * drift.yaw_per_rad * turned), 1.0, tol);
+  EXPECT_EQ(sum_pos2, 0.0);  // turning on the spot moves no position
+}
+
+TEST(DriftingLocalization, RejectsNegativeDrift) {
+  LocalizationDrift d;
+  d.yaw_per_m = -0.1;
+  EXPECT_THROW(DriftingLocalization(d, 1), std::invalid_argument);
+  d = LocalizationDrift{};
+  d.position_per_m = NAN;
+  EXPECT_THROW(DriftingLocalization(d, 1), std::invalid_argument);
+  EXPECT_NO_THROW(DriftingLocalization(LocalizationDrift{}, 1));
+}
+
+}  // namespace
+}  // namespace burrow::sim

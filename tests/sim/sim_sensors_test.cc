@@ -1,0 +1,303 @@
+#include "sim/sim_sensors.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <vector>
+
+#include "sim/world.h"
+
+namespace burrow::sim {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180.0;
+
+// The plane x = d, 200 m x 200 m, as two triangles.
+World wall_at(double d) {
+  TriangleMesh mesh;
+  const auto x = static_cast<float>(d);
+  mesh.vertices = {
+      {x, -100.0f, -100.0f}, {x, 100.0f, -100.0f}, {x, 100.0f, 100.0f}, {x, -100.0f, 100.0f}};
+  mesh.triangles = {{0, 2, 1}, {0, 3, 2}};
+  StartPose start;
+  start.z = 0.0;
+  return World("wall", std::move(mesh), start);
+}
+
+// The inside of the cube [-h, h]^3 (12 triangles).
+World box(double h) {
+  TriangleMesh mesh;
+  const auto f = static_cast<float>(h);
+  for (int k = 0; k < 8; ++k) {
+    mesh.vertices.emplace_back((k & 1) ? f : -f, (k & 2) ? f : -f, (k & 4) ? f : -f);
+  }
+  const int quads[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1},
+                           {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
+  for (const auto& q : quads) {
+    mesh.triangles.emplace_back(q[0], q[1], q[2]);
+    mesh.triangles.emplace_back(q[0], q[2], q[3]);
+  }
+  StartPose start;
+  start.z = -h;
+  return World("box", std::move(mesh), start);
+}
+
+double azimuth(const Eigen::Vector3f& p) {
+  return std::atan2(p.y(), p.x());
+}
+double elevation_in_image(const Eigen::Vector3f& p) {
+  return std::atan2(p.z(), p.x());
+}
+double elevation(const Eigen::Vector3f& p) {
+  return std::atan2(p.z(), std::hypot(p.x(), p.y()));
+}
+
+// Mean and standard deviation.
+struct Moments {
+  double mean = 0.0;
+  double stddev = 0.0;
+};
+Moments moments(const std::vector<double>& v) {
+  double s = 0.0, ss = 0.0;
+  for (double x : v) s += x;
+  const double mean = s / static_cast<double>(v.size());
+  for (double x : v) ss += (x - mean) * (x - mean);
+  return {mean, std::sqrt(ss / static_cast<double>(v.size() - 1))};
+}
+
+TEST(Scanner, CameraRaysFillTheFieldOfView) {
+  const RgbdCameraSpec spec;
+  const Scanner scanner(spec);
+  ASSERT_EQ(scanner.ray_count(), static_cast<std::size_t>(spec.columns * spec.rows));
+  EXPECT_GE(scanner.ray_count(), 60000u);
+  EXPECT_DOUBLE_EQ(scanner.rate_hz(), 5.0);
+  const double half_h = 0.5 * spec.horizontal_fov_deg * kDeg;
+  const double half_v = 0.5 * spec.vertical_fov_deg * kDeg;
+  double max_az = 0.0, max_el = 0.0;
+  for (const auto& d : scanner.directions()) {
+    ASSERT_NEAR(d.norm(), 1.0, 1e-6);
+    ASSERT_GT(d.x(), 0.0f);
+    ASSERT_LE(std::abs(azimuth(d)), half_h);
+    ASSERT_LE(std::abs(elevation_in_image(d)), half_v);
+    max_az = std::max(max_az, std::abs(azimuth(d)));
+    max_el = std::max(max_el, std::abs(elevation_in_image(d)));
+  }
+  // The outermost pixel centres are within a pixel of the edges.
+  EXPECT_GT(max_az, half_h - spec.horizontal_fov_deg * kDeg / spec.columns);
+  EXPECT_GT(max_el, half_v - spec.vertical_fov_deg * kDeg / spec.rows);
+  // Row 0 is the top, column 0 the left (+y, +z in the sensor frame).
+  EXPECT_GT(scanner.directions().front().y(), 0.0f);
+  EXPECT_GT(scanner.directions().front().z(), 0.0f);
+  EXPECT_LT(scanner.directions().back().y(), 0.0f);
+  EXPECT_LT(scanner.directions().back().z(), 0.0f);
+}
+
+TEST(Scanner, CameraCloudOfAWallHasTheStructuredLightNoise) {
+  const double d = 5.0;
+  const World world = wall_at(d);
+  const RgbdCameraSpec spec;
+  const Scanner scanner(spec);
+  const sensor::PointCloud cloud = scanner.scan(world, sensor::Pose::Identity(), 17);
+  // Every ray meets the wall within 5 / cos(corner angle) = 7.4 m, far inside the range.
+  ASSERT_EQ(cloud.size(), scanner.ray_count());
+  const sensor::NoiseModel noise = noise_model(spec);
+  std::vector<double> z_scores;
+  for (const auto& p : cloud.points) {
+    const double r = p.cast<double>().norm();
+    ASSERT_GE(r, spec.min_range_m);
+    ASSERT_LE(r, spec.max_range_m);
+    ASSERT_LE(std::abs(azimuth(p)), 0.5 * spec.horizontal_fov_deg * kDeg);
+    ASSERT_LE(std::abs(elevation_in_image(p)), 0.5 * spec.vertical_fov_deg * kDeg);
+    // The true range along the point's ray.
+    const double truth = d * r / p.x();
+    z_scores.push_back((r - truth) / noise.sigma(truth));
+  }
+  const Moments m = moments(z_scores);
+  const double n = static_cast<double>(z_scores.size());
+  EXPECT_NEAR(m.mean, 0.0, 4.0 / std::sqrt(n));
+  EXPECT_NEAR(m.stddev, 1.0, 4.0 / std::sqrt(2.0 * n));
+}
+
+// At a known distance the range error's standard deviation is sigma0 + k r^2.
+TEST(Scanner, CameraRangeNoiseAtKnownDistances) {
+  RgbdCameraSpec spec;
+  spec.horizontal_fov_deg = 1.0;  // all rays within half a degree of the axis: r = d
+  spec.vertical_fov_deg = 1.0;
+  spec.columns = 100;
+  spec.rows = 100;
+  const Scanner scanner(spec);
+  for (const double d : {0.5, 2.0, 6.0}) {
+    SCOPED_TRACE(d);
+    const World world = wall_at(d);
+    std::vector<double> errors;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      for (const auto& p : scanner.scan(world, sensor::Pose::Identity(), seed).points) {
+        const double r = p.cast<double>().norm();
+        errors.push_back(r - d * r / p.x());
+      }
+    }
+    ASSERT_EQ(errors.size(), 3 * scanner.ray_count());
+    const double sigma = spec.sigma0_m + spec.k_per_m * d * d;
+    const Moments m = moments(errors);
+    const double n = static_cast<double>(errors.size());
+    EXPECT_NEAR(m.mean, 0.0, 4.0 * sigma / std::sqrt(n));
+    EXPECT_NEAR(m.stddev / sigma, 1.0, 4.0 / std::sqrt(2.0 * n));
+  }
+}
+
+TEST(Scanner, CameraKeepsOnlyRangesWithinItsLimits) {
+  const RgbdCameraSpec spec;
+  const Scanner scanner(spec);
+  EXPECT_TRUE(scanner.scan(wall_at(0.1), sensor::Pose::Identity(), 1).empty());   // too close
+  EXPECT_TRUE(scanner.scan(wall_at(12.0), sensor::Pose::Identity(), 1).empty());  // too far
+  // Facing away from the wall: nothing to see.
+  sensor::Pose back = sensor::Pose::Identity();
+  back.linear() = Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_TRUE(scanner.scan(wall_at(3.0), back, 1).empty());
+  // At 9 m the centre of the image is in range, the edges (9 / cos > 10 m) are not.
+  const sensor::PointCloud cloud = scanner.scan(wall_at(9.0), sensor::Pose::Identity(), 1);
+  EXPECT_GT(cloud.size(), 1000u);
+  EXPECT_LT(cloud.size(), scanner.ray_count() / 2);
+  for (const auto& p : cloud.points) {
+    const double r = p.cast<double>().norm();
+    ASSERT_GE(r, spec.min_range_m);
+    ASSERT_LE(r, spec.max_range_m);
+  }
+}
+
+TEST(Scanner, CloudIsInTheSensorFrameOfThePose) {
+  const double d = 5.0;
+  const World world = wall_at(d);
+  const RgbdCameraSpec spec;
+  sensor::Pose pose = sensor::Pose::Identity();
+  pose.translation() = Eigen::Vector3d(1.0, 2.0, 0.5);
+  pose.linear() = (Eigen::AngleAxisd(30 * kDeg, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(10 * kDeg, Eigen::Vector3d::UnitY()))
+                      .toRotationMatrix();
+  const sensor::PointCloud cloud = scan(world, spec, pose, 5);
+  ASSERT_GT(cloud.size(), 10000u);
+  const sensor::NoiseModel noise = noise_model(spec);
+  for (const auto& p : cloud.points) {
+    const Eigen::Vector3d q = pose * p.cast<double>();
+    // On the wall, up to the noise along the ray (6 sigma).
+    ASSERT_LT(std::abs(q.x() - d), 6.0 * noise.sigma(p.cast<double>().norm()));
+  }
+}
+
+TEST(Scanner, LidarRingsAndFullCircle) {
+  const LidarSpec spec;
+  const Scanner scanner(spec);
+  ASSERT_EQ(scanner.ray_count(), static_cast<std::size_t>(spec.beams * spec.azimuth_steps));
+  EXPECT_DOUBLE_EQ(scanner.rate_hz(), 10.0);
+  const World world = box(10.0);
+  const sensor::PointCloud cloud = scanner.scan(world, sensor::Pose::Identity(), 3);
+  // Everything within 10 * sqrt(3) = 17.3 m < 30 m hits a wall.
+  ASSERT_EQ(cloud.size(), scanner.ray_count());
+  // Each point lies on one of the beams, spread evenly over +-15 degrees, 1024 points each.
+  std::vector<int> per_beam(static_cast<std::size_t>(spec.beams), 0);
+  const double spacing = spec.vertical_fov_deg * kDeg / (spec.beams - 1);
+  std::vector<double> azimuths;
+  std::vector<double> z_scores;
+  for (const auto& p : cloud.points) {
+    const double b = (elevation(p) + 0.5 * spec.vertical_fov_deg * kDeg) / spacing;
+    const long beam = std::lround(b);
+    ASSERT_NEAR(b, static_cast<double>(beam), 1e-4);
+    ASSERT_GE(beam, 0);
+    ASSERT_LT(beam, spec.beams);
+    ++per_beam[static_cast<std::size_t>(beam)];
+    azimuths.push_back(azimuth(p));
+    // True range to the box along the ray: the nearest face.
+    const Eigen::Vector3d u = p.cast<double>().normalized();
+    const double truth = 10.0 / u.cwiseAbs().maxCoeff();
+    z_scores.push_back((p.cast<double>().norm() - truth) / spec.sigma_m);
+  }
+  for (int count : per_beam) EXPECT_EQ(count, spec.azimuth_steps);
+  // 360 degrees: no gap between neighbouring azimuths wider than one step.
+  std::sort(azimuths.begin(), azimuths.end());
+  double widest = azimuths.front() + 2.0 * kPi - azimuths.back();
+  for (std::size_t k = 1; k < azimuths.size(); ++k) {
+    widest = std::max(widest, azimuths[k] - azimuths[k - 1]);
+  }
+  EXPECT_LT(widest, 2.0 * kPi / spec.azimuth_steps * 1.01);
+  // Constant noise.
+  const Moments m = moments(z_scores);
+  const double n = static_cast<double>(z_scores.size());
+  EXPECT_NEAR(m.mean, 0.0, 4.0 / std::sqrt(n));
+  EXPECT_NEAR(m.stddev, 1.0, 4.0 / std::sqrt(2.0 * n));
+}
+
+TEST(Scanner, SameSeedSameCloudOtherSeedOtherNoise) {
+  // Surfaces well inside the ranges, so that the noise never moves a point across a limit.
+  const World wall = wall_at(4.0);
+  const World room = box(8.0);
+  for (const SensorSpec& spec : {SensorSpec{RgbdCameraSpec{}}, SensorSpec{LidarSpec{}}}) {
+    SCOPED_TRACE(spec.index());
+    const World& world = spec.index() == 0 ? wall : room;
+    const Scanner scanner(spec);
+    const sensor::PointCloud a = scanner.scan(world, sensor::Pose::Identity(), 99);
+    const sensor::PointCloud b = scanner.scan(world, sensor::Pose::Identity(), 99);
+    const sensor::PointCloud c = scan(world, spec, sensor::Pose::Identity(), 99);
+    const sensor::PointCloud other = scanner.scan(world, sensor::Pose::Identity(), 100);
+    ASSERT_GT(a.size(), 1000u);
+    EXPECT_EQ(a.points, b.points);
+    EXPECT_EQ(a.points, c.points);
+    ASSERT_EQ(other.size(), a.size());
+    std::size_t same = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      // Same ray, different range.
+      ASSERT_NEAR(a.points[k].normalized().dot(other.points[k].normalized()), 1.0, 1e-6);
+      same += a.points[k] == other.points[k] ? 1 : 0;
+    }
+    EXPECT_LT(same, a.size() / 100);
+  }
+}
+
+TEST(Scanner, NoiseModelMatchesTheSpec) {
+  RgbdCameraSpec camera;
+  camera.sigma0_m = 0.002;
+  camera.k_per_m = 0.003;
+  camera.min_range_m = 0.3;
+  camera.max_range_m = 8.0;
+  const sensor::NoiseModel rgbd = noise_model(camera);
+  ASSERT_EQ(rgbd.kind(), sensor::NoiseModel::Kind::kRgbd);
+  EXPECT_DOUBLE_EQ(rgbd.sigma(2.0), 0.002 + 0.003 * 4.0);
+  EXPECT_DOUBLE_EQ(rgbd.min_range_m(), 0.3);
+  EXPECT_DOUBLE_EQ(rgbd.max_range_m(), 8.0);
+  LidarSpec lidar;
+  lidar.sigma_m = 0.02;
+  const sensor::NoiseModel l = noise_model(lidar);
+  ASSERT_EQ(l.kind(), sensor::NoiseModel::Kind::kLidar);
+  EXPECT_DOUBLE_EQ(l.sigma(1.0), 0.02);
+  EXPECT_DOUBLE_EQ(l.sigma(30.0), 0.02);
+  EXPECT_DOUBLE_EQ(l.min_range_m(), lidar.min_range_m);
+  EXPECT_DOUBLE_EQ(l.max_range_m(), lidar.max_range_m);
+}
+
+TEST(Scanner, RejectsSpecsItCannotSample) {
+  RgbdCameraSpec camera;
+  camera.columns = 0;
+  EXPECT_THROW(Scanner{camera}, std::invalid_argument);
+  camera = RgbdCameraSpec{};
+  camera.horizontal_fov_deg = 180.0;
+  EXPECT_THROW(Scanner{camera}, std::invalid_argument);
+  camera = RgbdCameraSpec{};
+  camera.min_range_m = 20.0;
+  EXPECT_THROW(Scanner{camera}, std::invalid_argument);
+  LidarSpec lidar;
+  lidar.beams = 0;
+  EXPECT_THROW(Scanner{lidar}, std::invalid_argument);
+  lidar = LidarSpec{};
+  lidar.sigma_m = -1.0;
+  EXPECT_THROW(Scanner{lidar}, std::invalid_argument);
+  lidar = LidarSpec{};
+  lidar.beams = 1;  // a single ring, on the horizon
+  const Scanner one(lidar);
+  for (const auto& d : one.directions()) EXPECT_EQ(d.z(), 0.0f);
+}
+
+}  // namespace
+}  // namespace burrow::sim
