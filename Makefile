@@ -28,7 +28,7 @@ test-asan: asan
 	@ctest --preset asan -j $(JOBS)
 
 demo: build
-	@$(BURROW) demo --out out/demo
+	@$(BURROW) explore --out out/demo
 
 bench: build
 	@mkdir -p out

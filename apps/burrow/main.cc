@@ -9,7 +9,6 @@ int main(int argc, char** argv) {
   CLI::App app{"burrow: 2.5D elevation mapping and frontier exploration for tunnels", "burrow"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "burrow 0.1.0");
-  burrow::cli::add_demo_command(app);
   burrow::cli::add_bench_command(app);
   burrow::cli::add_explore_command(app);
   burrow::cli::add_costmap_command(app);

@@ -1,9 +1,9 @@
 #pragma once
 
 // The simulated range sensors, ray cast against a World: an RGB-D depth camera (the paper's D435)
-// and a spinning 3-D lidar. Clouds are in the sensor frame (x forward, y left, z up, as in
-// sim/tunnel_world.h) with the range noise the matching sensor::NoiseModel describes, so the
-// mapping weighs the points by the noise they really carry.
+// and a spinning 3-D lidar. Clouds are in the sensor frame (x forward, y left, z up) with the range
+// noise the matching sensor::NoiseModel describes, so the mapping weighs the points by the noise
+// they really carry.
 
 #include <Eigen/Core>
 #include <cstddef>
