@@ -17,6 +17,13 @@ void require_positive(double v, const char* name) {
   }
 }
 
+void require_non_negative(double v, const char* name) {
+  if (!(std::isfinite(v) && v >= 0.0)) {
+    throw std::invalid_argument(std::string("FollowerConfig: ") + name +
+                                " must be finite and >= 0, got " + std::to_string(v));
+  }
+}
+
 double distance(const map::Point2& a, const map::Point2& b) {
   return std::hypot(b.x - a.x, b.y - a.y);
 }
@@ -31,6 +38,8 @@ void validate(const FollowerConfig& config) {
   require_positive(config.slow_down_distance_m, "slow_down_distance_m");
   require_positive(config.turn_in_place_angle_rad, "turn_in_place_angle_rad");
   require_positive(config.control_period_s, "control_period_s");
+  require_non_negative(config.pass_radius_m, "pass_radius_m");
+  require_non_negative(config.max_angular_accel_radps2, "max_angular_accel_radps2");
   if (config.turn_in_place_angle_rad > std::numbers::pi) {
     throw std::invalid_argument("FollowerConfig: turn_in_place_angle_rad must be at most pi");
   }
@@ -81,11 +90,33 @@ double PathFollower::profile_speed(const Pose2& estimate, double rho) const {
   return limit;
 }
 
-Twist PathFollower::command(const Pose2& estimate) {
-  while (current_ < path_.size() &&
-         distance({estimate.x, estimate.y}, path_[current_]) < config_.waypoint_tolerance_m) {
-    ++current_;
+bool PathFollower::reached(const Pose2& estimate) const {
+  const map::Point2& w = path_[current_];
+  const map::Point2 p{estimate.x, estimate.y};
+  const double rho = distance(p, w);
+  if (rho < config_.waypoint_tolerance_m) return true;
+  if (!(rho <= config_.pass_radius_m)) return false;
+  // Beside or behind the robot: only a turn on the spot would aim at it again.
+  const double alpha = wrap_angle(std::atan2(w.y - p.y, w.x - p.x) - estimate.yaw);
+  if (std::fabs(alpha) > config_.turn_in_place_angle_rad) return true;
+  return passed_at_speed(estimate);
+}
+
+bool PathFollower::passed_at_speed(const Pose2& estimate) const {
+  const map::Point2 from = current_ > 0 ? path_[current_ - 1] : map::Point2{estimate.x, estimate.y};
+  return pass_speed(current_, from) > 0.0;
+}
+
+double PathFollower::yaw_rate_limit(double alpha) const {
+  double limit = std::min(config_.max_angular_radps, std::fabs(alpha) / config_.control_period_s);
+  if (config_.max_angular_accel_radps2 > 0.0) {
+    limit = std::min(limit, std::sqrt(2.0 * config_.max_angular_accel_radps2 * std::fabs(alpha)));
   }
+  return limit;
+}
+
+Twist PathFollower::command(const Pose2& estimate) {
+  while (current_ < path_.size() && reached(estimate)) ++current_;
   if (finished()) return {};
   const map::Point2& w = path_[current_];
   const double rho = distance({estimate.x, estimate.y}, w);
@@ -95,12 +126,16 @@ Twist PathFollower::command(const Pose2& estimate) {
 
   Twist t;
   if (std::fabs(alpha) > config_.turn_in_place_angle_rad || std::fabs(heading_rate) >= wmax) {
-    const double no_overshoot = std::min(wmax, std::fabs(alpha) / config_.control_period_s);
+    const double no_overshoot = yaw_rate_limit(alpha);
     t.angular = std::clamp(heading_rate, -no_overshoot, no_overshoot);
     return t;
   }
-  double v = std::min(
-      {config_.max_speed_mps, profile_speed(estimate, rho), rho / config_.control_period_s});
+  double v = std::min(config_.max_speed_mps, profile_speed(estimate, rho));
+  // Not past the waypoint within one period, unless it is passed at speed within the pass
+  // radius (which the robot then enters before it gets there).
+  if (!(config_.pass_radius_m > 0.0 && passed_at_speed(estimate))) {
+    v = std::min(v, rho / config_.control_period_s);
+  }
   v *= std::cos(alpha);
   // The feed-forward v sin(alpha) / rho keeps the bearing from growing while driving; lower v
   // until the total yaw rate fits the limit.
@@ -112,7 +147,7 @@ Twist PathFollower::command(const Pose2& estimate) {
   t.linear = v;
   // Never turn past the bearing within one period: with steps as long as the distance left
   // (v = rho / period), the feed-forward would otherwise overshoot and the heading would ring.
-  const double no_overshoot = std::min(wmax, std::fabs(alpha) / config_.control_period_s);
+  const double no_overshoot = yaw_rate_limit(alpha);
   t.angular = std::clamp(heading_rate + v * std::sin(alpha) / rho, -no_overshoot, no_overshoot);
   return t;
 }

@@ -30,10 +30,23 @@ struct FollowerConfig {
   // The interval between command() calls. The speed is capped so that one interval never
   // carries the robot past the current waypoint.
   double control_period_s = 0.05;
+  // Beyond the paper (0 keeps its rule alone): a waypoint is also reached within this distance
+  // when the path is passed there at speed (a bend below turn_in_place_angle_rad), and any
+  // waypoint within this distance that the robot would have to turn on the spot for (heading
+  // error above turn_in_place_angle_rad: it lies beside or behind the robot) is reached too. A real
+  // robot cannot brake within one control period and its pose estimate jitters by millimetres per
+  // period, so under the 1 cm rule alone it overshoots waypoints it passes at speed and turns round
+  // on the spot to come back to them.
+  double pass_radius_m = 0.0;
+  // The robot's yaw acceleration limit (0: none, the robot turns at once at the commanded rate).
+  // With a limit, the yaw rate is kept low enough to stop turning at the bearing instead of
+  // swinging past it (|omega| <= sqrt(2 a |alpha|)).
+  double max_angular_accel_radps2 = 0.0;
 };
 
 // Throws std::invalid_argument naming the field when a value is not finite and positive
-// (turn_in_place_angle_rad must also be at most pi).
+// (turn_in_place_angle_rad must also be at most pi; pass_radius_m and
+// max_angular_accel_radps2 may be 0).
 void validate(const FollowerConfig& config);
 
 // Steers a unicycle along a waypoint sequence.
@@ -74,6 +87,13 @@ class PathFollower {
   double profile_speed(const Pose2& estimate, double rho) const;
   // The speed at which waypoint k may be passed (0 for a stop).
   double pass_speed(std::size_t k, const map::Point2& from) const;
+  // The largest yaw rate that turns by `alpha` without overshooting it: within one control
+  // period, and within the yaw acceleration limit's braking distance.
+  double yaw_rate_limit(double alpha) const;
+  // The path goes on almost straight at the current waypoint: it is passed at speed, not a stop.
+  bool passed_at_speed(const Pose2& estimate) const;
+  // Whether the current waypoint counts as reached from `estimate`.
+  bool reached(const Pose2& estimate) const;
 
   FollowerConfig config_;
   std::vector<map::Point2> path_;

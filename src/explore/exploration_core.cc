@@ -199,11 +199,14 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
                                     std::optional<map::CellIndex> robot_cell, Decision& d) {
   if (route_.empty()) return false;
   const std::vector<RouteNode>& nodes = route_.nodes();
-  // Remembered frontiers outside the window (those inside are this run's clusters, just tried),
-  // not near a spot proved unreachable or visited to no avail.
+  // Remembered frontiers not near a spot proved unreachable or visited to no avail. Those inside
+  // the window (this run's clusters) were just found unreachable through it, but are candidates
+  // too: a frontier the robot travels to comes into the window before the robot reaches the
+  // place it was seen from, and only from there does "not reachable" prove anything (the map in
+  // between may be too sparse to plan over, e.g. lidar rings seen from far away).
   std::vector<const RememberedFrontier*> candidates;
   for (const RememberedFrontier& f : memory_.frontiers()) {
-    if (f.live || f.anchor < 0) continue;
+    if (f.anchor < 0) continue;
     if (unreachable_.count_near(f.position) > 0 || excluded_as_goal(f.position)) continue;
     candidates.push_back(&f);
   }

@@ -93,6 +93,13 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   e.follower.slow_down_distance_m =
       std::max(e.follower.slow_down_distance_m,
                1.2 * p.max_speed_mps * p.max_speed_mps / (2.0 * p.max_accel_mps2));
+  e.follower.pass_radius_m = c.waypoint_pass_radius_m.value_or(
+      std::max(2.0 * c.resolution, 2.0 * p.max_speed_mps * c.control_period_s));
+  e.follower.max_angular_accel_radps2 = p.max_angular_accel_radps2;
+  // Waypoints where the path really bends: an 8-connected A* path is a staircase of one-cell
+  // steps, and keeping every step (a tolerance below half a cell) makes a 45 degree stop of each.
+  // Two cells still keep the path within a cell of what the planner found.
+  e.path_simplify_tolerance_m = std::max(e.path_simplify_tolerance_m, 2.0 * c.resolution);
   e.memory.enabled = c.global_memory;
   // The sensor does not see the floor right around the robot (a level lidar's lowest beam meets
   // it metres away); planning starts from the nearest known cell beyond that blind disc.
@@ -124,6 +131,10 @@ void validate(const MissionConfig& c) {
   }
   if (!(c.coverage_period_s > 0.0)) throw std::invalid_argument("coverage period must be > 0");
   if (c.g_max && !(*c.g_max > 0.0)) throw std::invalid_argument("g_max must be > 0");
+  if (c.waypoint_pass_radius_m &&
+      !(std::isfinite(*c.waypoint_pass_radius_m) && *c.waypoint_pass_radius_m >= 0.0)) {
+    throw std::invalid_argument("waypoint pass radius must be >= 0");
+  }
   if (c.robot_radius && !(*c.robot_radius >= 0.0)) {
     throw std::invalid_argument("robot radius must be >= 0");
   }

@@ -35,6 +35,10 @@ struct MissionConfig {
   double coverage_period_s = 2.0;  // how often coverage is measured (sim time)
   double stuck_after_s = 30.0;     // blocked this long while commanded: stuck
   bool global_memory = true;       // false: the paper's local-only explorer
+  // Waypoints passed at speed, or overshot, count as reached within this distance (see
+  // control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two map
+  // cells, or two control periods at top speed if that is more.
+  std::optional<double> waypoint_pass_radius_m;
 };
 
 struct MissionProgress {

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -244,6 +246,138 @@ TEST(PathFollower, RandomPathsAndStartPoses) {
   }
 }
 
+// A robot that cannot change its speeds at once: the commanded twist is approached at the
+// acceleration limits (as sim::RobotMotion does), then integrated exactly.
+struct LaggingRobot {
+  Pose2 pose;
+  Twist actual;
+  double accel = 1.0;          // m/s^2
+  double angular_accel = 2.0;  // rad/s^2
+  void step(const Twist& command, double dt) {
+    actual.linear += std::clamp(command.linear - actual.linear, -accel * dt, accel * dt);
+    actual.angular +=
+        std::clamp(command.angular - actual.angular, -angular_accel * dt, angular_accel * dt);
+    pose = integrate(pose, actual, dt);
+  }
+};
+
+struct LaggingRun {
+  bool finished = false;
+  double time_s = 0.0;
+  double rotation = 0.0;              // sum of |yaw change|
+  std::vector<double> miss_distance;  // per waypoint: closest approach before the next one
+};
+
+// Drives the lagging robot; the closest approach to each waypoint is measured from the
+// trajectory while that waypoint is the follower's current one or was.
+LaggingRun drive_lagging(PathFollower& f, const std::vector<Point2>& path, LaggingRobot robot,
+                         int max_steps, double drift_per_sqrt_m = 0.0) {
+  f.set_path(path);
+  // The estimate the follower sees drifts like a random walk in the distance driven (as
+  // sim::DriftingLocalization does), from a fixed seed.
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal;
+  Point2 error{0.0, 0.0};
+  LaggingRun run;
+  run.miss_distance.assign(path.size(), std::numeric_limits<double>::infinity());
+  const double dt = f.config().control_period_s;
+  for (int step = 0; step < max_steps; ++step) {
+    const Twist t = f.command({robot.pose.x + error.x, robot.pose.y + error.y, robot.pose.yaw});
+    for (std::size_t m = 0; m < path.size() && m <= f.current_waypoint(); ++m) {
+      run.miss_distance[m] = std::min(
+          run.miss_distance[m], std::hypot(robot.pose.x - path[m].x, robot.pose.y - path[m].y));
+    }
+    if (f.finished() && std::fabs(robot.actual.linear) < 1e-9 &&
+        std::fabs(robot.actual.angular) < 1e-9) {
+      run.finished = true;
+      break;
+    }
+    const double yaw = robot.pose.yaw;
+    const Pose2 before = robot.pose;
+    robot.step(t, dt);
+    const double sd =
+        drift_per_sqrt_m * std::sqrt(std::hypot(robot.pose.x - before.x, robot.pose.y - before.y));
+    error = {error.x + sd * normal(rng), error.y + sd * normal(rng)};
+    run.rotation += std::fabs(wrap_angle(robot.pose.yaw - yaw));
+    run.time_s += dt;
+  }
+  return run;
+}
+
+// An A* path through a bend, as the explorer gives it: cell centres 7.5 cm apart, simplified to
+// straight runs joined by gentle (22.5 degree) and sharp (90 degree) bends.
+std::vector<Point2> bending_path() {
+  std::vector<Point2> path;
+  Point2 p{0.0, 0.0};
+  const double headings[] = {0.0, 0.3927, 0.7854, 0.3927, 0.0, 1.5708, 1.5708, 1.1781};
+  for (const double h : headings) {
+    p = {p.x + 1.2 * std::cos(h), p.y + 1.2 * std::sin(h)};
+    path.push_back(p);
+  }
+  return path;
+}
+
+FollowerConfig fast_robot_config() {
+  FollowerConfig c;
+  c.max_speed_mps = 1.0;
+  c.max_angular_radps = 1.0;
+  c.slow_down_distance_m = 0.6;  // 1.2 times the braking distance at 1 m/s^2
+  c.control_period_s = 0.05;
+  return c;
+}
+
+// The robot's acceleration limits and a pose estimate drifting by 2 cm per sqrt(metre), as the
+// wheeled robot's in the simulator.
+TEST(PathFollower, PassRadiusDrivesThroughGentleBendsWithoutTurningBack) {
+  const std::vector<Point2> path = bending_path();
+  const Pose2 start{0.0, 0.0, 0.0};
+  FollowerConfig c = fast_robot_config();
+  c.pass_radius_m = 0.15;
+  c.max_angular_accel_radps2 = 2.0;
+  PathFollower f(c);
+  const LaggingRun run = drive_lagging(f, path, LaggingRobot{start, {}, 1.0, 2.0}, 20000, 0.02);
+  ASSERT_TRUE(run.finished);
+  // Every waypoint was passed within the pass radius, in order.
+  for (std::size_t m = 0; m < path.size(); ++m) {
+    EXPECT_LE(run.miss_distance[m], c.pass_radius_m) << "waypoint " << m;
+  }
+  // The robot turned about as much as the path does (no turning round to come back to a
+  // waypoint it overshot; steering onto each segment curves the approach a little) ...
+  const double needed = needed_rotation(path, start);
+  EXPECT_LE(run.rotation, needed + 1.0);
+  // ... and took little more than the length at top speed plus the stops at the sharp bend and
+  // the end (braking, turning 90 degrees, accelerating).
+  const double length = path_length(path, start);
+  EXPECT_LT(run.time_s, length / c.max_speed_mps + 6.0);
+}
+
+TEST(PathFollower, PaperToleranceAloneMakesALaggingRobotTurnBack) {
+  // The same path and robot under the 1 cm rule alone: the overshoots the pass radius exists
+  // for (and proof that the test above can fail).
+  const std::vector<Point2> path = bending_path();
+  const Pose2 start{0.0, 0.0, 0.0};
+  PathFollower f(fast_robot_config());
+  const LaggingRun run = drive_lagging(f, path, LaggingRobot{start, {}, 1.0, 2.0}, 20000, 0.02);
+  EXPECT_GT(run.rotation, needed_rotation(path, start) + 3.0);
+}
+
+TEST(PathFollower, YawAccelerationLimitEndsATurnAtTheBearing) {
+  // A waypoint behind: the turn on the spot brakes in time instead of swinging past the bearing.
+  FollowerConfig c = fast_robot_config();
+  c.max_angular_accel_radps2 = 2.0;
+  PathFollower f(c);
+  LaggingRobot robot{{0.0, 0.0, 0.0}, {}, 1.0, 2.0};
+  f.set_path({{-0.3, 1.0}});
+  const double bearing = std::atan2(1.0, -0.3);
+  double max_past = 0.0;  // how far the heading went beyond the bearing
+  for (int step = 0; step < 400 && robot.actual.linear < 1e-9; ++step) {
+    robot.step(f.command(robot.pose), c.control_period_s);
+    max_past = std::max(max_past, robot.pose.yaw - bearing);
+  }
+  EXPECT_GT(robot.actual.linear, 0.0);  // it did get to drive
+  EXPECT_LT(max_past, 0.02);
+}
+
 TEST(PathFollower, ValidationNamesTheField) {
   FollowerConfig c;
   c.waypoint_tolerance_m = 0.0;
@@ -259,6 +393,16 @@ TEST(PathFollower, ValidationNamesTheField) {
   c = {};
   c.control_period_s = std::nan("");
   EXPECT_THROW(PathFollower{c}, std::invalid_argument);
+  c = {};
+  c.pass_radius_m = -0.1;
+  EXPECT_THROW(PathFollower{c}, std::invalid_argument);
+  c = {};
+  c.max_angular_accel_radps2 = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(PathFollower{c}, std::invalid_argument);
+  c = {};
+  c.pass_radius_m = 0.0;  // the paper's rule alone
+  c.max_angular_accel_radps2 = 0.0;
+  EXPECT_NO_THROW(PathFollower{c});
 }
 
 TEST(WrapAngle, IntoHalfOpenInterval) {

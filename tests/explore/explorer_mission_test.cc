@@ -81,8 +81,14 @@ struct DecisionChecker {
       if (!ex.layers().box.contains(d.goal_cell)) ++travels_beyond_window;
       const RememberedFrontier* f = ex.memory().find(d.frontier_id);
       ASSERT_NE(f, nullptr);
-      EXPECT_FALSE(f->live);
       EXPECT_EQ(f->cell, d.goal_cell);
+      // A frontier in the window is travelled to only when no path through the window reaches it.
+      if (f->live) {
+        const terrain::TerrainLayers& L = ex.layers();
+        ASSERT_TRUE(L.contains(d.goal_cell));
+        EXPECT_FALSE(
+            std::isfinite(reference_costs(L, d.start, g.resolution())[L.offset(d.goal_cell)]));
+      }
     }
     if (d.kind != DecisionKind::kLocalGoal) return;
     ++local_goals;
