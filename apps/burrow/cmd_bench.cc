@@ -29,6 +29,21 @@ std::vector<std::string> split_commas(const std::string& s) {
   return out;
 }
 
+// Prints the JSON or the Markdown tables, and writes the tables to `markdown` when given.
+void print_report(const std::string& table, const nlohmann::json& json, bool as_json,
+                  const std::string& markdown) {
+  if (as_json) {
+    std::cout << json.dump(2) << std::endl;
+  } else {
+    std::cout << table;
+  }
+  if (!markdown.empty()) {
+    std::ofstream md(markdown);
+    md << table;
+    if (!md) throw UserError("cannot write " + markdown);
+  }
+}
+
 void run_access(AccessOptions& o) {
   auto& c = o.config;
   if (o.quick) {
@@ -44,17 +59,7 @@ void run_access(AccessOptions& o) {
   const auto report = bench::run_access_benchmark(c, [](const std::string& what) {
     std::cerr << "bench access: " << what << "..." << std::endl;
   });
-  const std::string table = bench::to_markdown(report);
-  if (o.json) {
-    std::cout << bench::to_json(report).dump(2) << std::endl;
-  } else {
-    std::cout << table;
-  }
-  if (!o.markdown.empty()) {
-    std::ofstream md(o.markdown);
-    md << table;
-    if (!md) throw UserError("cannot write " + o.markdown);
-  }
+  print_report(bench::to_markdown(report), bench::to_json(report), o.json, o.markdown);
 }
 
 struct TerrainOptions {
@@ -78,17 +83,7 @@ void run_terrain(TerrainOptions& o) {
   const auto report = bench::run_terrain_benchmark(c, [](const std::string& what) {
     std::cerr << "bench terrain: " << what << "..." << std::endl;
   });
-  const std::string table = bench::to_markdown(report);
-  if (o.json) {
-    std::cout << bench::to_json(report).dump(2) << std::endl;
-  } else {
-    std::cout << table;
-  }
-  if (!o.markdown.empty()) {
-    std::ofstream md(o.markdown);
-    md << table;
-    if (!md) throw UserError("cannot write " + o.markdown);
-  }
+  print_report(bench::to_markdown(report), bench::to_json(report), o.json, o.markdown);
 }
 
 }  // namespace
