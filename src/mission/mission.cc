@@ -143,7 +143,7 @@ void validate(const MissionConfig& c) {
 }  // namespace
 
 MissionResult run_mission(const MissionConfig& config, const std::filesystem::path& out_dir,
-                          const ProgressCallback& progress) {
+                          const ProgressCallback& progress, const ScanCallback& on_scan) {
   validate(config);
   const auto wall_start = Clock::now();
   const sim::RobotProfile profile = sim::robot_profile(config.robot);
@@ -208,6 +208,10 @@ MissionResult run_mission(const MissionConfig& config, const std::filesystem::pa
         const auto cloud =
             scanner.scan(world, true_sensor,
                          config.seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(scans));
+        if (on_scan) {
+          on_scan(
+              {t, scans, &cloud, est_sensor, true_sensor, estimate, sim::sensor_mount(profile)});
+        }
         explorer.integrate(cloud, est_sensor, pose2_of(estimate), t);
         explorer.decide(pose2_of(estimate), t);
         ++scans;

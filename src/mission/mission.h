@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "map/storage_kind.h"
+#include "sensor/point_cloud.h"
 #include "sim/mesh_loader.h"
 #include "sim/world.h"
 
@@ -63,11 +64,25 @@ struct MissionResult {
 
 using ProgressCallback = std::function<void(const MissionProgress&)>;
 
+// What the robot's sensor produced at one scan, as a recorder sees it (for example to write a
+// rosbag): the cloud in the sensor frame and the poses the mapping used and the simulator knew.
+struct ScanRecord {
+  double t = 0.0;                             // sim time, s
+  std::int64_t index = 0;                     // 0, 1, 2, ... in scan order
+  const sensor::PointCloud* cloud = nullptr;  // sensor frame
+  sensor::Pose est_sensor_pose;               // map <- sensor, as localization estimated it
+  sensor::Pose true_sensor_pose;              // map <- sensor, ground truth
+  sensor::Pose est_body_pose;                 // map <- robot base, estimated
+  sensor::Pose sensor_mount;                  // robot base <- sensor (fixed)
+};
+using ScanCallback = std::function<void(const ScanRecord&)>;
+
 // Runs the mission and writes its outputs into out_dir (report.json, report.html, map.npy,
 // map_variance.npy, map.png, trajectory.csv, map.burrow). Throws std::invalid_argument for a
 // bad config (unknown world or robot, out-of-range values) and std::runtime_error for a world
 // file that cannot be read.
+// `on_scan`, when set, is called for every scan before the map integrates it.
 MissionResult run_mission(const MissionConfig& config, const std::filesystem::path& out_dir,
-                          const ProgressCallback& progress = {});
+                          const ProgressCallback& progress = {}, const ScanCallback& on_scan = {});
 
 }  // namespace burrow::mission
