@@ -7,5 +7,5 @@ target_link_libraries(burrow_bench_access PUBLIC burrow::map burrow::sim burrow:
 
 file(GLOB micro_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/micro/*.cc)
 add_executable(burrow_microbench ${micro_sources})
-target_link_libraries(burrow_microbench PRIVATE burrow_bench_access burrow::map burrow::sim
+target_link_libraries(burrow_microbench PRIVATE burrow_bench_access burrow::map burrow::sim burrow::terrain
                                                 benchmark::benchmark burrow_warnings)

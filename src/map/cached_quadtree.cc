@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -23,10 +24,6 @@ std::int32_t checked_half_cells(const MapGeometry& geometry, const WindowConfig&
 
 void copy_references(const Quadtree::Node* const* refs, std::int64_t count, float* h,
                      std::uint8_t* known) {
-  if (h == nullptr) {  // known flags only: a null reference is an unknown cell
-    for (std::int64_t k = 0; k < count; ++k) known[k] = refs[k] != nullptr ? 1 : 0;
-    return;
-  }
   for (std::int64_t k = 0; k < count; ++k) {
     const Quadtree::Node* leaf = refs[k];
     h[k] = leaf != nullptr ? leaf->height : 0.0f;
@@ -49,7 +46,8 @@ CachedQuadtree::CachedQuadtree(const CachedQuadtree& other)
   // The copy's references must point into the copied tree, so they are looked up again.
   if (!other.refs_.empty()) {
     refs_.assign(other.refs_.size(), nullptr);
-    tree_.for_each_leaf_in(window_, [this](CellIndex c, Node* leaf) { refs_[slot(c)] = leaf; });
+    known_.assign(other.known_.size(), 0);
+    tree_.for_each_leaf_in(window_, [this](CellIndex c, Node* leaf) { set_ref(slot(c), leaf); });
   }
 }
 
@@ -65,8 +63,10 @@ CachedQuadtree::CachedQuadtree(CachedQuadtree&& other) noexcept
       window_(std::exchange(other.window_, CellBox{})),
       row_offset_(std::exchange(other.row_offset_, 0)),
       col_offset_(std::exchange(other.col_offset_, 0)),
-      refs_(std::move(other.refs_)) {
-  other.refs_.clear();  // the moved-from map is empty with no window, hence still consistent
+      refs_(std::move(other.refs_)),
+      known_(std::move(other.known_)) {
+  other.refs_.clear();
+  other.known_.clear();  // the moved-from map is empty with no window, hence still consistent
 }
 
 CachedQuadtree& CachedQuadtree::operator=(CachedQuadtree&& other) noexcept {
@@ -78,7 +78,9 @@ CachedQuadtree& CachedQuadtree::operator=(CachedQuadtree&& other) noexcept {
     row_offset_ = std::exchange(other.row_offset_, 0);
     col_offset_ = std::exchange(other.col_offset_, 0);
     refs_ = std::move(other.refs_);
+    known_ = std::move(other.known_);
     other.refs_.clear();
+    other.known_.clear();
   }
   return *this;
 }
@@ -88,12 +90,13 @@ void CachedQuadtree::set(CellIndex c, const Cell& value) {
     tree_.set(c, value);
     return;
   }
-  Node*& ref = refs_[slot(c)];
+  const std::size_t s = slot(c);
+  Node* ref = refs_[s];
   if (ref != nullptr) {
     ref->height = value.height;
     ref->variance = value.variance;
   } else {
-    ref = tree_.leaf_for_write(c, value).first;
+    set_ref(s, tree_.leaf_for_write(c, value).first);
   }
 }
 
@@ -102,13 +105,14 @@ void CachedQuadtree::fuse(CellIndex c, const HeightMeasurement& z) {
     tree_.fuse(c, z);
     return;
   }
-  Node*& ref = refs_[slot(c)];
+  const std::size_t s = slot(c);
+  Node* ref = refs_[s];
   if (ref != nullptr) {
     const Cell v = map::fuse(Cell{ref->height, ref->variance}, z);
     ref->height = v.height;
     ref->variance = v.variance;
   } else {
-    ref = tree_.leaf_for_write(c, first_measurement(z)).first;
+    set_ref(s, tree_.leaf_for_write(c, first_measurement(z)).first);
   }
 }
 
@@ -118,7 +122,8 @@ void CachedQuadtree::fuse_all(std::span<const CellMeasurement> batch) {
 
 MemoryUsage CachedQuadtree::memory() const {
   MemoryUsage m = tree_.memory();
-  m.bytes += sizeof(*this) - sizeof(Quadtree) + refs_.capacity() * sizeof(Node*);
+  m.bytes +=
+      sizeof(*this) - sizeof(Quadtree) + refs_.capacity() * sizeof(Node*) + known_.capacity();
   return m;
 }
 
@@ -158,8 +163,9 @@ void CachedQuadtree::update_window(CellIndex robot) {
 void CachedQuadtree::rebuild() {
   const auto cells = static_cast<std::size_t>(side_) * static_cast<std::size_t>(side_);
   refs_.assign(cells, nullptr);  // allocates on the first window, reuses the block afterwards
+  known_.assign(cells, 0);
   row_offset_ = col_offset_ = 0;
-  tree_.for_each_leaf_in(window_, [this](CellIndex c, Node* leaf) { refs_[slot(c)] = leaf; });
+  tree_.for_each_leaf_in(window_, [this](CellIndex c, Node* leaf) { set_ref(slot(c), leaf); });
 }
 
 void CachedQuadtree::refill(const CellBox& region) {
@@ -167,29 +173,36 @@ void CachedQuadtree::refill(const CellBox& region) {
   const auto side = static_cast<std::size_t>(side_);
   const std::int64_t cols = region.cols();
   for (std::int32_t i = region.min.i; i < region.max.i; ++i) {
-    Node** row = refs_.data() + static_cast<std::size_t>(physical_row(i)) * side;
+    const std::size_t base = static_cast<std::size_t>(physical_row(i)) * side;
+    Node** row = refs_.data() + base;
+    std::uint8_t* known = known_.data() + base;
     const std::int32_t c0 = physical_col(region.min.j);
     const std::int64_t first = std::min<std::int64_t>(cols, side_ - c0);
     std::fill_n(row + c0, first, nullptr);
     std::fill_n(row, cols - first, nullptr);
+    std::fill_n(known + c0, first, std::uint8_t{0});
+    std::fill_n(known, cols - first, std::uint8_t{0});
   }
-  tree_.for_each_leaf_in(region, [this](CellIndex c, Node* leaf) { refs_[slot(c)] = leaf; });
+  tree_.for_each_leaf_in(region, [this](CellIndex c, Node* leaf) { set_ref(slot(c), leaf); });
 }
 
 void CachedQuadtree::clear() {
   tree_.clear();
   std::fill(refs_.begin(), refs_.end(), nullptr);
+  std::fill(known_.begin(), known_.end(), std::uint8_t{0});
 }
 
 bool CachedQuadtree::cache_consistent() const {
   if (window_.empty()) return refs_.empty();
   if (refs_.size() != static_cast<std::size_t>(side_) * static_cast<std::size_t>(side_) ||
-      window_.rows() != side_ || window_.cols() != side_) {
+      known_.size() != refs_.size() || window_.rows() != side_ || window_.cols() != side_) {
     return false;
   }
   for (std::int32_t i = window_.min.i; i < window_.max.i; ++i) {
     for (std::int32_t j = window_.min.j; j < window_.max.j; ++j) {
-      if (refs_[slot({i, j})] != tree_.find_leaf({i, j})) return false;
+      const std::size_t s = slot({i, j});
+      if (refs_[s] != tree_.find_leaf({i, j})) return false;
+      if (known_[s] != (refs_[s] != nullptr ? 1 : 0)) return false;
     }
   }
   return true;
@@ -221,15 +234,23 @@ void CachedQuadtree::View::read_row(std::int32_t i, std::int32_t j0, std::int32_
   };
   from_tree(j0, lo);
   if (hi > lo) {
-    const Node* const* row = m.refs_.data() + static_cast<std::size_t>(m.physical_row(i)) *
-                                                  static_cast<std::size_t>(m.side_);
+    const std::size_t base =
+        static_cast<std::size_t>(m.physical_row(i)) * static_cast<std::size_t>(m.side_);
     const std::int32_t c0 = m.physical_col(static_cast<std::int32_t>(lo));
     const std::int64_t len = hi - lo;
     const std::int64_t first = std::min<std::int64_t>(len, m.side_ - c0);
-    float* const hl = h != nullptr ? h + (lo - j0) : nullptr;
-    copy_references(row + c0, first, hl, known + (lo - j0));
-    copy_references(row, len - first, hl != nullptr ? hl + first : nullptr,
-                    known + (lo - j0 + first));
+    std::uint8_t* const kl = known + (lo - j0);
+    if (h == nullptr) {
+      // Known flags only: the packed flag row beside the references is copied as it is.
+      const std::uint8_t* flags = m.known_.data() + base;
+      std::memcpy(kl, flags + c0, static_cast<std::size_t>(first));
+      std::memcpy(kl + first, flags, static_cast<std::size_t>(len - first));
+    } else {
+      const Node* const* row = m.refs_.data() + base;
+      float* const hl = h + (lo - j0);
+      copy_references(row + c0, first, hl, kl);
+      copy_references(row, len - first, hl + first, kl + first);
+    }
   }
   from_tree(hi, end);
 }

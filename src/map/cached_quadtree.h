@@ -103,6 +103,10 @@ class CachedQuadtree {
     return static_cast<std::size_t>(physical_row(c.i)) * static_cast<std::size_t>(side_) +
            static_cast<std::size_t>(physical_col(c.j));
   }
+  void set_ref(std::size_t s, Node* leaf) {
+    refs_[s] = leaf;
+    known_[s] = leaf != nullptr ? 1 : 0;
+  }
   // Clears the slots of `region` (inside the window) and fills them from the tree.
   void refill(const CellBox& region);
   void rebuild();
@@ -114,6 +118,9 @@ class CachedQuadtree {
   std::int32_t row_offset_ = 0;
   std::int32_t col_offset_ = 0;
   std::vector<Node*> refs_;  // side_ x side_, row-major over the torus; empty before a window
+  // known_[s] == (refs_[s] != nullptr), packed: processes that need only which cells are known
+  // (growing, the cost map, frontiers) copy a row of it instead of testing 8-byte references.
+  std::vector<std::uint8_t> known_;
 };
 
 // Reads through the reference grid inside the window and through the tree outside it; a box

@@ -216,7 +216,8 @@ TEST(CachedQuadtree, DefaultWindowFollowsALongTraverse) {
   EXPECT_TRUE(map.cache_consistent());
   EXPECT_EQ(content_checksum(map), content_checksum(grid));
   EXPECT_TRUE(views_agree(grid, map, map.window()));
-  const std::size_t grid_refs = std::size_t{321} * 321 * sizeof(Quadtree::Node*);
+  // One reference and one known flag per window cell.
+  const std::size_t grid_refs = std::size_t{321} * 321 * (sizeof(Quadtree::Node*) + 1);
   EXPECT_EQ(map.memory().bytes,
             map.tree().memory().bytes - sizeof(Quadtree) + sizeof(CachedQuadtree) + grid_refs);
   EXPECT_EQ(map.memory().known_cells, grid.known_cells());
