@@ -42,6 +42,12 @@ void validate(const ExplorerConfig& c) {
           "finite and >= 0");
   require(non_negative(c.path_simplify_tolerance_m), "path_simplify_tolerance_m",
           c.path_simplify_tolerance_m, "finite and >= 0");
+  require(positive(c.approach_radius_m), "approach_radius_m", c.approach_radius_m,
+          "finite and positive");
+  require(positive(c.approach_min_gain_m), "approach_min_gain_m", c.approach_min_gain_m,
+          "finite and positive");
+  require(non_negative(c.blocked_mark_ahead_m), "blocked_mark_ahead_m", c.blocked_mark_ahead_m,
+          "finite and >= 0");
   const GlobalMemoryConfig& m = c.memory;
   require(positive(m.route_node_spacing_m), "memory.route_node_spacing_m", m.route_node_spacing_m,
           "finite and positive");

@@ -32,6 +32,8 @@ std::string_view decision_name(DecisionKind kind) {
       return "keep";
     case DecisionKind::kLocalGoal:
       return "local_goal";
+    case DecisionKind::kApproach:
+      return "approach";
     case DecisionKind::kTravel:
       return "travel";
     case DecisionKind::kNoReachableGoal:
@@ -74,6 +76,23 @@ bool ExplorationCore::excluded_as_goal(map::Point2 p) const {
   return visits_.count_near(p) >= config_.max_goal_visits;
 }
 
+void ExplorationCore::report_blocked(const control::Pose2& robot, bool forward) {
+  const double ahead = config_.terrain.robot_radius + config_.blocked_mark_ahead_m;
+  const double s = forward ? ahead : -ahead;
+  blocked_marks_.push_back({robot.x + s * std::cos(robot.yaw), robot.y + s * std::sin(robot.yaw)});
+  follower_.clear();
+  replan_ = true;
+}
+
+void ExplorationCore::apply_blocked_marks() {
+  for (const map::Point2 p : blocked_marks_) {
+    const std::optional<map::CellIndex> c = geometry_.try_index_of(p);
+    if (!c || !layers_.contains(*c)) continue;
+    std::uint8_t& t = layers_.traversable[layers_.offset(*c)];
+    if (t != terrain::kUnknown) t = terrain::kUntraversable;
+  }
+}
+
 control::Twist ExplorationCore::command(const control::Pose2& robot) {
   if (finished_) return {};
   return follower_.command(robot);
@@ -91,21 +110,25 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     return d;
   }
   const bool path_done = follower_.finished();
-  const bool due = decisions_ == 0 || (path_done && runs_ > runs_at_decision_) ||
+  const bool due = decisions_ == 0 || replan_ || (path_done && runs_ > runs_at_decision_) ||
                    time_s - last_decision_s_ >= config_.exploration_period_s;
   if (!due) {
     d.kind = DecisionKind::kKeep;
     return d;
   }
   const auto t0 = Clock::now();
+  const bool blocked = replan_;  // the path was dropped, not finished
+  replan_ = false;
   ++decisions_;
   last_decision_s_ = time_s;
   runs_at_decision_ = runs_;
 
   // What the path that has just ended says about its goal.
   int arrived_at_target = -1;
-  if (path_done) {
-    if (mode_ == DecisionKind::kLocalGoal) visits_.add(goal_position_);
+  if (path_done && !blocked) {
+    if (mode_ == DecisionKind::kLocalGoal || mode_ == DecisionKind::kApproach) {
+      visits_.add(goal_position_);
+    }
     if (mode_ == DecisionKind::kTravel) arrived_at_target = travel_target_;
   }
 
@@ -116,6 +139,9 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
 
   unreachable_live_.clear();
   bool chosen = start && choose_local(*start, robot_cell, d);
+  if (!chosen && start && config_.memory.enabled) {
+    chosen = choose_approach(*start, robot_cell, robot, d);
+  }
   if (!chosen && config_.memory.enabled) {
     // The robot came back to the anchor of a remembered frontier and still cannot reach it, nor
     // any frontier in its window: they are proved unreachable (the target may since have merged
@@ -189,6 +215,72 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
     waypoints.erase(waypoints.begin());
   }
   follower_.set_path(std::move(waypoints));
+  goal_position_ = d.goal;
+  travel_target_ = -1;
+  return true;
+}
+
+bool ExplorationCore::choose_approach(map::CellIndex start,
+                                      std::optional<map::CellIndex> robot_cell,
+                                      const control::Pose2& robot, Decision& d) {
+  // unreachable_live_ holds this decision's representatives no search reached (goals already
+  // approached max_goal_visits times excluded).
+  std::vector<map::Point2> reps;
+  for (const map::Point2 p : unreachable_live_) {
+    if (!excluded_as_goal(p)) reps.push_back(p);
+  }
+  if (reps.empty()) return false;
+  // Candidate cells: planning nodes on a two-cell lattice within the radius of a representative,
+  // all priced by one Dijkstra over the window.
+  const std::int32_t radius = std::max(1, geometry_.cells_for(config_.approach_radius_m));
+  std::vector<map::CellIndex> targets;
+  std::vector<int> target_rep;
+  for (std::size_t r = 0; r < reps.size(); ++r) {
+    const map::CellIndex c = geometry_.index_of(reps[r].x, reps[r].y);
+    for (std::int32_t di = -radius; di <= radius; di += 2) {
+      for (std::int32_t dj = -radius; dj <= radius; dj += 2) {
+        if (di * di + dj * dj > radius * radius) continue;
+        const map::CellIndex n{c.i + di, c.j + dj};
+        if (!interior_.contains(n) || !is_planning_node(layers_, n)) continue;
+        targets.push_back(n);
+        target_rep.push_back(static_cast<int>(r));
+      }
+    }
+  }
+  if (targets.empty()) return false;
+  const terrain::PathPlanner::Pricing pricing = planner_.price_all(layers_, start, targets, 0);
+  // The best: the lowest estimate of the whole way (path cost to the cell, then the straight
+  // line to the representative), among cells that bring the robot closer by the minimum gain.
+  int best = -1;
+  double best_score = kInf;
+  const map::Point2 here{robot.x, robot.y};
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    if (!std::isfinite(pricing.costs[t])) continue;
+    const map::Point2 rep = reps[static_cast<std::size_t>(target_rep[t])];
+    const double remaining = distance(geometry_.centre_of(targets[t]), rep);
+    if (remaining > distance(here, rep) - config_.approach_min_gain_m) continue;
+    const double score = pricing.costs[t] + remaining;
+    if (score < best_score) {
+      best_score = score;
+      best = static_cast<int>(t);
+    }
+  }
+  if (best < 0) return false;
+  const map::CellIndex cell = targets[static_cast<std::size_t>(best)];
+  const std::vector<map::CellIndex> cells = planner_.path_to(layers_, cell);
+  std::vector<map::Point2> waypoints =
+      simplify_path(layers_, geometry_, cells, config_.path_simplify_tolerance_m);
+  if (waypoints.size() > 1 && robot_cell && cells.front() == *robot_cell) {
+    waypoints.erase(waypoints.begin());
+  }
+  if (waypoints.empty()) return false;
+  d.kind = DecisionKind::kApproach;
+  d.goal = reps[static_cast<std::size_t>(target_rep[static_cast<std::size_t>(best)])];
+  d.goal_cell = cell;
+  d.cost = best_score;
+  follower_.set_path(std::move(waypoints));
+  // Visits count at the representative: approaching it again and again ends after
+  // max_goal_visits.
   goal_position_ = d.goal;
   travel_target_ = -1;
   return true;

@@ -32,6 +32,8 @@ enum class DecisionKind {
   kWaiting,          // no map processed yet: nothing to decide on
   kKeep,             // the current path stays (not finished, T_exp not elapsed)
   kLocalGoal,        // the paper's rule: the cheapest reachable representative in the window
+  kApproach,         // no local goal reachable: to the reachable cell nearest to one, so the
+                     // sensor can fill the gaps between (e.g. lidar rings on a distant floor)
   kTravel,           // no local goal: back along the route graph to a remembered frontier
   kNoReachableGoal,  // no frontier reachable anywhere: the mission is over
 };
@@ -91,6 +93,15 @@ class ExplorationCore {
   // The path follower's command (zero once the mission is over or without a path).
   control::Twist command(const control::Pose2& robot);
 
+  // The robot could not drive on (the map showed the ground ahead passable, the world did not:
+  // localization drift near a wall, a step the sensor under-estimated). The spot just ahead of
+  // the robot, `forward` or backward along its heading, becomes untraversable for planning from
+  // the next terrain run on, route-graph links through it are cut, and the current path is
+  // dropped so that the next decide() plans afresh.
+  void report_blocked(const control::Pose2& robot, bool forward = true);
+  // Spots marked by report_blocked, in the map frame.
+  const std::vector<map::Point2>& blocked_marks() const { return blocked_marks_; }
+
   // Wall times of the map update, for timings().
   void record_map_update(double window_update_ms, double insert_ms) {
     timings_.window_update.add(window_update_ms);
@@ -133,7 +144,11 @@ class ExplorationCore {
   }
 
   void after_run(const control::Pose2& robot, double time_s);
+  // Makes the known cells of blocked_marks_ in the layers' box untraversable (before growing).
+  void apply_blocked_marks();
   bool choose_local(map::CellIndex start, std::optional<map::CellIndex> robot_cell, Decision& d);
+  bool choose_approach(map::CellIndex start, std::optional<map::CellIndex> robot_cell,
+                       const control::Pose2& robot, Decision& d);
   bool choose_travel(std::optional<map::CellIndex> start, const control::Pose2& robot,
                      std::optional<map::CellIndex> robot_cell, Decision& d);
 
@@ -170,6 +185,8 @@ class ExplorationCore {
   std::int64_t border_dropped_ = 0;
   std::vector<Decision> goals_;
   StepTimings timings_;
+  std::vector<map::Point2> blocked_marks_;
+  bool replan_ = false;  // report_blocked: the next decide() plans whatever else holds
 };
 
 template <map::MapView V>
@@ -177,6 +194,7 @@ void ExplorationCore::process(const V& view, const control::Pose2& robot, double
   const terrain::TerrainConfig& tc = config_.terrain;
   auto t0 = Clock::now();
   terrain::assess_traversability(view, tc, layers_);
+  apply_blocked_marks();
   auto t1 = Clock::now();
   timings_.traversability.add(ms(t0, t1));
   terrain::grow_obstacles(view, tc, layers_, edt_);

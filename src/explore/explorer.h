@@ -68,6 +68,10 @@ class Explorer {
     return core_.decide(robot, time_s);
   }
   control::Twist command(const control::Pose2& robot) { return core_.command(robot); }
+  // See ExplorationCore::report_blocked.
+  void report_blocked(const control::Pose2& robot, bool forward = true) {
+    core_.report_blocked(robot, forward);
+  }
 
   bool finished() const { return core_.finished(); }
   const Storage& map() const { return storage_; }

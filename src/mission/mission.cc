@@ -130,6 +130,9 @@ void validate(const MissionConfig& c) {
     throw std::invalid_argument("control period must be in (0, 0.5] s");
   }
   if (!(c.coverage_period_s > 0.0)) throw std::invalid_argument("coverage period must be > 0");
+  if (!(c.report_blocked_after_s > 0.0)) {
+    throw std::invalid_argument("report-blocked period must be > 0");
+  }
   if (c.g_max && !(*c.g_max > 0.0)) throw std::invalid_argument("g_max must be > 0");
   if (c.waypoint_pass_radius_m &&
       !(std::isfinite(*c.waypoint_pass_radius_m) && *c.waypoint_pass_radius_m >= 0.0)) {
@@ -184,6 +187,8 @@ MissionResult run_mission(const MissionConfig& config, const std::filesystem::pa
     double coverage = 0.0;
     std::int64_t explored_cells = 0;
     std::int64_t blocked_events = 0;
+    std::int64_t blocked_reports = 0;
+    double next_blocked_report = config.report_blocked_after_s;
 
     auto measure_coverage = [&] {
       explored_cells = 0;
@@ -229,6 +234,13 @@ MissionResult run_mission(const MissionConfig& config, const std::filesystem::pa
       const control::Twist cmd = explorer.command(pose2_of(estimate));
       const sim::StepResult step = motion.step(cmd.linear, cmd.angular, dt);
       if (step.blocked) ++blocked_events;
+      if (motion.blocked_time_s() == 0.0) {
+        next_blocked_report = config.report_blocked_after_s;
+      } else if (motion.blocked_time_s() >= next_blocked_report) {
+        explorer.report_blocked(pose2_of(estimate), cmd.linear >= 0.0);
+        ++blocked_reports;
+        next_blocked_report += config.report_blocked_after_s;
+      }
       estimate = localization.update(motion.body_pose());
       t += dt;
       const auto& s = motion.state();
@@ -306,6 +318,7 @@ MissionResult run_mission(const MissionConfig& config, const std::filesystem::pa
     rep["scans"] = scans;
     rep["decisions"] = explorer.decision_count();
     rep["blocked_steps"] = blocked_events;
+    rep["blocked_reports"] = blocked_reports;
     rep["map"] = {{"known_cells", storage.known_cells()},
                   {"memory_bytes", mem.bytes},
                   {"bytes_per_known_cell", mem.bytes_per_known_cell()},

@@ -35,7 +35,10 @@ struct MissionConfig {
   double control_period_s = 0.05;
   double coverage_period_s = 2.0;  // how often coverage is measured (sim time)
   double stuck_after_s = 30.0;     // blocked this long while commanded: stuck
-  bool global_memory = true;       // false: the paper's local-only explorer
+  // Blocked this long while commanded: the robot tells the explorer, which marks the spot
+  // ahead untraversable and replans (again after each further period of being blocked).
+  double report_blocked_after_s = 1.0;
+  bool global_memory = true;  // false: the paper's local-only explorer
   // Waypoints passed at speed, or overshot, count as reached within this distance (see
   // control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two map
   // cells, or two control periods at top speed if that is more.

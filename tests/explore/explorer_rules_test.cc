@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "explore/exploration_core.h"
 #include "map/dense_grid.h"
 #include "mission.h"
@@ -60,6 +63,121 @@ TEST(DecisionRules, FirstMapThenPathFinishedOrTExp) {
   EXPECT_EQ(core.decision_count(), 3);
   EXPECT_EQ(core.goals().size(), 3u);
   EXPECT_EQ(core.timings().planning.count(), 3u);
+}
+
+TEST(DecisionRules, BlockedRobotMarksTheSpotAheadAndReplansAroundIt) {
+  const ExplorerConfig config = test_config();
+  map::DenseGrid grid = square_floor(config);
+  ExplorationCore core(config, grid.geometry());
+  const control::Pose2 robot{0.05, 0.05, 0.0};
+  run_once(core, grid, robot, 0.0);
+  ASSERT_EQ(core.decide(robot, 0.0).kind, DecisionKind::kLocalGoal);
+  const map::Point2 first_goal = core.goals().back().goal;
+  ASSERT_FALSE(core.follower().finished());
+
+  core.report_blocked(robot, true);
+  // The path is dropped at once; the spot is radius + blocked_mark_ahead_m ahead.
+  EXPECT_TRUE(core.follower().finished());
+  ASSERT_EQ(core.blocked_marks().size(), 1u);
+  const map::Point2 mark = core.blocked_marks()[0];
+  EXPECT_NEAR(mark.x, 0.05 + config.terrain.robot_radius + config.blocked_mark_ahead_m, 1e-12);
+  EXPECT_NEAR(mark.y, 0.05, 1e-12);
+
+  // Next run: the marked cell is untraversable, and growing keeps the robot's centre a radius
+  // away from it; the next decide() replans though neither T_exp nor the map asked for it, and
+  // the dropped path does not count as a visit to its goal.
+  run_once(core, grid, robot, 0.5);
+  const terrain::TerrainLayers& L = core.layers();
+  const map::CellIndex mc = grid.geometry().index_of(mark.x, mark.y);
+  EXPECT_EQ(L.traversable[L.offset(mc)], terrain::kUntraversable);
+  for (std::size_t k = 0; k < L.cells(); ++k) {
+    const map::Point2 c = grid.geometry().centre_of(L.cell_at(k));
+    const map::Point2 m = grid.geometry().centre_of(mc);
+    if (std::hypot(c.x - m.x, c.y - m.y) <= config.terrain.robot_radius) {
+      EXPECT_EQ(L.grown[k], terrain::kUntraversable);
+    }
+  }
+  const std::int64_t before = core.decision_count();
+  ASSERT_EQ(core.decide(robot, 0.5).kind, DecisionKind::kLocalGoal);
+  EXPECT_EQ(core.decision_count(), before + 1);
+  EXPECT_EQ(core.goal_visits().count_near(first_goal), 0);
+  for (const map::Point2 w : core.path()) {
+    EXPECT_GT(std::hypot(w.x - mark.x, w.y - mark.y), config.terrain.robot_radius - 0.05);
+  }
+}
+
+// A corridor along x ending in a wall, a gap of unknown cells, then an island of floor with
+// frontiers all round: the island's frontiers cannot be reached, but the corridor's end is
+// closer to them.
+map::DenseGrid corridor_wall_gap_island(const ExplorerConfig& config) {
+  map::DenseGrid grid(map::MapGeometry(config.terrain.resolution), config.window);
+  for (int i = -20; i < 15; ++i) {
+    for (int j = -8; j < 8; ++j) {
+      const bool wall = i >= 12 || i == -20 || j == -8 || j == 7;
+      grid.set({i, j}, {wall ? 0.5f : 0.0f, 1e-4f});
+    }
+  }
+  for (int i = 18; i < 26; ++i) {
+    for (int j = -5; j < 5; ++j) grid.set({i, j}, {0.0f, 1e-4f});
+  }
+  return grid;
+}
+
+TEST(DecisionRules, UnreachableFrontiersAreApproachedThenGivenUp) {
+  const ExplorerConfig config = test_config();
+  map::DenseGrid grid = corridor_wall_gap_island(config);
+  ExplorationCore core(config, grid.geometry());
+  const map::MapGeometry& g = grid.geometry();
+  control::Pose2 robot{-1.45, 0.05, 0.0};
+  run_once(core, grid, robot, 0.0);
+  const Decision d = core.decide(robot, 0.0);
+  ASSERT_EQ(d.kind, DecisionKind::kApproach);
+  // The island's representatives: none reachable, all in the unreachable list.
+  const terrain::TerrainLayers& L = core.layers();
+  terrain::PathPlanner planner(config.terrain);
+  const map::CellIndex start = core.goals().back().start;
+  for (const auto& c : core.clusters()) {
+    EXPECT_FALSE(planner.plan(L, start, c.representative, 0).found);
+  }
+  // Reference: every candidate priced by its own A*, scored as the explorer documents it.
+  const std::int32_t radius = g.cells_for(config.approach_radius_m);
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& c : core.clusters()) {
+    const map::Point2 rep = g.centre_of(c.representative);
+    for (std::int32_t di = -radius; di <= radius; di += 2) {
+      for (std::int32_t dj = -radius; dj <= radius; dj += 2) {
+        if (di * di + dj * dj > radius * radius) continue;
+        const map::CellIndex n{c.representative.i + di, c.representative.j + dj};
+        if (!core.interior().contains(n) || !L.contains(n) ||
+            L.grown[L.offset(n)] != terrain::kTraversable) {
+          continue;
+        }
+        const map::Point2 p = g.centre_of(n);
+        const double remaining = std::hypot(p.x - rep.x, p.y - rep.y);
+        if (remaining > std::hypot(robot.x - rep.x, robot.y - rep.y) - config.approach_min_gain_m) {
+          continue;
+        }
+        const terrain::PathResult r = planner.plan(L, start, n, 0);
+        if (r.found) best = std::min(best, r.cost + remaining);
+      }
+    }
+  }
+  EXPECT_NEAR(d.cost, best, 1e-6);
+  const map::Point2 target = g.centre_of(d.goal_cell);
+  EXPECT_LE(std::hypot(target.x - d.goal.x, target.y - d.goal.y), config.approach_radius_m);
+  EXPECT_LT(target.x, 1.2);  // on the corridor's side of the wall
+  // There, no cell brings the robot a metre closer: no further approach, and the mission ends
+  // instead of looping.
+  robot = follow_to_end(core, robot);
+  int approaches = 1;
+  for (int step = 0; step < 200 && !core.finished(); ++step) {
+    run_once(core, grid, robot, 1.0 + step);
+    const Decision next = core.decide(robot, 1.0 + step);
+    if (next.kind == DecisionKind::kApproach) ++approaches;
+    if (!core.finished()) robot = follow_to_end(core, robot);
+  }
+  EXPECT_TRUE(core.finished());
+  EXPECT_LE(approaches, 2);
 }
 
 TEST(DecisionRules, FrontierThatCannotBeClearedIsGivenUpAfterMaxVisits) {
