@@ -46,7 +46,7 @@ void validate(const ExplorerConfig& c) {
           "finite and positive");
   require(positive(c.approach_min_gain_m), "approach_min_gain_m", c.approach_min_gain_m,
           "finite and positive");
-  require(non_negative(c.blocked_mark_ahead_m), "blocked_mark_ahead_m", c.blocked_mark_ahead_m,
+  require(non_negative(c.blocked_mark_radius_m), "blocked_mark_radius_m", c.blocked_mark_radius_m,
           "finite and >= 0");
   const GlobalMemoryConfig& m = c.memory;
   require(positive(m.route_node_spacing_m), "memory.route_node_spacing_m", m.route_node_spacing_m,

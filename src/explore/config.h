@@ -56,9 +56,10 @@ struct ExplorerConfig {
   // The A* cell path is reduced to the cells where it bends (Douglas-Peucker within this
   // distance, shortcuts only over known traversable cells); 0 keeps every cell.
   double path_simplify_tolerance_m = 0.04;
-  // A robot that reports itself blocked (report_blocked) marks the ground this far ahead of its
-  // centre, beyond its radius, as untraversable for planning from then on.
-  double blocked_mark_ahead_m = 0.1;
+  // A robot that reports itself blocked (report_blocked) could not move its centre on: a disc of
+  // this radius just ahead of its centre (its near edge one cell ahead) becomes untraversable for
+  // planning from then on.
+  double blocked_mark_radius_m = 0.25;
   // Approach (with the global memory on): when no representative in the window is reachable,
   // drive to the reachable cell, within approach_radius_m of one, that gets the robot at least
   // approach_min_gain_m closer to it; a representative approached max_goal_visits times is no

@@ -77,7 +77,7 @@ bool ExplorationCore::excluded_as_goal(map::Point2 p) const {
 }
 
 void ExplorationCore::report_blocked(const control::Pose2& robot, bool forward) {
-  const double ahead = config_.terrain.robot_radius + config_.blocked_mark_ahead_m;
+  const double ahead = config_.blocked_mark_radius_m + geometry_.resolution();
   const double s = forward ? ahead : -ahead;
   blocked_marks_.push_back({robot.x + s * std::cos(robot.yaw), robot.y + s * std::sin(robot.yaw)});
   follower_.clear();
@@ -85,11 +85,20 @@ void ExplorationCore::report_blocked(const control::Pose2& robot, bool forward) 
 }
 
 void ExplorationCore::apply_blocked_marks() {
+  const double r = config_.blocked_mark_radius_m;
+  const std::int32_t cells = geometry_.cells_for(r) + 1;
   for (const map::Point2 p : blocked_marks_) {
     const std::optional<map::CellIndex> c = geometry_.try_index_of(p);
-    if (!c || !layers_.contains(*c)) continue;
-    std::uint8_t& t = layers_.traversable[layers_.offset(*c)];
-    if (t != terrain::kUnknown) t = terrain::kUntraversable;
+    if (!c) continue;
+    for (std::int32_t di = -cells; di <= cells; ++di) {
+      for (std::int32_t dj = -cells; dj <= cells; ++dj) {
+        const map::CellIndex n{c->i + di, c->j + dj};
+        if (!layers_.contains(n)) continue;
+        if (distance(geometry_.centre_of(n), p) > r) continue;
+        std::uint8_t& g = layers_.grown[layers_.offset(n)];
+        if (g == terrain::kTraversable) g = terrain::kUntraversable;
+      }
+    }
   }
 }
 

@@ -94,10 +94,10 @@ class ExplorationCore {
   control::Twist command(const control::Pose2& robot);
 
   // The robot could not drive on (the map showed the ground ahead passable, the world did not:
-  // localization drift near a wall, a step the sensor under-estimated). The spot just ahead of
-  // the robot, `forward` or backward along its heading, becomes untraversable for planning from
-  // the next terrain run on, route-graph links through it are cut, and the current path is
-  // dropped so that the next decide() plans afresh.
+  // localization drift near a wall, a step the sensor under-estimated). A disc just ahead of the
+  // robot's centre, `forward` or backward along its heading (blocked_mark_radius_m, its near edge
+  // one cell from the centre), is untraversable for the robot's centre from the next terrain
+  // run on, and the current path is dropped so that the next decide() plans afresh.
   void report_blocked(const control::Pose2& robot, bool forward = true);
   // Spots marked by report_blocked, in the map frame.
   const std::vector<map::Point2>& blocked_marks() const { return blocked_marks_; }
@@ -144,7 +144,8 @@ class ExplorationCore {
   }
 
   void after_run(const control::Pose2& robot, double time_s);
-  // Makes the known cells of blocked_marks_ in the layers' box untraversable (before growing).
+  // Makes the known cells within blocked_mark_radius_m of blocked_marks_ untraversable in the
+  // grown layer (the robot centre's free space), before the cost map and frontiers.
   void apply_blocked_marks();
   bool choose_local(map::CellIndex start, std::optional<map::CellIndex> robot_cell, Decision& d);
   bool choose_approach(map::CellIndex start, std::optional<map::CellIndex> robot_cell,
@@ -194,10 +195,10 @@ void ExplorationCore::process(const V& view, const control::Pose2& robot, double
   const terrain::TerrainConfig& tc = config_.terrain;
   auto t0 = Clock::now();
   terrain::assess_traversability(view, tc, layers_);
-  apply_blocked_marks();
   auto t1 = Clock::now();
   timings_.traversability.add(ms(t0, t1));
   terrain::grow_obstacles(view, tc, layers_, edt_);
+  apply_blocked_marks();
   t0 = Clock::now();
   timings_.growing.add(ms(t1, t0));
   terrain::build_cost_map(view, tc, layers_);

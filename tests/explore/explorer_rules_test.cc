@@ -76,33 +76,39 @@ TEST(DecisionRules, BlockedRobotMarksTheSpotAheadAndReplansAroundIt) {
   ASSERT_FALSE(core.follower().finished());
 
   core.report_blocked(robot, true);
-  // The path is dropped at once; the spot is radius + blocked_mark_ahead_m ahead.
+  // The path is dropped at once; the mark's near edge is one cell ahead of the centre.
   EXPECT_TRUE(core.follower().finished());
   ASSERT_EQ(core.blocked_marks().size(), 1u);
   const map::Point2 mark = core.blocked_marks()[0];
-  EXPECT_NEAR(mark.x, 0.05 + config.terrain.robot_radius + config.blocked_mark_ahead_m, 1e-12);
+  EXPECT_NEAR(mark.x, 0.05 + config.blocked_mark_radius_m + config.terrain.resolution, 1e-12);
   EXPECT_NEAR(mark.y, 0.05, 1e-12);
 
-  // Next run: the marked cell is untraversable, and growing keeps the robot's centre a radius
-  // away from it; the next decide() replans though neither T_exp nor the map asked for it, and
-  // the dropped path does not count as a visit to its goal.
+  // Next run: the known cells within the mark's radius are untraversable for the robot's centre
+  // (the grown layer; equation (3)'s layer is what the map says), the robot's own cell is not,
+  // and the next decide() replans though neither T_exp nor the map asked for it; the dropped
+  // path does not count as a visit to its goal.
   run_once(core, grid, robot, 0.5);
   const terrain::TerrainLayers& L = core.layers();
-  const map::CellIndex mc = grid.geometry().index_of(mark.x, mark.y);
-  EXPECT_EQ(L.traversable[L.offset(mc)], terrain::kUntraversable);
+  const map::MapGeometry& g = grid.geometry();
+  int marked = 0;
   for (std::size_t k = 0; k < L.cells(); ++k) {
-    const map::Point2 c = grid.geometry().centre_of(L.cell_at(k));
-    const map::Point2 m = grid.geometry().centre_of(mc);
-    if (std::hypot(c.x - m.x, c.y - m.y) <= config.terrain.robot_radius) {
+    const map::Point2 c = g.centre_of(L.cell_at(k));
+    if (L.traversable[k] == terrain::kUnknown) continue;
+    EXPECT_EQ(L.traversable[k], terrain::kTraversable);  // flat floor
+    const bool inside = std::hypot(c.x - mark.x, c.y - mark.y) <= config.blocked_mark_radius_m;
+    if (inside) {
       EXPECT_EQ(L.grown[k], terrain::kUntraversable);
+      ++marked;
     }
   }
+  EXPECT_GT(marked, 10);
+  EXPECT_EQ(L.grown[L.offset(g.index_of(robot.x, robot.y))], terrain::kTraversable);
   const std::int64_t before = core.decision_count();
   ASSERT_EQ(core.decide(robot, 0.5).kind, DecisionKind::kLocalGoal);
   EXPECT_EQ(core.decision_count(), before + 1);
   EXPECT_EQ(core.goal_visits().count_near(first_goal), 0);
   for (const map::Point2 w : core.path()) {
-    EXPECT_GT(std::hypot(w.x - mark.x, w.y - mark.y), config.terrain.robot_radius - 0.05);
+    EXPECT_GT(std::hypot(w.x - mark.x, w.y - mark.y), config.blocked_mark_radius_m);
   }
 }
 
