@@ -33,7 +33,7 @@ demo: build
 bench: build
 	@mkdir -p out
 	$(BURROW) bench access --json --markdown out/bench-access.md > out/bench-access.json
-	$(BURROW) bench terrain --json --markdown out/bench-terrain.md > out/bench-terrain.json
+	$(BURROW) bench terrain --repeats 5 --json --markdown out/bench-terrain.md > out/bench-terrain.json
 	build/release/bin/burrow_microbench --benchmark_out=out/microbench.json
 
 format:

@@ -1,5 +1,6 @@
 #include "terrain_benchmark.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <sstream>
@@ -47,11 +48,19 @@ TerrainBenchRow measure(const std::string& name, S& s, const std::vector<map::Ce
     s.update_window(c);
     sum.cache_update += ms_since(t0);
     const auto view = s.view(s.window());
-    const auto& t = pipeline.run(view);
-    sum.traversability += t.traversability_ms;
-    sum.growing += t.growing_ms;
-    sum.cost_map += t.cost_map_ms;
-    sum.frontiers += t.frontiers_ms + t.clustering_ms;
+    terrain::StepTimes best = pipeline.run(view);
+    for (int r = 1; r < cfg.repeats; ++r) {
+      const terrain::StepTimes& t = pipeline.run(view);
+      best.traversability_ms = std::min(best.traversability_ms, t.traversability_ms);
+      best.growing_ms = std::min(best.growing_ms, t.growing_ms);
+      best.cost_map_ms = std::min(best.cost_map_ms, t.cost_map_ms);
+      best.frontiers_ms = std::min(best.frontiers_ms, t.frontiers_ms);
+      best.clustering_ms = std::min(best.clustering_ms, t.clustering_ms);
+    }
+    sum.traversability += best.traversability_ms;
+    sum.growing += best.growing_ms;
+    sum.cost_map += best.cost_map_ms;
+    sum.frontiers += best.frontiers_ms + best.clustering_ms;
     const auto a = pipeline.select_goal(c, terrain::GoalMethod::kAStarPerRepresentative);
     sum.goal_astar += pipeline.times().goal_selection_ms;
     const auto d = pipeline.select_goal(c, terrain::GoalMethod::kSingleDijkstra);
@@ -125,8 +134,10 @@ nlohmann::json to_json(const TerrainBenchReport& report) {
                     {"clusters", r.clusters},
                     {"result_digest", digest}});
   }
-  return {
-      {"scene_cells", report.scene_cells}, {"positions", report.config.positions}, {"rows", rows}};
+  return {{"scene_cells", report.scene_cells},
+          {"positions", report.config.positions},
+          {"repeats", report.config.repeats},
+          {"rows", rows}};
 }
 
 std::string to_markdown(const TerrainBenchReport& report) {
@@ -142,10 +153,10 @@ std::string to_markdown(const TerrainBenchReport& report) {
       if (r.window_side_m != 2.0 * half) continue;
       if (!header) {
         std::snprintf(line, sizeof line,
-                      "\nWindow %.0f m x %.0f m (%lld cells), mean ms per scan over %d positions; "
-                      "(x) = ratio to the grid\n\n",
+                      "\nWindow %.0f m x %.0f m (%lld cells), mean ms per scan over %d positions "
+                      "(each process the fastest of %d runs); (x) = ratio to the grid\n\n",
                       2.0 * half, 2.0 * half, static_cast<long long>(r.window_cells),
-                      report.config.positions);
+                      report.config.positions, report.config.repeats);
         o << line;
         o << "| storage | cache update | traversability | growing | cost map | frontiers + "
              "clustering | total | goal: A* each | goal: one Dijkstra |\n"

@@ -22,6 +22,9 @@ struct TerrainBenchConfig {
   int positions = 60;
   terrain::TerrainConfig terrain;
   std::vector<std::string> storages = {"grid", "quadtree", "cached_quadtree", "tiled"};
+  // The processes run this many times at each position and the fastest time of each is kept:
+  // other jobs on the machine only ever add time, so the minimum is the stable figure.
+  int repeats = 1;
 };
 
 // Mean milliseconds per scan of each step.

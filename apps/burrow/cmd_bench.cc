@@ -130,6 +130,10 @@ void add_bench_command(CLI::App& app) {
   terr->add_option("--positions", t->config.positions, "Robot positions along the tunnels")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  terr->add_option("--repeats", t->config.repeats,
+                   "Processes run this many times per position, the fastest kept")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   terr->add_option("--storages", t->storages,
                    "Comma-separated subset of grid,quadtree,cached_quadtree,tiled,tiled_quantised");
   terr->add_option("--markdown", t->markdown, "Also write the Markdown tables to this file");
