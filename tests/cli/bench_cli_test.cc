@@ -51,9 +51,10 @@ namespace burrow::testing {
 namespace {
 
 TEST(BenchTerrainCli, QuickRunGivesTheSameResultsOnEveryStorage) {
-  const auto r = run_burrow("bench terrain --quick --json");
+  const auto r = run_burrow("bench terrain --quick --repeats 2 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["repeats"], 2);
   ASSERT_EQ(j["rows"].size(), 8u);  // four storages x two windows
   std::map<double, std::string> digest;
   for (const auto& row : j["rows"]) {
@@ -67,6 +68,12 @@ TEST(BenchTerrainCli, QuickRunGivesTheSameResultsOnEveryStorage) {
     if (!digest.count(side)) digest[side] = row["result_digest"];
     EXPECT_EQ(row["result_digest"], digest[side]) << row["storage"] << " " << side;
   }
+}
+
+TEST(BenchTerrainCli, RepeatsOutOfRangeIsAUsageError) {
+  const auto r = run_burrow("bench terrain --quick --repeats 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--repeats"), std::string::npos) << r.err;
 }
 
 }  // namespace
