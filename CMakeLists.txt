@@ -35,6 +35,7 @@ add_subdirectory(src/sensor)   # point clouds, noise models, cloud -> measuremen
 add_subdirectory(src/control)  # path following
 add_subdirectory(src/explore)  # exploration loop: goals, global memory, route graph
 add_subdirectory(src/io)       # .npy, PNG
+add_subdirectory(src/recording)  # recorded data files (PCD, PLY, xyz, depth images) as cloud streams
 add_subdirectory(src/report)   # the mission report page (HTML)
 add_subdirectory(src/sim)      # the simulator: worlds, sensors, robots, drift; procedural scenes
 add_subdirectory(src/mission)  # a whole simulated mission and its outputs

@@ -18,5 +18,8 @@ void add_bench_command(CLI::App& app);
 void add_explore_command(CLI::App& app);
 void add_costmap_command(CLI::App& app);
 void add_plan_command(CLI::App& app);
+void add_map_command(CLI::App& app);
+void add_info_command(CLI::App& app);
+void add_export_command(CLI::App& app);
 
 }  // namespace burrow::cli

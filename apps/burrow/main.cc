@@ -13,6 +13,9 @@ int main(int argc, char** argv) {
   burrow::cli::add_explore_command(app);
   burrow::cli::add_costmap_command(app);
   burrow::cli::add_plan_command(app);
+  burrow::cli::add_map_command(app);
+  burrow::cli::add_info_command(app);
+  burrow::cli::add_export_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

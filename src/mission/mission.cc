@@ -7,13 +7,7 @@
 #include <stdexcept>
 
 #include "explore/explorer.h"
-#include "io/map_export.h"
-#include "io/map_file.h"
-#include "io/map_render.h"
-#include "io/npy.h"
-#include "io/png_image.h"
-#include "map/checksum.h"
-#include "report/report_html.h"
+#include "mission/outputs.h"
 #include "sim/builtin_worlds.h"
 #include "sim/ground_truth.h"
 #include "sim/localization.h"
@@ -105,21 +99,6 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   // it metres away); planning starts from the nearest known cell beyond that blind disc.
   e.start_search_radius_m = std::max(e.start_search_radius_m, blind_radius(p) + 0.5);
   return e;
-}
-
-nlohmann::json stats_json(const explore::Stats& s) {
-  return {{"mean_ms", s.mean()}, {"p95_ms", s.p95()}, {"max_ms", s.max()}, {"count", s.count()}};
-}
-
-std::string hex64(std::uint64_t v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
-  return b;
-}
-
-std::vector<std::uint8_t> read_bytes(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 void validate(const MissionConfig& c) {
@@ -244,37 +223,12 @@ MissionResult run_mission(const MissionConfig& config, const std::filesystem::pa
 
     // Outputs.
     const auto& storage = explorer.map();
-    const io::MapLayers layers = io::extract_layers(storage);
-    io::write_layers_npy(layers, out_dir / "map.npy", out_dir / "map_variance.npy");
-    io::RenderOptions ro;
-    ro.cells_per_pixel = io::cells_per_pixel_to_fit(layers.rows, layers.cols, 2048);
-    ro.pixels_per_cell =
-        std::max(1, 1024 / static_cast<int>(std::max<std::size_t>(
-                               1, std::max(layers.rows, layers.cols) /
-                                      static_cast<std::size_t>(ro.cells_per_pixel))));
-    io::RgbImage image = io::render_hillshade(layers, ro);
-    const double scale = static_cast<double>(ro.pixels_per_cell) / ro.cells_per_pixel;
-    const double r = config.resolution;
-    auto px = [&](double x, double y) {
-      return std::pair<double, double>{(x / r - layers.box.min.i) * scale,
-                                       (static_cast<double>(layers.box.max.j) - y / r) * scale};
-    };
-    for (std::size_t k = 1; k < result.trajectory.size(); k += 1) {
-      const auto [x0, y0] = px(result.trajectory[k - 1].est_x, result.trajectory[k - 1].est_y);
-      const auto [x1, y1] = px(result.trajectory[k].est_x, result.trajectory[k].est_y);
-      image.draw_line(static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1),
-                      static_cast<int>(y1), io::Rgb{230, 40, 40});
-    }
-    for (const auto& f : explorer.memory().frontiers()) {
-      const auto [x, y] = px(f.position.x, f.position.y);
-      image.fill_circle(x, y, 3.0, io::Rgb{255, 140, 0});
-    }
-    for (const auto& g : explorer.goals()) {
-      const auto [x, y] = px(g.goal.x, g.goal.y);
-      image.fill_circle(x, y, 2.0, io::Rgb{255, 255, 255});
-    }
-    io::write_png(out_dir / "map.png", image);
-    io::save_map(out_dir / "map.burrow", storage);
+    MapPictureOverlay overlay;
+    overlay.trajectory.reserve(result.trajectory.size());
+    for (const auto& s : result.trajectory) overlay.trajectory.push_back({s.est_x, s.est_y});
+    for (const auto& f : explorer.memory().frontiers()) overlay.frontiers.push_back(f.position);
+    for (const auto& g : explorer.goals()) overlay.goals.push_back(g.goal);
+    write_map_outputs(storage, out_dir, overlay);
     {
       std::ofstream csv(out_dir / "trajectory.csv");
       csv << "t,x,y,z,yaw,est_x,est_y,est_yaw\n";
@@ -285,10 +239,7 @@ MissionResult run_mission(const MissionConfig& config, const std::filesystem::pa
       if (!csv) throw std::runtime_error("cannot write " + (out_dir / "trajectory.csv").string());
     }
 
-    const map::MemoryUsage mem = storage.memory();
-    nlohmann::json steps = nlohmann::json::object();
-    explorer.timings().for_each(
-        [&](const char* name, const explore::Stats& s) { steps[name] = stats_json(s); });
+    const double r = config.resolution;
     const double cell_area = r * r;
     nlohmann::json& rep = result.report;
     rep["world"] = world.name();
@@ -306,16 +257,12 @@ MissionResult run_mission(const MissionConfig& config, const std::filesystem::pa
     rep["scans"] = scans;
     rep["decisions"] = explorer.decision_count();
     rep["blocked_steps"] = blocked_events;
-    rep["map"] = {{"known_cells", storage.known_cells()},
-                  {"memory_bytes", mem.bytes},
-                  {"bytes_per_known_cell", mem.bytes_per_known_cell()},
-                  {"checksum", hex64(map::content_checksum(storage))}};
-    rep["steps"] = steps;
+    rep["map"] = map_summary_json(storage);
+    rep["steps"] = step_timings_json(explorer.timings());
     rep["local_budget_hits"] = explorer.local_budget_hits();
     rep["remembered_frontiers"] = explorer.memory().frontiers().size();
     rep["coverage_curve"] = coverage_curve;
-    std::ofstream(out_dir / "report.json") << rep.dump(2) << "\n";
-    report::write_report_html(out_dir / "report.html", rep, read_bytes(out_dir / "map.png"));
+    write_report(out_dir, rep);
   });
   return result;
 }

@@ -1,0 +1,193 @@
+// `burrow map`: a map built offline from recorded data (clouds + poses, or depth images), with
+// the outputs of a mission (see src/mission/offline_map.h).
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <limits>
+#include <memory>
+
+#include "commands.h"
+#include "io/npy.h"
+#include "mission/offline_map.h"
+#include "recording/file_sources.h"
+
+namespace burrow::cli {
+namespace {
+
+struct MapOptions {
+  // Sources (exactly one).
+  std::string clouds;  // with poses
+  std::string poses;
+  std::string depth;
+  // Depth images.
+  double depth_scale = 1000.0;
+  double max_depth = 10.0;
+  int pixel_stride = 1;
+  // The recording's frame.
+  std::string up = "+z";
+  // Mapping.
+  std::string storage = "tiled";
+  std::string robot;  // default by source
+  std::string noise;  // default: the robot's sensor
+  double resolution = map::kDefaultResolution;
+  double g_max = 0.0;
+  double robot_radius = -1.0;
+  double sensor_height = std::numeric_limits<double>::quiet_NaN();
+  double clearance = std::numeric_limits<double>::quiet_NaN();
+  bool skip_bad = false;
+  std::string out = "out/map";
+};
+
+struct Source {
+  std::unique_ptr<sensor::CloudSource> stream;
+  std::optional<std::size_t> frames;
+  std::string default_robot;
+};
+
+// One function per kind of recording; a new kind (a rosbag) adds its options and a branch here.
+Source open_source(const MapOptions& o) {
+  const int kinds = (o.clouds.empty() ? 0 : 1) + (o.depth.empty() ? 0 : 1);
+  if (kinds != 1)
+    throw UserError("give exactly one source: --clouds DIR --poses FILE, or --depth DIR");
+  Source s;
+  try {
+    if (!o.clouds.empty()) {
+      if (o.poses.empty()) throw UserError("--clouds needs --poses FILE");
+      auto folder = std::make_unique<recording::CloudFolderSource>(o.clouds, o.poses);
+      s.frames = folder->frames();
+      s.stream = std::move(folder);
+      s.default_robot = "wheeled";  // a lidar
+    } else {
+      if (!o.poses.empty()) throw UserError("--poses goes with --clouds, not --depth");
+      recording::DepthConversion conversion;
+      conversion.units_per_metre = o.depth_scale;
+      conversion.max_depth_m = o.max_depth;
+      conversion.stride = o.pixel_stride;
+      auto folder = std::make_unique<recording::DepthFolderSource>(o.depth, conversion);
+      s.frames = folder->frames();
+      s.stream = std::move(folder);
+      s.default_robot = "hexapod";  // an RGB-D camera
+    }
+  } catch (const io::FormatError& e) {
+    throw UserError(e.what());
+  }
+  const auto up = recording::up_axis_rotation(o.up);
+  if (!up) throw UserError("--up must be +x, -x, +y, -y, +z or -z, got '" + o.up + "'");
+  if (!up->isApprox(sensor::Pose::Identity())) {
+    s.stream = std::make_unique<recording::ReframedSource>(std::move(s.stream), *up);
+  }
+  return s;
+}
+
+// A progress bar on a terminal, nothing otherwise (scripts get the summary line).
+class ProgressPrinter {
+ public:
+  ProgressPrinter() : tty_(::isatty(STDERR_FILENO) != 0) {}
+  void operator()(const mission::OfflineMapProgress& p) {
+    if (!tty_) return;
+    char line[160];
+    if (p.frames_total) {
+      std::snprintf(line, sizeof line, "frame %zu/%zu  points %zu  cells %zu", p.frames_done,
+                    *p.frames_total, p.points, p.known_cells);
+    } else {
+      std::snprintf(line, sizeof line, "frame %zu  points %zu  cells %zu", p.frames_done, p.points,
+                    p.known_cells);
+    }
+    std::cerr << "\rmap: " << line << std::flush;
+    printed_ = true;
+  }
+  ~ProgressPrinter() {
+    if (printed_) std::cerr << std::endl;
+  }
+
+ private:
+  bool tty_;
+  bool printed_ = false;
+};
+
+void run_map(const MapOptions& o) {
+  Source source = open_source(o);
+  mission::OfflineMapConfig c;
+  c.storage = map::parse_storage_kind(o.storage);
+  c.resolution = o.resolution;
+  c.robot = o.robot.empty() ? source.default_robot : o.robot;
+  if (o.g_max > 0.0) c.g_max = o.g_max;
+  if (o.robot_radius >= 0.0) c.robot_radius = o.robot_radius;
+  if (o.noise == "rgbd") c.noise = sensor::RgbdNoiseModel{};
+  if (o.noise == "lidar") c.noise = sensor::LidarNoiseModel{};
+  if (!std::isnan(o.sensor_height)) c.sensor_height_m = o.sensor_height;
+  if (!std::isnan(o.clearance)) c.clearance_m = o.clearance;
+  c.skip_bad_frames = o.skip_bad;
+  nlohmann::json rep;
+  try {
+    ProgressPrinter printer;
+    rep = mission::build_map_offline(*source.stream, c, o.out, source.frames,
+                                     [&](const mission::OfflineMapProgress& p) { printer(p); });
+  } catch (const io::FormatError& e) {
+    throw UserError(e.what());
+  }
+  for (const auto& s : rep["skipped"]) {
+    std::cerr << "map: skipped frame " << s["frame"].get<std::size_t>() << ": "
+              << s["error"].get<std::string>() << "\n";
+  }
+  std::printf(
+      "map: %s: %zu clouds read, %zu skipped, %zu points, %zu known cells, checksum %s -> %s\n",
+      rep["source"].get<std::string>().c_str(), rep["clouds_read"].get<std::size_t>(),
+      rep["clouds_skipped"].get<std::size_t>(), rep["points"]["read"].get<std::size_t>(),
+      rep["map"]["known_cells"].get<std::size_t>(),
+      rep["map"]["checksum"].get<std::string>().c_str(), o.out.c_str());
+}
+
+}  // namespace
+
+void add_map_command(CLI::App& app) {
+  auto o = std::make_shared<MapOptions>();
+  auto* cmd = app.add_subcommand("map", "Build a map offline from recorded clouds or depth images");
+  cmd->add_option("--clouds", o->clouds, "Folder of PCD, PLY or x y z (.xyz/.txt/.dat) clouds");
+  cmd->add_option("--poses", o->poses,
+                  "Poses file of --clouds: one line per cloud, 'file x y z qx qy qz qw'");
+  cmd->add_option("--depth", o->depth,
+                  "Folder of depth images: camera-intrinsics.txt, frame-*.depth.png, "
+                  "frame-*.pose.txt (4x4 camera-to-world)");
+  cmd->add_option("--depth-scale", o->depth_scale, "Depth image units per metre")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-depth", o->max_depth, "Depth samples beyond this are dropped, metres")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--pixel-stride", o->pixel_stride, "Use every N-th pixel of every N-th row")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--up", o->up, "Axis of the recording's frame that points up: +x ... -z")
+      ->capture_default_str();
+  cmd->add_option("--storage", o->storage,
+                  "grid, quadtree, cached_quadtree, tiled, tiled_quantised")
+      ->capture_default_str();
+  cmd->add_option("--resolution", o->resolution, "Cell size, metres")
+      ->capture_default_str()
+      ->check(CLI::Range(0.005, 10.0));
+  cmd->add_option("--robot", o->robot,
+                  "Robot profile: hexapod or wheeled (default: hexapod for --depth, wheeled for "
+                  "--clouds)")
+      ->check(CLI::IsMember({"hexapod", "wheeled"}));
+  cmd->add_option("--noise", o->noise,
+                  "Sensor noise model: rgbd or lidar (default: the robot's sensor)")
+      ->check(CLI::IsMember({"rgbd", "lidar"}));
+  cmd->add_option("--gmax", o->g_max, "Override the robot's g_max, metres")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--robot-radius", o->robot_radius, "Override the robot's radius, metres")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--sensor-height", o->sensor_height,
+                  "Sensor height above the ground, metres (default: the robot's)");
+  cmd->add_option("--clearance", o->clearance,
+                  "Points higher than this above the ground are ceiling, metres (default: the "
+                  "robot's; inf keeps all)");
+  cmd->add_flag("--skip-bad", o->skip_bad,
+                "Skip and count frames whose files are missing or malformed (default: stop)");
+  cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
+  cmd->callback([o] { run_map(*o); });
+}
+
+}  // namespace burrow::cli

@@ -1,0 +1,144 @@
+#include "mission/offline_map.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "explore/explorer.h"
+#include "io/npy.h"
+#include "mission/outputs.h"
+#include "sim/robot_profile.h"
+#include "sim/sim_sensors.h"
+
+namespace burrow::mission {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+explore::ExplorerConfig explorer_config(const OfflineMapConfig& c, const sim::RobotProfile& p) {
+  explore::ExplorerConfig e;
+  e.terrain.resolution = c.resolution;
+  e.terrain.g_max = c.g_max.value_or(p.g_max_m);
+  e.terrain.robot_radius = c.robot_radius.value_or(p.radius_m);
+  e.noise = c.noise.value_or(sim::noise_model(p.sensor));
+  // As a mission: what the sensor sees plus a margin, capped (see mission.cc).
+  e.window.half_extent_m =
+      c.window_half_extent_m.value_or(std::min(e.noise.max_range_m(), 10.0) + 2.0);
+  e.surface_filter.sensor_height_m = c.sensor_height_m.value_or(p.sensor_height_m);
+  e.surface_filter.clearance_m = c.clearance_m.value_or(p.clearance_m);
+  if (!(c.resolution > 0.0) || !std::isfinite(c.resolution)) {
+    throw std::invalid_argument("resolution must be a positive number of metres");
+  }
+  if (!(e.window.half_extent_m > 0.0) || !std::isfinite(e.window.half_extent_m)) {
+    throw std::invalid_argument("window half extent must be a positive number of metres");
+  }
+  if (const auto why = e.noise.validation_error()) throw std::invalid_argument(*why);
+  if (const auto why = e.surface_filter.validation_error()) throw std::invalid_argument(*why);
+  explore::validate(e);
+  return e;
+}
+
+control::Pose2 pose2_of(const sensor::Pose& p) {
+  const Eigen::Vector3d x = p.rotation().col(0);
+  return {p.translation().x(), p.translation().y(), std::atan2(x.y(), x.x())};
+}
+
+}  // namespace
+
+nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapConfig& config,
+                                 const std::filesystem::path& out_dir,
+                                 std::optional<std::size_t> frames_total,
+                                 const OfflineProgressCallback& progress) {
+  const auto wall_start = Clock::now();
+  const sim::RobotProfile profile = sim::robot_profile(config.robot);
+  const explore::ExplorerConfig ecfg = explorer_config(config, profile);
+  std::filesystem::create_directories(out_dir);
+
+  return explore::with_explorer(config.storage, ecfg, [&](auto& explorer) {
+    std::size_t read = 0, skipped = 0, points = 0;
+    sensor::MeasurementStats totals;
+    nlohmann::json skipped_frames = nlohmann::json::array();
+    explore::Stats read_ms;
+    MapPictureOverlay overlay;
+    sensor::StampedCloud frame;
+    for (std::size_t index = 0;; ++index) {
+      const auto t0 = Clock::now();
+      try {
+        if (!source.next(frame)) break;
+      } catch (const io::FormatError& e) {
+        if (!config.skip_bad_frames) throw;
+        ++skipped;
+        // The messages of the first frames tell what is wrong; a thousand more would not.
+        if (skipped_frames.size() < 100) {
+          skipped_frames.push_back({{"frame", index}, {"error", e.what()}});
+        }
+        continue;
+      }
+      read_ms.add(ms_since(t0));
+      ++read;
+      points += frame.points.size();
+      const control::Pose2 robot = pose2_of(frame.sensor_pose);
+      explorer.integrate(frame.points, frame.sensor_pose, robot, frame.stamp_s);
+      const sensor::MeasurementStats& s = explorer.last_measurement_stats();
+      totals.points_in += s.points_in;
+      totals.non_finite += s.non_finite;
+      totals.out_of_range += s.out_of_range;
+      totals.above_clearance += s.above_clearance;
+      totals.outside_map += s.outside_map;
+      totals.above_cell_floor += s.above_cell_floor;
+      totals.above_map_surface += s.above_map_surface;
+      totals.points_used += s.points_used;
+      totals.cells_measured += s.cells_measured;
+      overlay.trajectory.push_back({robot.x, robot.y});
+      if (progress) {
+        progress({read + skipped, frames_total, points, explorer.map().known_cells()});
+      }
+    }
+
+    const auto& storage = explorer.map();
+    for (const auto& f : explorer.memory().frontiers()) overlay.frontiers.push_back(f.position);
+    write_map_outputs(storage, out_dir, overlay);
+
+    nlohmann::json rep;
+    rep["source"] = source.describe();
+    rep["robot"] = profile.name;
+    rep["storage"] = std::string(map::storage_name(config.storage));
+    rep["resolution_m"] = config.resolution;
+    rep["noise"] = std::string(ecfg.noise.name());
+    rep["clouds_read"] = read;
+    rep["clouds_skipped"] = skipped;
+    rep["skipped"] = skipped_frames;
+    rep["points"] = {{"read", points},
+                     {"non_finite", totals.non_finite},
+                     {"out_of_range", totals.out_of_range},
+                     {"above_clearance", totals.above_clearance},
+                     {"outside_map", totals.outside_map},
+                     {"above_cell_floor", totals.above_cell_floor},
+                     {"above_map_surface", totals.above_map_surface},
+                     {"used", totals.points_used},
+                     {"cell_measurements", totals.cells_measured}};
+    rep["map"] = map_summary_json(storage);
+    rep["known_area_m2"] =
+        static_cast<double>(storage.known_cells()) * config.resolution * config.resolution;
+    if (const auto box = storage.known_bounds()) {
+      rep["bounds_cells"] = {box->min.i, box->min.j, box->max.i, box->max.j};
+    }
+    nlohmann::json steps = step_timings_json(explorer.timings());
+    steps["read"] = {{"mean_ms", read_ms.mean()},
+                     {"p95_ms", read_ms.p95()},
+                     {"max_ms", read_ms.max()},
+                     {"count", read_ms.count()}};
+    rep["steps"] = steps;
+    rep["remembered_frontiers"] = explorer.memory().frontiers().size();
+    rep["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    write_report(out_dir, rep);
+    return rep;
+  });
+}
+
+}  // namespace burrow::mission

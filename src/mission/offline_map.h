@@ -1,0 +1,53 @@
+#pragma once
+
+// A map built offline from a recorded stream (`burrow map`): every frame of a
+// sensor::CloudSource goes through explore::Explorer<S>::integrate, the same mapping a mission
+// runs (the window follows the sensor, the cloud is filtered, fused, and the terrain processes
+// run over the window), and the run writes the outputs of a mission (outputs.h).
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "map/geometry.h"
+#include "map/storage_kind.h"
+#include "sensor/noise_model.h"
+#include "sensor/stamped_cloud.h"
+
+namespace burrow::mission {
+
+struct OfflineMapConfig {
+  map::StorageKind storage = map::StorageKind::kTiled;
+  double resolution = map::kDefaultResolution;
+  std::string robot = "wheeled";       // a sim::robot_profile name: g_max, radius, mount, sensor
+  std::optional<double> g_max;         // default: the robot's
+  std::optional<double> robot_radius;  // default: the robot's
+  std::optional<sensor::NoiseModel> noise;     // default: the robot's sensor
+  std::optional<double> sensor_height_m;       // above the ground contact; default: the robot's
+  std::optional<double> clearance_m;           // ceiling filter; default: the robot's
+  std::optional<double> window_half_extent_m;  // default: as a mission (sensor range, <= 10, + 2)
+  // true: a frame whose files are missing or malformed is skipped and counted (with its
+  // message in the report); false: the first one ends the run with its io::FormatError.
+  bool skip_bad_frames = false;
+};
+
+struct OfflineMapProgress {
+  std::size_t frames_done = 0;              // read or skipped
+  std::optional<std::size_t> frames_total;  // when the source knows it
+  std::size_t points = 0;                   // read so far
+  std::size_t known_cells = 0;
+};
+using OfflineProgressCallback = std::function<void(const OfflineMapProgress&)>;
+
+// Maps every frame of `source` and writes map.burrow, map.npy, map_variance.npy, map.png,
+// report.json and report.html into out_dir; returns the report. Throws std::invalid_argument
+// for a bad config and io::FormatError for a bad frame (unless skipped).
+nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapConfig& config,
+                                 const std::filesystem::path& out_dir,
+                                 std::optional<std::size_t> frames_total = std::nullopt,
+                                 const OfflineProgressCallback& progress = {});
+
+}  // namespace burrow::mission
