@@ -230,8 +230,8 @@ sensor::PointCloud parse_pcd(std::span<const std::uint8_t> bytes, const std::str
     return cloud;
   }
   if (h.data == "ascii") {
-    // Every point needs at least one character and a separator per value.
-    const auto least = checked_mul(points, 2 * h.record_words);
+    // Every value of a point takes at least one character (a digit or a separator).
+    const auto least = checked_mul(points, h.record_words);
     if (!least || *least > available + 1) {
       fail(name, "truncated: POINTS " + std::to_string(points) +
                      " cannot fit in the file's ascii data (" + std::to_string(available) +

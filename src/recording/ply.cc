@@ -263,8 +263,8 @@ sensor::PointCloud parse_ply(std::span<const std::uint8_t> bytes, const std::str
   for (std::size_t e = 0; e < vertex; ++e) {
     for (std::uint64_t k = 0; k < elements[e].count; ++k) next_line(elements[e].name);
   }
-  // Each vertex line holds at least one character and a separator a property.
-  const auto least = checked_mul(ve.count, 2 * ve.properties.size());
+  // Each vertex line holds at least one character a property (a digit or a separator).
+  const auto least = checked_mul(ve.count, ve.properties.size());
   if (!least || *least > bytes.size() - data_offset + 1) {
     fail(name, "truncated: " + std::to_string(ve.count) + " vertices cannot fit in the file");
   }
