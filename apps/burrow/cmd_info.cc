@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "io/map_file.h"
+#include "map/checksum.h"
 #include "saved_map.h"
 
 namespace burrow::cli {
@@ -71,6 +72,8 @@ void run_info(const InfoOptions& o) {
         {"x0", b.min.i * r}, {"y0", b.min.j * r}, {"x1", b.max.i * r}, {"y1", b.max.j * r}};
     j["height_range_m"] = {lo, hi};
   }
+  // The storage-independent checksum of the cells, as report.json's map.checksum.
+  j["content_checksum"] = hex(map::content_checksum(m.tree));
   if (o.json) {
     std::cout << j.dump(2) << std::endl;
     return;
@@ -94,7 +97,8 @@ void run_info(const InfoOptions& o) {
   } else {
     std::printf("bounds        (empty map)\n");
   }
-  std::printf("checksum      %s ok\n", hex(info.stored_checksum).c_str());
+  std::printf("checksum      file %s ok, content %s\n", hex(info.stored_checksum).c_str(),
+              j["content_checksum"].get<std::string>().c_str());
 }
 
 }  // namespace
