@@ -41,6 +41,7 @@ add_subdirectory(src/sim)      # the simulator: worlds, sensors, robots, drift; 
 add_subdirectory(src/mission)  # a whole simulated mission and its outputs
 add_subdirectory(bench)        # benchmarks (library for the CLI + Google Benchmark binary)
 add_subdirectory(apps/burrow)  # the CLI
+include(cmake/BurrowInstall.cmake)  # make install, find_package(burrow)
 
 enable_testing()
 add_subdirectory(tests)

@@ -1,8 +1,9 @@
 # Thin wrapper over CMake presets. `make demo` and `make test` work on a fresh Debian machine.
 JOBS ?= $(shell nproc)
+PREFIX ?= /usr/local
 BURROW := build/release/bin/burrow
 
-.PHONY: all deps build debug asan test test-asan demo bench format clean
+.PHONY: all deps build debug asan test test-asan demo bench format clean install
 
 all: build
 
@@ -35,6 +36,9 @@ bench: build
 	$(BURROW) bench access --json --markdown out/bench-access.md > out/bench-access.json
 	$(BURROW) bench terrain --json --markdown out/bench-terrain.md > out/bench-terrain.json
 	build/release/bin/burrow_microbench --benchmark_out=out/microbench.json
+
+install: build
+	@cmake --install build/release --prefix $(PREFIX)
 
 format:
 	@find src apps tests bench -name '*.h' -o -name '*.cc' | xargs clang-format -i

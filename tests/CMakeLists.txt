@@ -25,3 +25,11 @@ burrow_module_tests(report burrow::report)
 burrow_module_tests(sim burrow::sim burrow::map)
 burrow_module_tests(mission burrow::mission)
 burrow_module_tests(cli burrow::io burrow::map nlohmann_json::nlohmann_json)
+
+# `cmake --install` into a temporary prefix, then a downstream project built against it.
+add_test(NAME install.find_package
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${PROJECT_BINARY_DIR}/install_test -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DSANITIZE=${BURROW_SANITIZE}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
+set_tests_properties(install.find_package PROPERTIES TIMEOUT 300)
