@@ -58,8 +58,10 @@ void run_export(const ExportOptions& o) {
   }
   if (!o.npy.empty()) {
     io::write_layers_npy(layers, o.npy, variance_path(o.npy));
-    std::printf("export: %zu x %zu cells (%zu known) -> %s, %s\n", layers.rows, layers.cols,
-                layers.known, o.npy.c_str(), variance_path(o.npy).c_str());
+    // Element [r][c] is cell (min i + r, min j + c): the arrays do not hold their origin.
+    std::printf("export: cells i [%d, %d) j [%d, %d), %zu x %zu (%zu known) -> %s, %s\n", box.min.i,
+                box.max.i, box.min.j, box.max.j, layers.rows, layers.cols, layers.known,
+                o.npy.c_str(), variance_path(o.npy).c_str());
   }
   if (!o.png.empty()) {
     if (layers.rows == 0 || layers.cols == 0) throw UserError("nothing to draw: the map is empty");
