@@ -13,7 +13,8 @@
 // SIZE, TYPE (F, I, U) and COUNT (default 1) honoured; x, y and z required, each TYPE F, SIZE 4
 // or 8, COUNT 1; other fields skipped; WIDTH x HEIGHT must equal POINTS; VIEWPOINT must be the
 // identity (give the sensor pose in the poses file instead). Binary data is little-endian and
-// must be exactly POINTS records long. DATA binary_compressed is rejected.
+// must be exactly POINTS records long. DATA binary_compressed (PCL's LZF-compressed, field by
+// field layout) is decompressed, its sizes checked against the file before any allocation.
 // PLY: format ascii 1.0 or binary_little_endian 1.0 (big-endian rejected); an element "vertex"
 // with scalar properties x, y and z of type float or double (float32/float64); every other
 // property and element skipped (list properties included, except in the vertex element). What

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 #include <optional>
+#include <span>
+#include <vector>
 
 #include "io/npy.h"
 #include "recording/cloud_files.h"
@@ -61,6 +63,7 @@ Header parse_header(std::string_view text, const std::string& name, std::size_t&
   std::vector<std::uint64_t> sizes, counts;
   std::vector<char> types;
   bool have_fields = false, have_size = false, have_type = false, have_count = false;
+  std::vector<std::string_view> keys;  // seen so far: each keyword once
   while (true) {
     const auto line = lines.next();
     if (!line) fail(name, "not a PCD file: the header ends without a DATA line");
@@ -76,6 +79,10 @@ Header parse_header(std::string_view text, const std::string& name, std::size_t&
     auto line_error = [&](const std::string& what) {
       fail(name, "header line " + std::to_string(n) + " (" + std::string(key) + "): " + what);
     };
+    for (const auto& seen : keys) {
+      if (seen == key) line_error("appears twice in the header");
+    }
+    keys.push_back(key);
     if (key == "VERSION") {
       if (values != 1) line_error("expected one value");
     } else if (key == "FIELDS") {
@@ -196,6 +203,45 @@ float load_float(const std::uint8_t* p, std::uint64_t size) {
   return static_cast<float>(std::bit_cast<double>(u));
 }
 
+// LZF (liblzf's format, what PCL compresses binary_compressed data with): a stream of
+// literal runs (control byte < 32: the next control + 1 bytes are copied) and back references
+// (control >> 5 = length - 2, 7 meaning "plus the next byte"; offset - 1 = (control & 31) << 8
+// plus the byte after). Decodes exactly into `out`; false when the stream is malformed, refers
+// before the start, or does not fill `out` exactly.
+bool lzf_decompress(std::span<const std::uint8_t> in, std::span<std::uint8_t> out) {
+  std::size_t ip = 0, op = 0;
+  while (ip < in.size()) {
+    const unsigned ctrl = in[ip++];
+    if (ctrl < 32) {
+      const std::size_t len = ctrl + 1;
+      if (in.size() - ip < len || out.size() - op < len) return false;
+      std::memcpy(out.data() + op, in.data() + ip, len);
+      ip += len;
+      op += len;
+      continue;
+    }
+    std::size_t len = ctrl >> 5;
+    if (len == 7) {
+      if (ip >= in.size()) return false;
+      len += in[ip++];
+    }
+    len += 2;
+    if (ip >= in.size()) return false;
+    const std::size_t back = ((static_cast<std::size_t>(ctrl & 0x1f) << 8) | in[ip++]) + 1;
+    if (back > op || out.size() - op < len) return false;
+    // Byte by byte: the reference may overlap what it writes (a run).
+    for (std::size_t k = 0; k < len; ++k, ++op) out[op] = out[op - back];
+  }
+  return op == out.size();
+}
+
+// The largest expansion LZF can encode: 264 bytes from a 3-byte back reference.
+constexpr std::uint64_t kLzfMaxRatio = 88;
+
+std::uint32_t load_u32(const std::uint8_t* p) {
+  return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 |
+         static_cast<std::uint32_t>(p[2]) << 16 | static_cast<std::uint32_t>(p[3]) << 24;
+}
 }  // namespace
 
 sensor::PointCloud parse_pcd(std::span<const std::uint8_t> bytes, const std::string& name) {
@@ -275,9 +321,45 @@ sensor::PointCloud parse_pcd(std::span<const std::uint8_t> bytes, const std::str
     return cloud;
   }
   if (h.data == "binary_compressed") {
-    fail(name,
-         "DATA binary_compressed is not supported (convert with PCL's pcl_convert_pcd_ascii_binary "
-         "to binary or ascii)");
+    // uint32 compressed size, uint32 decompressed size, the LZF stream; decompressed, the data
+    // is field by field (all points' x, then all y, ...), not point by point.
+    if (available < 8) fail(name, "truncated: no binary_compressed sizes after DATA");
+    const std::uint8_t* base = bytes.data() + data_offset;
+    const std::uint64_t packed = load_u32(base);
+    const std::uint64_t unpacked = load_u32(base + 4);
+    if (packed > available - 8) {
+      fail(name, "truncated: compressed data of " + std::to_string(packed) + " bytes announced, " +
+                     std::to_string(available - 8) + " in the file");
+    }
+    if (packed < available - 8) {
+      fail(name, std::to_string(available - 8 - packed) + " bytes after the compressed data");
+    }
+    const auto need = checked_mul(points, h.record_bytes);
+    if (!need || *need != unpacked) {
+      fail(name, "binary_compressed: decompressed size " + std::to_string(unpacked) +
+                     " is not POINTS " + std::to_string(points) + " x " +
+                     std::to_string(h.record_bytes) + " bytes");
+    }
+    if (unpacked > packed * kLzfMaxRatio) {
+      fail(name, "binary_compressed: " + std::to_string(packed) + " compressed bytes cannot hold " +
+                     std::to_string(unpacked));
+    }
+    std::vector<std::uint8_t> data(static_cast<std::size_t>(unpacked));
+    if (!lzf_decompress({base + 8, static_cast<std::size_t>(packed)}, data)) {
+      fail(name, "binary_compressed: the LZF data is corrupt");
+    }
+    cloud.points.resize(static_cast<std::size_t>(points));
+    // Field f starts at points x (its offset in a record): the fields' blocks in order.
+    auto block = [&](const Field& f) { return data.data() + points * f.offset; };
+    const std::uint8_t* bx = block(fx);
+    const std::uint8_t* by = block(fy);
+    const std::uint8_t* bz = block(fz);
+    for (std::size_t k = 0; k < cloud.points.size(); ++k) {
+      cloud.points[k] = {load_float(bx + k * fx.size, fx.size),
+                         load_float(by + k * fy.size, fy.size),
+                         load_float(bz + k * fz.size, fz.size)};
+    }
+    return cloud;
   }
   fail(name, "DATA '" + h.data + "' is not ascii or binary");
 }

@@ -158,7 +158,7 @@ TEST(Pcd, BadHeaders) {
     std::string from, to, message;
   };
   const std::vector<Case> cases{
-      {"DATA ascii", "DATA binary_compressed", "binary_compressed is not supported"},
+      {"DATA ascii", "DATA binary_compressed", "truncated: compressed data of 540356145 bytes"},
       {"DATA ascii", "DATA zipped", "DATA 'zipped' is not ascii or binary"},
       {"DATA ascii\n1.5 -2 3.25 7\nnan nan nan 0\n0.125 1e-3 -4 9\n", "", "without a DATA line"},
       {"FIELDS x y z intensity", "FIELDS x y w intensity", "no field 'z'"},
@@ -174,6 +174,7 @@ TEST(Pcd, BadHeaders) {
       {"WIDTH 3", "WIDTH -3", "is not a non-negative integer"},
       {"VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 1 0 0 1 0 0 0", "only the identity viewpoint"},
       {"VERSION 0.7", "COLOUR 0.7", "unknown header keyword"},
+      {"HEIGHT 1", "HEIGHT 1\nWIDTH 3", "(WIDTH): appears twice"},
   };
   for (const auto& c : cases) {
     std::string text = kAsciiPcd;
@@ -183,6 +184,69 @@ TEST(Pcd, BadHeaders) {
     EXPECT_THAT(message, HasSubstr(c.message)) << c.to;
   }
   EXPECT_THAT(error_of([&] { parse_pcd({}, "empty.pcd"); }), HasSubstr("empty.pcd: not a PCD"));
+}
+
+// binary_compressed, made by hand from liblzf's format: x y z float32, three points, data field
+// by field (x0 x1 x2 y0 y1 y2 z0 z1 z2). The x block is a literal run, the y block (equal to x)
+// a back reference of 12 bytes 12 back, the z block (all zero) one literal zero byte and an
+// overlapping back reference of 11 bytes 1 back.
+std::vector<std::uint8_t> compressed_pcd() {
+  std::vector<std::uint8_t> lzf;
+  lzf.push_back(11);  // literal run of 12
+  for (float v : {1.5f, -2.0f, 4.0f}) append_le<float>(lzf, v);
+  for (std::uint8_t b : {std::uint8_t{0xe0}, std::uint8_t{12 - 2 - 7}, std::uint8_t{12 - 1}}) {
+    lzf.push_back(b);
+  }
+  lzf.push_back(0);  // literal run of 1
+  lzf.push_back(0);
+  for (std::uint8_t b : {std::uint8_t{0xe0}, std::uint8_t{11 - 2 - 7}, std::uint8_t{0}}) {
+    lzf.push_back(b);
+  }
+  std::vector<std::uint8_t> b;
+  append(b,
+         "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nHEIGHT 1\nPOINTS 3\n"
+         "DATA binary_compressed\n");
+  append_le<std::uint32_t>(b, static_cast<std::uint32_t>(lzf.size()));
+  append_le<std::uint32_t>(b, 36);
+  b.insert(b.end(), lzf.begin(), lzf.end());
+  return b;
+}
+
+TEST(Pcd, BinaryCompressedValues) {
+  const auto cloud = parse_pcd(compressed_pcd(), "z.pcd");
+  ASSERT_EQ(cloud.size(), 3u);
+  expect_point(cloud.points[0], 1.5f, 1.5f, 0);
+  expect_point(cloud.points[1], -2, -2, 0);
+  expect_point(cloud.points[2], 4, 4, 0);
+}
+
+TEST(Pcd, BinaryCompressedRefusesBadSizesAndStreams) {
+  const auto good = compressed_pcd();
+  constexpr std::size_t kLzfBytes = 21;                   // 1 + 12 + 3, 1 + 1 + 3
+  const std::size_t sizes = good.size() - kLzfBytes - 8;  // where the two sizes are
+  auto change = [&](std::size_t at, std::uint32_t v) {
+    auto b = good;
+    for (int k = 0; k < 4; ++k)
+      b[at + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(v >> (8 * k));
+    return b;
+  };
+  EXPECT_THAT(error_of([&] { parse_pcd(change(sizes + 4, 35), "z.pcd"); }),
+              HasSubstr("decompressed size 35 is not POINTS 3 x 12 bytes"));
+  EXPECT_THAT(error_of([&] { parse_pcd(change(sizes, 22), "z.pcd"); }),
+              HasSubstr("truncated: compressed data of 22 bytes"));
+  EXPECT_THAT(error_of([&] { parse_pcd(change(sizes, 20), "z.pcd"); }),
+              HasSubstr("1 bytes after the compressed data"));
+  auto corrupt = good;
+  corrupt[sizes + 8 + 15] = 40;  // the first back reference now points before the start
+  EXPECT_THAT(error_of([&] { parse_pcd(corrupt, "z.pcd"); }), HasSubstr("LZF data is corrupt"));
+  // 4 GB of points claimed from 21 compressed bytes: refused before allocating.
+  std::string header(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(sizes));
+  auto huge = bytes_of(header.replace(header.find("WIDTH 3"), 7, "WIDTH 357913941")
+                           .replace(header.find("POINTS 3"), 8, "POINTS 357913941"));
+  append_le<std::uint32_t>(huge, kLzfBytes);
+  append_le<std::uint32_t>(huge, 357913941u * 12u);
+  huge.insert(huge.end(), good.end() - kLzfBytes, good.end());
+  EXPECT_THAT(error_of([&] { parse_pcd(huge, "z.pcd"); }), HasSubstr("cannot hold"));
 }
 
 // Every prefix and every single-byte change of a valid file either parses or throws
@@ -214,6 +278,7 @@ TEST(Pcd, EveryPrefixAndByteChangeParsesOrThrowsFormatError) {
   expect_robust(bytes_of(kAsciiPcd), [](const auto& b) { parse_pcd(b, "r.pcd"); });
   expect_robust(binary_pcd({{1, 2, 3}, {4, 5, 6}}, 2),
                 [](const auto& b) { parse_pcd(b, "r.pcd"); });
+  expect_robust(compressed_pcd(), [](const auto& b) { parse_pcd(b, "r.pcd"); });
 }
 
 // ---------------------------------------------------------------------------------------- PLY
