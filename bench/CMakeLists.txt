@@ -9,3 +9,12 @@ file(GLOB micro_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/micro/*.cc
 add_executable(burrow_microbench ${micro_sources})
 target_link_libraries(burrow_microbench PRIVATE burrow_bench_access burrow::map burrow::sim
                                                 benchmark::benchmark burrow_warnings)
+
+# `burrow bench paper`: the paper's Tables 1-3 (a recorded mission replayed through every storage,
+# memory per world) with OctoMap as a peer.
+find_package(octomap REQUIRED)
+add_library(burrow_bench_paper paper_benchmark.cc paper_outputs.cc bar_chart.cc)
+target_include_directories(burrow_bench_paper PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(burrow_bench_paper SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(burrow_bench_paper PUBLIC burrow::mission burrow::io
+                                         PRIVATE ${OCTOMAP_LIBRARIES} burrow_warnings)

@@ -1,5 +1,5 @@
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(burrow ${sources})
 target_link_libraries(burrow PRIVATE burrow::map burrow::terrain burrow::sensor burrow::io
-                                     burrow::sim burrow::mission burrow_bench_access CLI11::CLI11
+                                     burrow::sim burrow::mission burrow_bench_access burrow_bench_paper CLI11::CLI11
                                      nlohmann_json::nlohmann_json burrow_warnings)

@@ -134,6 +134,8 @@ void add_bench_command(CLI::App& app) {
                    "Comma-separated subset of grid,quadtree,cached_quadtree,tiled,tiled_quantised");
   terr->add_option("--markdown", t->markdown, "Also write the Markdown tables to this file");
   terr->callback([t] { run_terrain(*t); });
+
+  add_bench_paper_command(*bench);
 }
 
 }  // namespace burrow::cli

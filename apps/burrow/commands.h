@@ -15,6 +15,7 @@ struct UserError : std::runtime_error {
 // Each subcommand lives in its own file and registers itself on the root app. The callback it
 // sets does the work; errors propagate as exceptions.
 void add_bench_command(CLI::App& app);
+void add_bench_paper_command(CLI::App& bench);  // under `bench`
 void add_explore_command(CLI::App& app);
 void add_costmap_command(CLI::App& app);
 void add_plan_command(CLI::App& app);

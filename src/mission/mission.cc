@@ -140,13 +140,24 @@ void validate(const MissionConfig& c) {
   }
 }
 
+// The robot's profile with the config's sensor when it sets one.
+sim::RobotProfile mission_profile(const MissionConfig& config) {
+  sim::RobotProfile p = sim::robot_profile(config.robot);
+  if (config.sensor) p.sensor = *config.sensor;
+  return p;
+}
+
 }  // namespace
+
+explore::ExplorerConfig explorer_config(const MissionConfig& config) {
+  return explorer_config(config, mission_profile(config));
+}
 
 MissionResult run_mission(const MissionConfig& config, const std::filesystem::path& out_dir,
                           const ProgressCallback& progress, const ScanCallback& on_scan) {
   validate(config);
   const auto wall_start = Clock::now();
-  const sim::RobotProfile profile = sim::robot_profile(config.robot);
+  const sim::RobotProfile profile = mission_profile(config);
   const sim::World world = make_world(config);
 
   sim::GroundTruthConfig gtc;

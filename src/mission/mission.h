@@ -13,9 +13,11 @@
 #include <string>
 #include <vector>
 
+#include "explore/config.h"
 #include "map/storage_kind.h"
 #include "sensor/point_cloud.h"
 #include "sim/mesh_loader.h"
+#include "sim/robot_profile.h"
 #include "sim/world.h"
 
 namespace burrow::mission {
@@ -40,6 +42,8 @@ struct MissionConfig {
   // control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two map
   // cells, or two control periods at top speed if that is more.
   std::optional<double> waypoint_pass_radius_m;
+  // The robot's sensor (default: the robot profile's), e.g. a denser camera mode for a benchmark.
+  std::optional<sim::SensorSpec> sensor;
 };
 
 struct MissionProgress {
@@ -76,6 +80,11 @@ struct ScanRecord {
   sensor::Pose sensor_mount;                  // robot base <- sensor (fixed)
 };
 using ScanCallback = std::function<void(const ScanRecord&)>;
+
+// The explorer configuration a mission runs with (the robot profile's terrain limits, sensor
+// noise, window and follower), so a replay of a recorded mission maps exactly as the mission did.
+// Throws std::invalid_argument for an unknown robot.
+explore::ExplorerConfig explorer_config(const MissionConfig& config);
 
 // Runs the mission and writes its outputs into out_dir (report.json, report.html, map.npy,
 // map_variance.npy, map.png, trajectory.csv, map.burrow). Throws std::invalid_argument for a

@@ -71,6 +71,13 @@ class GroundTruth {
   bool truncated() const { return truncated_; }  // stopped at max_cells
   std::size_t memory_bytes() const;
 
+  // Visits every floor cell (floor discovery found floor there), tile by tile (deterministic
+  // order): the world's whole floor surface, e.g. to fill a map with it.
+  template <class F>
+  void for_each_floor(F&& f) const {
+    auto visit = [&f](map::CellIndex c) { f(c); };
+    for_each_flagged(kFloor, visit);
+  }
   // Visits every reachable cell, tile by tile (deterministic order).
   template <class F>
   void for_each_reachable(F&& f) const {
