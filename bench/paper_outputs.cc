@@ -1,6 +1,7 @@
 // The files of `burrow bench paper`: the three tables as CSV, the checksums, results.md (the
 // tables beside the paper's numbers and the targets of issue 5) and the two plots.
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -133,7 +134,10 @@ std::string results_markdown(const PaperBenchReport& r) {
   for (std::size_t k = 0; k < kStorages.size(); ++k) {
     o << (k ? ", " : "") << kStorages[k] << " " << colour_name(kStorages[k]);
   }
-  o << " (linear scale, grid lines at round steps).\n\n";
+  double step_max = 0.0;
+  for (const auto& s : kStorages) step_max = std::max(step_max, mean_of(r, "total", s));
+  o << " (linear scale from 0, a grey grid line every "
+    << fmt("%g", step_max > 0.0 ? linear_tick_step(step_max) : 1.0) << " ms).\n\n";
 
   o << "## Table 2: CPU time per second of mission at 5 Hz\n\n| storage | paper (i5) | CPU % |\n"
        "|---|---:|---:|\n";
@@ -196,7 +200,9 @@ std::string results_markdown(const PaperBenchReport& r) {
     const MemoryRow* mq = find_memory(r, w, "quadtree");
     if (mg && mq) {
       const double ratio = mq->total_mb > 0 ? mg->total_mb / mq->total_mb : 0.0;
-      o << target_line(ratio >= 5.0, "quadtree much smaller than the grid (at least 5x) on " + w,
+      o << target_line(ratio >= 5.0,
+                       "quadtree much smaller than the grid on " + w +
+                           " (the paper: 12.1x; counted as met from 5x)",
                        fmt("%.3f", mq->total_mb) + " vs " + fmt("%.3f", mg->total_mb) + " MB, " +
                            fmt("%.1f", ratio) + "x smaller");
     }
