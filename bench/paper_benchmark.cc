@@ -7,6 +7,7 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <optional>
@@ -334,9 +335,11 @@ void replay(const PaperBenchConfig& c, const std::vector<RecordedScan>& scans,
     report.table2.push_back({r->name(), r->cpu_s(), 100.0 * r->cpu_s() / report.mission_s});
     report.checksums.push_back({"replay", r->name(), r->checksum(), r->known_cells()});
   }
+  char cpu[32];
+  std::snprintf(cpu, sizeof cpu, "%.2f", 100.0 * octomap.cpu_s() / report.mission_s);
   report.notes.push_back(
       "OctoMap (insertion only, ray casting every point from the sensor origin) used " +
-      std::to_string(100.0 * octomap.cpu_s() / report.mission_s) + " % CPU per second of mission.");
+      std::string(cpu) + " % CPU per second of mission (Table 2's measure).");
 }
 
 // ---- Table 3 --------------------------------------------------------------------------------

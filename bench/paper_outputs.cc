@@ -100,7 +100,9 @@ std::string results_markdown(const PaperBenchReport& r) {
     << r.clouds << " clouds at 5 Hz (" << fmt("%.1f", r.mission_s) << " s of mission), path "
     << fmt("%.1f", r.path_m) << " m, " << r.min_points << " points per cloud at least (mean "
     << fmt("%.0f", r.mean_points) << "), resolution " << fmt("%.3f", r.resolution)
-    << " m. Recorded once (recording.csv: poses and scan seeds; each cloud is regenerated and "
+    << " m, RGB-D camera at " << c.camera_columns << " x " << c.camera_rows
+    << " (a D435 depth mode). Recorded once (recording.csv: poses and scan seeds; each cloud is "
+       "regenerated and "
        "checked bit for bit against its recorded hash) and replayed through every storage, the "
        "clouds interleaved so each storage maps cloud k before any maps cloud k+1.\n\n";
 
