@@ -25,6 +25,7 @@ burrow_module_tests(report burrow::report)
 burrow_module_tests(sim burrow::sim burrow::map)
 burrow_module_tests(mission burrow::mission)
 burrow_module_tests(cli burrow::io burrow::map nlohmann_json::nlohmann_json)
+burrow_module_tests(bench burrow_bench_paper)
 
 # `cmake --install` into a temporary prefix, then a downstream project built against it.
 add_test(NAME install.find_package
