@@ -38,8 +38,22 @@ add_subdirectory(src/io)       # .npy, PNG
 add_subdirectory(src/report)   # the mission report page (HTML)
 add_subdirectory(src/sim)      # the simulator: worlds, sensors, robots, drift; procedural scenes
 add_subdirectory(src/mission)  # a whole simulated mission and its outputs
+
+# The ROS 1 adapter (src/ros, apps/burrow_node): built when Debian's ROS 1 is found.
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(BurrowROS)
+option(BURROW_WITH_ROS "Build the ROS 1 node, rosbag record and replay" ${BurrowROS_FOUND})
+if(BURROW_WITH_ROS)
+  if(NOT BurrowROS_FOUND)
+    message(FATAL_ERROR "BURROW_WITH_ROS is ON but ROS 1 was not found:${BurrowROS_MISSING}")
+  endif()
+  add_subdirectory(src/ros)  # PointCloud2 conversion, bag writer, bag CloudSource
+endif()
 add_subdirectory(bench)        # benchmarks (library for the CLI + Google Benchmark binary)
 add_subdirectory(apps/burrow)  # the CLI
+if(BURROW_WITH_ROS)
+  add_subdirectory(apps/burrow_node)  # the ROS 1 node
+endif()
 
 enable_testing()
 add_subdirectory(tests)

@@ -3,3 +3,7 @@ add_executable(burrow ${sources})
 target_link_libraries(burrow PRIVATE burrow::map burrow::terrain burrow::sensor burrow::io
                                      burrow::sim burrow::mission burrow_bench_access CLI11::CLI11
                                      nlohmann_json::nlohmann_json burrow_warnings)
+if(BURROW_WITH_ROS)
+  target_link_libraries(burrow PRIVATE burrow::ros)
+  target_compile_definitions(burrow PRIVATE BURROW_WITH_ROS=1)
+endif()

@@ -10,6 +10,9 @@
 #include "commands.h"
 #include "mission/mission.h"
 #include "sim/builtin_worlds.h"
+#ifdef BURROW_WITH_ROS
+#include "ros/bridge/bag_recorder.h"
+#endif
 
 namespace burrow::cli {
 namespace {
@@ -23,6 +26,7 @@ struct ExploreOptions {
   double g_max = 0.0;
   double robot_radius = -1.0;
   bool local_only = false;
+  std::string record;  // rosbag of the sensor stream, when set
 };
 
 // A progress bar on a terminal, a line now and then otherwise.
@@ -75,11 +79,31 @@ void run_explore(ExploreOptions& o) {
   if (o.g_max > 0.0) c.g_max = o.g_max;
   if (o.robot_radius >= 0.0) c.robot_radius = o.robot_radius;
   c.global_memory = !o.local_only;
+  mission::ScanCallback on_scan;
+#ifdef BURROW_WITH_ROS
+  std::unique_ptr<ros::BagRecorder> recorder;
+  if (!o.record.empty()) {
+    recorder = std::make_unique<ros::BagRecorder>(o.record);
+    on_scan = [&](const mission::ScanRecord& s) {
+      recorder->write({s.t, s.cloud, s.est_body_pose, s.sensor_mount});
+    };
+  }
+#else
+  if (!o.record.empty()) throw UserError("--record: this burrow was built without ROS support");
+#endif
   mission::MissionResult result;
   {
     ProgressPrinter printer;
-    result = mission::run_mission(c, o.out, [&](const mission::MissionProgress& p) { printer(p); });
+    result = mission::run_mission(
+        c, o.out, [&](const mission::MissionProgress& p) { printer(p); }, on_scan);
   }
+#ifdef BURROW_WITH_ROS
+  if (recorder) {
+    recorder->close();
+    std::printf("explore: recorded %lld scans to %s\n", static_cast<long long>(recorder->scans()),
+                o.record.c_str());
+  }
+#endif
   const auto& r = result.report;
   std::printf(
       "explore: %s, %s, %s: %s after %.0f s sim (%.1f s wall), coverage %.3f, %.1f m, "
@@ -125,6 +149,9 @@ void add_explore_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--local-only", o->local_only,
                 "The paper's explorer alone: no global frontier memory");
+  cmd->add_option("--record", o->record,
+                  "Write the sensor stream as a rosbag (PointCloud2 on /points, /tf, /tf_static, "
+                  "/odom; needs a build with ROS)");
   cmd->callback([o] { run_explore(*o); });
 }
 

@@ -77,6 +77,8 @@ double blind_radius(const sim::RobotProfile& p) {
          std::abs(p.sensor_forward_m);
 }
 
+}  // namespace
+
 explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::RobotProfile& p) {
   explore::ExplorerConfig e;
   e.terrain.resolution = c.resolution;
@@ -106,6 +108,8 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   e.start_search_radius_m = std::max(e.start_search_radius_m, blind_radius(p) + 0.5);
   return e;
 }
+
+namespace {
 
 nlohmann::json stats_json(const explore::Stats& s) {
   return {{"mean_ms", s.mean()}, {"p95_ms", s.p95()}, {"max_ms", s.max()}, {"count", s.count()}};

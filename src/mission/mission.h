@@ -13,9 +13,11 @@
 #include <string>
 #include <vector>
 
+#include "explore/config.h"
 #include "map/storage_kind.h"
 #include "sensor/point_cloud.h"
 #include "sim/mesh_loader.h"
+#include "sim/robot_profile.h"
 #include "sim/world.h"
 
 namespace burrow::mission {
@@ -76,6 +78,12 @@ struct ScanRecord {
   sensor::Pose sensor_mount;                  // robot base <- sensor (fixed)
 };
 using ScanCallback = std::function<void(const ScanRecord&)>;
+
+// The explorer configuration a mission uses for this config and robot (window, noise model,
+// surface filter, follower limits): also what the ROS node and offline replays map with, so that
+// they compute the same map from the same clouds.
+explore::ExplorerConfig explorer_config(const MissionConfig& config,
+                                        const sim::RobotProfile& profile);
 
 // Runs the mission and writes its outputs into out_dir (report.json, report.html, map.npy,
 // map_variance.npy, map.png, trajectory.csv, map.burrow). Throws std::invalid_argument for a

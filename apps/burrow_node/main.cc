@@ -1,0 +1,28 @@
+// burrow_node: the ROS 1 node (docs/ros.md). Reads its parameters, builds the mapping they name
+// and spins. C++17, as everything that includes ROS headers (see src/ros/bridge/).
+#include <ros/ros.h>
+
+#include <exception>
+
+#include "ros/mapping_backend.h"
+#include "ros_node.h"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "burrow_node");
+  ros::NodeHandle nh;
+  ros::NodeHandle private_nh("~");
+  try {
+    const burrow::ros::NodeParams params = burrow::ros::read_node_params(private_nh);
+    const auto backend = burrow::ros::make_mapping_backend(params);
+    burrow::ros::RosMappingNode node(nh, private_nh, params, *backend);
+    ROS_INFO("burrow_node: %s mode, storage %s, robot %s, resolution %.3f m, clouds on %s",
+             params.mode.c_str(), params.storage.c_str(), params.robot.c_str(), params.resolution,
+             params.cloud_topic.c_str());
+    ros::spin();
+    ROS_INFO("burrow_node: %s", burrow::ros::describe(node.counters()).c_str());
+  } catch (const std::exception& e) {
+    ROS_FATAL("burrow_node: %s", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,238 @@
+#include "ros_node.h"
+
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Path.h>
+#include <tf2/exceptions.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <stdexcept>
+
+#include "ros/bridge/point_cloud2.h"
+#include "ros/bridge/transforms.h"
+
+namespace burrow::ros {
+namespace {
+
+template <class T>
+void read(const ::ros::NodeHandle& nh, const std::string& name, T& value) {
+  if (nh.hasParam(name) && !nh.getParam(name, value)) {
+    throw std::invalid_argument("parameter ~" + name + " has the wrong type");
+  }
+}
+void read(const ::ros::NodeHandle& nh, const std::string& name, std::optional<double>& value) {
+  double v = 0.0;
+  read(nh, name, v);
+  if (nh.hasParam(name)) value = v;
+}
+
+PlanarPose planar(const sensor::Pose& p) {
+  const Eigen::Vector3d x = p.rotation().col(0);
+  return {p.translation().x(), p.translation().y(), std::atan2(x.y(), x.x())};
+}
+
+nav_msgs::OccupancyGrid grid_message(const GridLayer& layer, const std_msgs::Header& h) {
+  nav_msgs::OccupancyGrid g;
+  g.header = h;
+  g.info.map_load_time = h.stamp;
+  g.info.resolution = static_cast<float>(layer.resolution);
+  g.info.width = layer.width;
+  g.info.height = layer.height;
+  g.info.origin.position.x = layer.origin_x;
+  g.info.origin.position.y = layer.origin_y;
+  g.info.origin.orientation.w = 1.0;
+  g.data = layer.data;
+  return g;
+}
+
+geometry_msgs::Point point(const Eigen::Vector2d& p, double z) {
+  geometry_msgs::Point q;
+  q.x = p.x();
+  q.y = p.y();
+  q.z = z;
+  return q;
+}
+
+visualization_msgs::Marker points_marker(const std_msgs::Header& h, const std::string& ns, int type,
+                                         double size, float r, float g, float b,
+                                         const std::vector<Eigen::Vector2d>& points, double z) {
+  visualization_msgs::Marker m;
+  m.header = h;
+  m.ns = ns;
+  m.id = 0;
+  m.type = type;
+  m.action = visualization_msgs::Marker::ADD;
+  m.pose.orientation.w = 1.0;
+  m.scale.x = m.scale.y = m.scale.z = size;
+  m.color.r = r;
+  m.color.g = g;
+  m.color.b = b;
+  m.color.a = 1.0f;
+  for (const auto& p : points) m.points.push_back(point(p, z));
+  return m;
+}
+
+}  // namespace
+
+NodeParams read_node_params(const ::ros::NodeHandle& nh) {
+  NodeParams p;
+  read(nh, "cloud_topic", p.cloud_topic);
+  read(nh, "map_frame", p.map_frame);
+  read(nh, "base_frame", p.base_frame);
+  read(nh, "tf_timeout", p.tf_timeout_s);
+  read(nh, "queue_size", p.queue_size);
+  read(nh, "mode", p.mode);
+  read(nh, "resolution", p.resolution);
+  read(nh, "storage", p.storage);
+  read(nh, "robot", p.robot);
+  read(nh, "gmax", p.gmax);
+  read(nh, "robot_radius", p.robot_radius);
+  read(nh, "window", p.window);
+  read(nh, "local_only", p.local_only);
+  read(nh, "control_rate", p.control_rate_hz);
+  read(nh, "elevation_every", p.elevation_every);
+  read(nh, "save_path", p.save_path);
+  validate(p);
+  return p;
+}
+
+std::string describe(const NodeCounters& c) {
+  return "received " + std::to_string(c.received) + " integrated " + std::to_string(c.integrated) +
+         " dropped_without_tf " + std::to_string(c.dropped_without_tf) + " rejected " +
+         std::to_string(c.rejected) + " nonfinite_points " + std::to_string(c.nonfinite_points);
+}
+
+RosMappingNode::RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private_nh,
+                               NodeParams params, MappingBackend& backend)
+    : params_(std::move(params)),
+      backend_(backend),
+      private_nh_(private_nh),
+      tf_buffer_(::ros::Duration(30.0)),
+      tf_listener_(tf_buffer_) {  // its own spinner thread: tf arrives while a cloud waits
+  traversability_pub_ = private_nh.advertise<nav_msgs::OccupancyGrid>("traversability", 1, true);
+  cost_pub_ = private_nh.advertise<nav_msgs::OccupancyGrid>("cost", 1, true);
+  elevation_pub_ = private_nh.advertise<sensor_msgs::PointCloud2>("elevation", 1, true);
+  markers_pub_ = private_nh.advertise<visualization_msgs::MarkerArray>("exploration", 1, true);
+  path_pub_ = private_nh.advertise<nav_msgs::Path>("path", 1, true);
+  cloud_sub_ = nh.subscribe(params_.cloud_topic, static_cast<std::uint32_t>(params_.queue_size),
+                            &RosMappingNode::on_cloud, this);
+  save_srv_ = private_nh.advertiseService("save_map", &RosMappingNode::on_save, this);
+  if (params_.mode == "exploration") {
+    cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
+    control_timer_ = nh.createTimer(::ros::Duration(1.0 / params_.control_rate_hz),
+                                    &RosMappingNode::on_control, this);
+  }
+}
+
+void RosMappingNode::on_cloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
+  ++counters_.received;
+  sensor::StampedCloud cloud;
+  try {
+    const auto tf =
+        tf_buffer_.lookupTransform(params_.map_frame, msg->header.frame_id, msg->header.stamp,
+                                   ::ros::Duration(params_.tf_timeout_s));
+    cloud.sensor_pose = from_transform_msg(tf.transform);
+  } catch (const tf2::TransformException& e) {
+    ++counters_.dropped_without_tf;
+    ROS_WARN_THROTTLE(5.0, "burrow: cloud at %.3f dropped, no transform %s -> %s: %s (%lld so far)",
+                      msg->header.stamp.toSec(), params_.map_frame.c_str(),
+                      msg->header.frame_id.c_str(), e.what(),
+                      static_cast<long long>(counters_.dropped_without_tf));
+    return;
+  }
+  try {
+    CloudConversion c = from_point_cloud2(*msg);
+    counters_.nonfinite_points += static_cast<std::int64_t>(c.nonfinite_skipped);
+    cloud.points = std::move(c.cloud);
+    cloud.stamp_s = msg->header.stamp.toSec();
+    backend_.integrate(cloud);
+  } catch (const std::invalid_argument& e) {
+    ++counters_.rejected;
+    ROS_ERROR_THROTTLE(5.0, "burrow: cloud rejected: %s", e.what());
+    return;
+  }
+  ++counters_.integrated;
+  if (params_.mode == "exploration") backend_.decide(robot_pose(msg->header.stamp), cloud.stamp_s);
+  publish(msg->header.stamp, static_cast<float>(cloud.sensor_pose.translation().z()));
+}
+
+std::optional<PlanarPose> RosMappingNode::robot_pose(const ::ros::Time& stamp) const {
+  if (params_.base_frame.empty()) return std::nullopt;
+  try {
+    const auto tf = tf_buffer_.lookupTransform(params_.map_frame, params_.base_frame, stamp);
+    return planar(from_transform_msg(tf.transform));
+  } catch (const tf2::TransformException&) {
+    return std::nullopt;
+  }
+}
+
+void RosMappingNode::publish(const ::ros::Time& stamp, float z) {
+  std_msgs::Header h;
+  h.stamp = stamp;
+  h.frame_id = params_.map_frame;
+  const ExplorationView v = backend_.view();
+  traversability_pub_.publish(grid_message(v.traversability, h));
+  cost_pub_.publish(grid_message(v.cost, h));
+
+  using visualization_msgs::Marker;
+  visualization_msgs::MarkerArray a;
+  Marker clear;
+  clear.header = h;
+  clear.action = Marker::DELETEALL;
+  a.markers.push_back(clear);
+  const double r = v.traversability.resolution;
+  a.markers.push_back(
+      points_marker(h, "frontiers", Marker::CUBE_LIST, r, 1.0f, 0.55f, 0.0f, v.frontier_cells, z));
+  a.markers.push_back(points_marker(h, "clusters", Marker::SPHERE_LIST, 4 * r, 0.1f, 0.4f, 1.0f,
+                                    v.cluster_representatives, z));
+  a.markers.push_back(points_marker(h, "remembered", Marker::SPHERE_LIST, 6 * r, 0.8f, 0.2f, 0.8f,
+                                    v.remembered_frontiers, z));
+  a.markers.push_back(
+      points_marker(h, "goals", Marker::SPHERE_LIST, 3 * r, 1.0f, 1.0f, 1.0f, v.goals, z));
+  markers_pub_.publish(a);
+
+  nav_msgs::Path path;
+  path.header = h;
+  for (const auto& p : v.path) {
+    geometry_msgs::PoseStamped s;
+    s.header = h;
+    s.pose.position = point(p, z);
+    s.pose.orientation.w = 1.0;
+    path.poses.push_back(s);
+  }
+  path_pub_.publish(path);
+
+  if (counters_.integrated % params_.elevation_every == 0) {
+    sensor::PointCloud cells;
+    const auto points = backend_.elevation_cells();
+    cells.points.assign(points.begin(), points.end());
+    elevation_pub_.publish(to_point_cloud2(cells, params_.map_frame, stamp));
+  }
+}
+
+void RosMappingNode::on_control(const ::ros::TimerEvent&) {
+  geometry_msgs::Twist twist;
+  if (!backend_.finished()) {
+    if (const auto pose = robot_pose(::ros::Time(0))) {
+      const Velocity cmd = backend_.command(*pose);
+      twist.linear.x = cmd.linear;
+      twist.angular.z = cmd.angular;
+    }
+  }
+  cmd_pub_.publish(twist);
+}
+
+bool RosMappingNode::on_save(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  std::string path = params_.save_path;
+  private_nh_.getParam("save_path", path);
+  try {
+    res.message = "saved " + backend_.save(path) + " to " + path + "; " + describe(counters_);
+    res.success = true;
+  } catch (const std::exception& e) {
+    res.success = false;
+    res.message = std::string("cannot save the map: ") + e.what() + "; " + describe(counters_);
+  }
+  return true;
+}
+
+}  // namespace burrow::ros

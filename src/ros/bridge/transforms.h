@@ -1,0 +1,56 @@
+#pragma once
+
+// Poses and times between burrow and ROS messages.
+
+#include <geometry_msgs/Pose.h>
+#include <geometry_msgs/Transform.h>
+#include <ros/time.h>
+
+#include "sensor/point_cloud.h"
+
+namespace burrow::ros {
+
+// Simulated time t is written as the ros::Time kSimEpochS + t: a valid, non-zero time (tf reads
+// time 0 as "the latest"), far from the 32-bit limit, and exactly representable for the
+// simulator's scan times at nanosecond resolution.
+inline constexpr double kSimEpochS = 1.0e9;
+
+inline ::ros::Time ros_time_of_sim(double t_s) {
+  return ::ros::Time(kSimEpochS + t_s);
+}
+
+inline geometry_msgs::Transform to_transform_msg(const sensor::Pose& p) {
+  geometry_msgs::Transform t;
+  t.translation.x = p.translation().x();
+  t.translation.y = p.translation().y();
+  t.translation.z = p.translation().z();
+  const Eigen::Quaterniond q(p.rotation());
+  t.rotation.x = q.x();
+  t.rotation.y = q.y();
+  t.rotation.z = q.z();
+  t.rotation.w = q.w();
+  return t;
+}
+
+inline geometry_msgs::Pose to_pose_msg(const sensor::Pose& p) {
+  const geometry_msgs::Transform t = to_transform_msg(p);
+  geometry_msgs::Pose out;
+  out.position.x = t.translation.x;
+  out.position.y = t.translation.y;
+  out.position.z = t.translation.z;
+  out.orientation = t.rotation;
+  return out;
+}
+
+// The quaternion is normalised (messages carry rounding; a zero quaternion gives NaN entries,
+// which sensor::pose_error then reports).
+inline sensor::Pose from_transform_msg(const geometry_msgs::Transform& t) {
+  const Eigen::Quaterniond q =
+      Eigen::Quaterniond(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z).normalized();
+  sensor::Pose p = sensor::Pose::Identity();
+  p.linear() = q.toRotationMatrix();
+  p.translation() = Eigen::Vector3d(t.translation.x, t.translation.y, t.translation.z);
+  return p;
+}
+
+}  // namespace burrow::ros

@@ -1,0 +1,69 @@
+#pragma once
+
+// The mapping behind the ROS node, seen through plain C++17 types so that the ROS side (built as
+// C++17, see bridge/bag_recorder.h) needs none of the C++20 library headers: an explorer over the
+// storage the parameters name, fed one recorded cloud at a time (explore::integrate_recorded, as
+// build_offline_map does), and what the node publishes, already laid out as ROS expects.
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ros/node_params.h"
+#include "sensor/stamped_cloud.h"
+
+namespace burrow::ros {
+
+struct PlanarPose {
+  double x = 0.0, y = 0.0, yaw = 0.0;
+};
+struct Velocity {
+  double linear = 0.0, angular = 0.0;
+};
+
+// A layer over the window in nav_msgs/OccupancyGrid layout: x along cell index i, y along j,
+// data row-major over (y, x), origin the window's corner.
+struct GridLayer {
+  double origin_x = 0.0, origin_y = 0.0, resolution = 0.0;
+  std::uint32_t width = 0, height = 0;
+  std::vector<std::int8_t> data;
+};
+
+struct ExplorationView {
+  GridLayer traversability;  // 0 traversable, 100 untraversable, -1 unknown
+  GridLayer cost;  // 0..98 the cost d(n) / cost_weight where traversable after growing, 100
+                   // inside the grown obstacles, -1 unknown
+  std::vector<Eigen::Vector2d> frontier_cells;           // the window's frontier cell centres
+  std::vector<Eigen::Vector2d> cluster_representatives;  // of the window's clusters
+  std::vector<Eigen::Vector2d> remembered_frontiers;     // the global memory
+  std::vector<Eigen::Vector2d> goals;                    // every decision's goal, oldest first
+  std::vector<Eigen::Vector2d> path;                     // the path being followed
+};
+
+class MappingBackend {
+ public:
+  virtual ~MappingBackend() = default;
+  // Throws std::invalid_argument when the cloud cannot be integrated (invalid pose, a position
+  // outside the map); the map is then unchanged.
+  virtual void integrate(const sensor::StampedCloud& cloud) = 0;
+  // Exploration: a new goal when due. `robot` is the base's pose if tf has it, otherwise the
+  // last cloud's sensor pose is used.
+  virtual void decide(const std::optional<PlanarPose>& robot, double time_s) = 0;
+  virtual Velocity command(const PlanarPose& robot) = 0;
+  virtual bool finished() const = 0;
+  virtual ExplorationView view() const = 0;
+  // One point per known cell: (x, y) its centre, z its fused height.
+  virtual std::vector<Eigen::Vector3f> elevation_cells() const = 0;
+  // io::save_map to `path`; returns "N known cells, checksum C". Throws on failure.
+  virtual std::string save(const std::string& path) const = 0;
+  virtual std::size_t known_cells() const = 0;
+};
+
+// Throws std::invalid_argument for invalid parameters.
+std::unique_ptr<MappingBackend> make_mapping_backend(const NodeParams& params);
+
+}  // namespace burrow::ros

@@ -1,0 +1,64 @@
+#include "ros/node_params.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "map/geometry.h"
+#include "map/storage_kind.h"
+#include "mission/mission.h"
+#include "ros/offline_map.h"
+#include "sim/robot_profile.h"
+
+namespace burrow::ros {
+
+namespace {
+
+[[noreturn]] void bad(const std::string& name, const std::string& what) {
+  throw std::invalid_argument("parameter ~" + name + ": " + what);
+}
+
+}  // namespace
+
+void validate(const NodeParams& p) {
+  if (p.cloud_topic.empty()) bad("cloud_topic", "must not be empty");
+  if (p.map_frame.empty()) bad("map_frame", "must not be empty");
+  if (!(p.tf_timeout_s >= 0.0 && std::isfinite(p.tf_timeout_s))) bad("tf_timeout", "must be >= 0");
+  if (p.queue_size < 1) bad("queue_size", "must be >= 1");
+  if (p.mode != "mapping" && p.mode != "exploration") {
+    bad("mode", "must be mapping or exploration, got '" + p.mode + "'");
+  }
+  if (!(p.resolution > 0.0 && std::isfinite(p.resolution))) bad("resolution", "must be > 0");
+  if (p.gmax && !(*p.gmax > 0.0)) bad("gmax", "must be > 0");
+  if (p.robot_radius && !(*p.robot_radius >= 0.0)) bad("robot_radius", "must be >= 0");
+  if (p.window && !(*p.window > 0.0 && std::isfinite(*p.window))) bad("window", "must be > 0");
+  if (!(p.control_rate_hz >= 2.0 && std::isfinite(p.control_rate_hz))) {
+    bad("control_rate", "must be >= 2 Hz (the follower's period is at most 0.5 s)");
+  }
+  if (p.elevation_every < 1) bad("elevation_every", "must be >= 1");
+  try {
+    (void)storage_kind(p);
+    (void)sim::robot_profile(p.robot);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("parameter ~storage or ~robot: ") + e.what());
+  }
+}
+
+map::StorageKind storage_kind(const NodeParams& p) {
+  return map::parse_storage_kind(p.storage);
+}
+
+explore::ExplorerConfig explorer_config(const NodeParams& p) {
+  mission::MissionConfig m;
+  m.robot = p.robot;
+  m.resolution = p.resolution;
+  m.g_max = p.gmax;
+  m.robot_radius = p.robot_radius;
+  m.global_memory = !p.local_only;
+  m.control_period_s = 1.0 / p.control_rate_hz;
+  explore::ExplorerConfig e = mission::explorer_config(m, sim::robot_profile(p.robot));
+  if (p.window) e.window.half_extent_m = *p.window;
+  explore::validate(e);
+  return e;
+}
+
+}  // namespace burrow::ros
