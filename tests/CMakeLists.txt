@@ -11,7 +11,7 @@ function(burrow_module_tests module)
   target_compile_definitions(${module}_tests PRIVATE
     BURROW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     BURROW_CLI="$<TARGET_FILE:burrow>")
-  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${module})
 endfunction()
 
 burrow_module_tests(map burrow::map)
@@ -25,5 +25,11 @@ burrow_module_tests(sim burrow::sim burrow::map)
 burrow_module_tests(mission burrow::mission)
 burrow_module_tests(cli burrow::io burrow::map nlohmann_json::nlohmann_json)
 if(BURROW_WITH_ROS)
-  burrow_module_tests(ros burrow::ros)
+  # The ROS side (C++17: it includes ROS message headers, see src/ros/bridge/CMakeLists.txt).
+  burrow_module_tests(ros_bridge burrow::ros_bridge)
+  set_target_properties(ros_bridge_tests PROPERTIES CXX_STANDARD 17)
+  # Bag round trip, parameters, and the node against a real roscore and rosbag play.
+  burrow_module_tests(ros burrow::ros burrow::io)
+  target_compile_definitions(ros_tests PRIVATE BURROW_NODE="$<TARGET_FILE:burrow_node>")
+  add_dependencies(ros_tests burrow burrow_node)
 endif()

@@ -2,6 +2,7 @@
 // and spins. C++17, as everything that includes ROS headers (see src/ros/bridge/).
 #include <ros/ros.h>
 
+#include <cstdio>
 #include <exception>
 
 #include "ros/mapping_backend.h"
@@ -19,7 +20,8 @@ int main(int argc, char** argv) {
              params.mode.c_str(), params.storage.c_str(), params.robot.c_str(), params.resolution,
              params.cloud_topic.c_str());
     ros::spin();
-    ROS_INFO("burrow_node: %s", burrow::ros::describe(node.counters()).c_str());
+    // After spin, ROS's logging is shut down.
+    std::fprintf(stderr, "burrow_node: %s\n", burrow::ros::describe(node.counters()).c_str());
   } catch (const std::exception& e) {
     ROS_FATAL("burrow_node: %s", e.what());
     return 2;

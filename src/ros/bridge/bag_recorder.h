@@ -19,6 +19,11 @@
 
 namespace burrow::ros {
 
+// Simulated time t is written as the ros::Time kSimEpochS + t: a valid, non-zero time (tf reads
+// time 0 as "the latest"), far from the 32-bit limit, and exactly representable for the
+// simulator's scan times at nanosecond resolution.
+inline constexpr double kSimEpochS = 1.0e9;
+
 struct BagTopics {
   std::string cloud = "/points";
   std::string odometry = "/odom";

@@ -6,14 +6,10 @@
 #include <geometry_msgs/Transform.h>
 #include <ros/time.h>
 
+#include "ros/bridge/bag_recorder.h"  // kSimEpochS
 #include "sensor/point_cloud.h"
 
 namespace burrow::ros {
-
-// Simulated time t is written as the ros::Time kSimEpochS + t: a valid, non-zero time (tf reads
-// time 0 as "the latest"), far from the 32-bit limit, and exactly representable for the
-// simulator's scan times at nanosecond resolution.
-inline constexpr double kSimEpochS = 1.0e9;
 
 inline ::ros::Time ros_time_of_sim(double t_s) {
   return ::ros::Time(kSimEpochS + t_s);

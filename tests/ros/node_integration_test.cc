@@ -1,0 +1,220 @@
+// burrow_node against a real ROS graph: a roscore on a free port of its own, the node, and
+// `rosbag play` of a bag recorded by `burrow explore --record`; the node's saved map must be the
+// offline map built from the same bag by the same library code (build_offline_map), cell by cell.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "io/map_file.h"
+#include "ros/bridge/bag_cloud_source.h"
+#include "ros/bridge/client.h"
+#include "ros/offline_map.h"
+#include "temp_dir.h"
+
+namespace burrow::ros {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A child process in its own process group, output to a log file; stopped (SIGINT, then SIGKILL
+// after a grace period) when destroyed, so that a failing test leaves nothing running.
+class Child {
+ public:
+  Child(std::vector<std::string> argv, const std::filesystem::path& log) : name_(argv.at(0)) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::setpgid(0, 0);
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        ::dup2(fd, 1);
+        ::dup2(fd, 2);
+      }
+      std::vector<char*> args;
+      for (auto& a : argv) args.push_back(a.data());
+      args.push_back(nullptr);
+      ::execvp(args[0], args.data());
+      ::_exit(127);
+    }
+    if (pid_ > 0) ::setpgid(pid_, pid_);
+  }
+  ~Child() { stop(); }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  // The exit status once it has exited, within `timeout`; nothing if still running.
+  std::optional<int> wait_for(std::chrono::duration<double> timeout) {
+    const auto end = Clock::now() + timeout;
+    while (pid_ > 0) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        break;
+      }
+      if (Clock::now() > end) return std::nullopt;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return status_;
+  }
+
+  void stop() {
+    if (pid_ <= 0) return;
+    ::kill(-pid_, SIGINT);
+    if (!wait_for(std::chrono::seconds(10))) {
+      ::kill(-pid_, SIGKILL);
+      wait_for(std::chrono::seconds(10));
+    }
+  }
+
+ private:
+  std::string name_;
+  pid_t pid_ = -1;
+  int status_ = -1;
+};
+
+int free_port() {
+  const int s = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  socklen_t len = sizeof a;
+  if (::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+    ::close(s);
+    return -1;
+  }
+  ::close(s);
+  return ntohs(a.sin_port);
+}
+
+template <class F>
+bool wait_until(F&& condition, std::chrono::duration<double> timeout) {
+  const auto end = Clock::now() + timeout;
+  while (!condition()) {
+    if (Clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
+}
+
+std::map<std::pair<std::int32_t, std::int32_t>, map::Cell> cells_of(
+    const std::filesystem::path& file) {
+  std::map<std::pair<std::int32_t, std::int32_t>, map::Cell> out;
+  io::map_file_detail::read_map_file(file).for_each_cell([&](map::CellIndex c, const map::Cell& v) {
+    out[{c.i, c.j}] = v;
+  });
+  return out;
+}
+
+// The end of a log, for failure messages.
+std::string tail(const std::filesystem::path& log) {
+  std::ifstream in(log);
+  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return "\n--- " + log.filename().string() + ":\n" +
+         (all.size() > 3000 ? all.substr(all.size() - 3000) : all);
+}
+
+std::int64_t counter(const std::string& message, const std::string& name) {
+  std::smatch m;
+  if (!std::regex_search(message, m, std::regex(name + " ([0-9]+)"))) return -1;
+  return std::stoll(m[1]);
+}
+
+TEST(NodeIntegration, ReplayedBagGivesTheOfflineMap) {
+  TempDir dir;
+  const auto bag = dir.path() / "mission.bag";
+  {
+    Child explore({BURROW_CLI, "explore", "--world", "demo_tunnel", "--max-sim-time", "10", "--out",
+                   (dir.path() / "mission").string(), "--record", bag.string()},
+                  dir.path() / "explore.log");
+    ASSERT_EQ(explore.wait_for(std::chrono::seconds(240)), 0) << "burrow explore --record failed";
+  }
+
+  // The reference: the same bag through the same library code, offline.
+  NodeParams params;  // the node runs with its defaults too
+  BagCloudSource source(bag);
+  const OfflineMapResult offline = build_offline_map(params, source, dir.path() / "offline.burrow");
+  ASSERT_EQ(source.dropped_without_tf(), 0);
+  ASSERT_EQ(offline.clouds, source.clouds_in_bag());
+  ASSERT_GT(offline.known_cells, 1000u);
+
+  const int port = free_port();
+  ASSERT_GT(port, 0);
+  const std::string master = "http://127.0.0.1:" + std::to_string(port);
+  ::setenv("ROS_MASTER_URI", master.c_str(), 1);
+  ::setenv("ROS_HOME", dir.path().c_str(), 1);
+  ::setenv("ROS_LOG_DIR", (dir.path() / "log").c_str(), 1);
+  Child roscore({"roscore", "-p", std::to_string(port)}, dir.path() / "roscore.log");
+  init_client("burrow_node_integration_test");
+  ASSERT_TRUE(wait_until([] { return master_is_up(); }, std::chrono::seconds(60)))
+      << "roscore did not come up on " << master;
+
+  const auto node_map = dir.path() / "node.burrow";
+  Child node({BURROW_NODE, "_save_path:=" + node_map.string()}, dir.path() / "node.log");
+  // The service is advertised after the subscriptions: once it answers, the node listens.
+  const auto first = call_trigger("/burrow_node/save_map", 60.0);
+  ASSERT_TRUE(first.has_value()) << "burrow_node did not come up" << tail(dir.path() / "node.log");
+  EXPECT_EQ(counter(first->message, "received"), 0) << first->message;
+
+  {
+    // Every message, in order: the node's queue holds the whole bag, play waits for the node's
+    // subscriptions, and plays at twice real time (the node keeps up; nothing is dropped
+    // on the way even if it did not).
+    Child play({"rosbag", "play", "-q", "--wait-for-subscribers", "-r", "2", "--topics", "/points",
+                "/tf", "/tf_static", "--", bag.string()},
+               dir.path() / "play.log");
+    ASSERT_EQ(play.wait_for(std::chrono::seconds(180)), 0)
+        << "rosbag play failed" << tail(dir.path() / "play.log");
+  }
+  // Service calls queue behind the clouds: once the node has received them all, it has mapped
+  // them all.
+  std::string last;
+  const bool all = wait_until(
+      [&] {
+        const auto r = call_trigger("/burrow_node/save_map", 10.0);
+        if (r) last = r->message;
+        return r && r->success && counter(last, "received") == offline.clouds;
+      },
+      std::chrono::seconds(120));
+  ASSERT_TRUE(all) << "the node did not receive every cloud: " << last
+                   << tail(dir.path() / "node.log") << tail(dir.path() / "play.log");
+  EXPECT_EQ(counter(last, "integrated"), offline.clouds) << last;
+  EXPECT_EQ(counter(last, "dropped_without_tf"), 0) << last;
+  EXPECT_EQ(counter(last, "rejected"), 0) << last;
+  shutdown_client();
+
+  const auto expected = cells_of(dir.path() / "offline.burrow");
+  const auto got = cells_of(node_map);
+  EXPECT_EQ(got.size(), offline.known_cells);
+  ASSERT_EQ(got.size(), expected.size());
+  std::size_t differ = 0;
+  for (const auto& [c, v] : expected) {
+    const auto it = got.find(c);
+    if (it == got.end() || it->second.height != v.height || it->second.variance != v.variance) {
+      ++differ;
+    }
+  }
+  EXPECT_EQ(differ, 0u);
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(offline.checksum));
+  EXPECT_NE(last.find(std::string("checksum ") + hex), std::string::npos) << last;
+}
+
+}  // namespace
+}  // namespace burrow::ros

@@ -1,0 +1,81 @@
+// The node's parameters give a mission's explorer configuration (same names, same defaults).
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "map/geometry.h"
+#include "mission/mission.h"
+#include "ros/offline_map.h"
+#include "sim/robot_profile.h"
+
+namespace burrow::ros {
+namespace {
+
+TEST(NodeParams, DefaultsAreTheMissionDefaults) {
+  const NodeParams p;
+  const mission::MissionConfig m;
+  EXPECT_EQ(p.resolution, map::kDefaultResolution);
+  EXPECT_EQ(p.robot, m.robot);
+  EXPECT_EQ(storage_kind(p), m.storage);
+  EXPECT_DOUBLE_EQ(1.0 / p.control_rate_hz, m.control_period_s);
+  const explore::ExplorerConfig a = explorer_config(p);
+  const explore::ExplorerConfig b = mission::explorer_config(m, sim::robot_profile(m.robot));
+  EXPECT_EQ(a.terrain.resolution, b.terrain.resolution);
+  EXPECT_EQ(a.terrain.g_max, b.terrain.g_max);
+  EXPECT_EQ(a.terrain.robot_radius, b.terrain.robot_radius);
+  EXPECT_EQ(a.window.half_extent_m, b.window.half_extent_m);
+  EXPECT_EQ(a.surface_filter.sensor_height_m, b.surface_filter.sensor_height_m);
+  EXPECT_EQ(a.surface_filter.clearance_m, b.surface_filter.clearance_m);
+  EXPECT_EQ(a.follower.max_speed_mps, b.follower.max_speed_mps);
+  EXPECT_EQ(a.start_search_radius_m, b.start_search_radius_m);
+  EXPECT_EQ(a.memory.enabled, b.memory.enabled);
+}
+
+TEST(NodeParams, OverridesApply) {
+  NodeParams p;
+  p.robot = "hexapod";
+  p.gmax = 0.3;
+  p.robot_radius = 0.7;
+  p.window = 5.0;
+  p.resolution = 0.1;
+  p.local_only = true;
+  const explore::ExplorerConfig e = explorer_config(p);
+  EXPECT_EQ(e.terrain.g_max, 0.3);
+  EXPECT_EQ(e.terrain.robot_radius, 0.7);
+  EXPECT_EQ(e.window.half_extent_m, 5.0);
+  EXPECT_EQ(e.terrain.resolution, 0.1);
+  EXPECT_FALSE(e.memory.enabled);
+  EXPECT_EQ(e.surface_filter.sensor_height_m, sim::robot_profile("hexapod").sensor_height_m);
+}
+
+TEST(NodeParams, BadValuesNameTheParameter) {
+  auto says = [](NodeParams p, const std::string& what) {
+    try {
+      validate(p);
+      ADD_FAILURE() << "accepted, expected: " << what;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  NodeParams p;
+  p.mode = "flying";
+  says(p, "~mode");
+  p = {};
+  p.resolution = 0.0;
+  says(p, "~resolution");
+  p = {};
+  p.storage = "octree";
+  says(p, "unknown storage 'octree'");
+  p = {};
+  p.robot = "drone";
+  says(p, "drone");
+  p = {};
+  p.tf_timeout_s = -1.0;
+  says(p, "~tf_timeout");
+  p = {};
+  p.queue_size = 0;
+  says(p, "~queue_size");
+}
+
+}  // namespace
+}  // namespace burrow::ros
