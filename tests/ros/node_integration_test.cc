@@ -15,7 +15,6 @@
 #include <fstream>
 #include <map>
 #include <optional>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -130,10 +129,11 @@ std::string tail(const std::filesystem::path& log) {
          (all.size() > 3000 ? all.substr(all.size() - 3000) : all);
 }
 
+// The number after "name " in the node's answer, -1 when absent.
 std::int64_t counter(const std::string& message, const std::string& name) {
-  std::smatch m;
-  if (!std::regex_search(message, m, std::regex(name + " ([0-9]+)"))) return -1;
-  return std::stoll(m[1]);
+  const std::size_t at = message.find(" " + name + " ");
+  if (at == std::string::npos) return -1;
+  return std::strtoll(message.c_str() + at + name.size() + 2, nullptr, 10);
 }
 
 TEST(NodeIntegration, ReplayedBagGivesTheOfflineMap) {

@@ -70,6 +70,10 @@ bool BagCloudSource::next(sensor::StampedCloud& out) {
     for (; r.it != r.clouds->end(); ++r.it) {
       const auto msg = r.it->instantiate<sensor_msgs::PointCloud2>();
       ++read_;
+      if (!msg) {
+        throw std::runtime_error("bag " + path_.string() + ", message " + std::to_string(read_) +
+                                 " on " + options_.cloud_topic + " is not a PointCloud2");
+      }
       geometry_msgs::TransformStamped tf;
       try {
         tf = r.tf->lookupTransform(options_.map_frame, msg->header.frame_id, msg->header.stamp);
