@@ -4,3 +4,7 @@ target_link_libraries(burrow PRIVATE burrow::map burrow::terrain burrow::sensor 
                                      burrow::sim burrow::mission burrow::recording burrow_bench_access
                                      burrow_bench_paper CLI11::CLI11
                                      nlohmann_json::nlohmann_json burrow_warnings)
+if(BURROW_WITH_ROS)
+  target_link_libraries(burrow PRIVATE burrow::ros)
+  target_compile_definitions(burrow PRIVATE BURROW_WITH_ROS=1)
+endif()

@@ -71,6 +71,8 @@ double blind_radius(const sim::RobotProfile& p) {
          std::abs(p.sensor_forward_m);
 }
 
+}  // namespace
+
 explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::RobotProfile& p) {
   explore::ExplorerConfig e;
   e.terrain.resolution = c.resolution;
@@ -100,6 +102,8 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   e.start_search_radius_m = std::max(e.start_search_radius_m, blind_radius(p) + 0.5);
   return e;
 }
+
+namespace {
 
 void validate(const MissionConfig& c) {
   if (!(c.max_sim_time_s > 0.0) || !std::isfinite(c.max_sim_time_s)) {

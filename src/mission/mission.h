@@ -89,6 +89,12 @@ using ScanCallback = std::function<void(const ScanRecord&)>;
 // Throws std::invalid_argument for an unknown robot.
 explore::ExplorerConfig explorer_config(const MissionConfig& config);
 
+// The explorer configuration a mission uses for this config and robot (window, noise model,
+// surface filter, follower limits): also what the ROS node and offline replays map with, so that
+// they compute the same map from the same clouds.
+explore::ExplorerConfig explorer_config(const MissionConfig& config,
+                                        const sim::RobotProfile& profile);
+
 // Runs the mission and writes its outputs into out_dir (report.json, report.html, map.npy,
 // map_variance.npy, map.png, trajectory.csv, map.burrow). Throws std::invalid_argument for a
 // bad config (unknown world or robot, out-of-range values) and std::runtime_error for a world
