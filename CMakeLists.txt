@@ -8,6 +8,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(BURROW_WERROR "Treat warnings as errors" OFF)
 set(BURROW_SANITIZE "" CACHE STRING "Comma-separated sanitizers (e.g. address,undefined)")
+option(BURROW_FUZZ "Build the libFuzzer targets under fuzz/ (clang; see the fuzz preset)" OFF)
 
 add_library(burrow_warnings INTERFACE)
 target_compile_options(burrow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -18,6 +19,12 @@ endif()
 if(BURROW_SANITIZE)
   add_compile_options(-fsanitize=${BURROW_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${BURROW_SANITIZE})
+endif()
+if(BURROW_FUZZ)
+  # Coverage instrumentation everywhere; the fuzz targets link libFuzzer's main (fuzz/).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 include(cmake/BurrowModule.cmake)
@@ -40,6 +47,9 @@ add_subdirectory(src/sim)      # the simulator: worlds, sensors, robots, drift; 
 add_subdirectory(src/mission)  # a whole simulated mission and its outputs
 add_subdirectory(bench)        # benchmarks (library for the CLI + Google Benchmark binary)
 add_subdirectory(apps/burrow)  # the CLI
+if(BURROW_FUZZ)
+  add_subdirectory(fuzz)       # libFuzzer targets, one per parser
+endif()
 
 enable_testing()
 add_subdirectory(tests)

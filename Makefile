@@ -2,7 +2,7 @@
 JOBS ?= $(shell nproc)
 BURROW := build/release/bin/burrow
 
-.PHONY: all deps build debug asan test test-asan demo bench format clean
+.PHONY: all deps build debug asan test test-asan fuzz demo bench format clean
 
 all: build
 
@@ -26,6 +26,13 @@ test: build
 
 test-asan: asan
 	@ctest --preset asan -j $(JOBS)
+
+# libFuzzer targets (clang): each runs FUZZ_SECONDS seconds (see scripts/fuzz, docs/reliability.md).
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	@cmake --preset fuzz >/dev/null
+	@cmake --build --preset fuzz -j $(JOBS)
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) scripts/fuzz
 
 demo: build
 	@$(BURROW) explore --out out/demo

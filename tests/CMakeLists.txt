@@ -24,3 +24,18 @@ burrow_module_tests(report burrow::report)
 burrow_module_tests(sim burrow::sim burrow::map)
 burrow_module_tests(mission burrow::mission)
 burrow_module_tests(cli burrow::io burrow::map nlohmann_json::nlohmann_json)
+
+# The fuzz targets' seeds and every input a fuzzer once crashed on (fuzz/regressions/<target>/),
+# replayed through the target's code without libFuzzer: a regression test per target.
+file(GLOB fuzz_targets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/fuzz/*_fuzz.cc)
+foreach(source ${fuzz_targets})
+  get_filename_component(target ${source} NAME_WE)
+  add_executable(${target}_replay ${PROJECT_SOURCE_DIR}/fuzz/replay_main.cc ${source})
+  target_link_libraries(${target}_replay PRIVATE burrow::io burrow::sim burrow::map xxhash
+                                                 burrow_warnings)
+  add_test(NAME FuzzReplay.${target}
+           COMMAND ${target}_replay ${PROJECT_SOURCE_DIR}/fuzz/corpus/${target}
+                   ${PROJECT_SOURCE_DIR}/fuzz/regressions/${target})
+  set_tests_properties(FuzzReplay.${target} PROPERTIES
+    ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/fuzz/lsan.supp" TIMEOUT 120)
+endforeach()

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -56,9 +57,12 @@ class MapGeometry {
             (static_cast<double>(c.j) + 0.5) * resolution_};
   }
 
-  // Number of whole cells in `metres` (rounded up), for windows and radii.
+  // Number of whole cells in `metres` (rounded up), for windows and radii; saturated to the
+  // 32-bit range (a fine resolution read from a file can make the quotient huge), 0 for NaN.
   std::int32_t cells_for(double metres) const {
-    return static_cast<std::int32_t>(std::ceil(metres / resolution_ - 1e-9));
+    const double cells = std::ceil(metres / resolution_ - 1e-9);
+    if (!(cells == cells)) return 0;
+    return static_cast<std::int32_t>(std::clamp(cells, kMinIndex, kMaxIndex));
   }
 
   friend bool operator==(const MapGeometry&, const MapGeometry&) = default;

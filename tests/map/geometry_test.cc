@@ -74,4 +74,17 @@ TEST(DenseGrid, GrowsInEveryDirectionAndKeepsCells) {
 }
 
 }  // namespace
+TEST(MapGeometry, CellsForSaturatesInsteadOfOverflowing) {
+  // Found by map_file_fuzz: a file's resolution of 1e-62 m made a window of 12 m 1.2e63 cells,
+  // converted to int32 (undefined behaviour). The count saturates at the index range instead.
+  const MapGeometry fine(1e-62);
+  EXPECT_EQ(fine.cells_for(12.0), std::numeric_limits<std::int32_t>::max());
+  EXPECT_EQ(fine.cells_for(-12.0), std::numeric_limits<std::int32_t>::min());
+  EXPECT_EQ(fine.cells_for(std::numeric_limits<double>::quiet_NaN()), 0);
+  const MapGeometry normal(0.1);
+  EXPECT_EQ(normal.cells_for(1.0), 10);
+  EXPECT_EQ(normal.cells_for(1.05), 11);
+  EXPECT_EQ(normal.cells_for(0.0), 0);
+}
+
 }  // namespace burrow::map

@@ -1,0 +1,36 @@
+#pragma once
+
+// Shared by the fuzz targets: the readers under test take paths (they stat, open and read the
+// file as a user's file is read), so each input is written to a scratch file first. The file
+// lives in the system's temporary directory and is named after the process, so parallel fuzzers
+// (-jobs=N) do not collide.
+
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace burrow::fuzz {
+
+// Writes `size` bytes to the scratch file `<tmp>/burrow-fuzz-<pid>-<name>` and returns its path.
+// Aborts (a fuzzer bug, not a finding) when the file cannot be written.
+inline std::filesystem::path write_input(const char* name, const std::uint8_t* data,
+                                         std::size_t size, const void* tail = nullptr,
+                                         std::size_t tail_size = 0) {
+  const std::filesystem::path path = std::filesystem::temp_directory_path() /
+                                     ("burrow-fuzz-" + std::to_string(::getpid()) + "-" + name);
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) std::abort();
+  if ((size > 0 && std::fwrite(data, 1, size, f) != size) ||
+      (tail_size > 0 && std::fwrite(tail, 1, tail_size, f) != tail_size)) {
+    std::abort();
+  }
+  if (std::fclose(f) != 0) std::abort();
+  return path;
+}
+
+}  // namespace burrow::fuzz

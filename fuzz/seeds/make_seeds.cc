@@ -1,0 +1,108 @@
+// Writes the fuzzers' seed corpora: small valid files of every format, made by burrow's own
+// writers, so the fuzzers start from inputs that reach deep into each parser.
+//   fuzz_seeds DIR     writes DIR/<target>/<name> (the committed copies are in fuzz/corpus/)
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "io/map_file.h"
+#include "io/npy.h"
+#include "io/png_image.h"
+#include "map/tiled_tree.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace burrow;
+
+std::vector<char> read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_all(const fs::path& p, const std::vector<char>& bytes) {
+  std::ofstream out(p, std::ios::binary);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+// The map fuzzer appends the checksum itself: its seeds are map files without their last 8 bytes.
+void map_seed(const fs::path& dir, const std::string& name,
+              const std::vector<std::pair<map::CellIndex, map::Cell>>& cells) {
+  map::TiledTree tree{map::MapGeometry(0.075)};
+  for (const auto& [c, v] : cells) tree.set(c, v);
+  const fs::path full = dir / (name + ".full");
+  io::save_map(full, tree);
+  std::vector<char> bytes = read_all(full);
+  fs::remove(full);
+  bytes.resize(bytes.size() - 8);
+  write_all(dir / name, bytes);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: fuzz_seeds DIR\n");
+    return 2;
+  }
+  const fs::path root = argv[1];
+  for (const char* t : {"map_file_fuzz", "npy_fuzz", "png_fuzz", "mesh_fuzz"}) {
+    fs::create_directories(root / t);
+  }
+
+  const fs::path m = root / "map_file_fuzz";
+  map_seed(m, "empty", {});
+  map_seed(m, "one_cell", {{{0, 0}, {0.5f, 0.01f}}});
+  map_seed(m, "two_tiles",
+           {{{-1, -1}, {1.0f, 0.1f}},
+            {{3, 9}, {-2.0f, 0.0f}},
+            {{4, 9}, {-2.5f, 0.2f}},
+            {{100, -50}, {7.0f, 1e-4f}}});
+
+  const fs::path n = root / "npy_fuzz";
+  const float f32[6] = {0.0f, 1.5f, -2.0f, 3.25f, 1e30f, -0.0f};
+  io::write_npy(n / "f4_2x3.npy", f32, 2, 3);
+  const double f64[4] = {0.5, -1.0, 2.0, 1e-300};
+  io::write_npy(n / "f8_2x2.npy", f64, 2, 2);
+  const std::uint8_t u8[3] = {0, 1, 255};
+  io::write_npy(n / "u1_1x3.npy", u8, 1, 3);
+  io::NpyArray i16;
+  i16.shape = {2, 1, 2};
+  i16.dtype = io::DType::kInt16;
+  i16.data.resize(8, std::byte{7});
+  io::write_npy(n / "i2_2x1x2.npy", i16);
+
+  const fs::path p = root / "png_fuzz";
+  io::RgbImage rgb(3, 2, io::Rgb{10, 20, 30});
+  rgb.put(1, 1, io::Rgb{200, 0, 0});
+  io::write_png(p / "rgb_3x2.png", rgb);
+  io::Gray16Image g;
+  g.width = 2;
+  g.height = 2;
+  g.data = {0, 1000, 65535, 42};
+  io::write_png_gray16(p / "gray16_2x2.png", g);
+
+  // The first byte picks the extension (0 obj, 1 stl, 2 ply, 3 dae), as mesh_fuzz reads it.
+  const fs::path s = root / "mesh_fuzz";
+  write_text(s / "quad.obj",
+             std::string(1, '\0') + "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n");
+  write_text(s / "tri.stl", std::string(1, '\1') +
+                                "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                                "vertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
+  write_text(s / "tri.ply", std::string(1, '\2') +
+                                "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                "property float y\nproperty float z\nelement face 1\n"
+                                "property list uchar int vertex_indices\nend_header\n"
+                                "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  std::printf("fuzz_seeds: wrote %s\n", root.c_str());
+  return 0;
+}
