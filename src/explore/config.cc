@@ -31,6 +31,8 @@ void validate(const ExplorerConfig& c) {
   if (auto e = c.surface_filter.validation_error()) {
     throw std::invalid_argument("ExplorerConfig: " + *e);
   }
+  if (auto e = c.pose_guard.validation_error())
+    throw std::invalid_argument("ExplorerConfig: " + *e);
   require(non_negative(c.window.half_extent_m), "window.half_extent_m", c.window.half_extent_m,
           "finite and >= 0");
   require(positive(c.exploration_period_s), "exploration_period_s", c.exploration_period_s,

@@ -4,6 +4,7 @@
 #include "map/storage.h"
 #include "sensor/cloud_to_measurements.h"
 #include "sensor/noise_model.h"
+#include "sensor/pose_guard.h"
 #include "terrain/config.h"
 
 namespace burrow::explore {
@@ -40,6 +41,9 @@ struct ExplorerConfig {
   // Cloud -> per-cell measurements.
   sensor::NoiseModel noise;
   sensor::SurfaceFilterConfig surface_filter;
+  // Poses the map refuses to integrate a cloud from (non-finite, not rigid, too far, jumping,
+  // going back in time); see sensor::PoseGuard.
+  sensor::PoseGuardConfig pose_guard;
   // T_exp: a new goal is chosen after this long even when the path is not finished.
   double exploration_period_s = 8.0;
   control::FollowerConfig follower;

@@ -13,6 +13,8 @@
 // Every storage gives the same map, hence the same layers and the same decisions.
 
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <type_traits>
 #include <utility>
@@ -24,6 +26,7 @@
 #include "map/storage_kind.h"
 #include "sensor/cloud_to_measurements.h"
 #include "sensor/point_cloud.h"
+#include "sensor/pose_guard.h"
 
 namespace burrow::explore {
 
@@ -35,15 +38,26 @@ class Explorer {
   Explorer(const ExplorerConfig& config, Storage storage)
       : storage_(std::move(storage)),
         builder_(storage_.geometry(), config.noise, config.surface_filter),
-        core_(config, storage_.geometry()) {}
+        core_(config, storage_.geometry()),
+        guard_(config.pose_guard) {}
   // A fresh storage with the config's resolution and window.
   explicit Explorer(const ExplorerConfig& config)
       : Explorer(config, Storage(map::MapGeometry(config.terrain.resolution), config.window)) {}
 
   // One cloud: `sensor_pose` is the estimated sensor pose in the map frame, `robot` the
-  // estimated robot pose (its cell centres the window), `time_s` the cloud's time.
-  void integrate(const sensor::PointCloud& cloud, const sensor::Pose& sensor_pose,
-                 const control::Pose2& robot, double time_s) {
+  // estimated robot pose (its cell centres the window), `time_s` the cloud's time. The pose
+  // guard judges the pose first: a rejected cloud changes nothing (map, window, layers, memory)
+  // and the returned check says why; it is counted in pose_guard().stats().
+  sensor::PoseCheck integrate(const sensor::PointCloud& cloud, const sensor::Pose& sensor_pose,
+                              const control::Pose2& robot, double time_s) {
+    if (!(std::isfinite(robot.x) && std::isfinite(robot.y) && std::isfinite(robot.yaw))) {
+      // The sensor pose may be fine while the robot's is not: judge the pair as one.
+      sensor::Pose bad = sensor_pose;
+      bad.translation().x() = std::numeric_limits<double>::quiet_NaN();
+      return guard_.check(bad, time_s);
+    }
+    sensor::PoseCheck check = guard_.check(sensor_pose, time_s);
+    if (!check.accepted()) return check;
     using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
     // The window first, so that the cloud's cells are written through the cache.
@@ -62,6 +76,7 @@ class Explorer {
     const auto view = storage_.view(storage_.window());
     core_.process(view, robot, time_s);
     core_.forget_closed_frontiers([this](map::CellIndex c) { return storage_.is_known(c); });
+    return check;
   }
 
   Decision decide(const control::Pose2& robot, double time_s) {
@@ -73,6 +88,8 @@ class Explorer {
   const Storage& map() const { return storage_; }
   const ExplorationCore& core() const { return core_; }
   const sensor::MeasurementStats& last_measurement_stats() const { return last_stats_; }
+  const sensor::PoseGuard& pose_guard() const { return guard_; }
+  sensor::PoseGuard& pose_guard() { return guard_; }
 
   // Shortcuts into core().
   const terrain::TerrainLayers& layers() const { return core_.layers(); }
@@ -90,6 +107,7 @@ class Explorer {
   sensor::HeightMeasurementBuilder builder_;
   ExplorationCore core_;
   sensor::MeasurementStats last_stats_;
+  sensor::PoseGuard guard_;
 };
 
 // Builds the storage of kind `kind` (with config's resolution and window) and an explorer over

@@ -48,13 +48,15 @@ std::optional<std::string> SurfaceFilterConfig::validation_error() const {
 
 HeightMeasurementBuilder::HeightMeasurementBuilder(map::MapGeometry geometry, NoiseModel noise,
                                                    SurfaceFilterConfig filter,
-                                                   std::int64_t max_scratch_cells)
+                                                   std::int64_t max_scratch_cells,
+                                                   std::size_t streaming_points)
     : geometry_(geometry),
       noise_(noise),
       filter_(filter),
       cell_gap_m_(filter.effective_cell_gap_m()),
       map_gap_m_(filter.effective_map_gap_m()),
-      max_scratch_cells_(max_scratch_cells) {
+      max_scratch_cells_(max_scratch_cells),
+      streaming_points_(streaming_points) {
   if (auto e = noise_.validation_error()) {
     throw std::invalid_argument("HeightMeasurementBuilder: " + *e);
   }
@@ -75,6 +77,10 @@ const MeasurementBatch& HeightMeasurementBuilder::build(const PointCloud& cloud,
   // Without a finite map gap, test (c) can never drop a point: skip the lookups.
   if (!(map_gap_m_ < kInf)) map_height = {};
 
+  if (cloud.size() > streaming_points_ && measure_streaming(cloud, pose, map_height)) {
+    batch_.stats.cells_measured = batch_.measurements.size();
+    return batch_;
+  }
   bin_points(cloud, pose);
   if (!binned_.empty()) {
     // Rows and columns are each below 2^32, their product may not fit in 64 bits: divide.
@@ -90,50 +96,121 @@ const MeasurementBatch& HeightMeasurementBuilder::build(const PointCloud& cloud,
   return batch_;
 }
 
-void HeightMeasurementBuilder::bin_points(const PointCloud& cloud, const Pose& pose) {
-  binned_.clear();
-  binned_.reserve(cloud.size());
+template <class F>
+void HeightMeasurementBuilder::for_each_point(const PointCloud& cloud, const Pose& pose, bool count,
+                                              F&& f) {
   MeasurementStats& st = batch_.stats;
   const Eigen::Matrix3d rotation = pose.linear();
   const Eigen::Vector3d translation = pose.translation();
   const double min_range_sq = noise_.min_range_m() * noise_.min_range_m();
   const double max_range_sq = noise_.max_range_m() * noise_.max_range_m();
   const double clearance_z = translation.z() - filter_.sensor_height_m + filter_.clearance_m;
-
-  constexpr std::int64_t kLowest = std::numeric_limits<std::int64_t>::min();
-  constexpr std::int64_t kHighest = std::numeric_limits<std::int64_t>::max();
-  std::int64_t min_i = kHighest, max_i = kLowest, min_j = kHighest, max_j = kLowest;
   for (const Eigen::Vector3f& pf : cloud.points) {
     if (!pf.allFinite()) {
-      ++st.non_finite;
+      if (count) ++st.non_finite;
       continue;
     }
     const Eigen::Vector3d p = pf.cast<double>();
     const double range_sq = p.squaredNorm();
     if (!(range_sq >= min_range_sq && range_sq <= max_range_sq)) {
-      ++st.out_of_range;
+      if (count) ++st.out_of_range;
       continue;
     }
     const Eigen::Vector3d q = rotation * p + translation;
     if (q.z() > clearance_z) {
-      ++st.above_clearance;
+      if (count) ++st.above_clearance;
       continue;
     }
     const std::optional<map::CellIndex> cell = geometry_.try_index_of(q.x(), q.y());
     if (!cell || !(std::abs(q.z()) <= kMaxHeight)) {
-      ++st.outside_map;
+      if (count) ++st.outside_map;
       continue;
     }
-    binned_.push_back({*cell, q.z(), static_cast<float>(range_sq), 0});
-    min_i = std::min<std::int64_t>(min_i, cell->i);
-    max_i = std::max<std::int64_t>(max_i, cell->i);
-    min_j = std::min<std::int64_t>(min_j, cell->j);
-    max_j = std::max<std::int64_t>(max_j, cell->j);
+    f(*cell, q.z(), static_cast<float>(range_sq));
+  }
+}
+
+void HeightMeasurementBuilder::bin_points(const PointCloud& cloud, const Pose& pose) {
+  binned_.clear();
+  // Streamed clouds never get here unless their box is too large for the grid; then the copy
+  // is the price of sorting.
+  binned_.reserve(std::min(cloud.size(), streaming_points_));
+  constexpr std::int64_t kLowest = std::numeric_limits<std::int64_t>::min();
+  constexpr std::int64_t kHighest = std::numeric_limits<std::int64_t>::max();
+  std::int64_t min_i = kHighest, max_i = kLowest, min_j = kHighest, max_j = kLowest;
+  for_each_point(cloud, pose, true, [&](map::CellIndex cell, double z, float range_sq) {
+    binned_.push_back({cell, z, range_sq, 0});
+    min_i = std::min<std::int64_t>(min_i, cell.i);
+    max_i = std::max<std::int64_t>(max_i, cell.i);
+    min_j = std::min<std::int64_t>(min_j, cell.j);
+    max_j = std::max<std::int64_t>(max_j, cell.j);
+  });
+  min_i_ = min_i;
+  max_i_ = max_i;
+  min_j_ = min_j;
+  max_j_ = max_j;
+}
+
+// Huge clouds: see kDefaultStreamingPoints. False (nothing measured, stats reset) when the
+// cells' box is too large for the dense grid; build() then sorts copies as for any cloud.
+bool HeightMeasurementBuilder::measure_streaming(const PointCloud& cloud, const Pose& pose,
+                                                 const MapHeightLookup& map_height) {
+  constexpr std::int64_t kLowest = std::numeric_limits<std::int64_t>::min();
+  constexpr std::int64_t kHighest = std::numeric_limits<std::int64_t>::max();
+  std::int64_t min_i = kHighest, max_i = kLowest, min_j = kHighest, max_j = kLowest;
+  bool any = false;
+  for_each_point(cloud, pose, true, [&](map::CellIndex cell, double, float) {
+    any = true;
+    min_i = std::min<std::int64_t>(min_i, cell.i);
+    max_i = std::max<std::int64_t>(max_i, cell.i);
+    min_j = std::min<std::int64_t>(min_j, cell.j);
+    max_j = std::max<std::int64_t>(max_j, cell.j);
+  });
+  if (!any) return true;
+  const std::int64_t cols = max_j - min_j + 1;
+  if (!(max_i - min_i + 1 <= max_scratch_cells_ / cols)) {
+    const std::size_t points_in = batch_.stats.points_in;
+    batch_.stats = {};
+    batch_.stats.points_in = points_in;
+    return false;
   }
   min_i_ = min_i;
   max_i_ = max_i;
   min_j_ = min_j;
   max_j_ = max_j;
+  const auto grid_cells = static_cast<std::size_t>((max_i_ - min_i_ + 1) * cols);
+  if (slot_.size() < grid_cells) slot_.resize(grid_cells, kNoSlot);
+  cells_.clear();
+  for_each_point(cloud, pose, false,
+                 [&](map::CellIndex cell, double z, float) { dense_cell(cell, z, cols); });
+  for (CellScratch& c : cells_) set_limits(c, map_height);
+  for_each_point(cloud, pose, false, [&](map::CellIndex cell, double z, float range_sq) {
+    const std::int64_t offset = (cell.i - min_i_) * cols + (cell.j - min_j_);
+    const std::int32_t slot = slot_[static_cast<std::size_t>(offset)];
+    offer(cells_[static_cast<std::size_t>(slot)], {cell, z, range_sq, 0});
+  });
+  emit_dense(grid_cells);
+  return true;
+}
+
+// The cell's scratch record (created on first touch), its floor lowered to z.
+HeightMeasurementBuilder::CellScratch& HeightMeasurementBuilder::dense_cell(map::CellIndex cell,
+                                                                            double z,
+                                                                            std::int64_t cols) {
+  const std::int64_t offset = (cell.i - min_i_) * cols + (cell.j - min_j_);
+  std::int32_t& slot = slot_[static_cast<std::size_t>(offset)];
+  if (slot == kNoSlot) {
+    slot = static_cast<std::int32_t>(cells_.size());
+    CellScratch c;
+    c.index = cell;
+    c.offset = offset;
+    c.floor_z = z;
+    cells_.push_back(c);
+    return cells_.back();
+  }
+  CellScratch& c = cells_[static_cast<std::size_t>(slot)];
+  c.floor_z = std::min(c.floor_z, z);
+  return c;
 }
 
 void HeightMeasurementBuilder::set_limits(CellScratch& cell,
@@ -185,23 +262,17 @@ void HeightMeasurementBuilder::measure_dense(const MapHeightLookup& map_height) 
   cells_.clear();
 
   for (BinnedPoint& p : binned_) {
-    const std::int64_t offset = (p.cell.i - min_i_) * cols + (p.cell.j - min_j_);
-    std::int32_t& slot = slot_[static_cast<std::size_t>(offset)];
-    if (slot == kNoSlot) {
-      slot = static_cast<std::int32_t>(cells_.size());
-      CellScratch c;
-      c.index = p.cell;
-      c.offset = offset;
-      c.floor_z = p.z;
-      cells_.push_back(c);
-    } else {
-      CellScratch& c = cells_[static_cast<std::size_t>(slot)];
-      c.floor_z = std::min(c.floor_z, p.z);
-    }
-    p.slot = static_cast<std::uint32_t>(slot);
+    dense_cell(p.cell, p.z, cols);
+    p.slot = static_cast<std::uint32_t>(
+        slot_[static_cast<std::size_t>((p.cell.i - min_i_) * cols + (p.cell.j - min_j_))]);
   }
   for (CellScratch& c : cells_) set_limits(c, map_height);
   for (const BinnedPoint& p : binned_) offer(cells_[p.slot], p);
+  emit_dense(cells);
+}
+
+// Emits the touched cells of the dense grid in index order and resets their grid entries.
+void HeightMeasurementBuilder::emit_dense(std::size_t cells) {
   // Cells were met in point order; the output order is by index, which is the grid's row-major
   // order. Walking the grid costs a few cycles a cell, sorting some tens a touched cell, so walk
   // unless the cloud is very sparse in its box.

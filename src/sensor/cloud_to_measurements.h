@@ -108,11 +108,17 @@ class HeightMeasurementBuilder {
   // a cell, kept between calls) gives way to sorting the points by cell. 2^21 cells (8 MiB) is a
   // square of 1448 cells: a 30 m lidar scan down to 4 cm cells, or a 54 m one at 7.5 cm.
   static constexpr std::int64_t kDefaultMaxScratchCells = std::int64_t{1} << 21;
+  // Above this many points, a cloud whose cells fit the dense scratch grid is streamed: three
+  // passes over the cloud (bounds, cell floors, measurements), each transforming the points
+  // again, instead of one pass that keeps a 24-byte copy of every point. So a 10-million-point
+  // cloud costs the scratch grid and one record per touched cell, not 240 MB of copies.
+  static constexpr std::size_t kDefaultStreamingPoints = std::size_t{1} << 20;
 
   // Throws std::invalid_argument when the noise model or the filter config is unusable.
   explicit HeightMeasurementBuilder(map::MapGeometry geometry, NoiseModel noise = {},
                                     SurfaceFilterConfig filter = {},
-                                    std::int64_t max_scratch_cells = kDefaultMaxScratchCells);
+                                    std::int64_t max_scratch_cells = kDefaultMaxScratchCells,
+                                    std::size_t streaming_points = kDefaultStreamingPoints);
 
   // The measurements of `cloud` taken from `pose`, with `map_height` for test (c) (empty: the
   // map knows nothing yet). The result lives in this builder and stays valid until the next
@@ -158,7 +164,15 @@ class HeightMeasurementBuilder {
     bool has_best = false;
   };
 
+  // Calls f(cell, z, range_sq) for every point that passes the per-point tests, counting the
+  // others in batch_.stats when `count` is set.
+  template <class F>
+  void for_each_point(const PointCloud& cloud, const Pose& pose, bool count, F&& f);
   void bin_points(const PointCloud& cloud, const Pose& pose);
+  bool measure_streaming(const PointCloud& cloud, const Pose& pose,
+                         const MapHeightLookup& map_height);
+  CellScratch& dense_cell(map::CellIndex cell, double z, std::int64_t cols);
+  void emit_dense(std::size_t grid_cells);
   void set_limits(CellScratch& cell, const MapHeightLookup& map_height) const;
   void offer(CellScratch& cell, const BinnedPoint& p);
   void emit(const CellScratch& cell);
@@ -171,6 +185,7 @@ class HeightMeasurementBuilder {
   double cell_gap_m_;
   double map_gap_m_;
   std::int64_t max_scratch_cells_;
+  std::size_t streaming_points_;
 
   // Bounding box of the binned cells, inclusive, in 64 bits (a cell at INT32_MAX has no
   // exclusive end in 32).

@@ -6,6 +6,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -513,6 +514,121 @@ TEST(HeightMeasurementBuilder, MatchesBruteForceOnRandomClouds) {
 
 // ---------------------------------------------------------------------------------------------
 // Bad input
+
+TEST(HeightMeasurementBuilder, AllPointsAtTheSensorOriginAreOutOfRange) {
+  // A driver that reports "no return" as (0, 0, 0): every point is closer than min range.
+  HeightMeasurementBuilder builder{MapGeometry(0.1)};
+  PointCloud cloud;
+  cloud.points.assign(5000, Eigen::Vector3f::Zero());
+  const MeasurementBatch& out =
+      builder.build(cloud, make_pose(Eigen::Matrix3d::Identity(), {12.0, -3.0, 0.3}));
+  EXPECT_EQ(out.stats.out_of_range, 5000u);
+  EXPECT_TRUE(out.measurements.empty());
+}
+
+TEST(HeightMeasurementBuilder, PointsKilometresAwayAreOutOfRange) {
+  HeightMeasurementBuilder builder{MapGeometry(0.1)};
+  PointCloud cloud;
+  cloud.points = {
+      {2000.0f, 0.0f, -0.3f}, {0.0f, -1e6f, 0.0f}, {3e38f, 3e38f, 0.0f}, {2.0f, 0.0f, -0.3f}};
+  const MeasurementBatch& out = builder.build(cloud, Pose::Identity());
+  EXPECT_EQ(out.stats.out_of_range, 3u);
+  ASSERT_EQ(out.measurements.size(), 1u);
+  EXPECT_EQ(out.measurements[0].index, (CellIndex{20, 0}));
+}
+
+// A random cloud over a few metres, with every kind of dropped point.
+PointCloud mixed_cloud(std::size_t n, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> xy(-6.0f, 6.0f), z(-0.6f, 1.6f);
+  std::uniform_int_distribution<int> kind(0, 19);
+  PointCloud cloud;
+  cloud.points.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    switch (kind(rng)) {
+      case 0:
+        cloud.points.emplace_back(kNanF, 0.0f, 0.0f);
+        break;
+      case 1:
+        cloud.points.emplace_back(0.0f, 0.0f, 0.0f);
+        break;
+      default:
+        cloud.points.emplace_back(xy(rng), xy(rng), z(rng));
+    }
+  }
+  return cloud;
+}
+
+TEST(HeightMeasurementBuilder, StreamedCloudsGiveTheCopyingPathsResult) {
+  const MapGeometry g(0.05);
+  SurfaceFilterConfig f;
+  f.cell_gap_m = 0.2;
+  f.map_gap_m = 0.3;
+  map::DenseGrid prior(g);
+  for (int i = -40; i < 40; i += 3) {
+    for (int j = -40; j < 40; j += 2) prior.set({i, j}, {0.1f * static_cast<float>(i % 5), 0.01f});
+  }
+  const PointCloud cloud = mixed_cloud(60000, 7);
+  const Pose pose = make_pose(rodrigues({0.1, 0.2, 1.0}, 0.7), {0.4, -0.2, 0.5});
+  HeightMeasurementBuilder copying(g, LidarNoiseModel{}, f);
+  HeightMeasurementBuilder streaming(g, LidarNoiseModel{}, f,
+                                     HeightMeasurementBuilder::kDefaultMaxScratchCells, 1000);
+  const MeasurementBatch want = copying.build(cloud, pose, prior);
+  EXPECT_GT(want.stats.above_cell_floor, 0u);
+  EXPECT_GT(want.stats.above_map_surface, 0u);
+  expect_same_bits(streaming.build(cloud, pose, prior), want);
+  // Twice: the scratch grid is clean between calls.
+  expect_same_bits(streaming.build(cloud, pose, prior), want);
+  // A box too large for the grid falls back to sorting, with the same result.
+  HeightMeasurementBuilder sparse(g, LidarNoiseModel{}, f, 100, 1000);
+  expect_same_bits(sparse.build(cloud, pose, prior), want);
+}
+
+// Peak resident memory of this process, bytes (Linux), or -1.
+long peak_rss_bytes() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (f == nullptr) return -1;
+  char line[256];
+  long kb = -1;
+  while (std::fgets(line, sizeof line, f) != nullptr) {
+    if (std::sscanf(line, "VmHWM: %ld kB", &kb) == 1) break;
+  }
+  std::fclose(f);
+  return kb < 0 ? -1 : kb * 1024;
+}
+
+TEST(HeightMeasurementBuilder, TenMillionPointCloudIsMeasuredInBoundedMemory) {
+  // A 24 m x 24 m floor at z = 0 seen from 1 m up, 10 million points: 4 a cell on average at
+  // 7.5 cm it is about 100 a cell, and every cell's measurement is the floor height exactly (closed
+  // form).
+  const MapGeometry g(0.075);
+  HeightMeasurementBuilder builder(g, LidarNoiseModel{}, no_surface_filter());
+  constexpr std::size_t kPoints = 10'000'000;
+  PointCloud cloud;
+  cloud.points.reserve(kPoints);
+  // A 3200 x 3125 lattice, 10 x 9.77 points a cell.
+  for (int a = 0; a < 3200; ++a) {
+    for (int b = 0; b < 3125; ++b) {
+      cloud.points.emplace_back(-12.0f + (static_cast<float>(a) + 0.5f) * (24.0f / 3200.0f),
+                                -12.0f + (static_cast<float>(b) + 0.5f) * (24.0f / 3125.0f), -1.0f);
+    }
+  }
+  ASSERT_EQ(cloud.size(), kPoints);
+  const long before = peak_rss_bytes();
+  const MeasurementBatch& out =
+      builder.build(cloud, make_pose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 1.0}));
+  const long after = peak_rss_bytes();
+  EXPECT_EQ(out.stats.points_in, kPoints);
+  EXPECT_EQ(out.stats.points_used + out.stats.out_of_range, kPoints);
+  EXPECT_EQ(out.stats.out_of_range, 0u);
+  // 320 x 320 cells, every one hit.
+  EXPECT_EQ(out.measurements.size(), 320u * 320u);
+  for (const auto& m : out.measurements) ASSERT_EQ(m.measurement.height, 0.0f);
+  if (before > 0 && after > 0) {
+    // A copy of every point would be 240 MB; the grid and the cell records are a few MB.
+    EXPECT_LT(after - before, 64L << 20) << "peak RSS grew by " << (after - before) << " bytes";
+  }
+}
 
 TEST(HeightMeasurementBuilder, SkipsAndCountsNonFinitePoints) {
   HeightMeasurementBuilder builder{MapGeometry(0.1)};
