@@ -108,7 +108,8 @@ void add_explore_command(CLI::App& app) {
                   "grid, quadtree, cached_quadtree, tiled, tiled_quantised")
       ->capture_default_str();
   cmd->add_option("--seed", o->config.seed, "World, sensor noise and drift seed")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-sim-time", o->config.max_sim_time_s, "Mission time limit, simulated s")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 1e6));

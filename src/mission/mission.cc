@@ -55,7 +55,12 @@ sim::World make_world(const MissionConfig& c) {
   }
   sim::MeshLoadOptions options;
   options.up = c.up;
-  return sim::load_world_file(c.world, options, c.start);
+  try {
+    return sim::load_world_file(c.world, options, c.start);
+  } catch (const std::runtime_error& e) {
+    // A mesh that cannot be read is the user's file, not a fault of the mission: exit code 2.
+    throw std::invalid_argument(e.what());
+  }
 }
 
 double window_half_extent(const sim::RobotProfile& p) {
