@@ -23,6 +23,7 @@ struct ExploreOptions {
   double g_max = 0.0;
   double robot_radius = -1.0;
   bool local_only = false;
+  std::string resume;
 };
 
 // A progress bar on a terminal, a line now and then otherwise.
@@ -75,6 +76,7 @@ void run_explore(ExploreOptions& o) {
   if (o.g_max > 0.0) c.g_max = o.g_max;
   if (o.robot_radius >= 0.0) c.robot_radius = o.robot_radius;
   c.global_memory = !o.local_only;
+  if (!o.resume.empty()) c.resume_from = o.resume;
   mission::MissionResult result;
   {
     ProgressPrinter printer;
@@ -126,6 +128,16 @@ void add_explore_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--local-only", o->local_only,
                 "The paper's explorer alone: no global frontier memory");
+  o->config.autosave_period_s = 30.0;
+  cmd->add_option("--autosave-period", o->config.autosave_period_s,
+                  "Save the map and the resume state to the output folder every S wall-clock "
+                  "seconds (0: never)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--resume", o->resume,
+                  "Continue the mission saved in this resume.json (an autosave); its world, "
+                  "robot, seed and storage are used")
+      ->check(CLI::ExistingFile);
   cmd->callback([o] { run_explore(*o); });
 }
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "explore/explorer.h"
+#include "io/atomic_file.h"
 #include "io/map_export.h"
 #include "io/map_file.h"
 #include "io/map_render.h"
@@ -127,6 +128,73 @@ std::vector<std::uint8_t> read_bytes(const std::filesystem::path& p) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// What an autosave's resume.json holds besides the map.
+struct ResumeState {
+  double t = 0.0;
+  std::int64_t scans = 0;
+  double next_scan = 0.0;
+  double next_coverage = 0.0;
+  double x = 0.0, y = 0.0, yaw = 0.0;  // true robot pose
+  double distance_m = 0.0;
+  std::string localization;  // sim::DriftingLocalization::save_state()
+  std::filesystem::path map_file;
+  std::uint64_t map_checksum = 0;  // map::content_checksum of what the map file must hold
+  std::size_t known_cells = 0;
+};
+
+constexpr int kResumeVersion = 1;
+
+// Reads `path` (a resume.json), overrides the mission's identity in `c` with what it names.
+// Throws std::invalid_argument naming the file for anything unreadable or missing.
+ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
+  auto fail = [&](const std::string& why) -> std::invalid_argument {
+    return std::invalid_argument("cannot resume from '" + path.string() + "': " + why);
+  };
+  std::ifstream in(path);
+  if (!in) throw fail("cannot open it");
+  ResumeState r;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.at("version").get<int>() != kResumeVersion) {
+      throw fail("version " + j.at("version").dump() + " (this build reads " +
+                 std::to_string(kResumeVersion) + ")");
+    }
+    const auto& m = j.at("mission");
+    c.world = m.at("world").get<std::string>();
+    c.robot = m.at("robot").get<std::string>();
+    c.storage = map::parse_storage_kind(m.at("storage").get<std::string>());
+    c.seed = m.at("seed").get<std::uint64_t>();
+    c.resolution = m.at("resolution").get<double>();
+    c.perfect_localization = m.at("perfect_localization").get<bool>();
+    c.max_sim_time_s = m.at("max_sim_time_s").get<double>();
+    c.control_period_s = m.at("control_period_s").get<double>();
+    const auto& st = j.at("state");
+    r.t = st.at("sim_time_s").get<double>();
+    r.scans = st.at("scans").get<std::int64_t>();
+    r.next_scan = st.at("next_scan_s").get<double>();
+    r.next_coverage = st.at("next_coverage_s").get<double>();
+    r.x = st.at("robot").at(0).get<double>();
+    r.y = st.at("robot").at(1).get<double>();
+    r.yaw = st.at("robot").at(2).get<double>();
+    r.distance_m = st.at("distance_m").get<double>();
+    r.localization = st.at("localization").get<std::string>();
+    const auto& mp = j.at("map");
+    r.map_file = path.parent_path() / mp.at("file").get<std::string>();
+    r.map_checksum = std::stoull(mp.at("checksum").get<std::string>(), nullptr, 16);
+    r.known_cells = mp.at("known_cells").get<std::size_t>();
+  } catch (const nlohmann::json::exception& e) {
+    throw fail(std::string("not a resume file: ") + e.what());
+  } catch (const std::logic_error& e) {  // stoull, parse_storage_kind
+    if (dynamic_cast<const std::invalid_argument*>(&e) &&
+        std::string(e.what()).rfind("cannot resume", 0) == 0) {
+      throw;
+    }
+    throw fail(e.what());
+  }
+  if (!(std::isfinite(r.t) && r.t >= 0.0 && r.scans >= 0)) throw fail("invalid time or scans");
+  return r;
+}
+
 void validate(const MissionConfig& c) {
   if (!(c.max_sim_time_s > 0.0) || !std::isfinite(c.max_sim_time_s)) {
     throw std::invalid_argument("max sim time must be a positive number of seconds");
@@ -143,12 +211,18 @@ void validate(const MissionConfig& c) {
   if (c.robot_radius && !(*c.robot_radius >= 0.0)) {
     throw std::invalid_argument("robot radius must be >= 0");
   }
+  if (!(c.autosave_period_s >= 0.0 && std::isfinite(c.autosave_period_s))) {
+    throw std::invalid_argument("autosave period must be >= 0 s");
+  }
 }
 
 }  // namespace
 
-MissionResult run_mission(const MissionConfig& config, const std::filesystem::path& out_dir,
+MissionResult run_mission(const MissionConfig& requested, const std::filesystem::path& out_dir,
                           const ProgressCallback& progress, const ScanCallback& on_scan) {
+  MissionConfig config = requested;
+  std::optional<ResumeState> resume;
+  if (config.resume_from) resume = read_resume(*config.resume_from, config);
   validate(config);
   const auto wall_start = Clock::now();
   const sim::RobotProfile profile = sim::robot_profile(config.robot);
@@ -168,160 +242,239 @@ MissionResult run_mission(const MissionConfig& config, const std::filesystem::pa
   }
   const GroundTruthOracle oracle(truth);
   const sim::StartPose start = config.start.value_or(world.start());
-  sim::RobotMotion motion(profile, oracle, start.x, start.y, start.yaw);
+  sim::RobotMotion motion(profile, oracle, resume ? resume->x : start.x,
+                          resume ? resume->y : start.y, resume ? resume->yaw : start.yaw);
   sim::DriftingLocalization localization(profile.drift, config.seed ^ 0x10ca112a7e0ULL,
                                          config.perfect_localization);
+  if (resume) {
+    try {
+      localization.restore_state(resume->localization);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("cannot resume from '" + config.resume_from->string() +
+                                  "': " + e.what());
+    }
+  }
   const sim::Scanner scanner(profile.sensor);
   const explore::ExplorerConfig ecfg = explorer_config(config, profile);
 
   MissionResult result;
   std::filesystem::create_directories(out_dir);
 
-  explore::with_explorer(config.storage, ecfg, [&](auto& explorer) {
-    const double scan_period = 1.0 / scanner.rate_hz();
-    const double dt = config.control_period_s;
-    double t = 0.0;
-    double next_scan = 0.0;
-    double next_coverage = 0.0;
-    std::int64_t scans = 0;
-    std::string termination = "time_limit";
-    nlohmann::json coverage_curve = nlohmann::json::array();
-    double coverage = 0.0;
-    std::int64_t explored_cells = 0;
-    std::int64_t blocked_events = 0;
-
-    auto measure_coverage = [&] {
-      explored_cells = 0;
-      truth.for_each_reachable([&](map::CellIndex c) {
-        if (explorer.map().is_known(c)) ++explored_cells;
-      });
-      coverage = static_cast<double>(explored_cells) / static_cast<double>(truth.reachable_cells());
-      coverage_curve.push_back({t, coverage});
-    };
-    auto report_progress = [&] {
-      if (progress) {
-        progress({t, config.max_sim_time_s, coverage, motion.distance_travelled(),
-                  explorer.decision_count(), explorer.map().known_cells()});
-      }
-    };
-
-    sensor::Pose estimate = localization.update(motion.body_pose());
-    while (t < config.max_sim_time_s) {
-      if (t + 1e-9 >= next_scan) {
-        const sensor::Pose true_sensor = motion.sensor_pose();
-        const sensor::Pose est_sensor = estimate * sim::sensor_mount(profile);
-        const auto cloud =
-            scanner.scan(world, true_sensor,
-                         config.seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(scans));
-        if (on_scan) {
-          on_scan(
-              {t, scans, &cloud, est_sensor, true_sensor, estimate, sim::sensor_mount(profile)});
+  map::with_storage(
+      config.storage, map::MapGeometry(ecfg.terrain.resolution), ecfg.window,
+      [&](auto& fresh_storage) {
+        if (resume) {
+          // The map is validated completely (identity, size, checksum, every tile) before the
+          // storage is touched; then it must be the map resume.json describes.
+          try {
+            io::load_map_into(resume->map_file, fresh_storage);
+          } catch (const io::FormatError& e) {
+            throw std::invalid_argument("cannot resume: " + std::string(e.what()));
+          }
+          if (map::content_checksum(fresh_storage) != resume->map_checksum ||
+              fresh_storage.known_cells() != resume->known_cells) {
+            throw std::invalid_argument("cannot resume: '" + resume->map_file.string() +
+                                        "' is not the map '" + config.resume_from->string() +
+                                        "' describes (checksum " +
+                                        hex64(map::content_checksum(fresh_storage)) +
+                                        ", expected " + hex64(resume->map_checksum) + ")");
+          }
         }
-        explorer.integrate(cloud, est_sensor, pose2_of(estimate), t);
-        explorer.decide(pose2_of(estimate), t);
-        ++scans;
-        next_scan += scan_period;
-        if (explorer.finished()) {
-          termination = "no_reachable_goal";
-          break;
+        using S = std::remove_cvref_t<decltype(fresh_storage)>;
+        explore::Explorer<S> explorer(ecfg, std::move(fresh_storage));
+        const double scan_period = 1.0 / scanner.rate_hz();
+        const double dt = config.control_period_s;
+        double t = resume ? resume->t : 0.0;
+        double next_scan = resume ? resume->next_scan : 0.0;
+        double next_coverage = resume ? resume->next_coverage : 0.0;
+        std::int64_t scans = resume ? resume->scans : 0;
+        const double distance_before = resume ? resume->distance_m : 0.0;
+        auto distance = [&] { return distance_before + motion.distance_travelled(); };
+        std::int64_t autosaves = 0;
+        auto last_autosave = Clock::now();
+        auto autosave = [&] {
+          const auto& map_now = explorer.map();
+          io::save_map(out_dir / "map.burrow", map_now);
+          const auto& s = motion.state();
+          const nlohmann::json j = {{"version", kResumeVersion},
+                                    {"mission",
+                                     {{"world", config.world},
+                                      {"robot", config.robot},
+                                      {"storage", std::string(map::storage_name(config.storage))},
+                                      {"seed", config.seed},
+                                      {"resolution", config.resolution},
+                                      {"perfect_localization", config.perfect_localization},
+                                      {"max_sim_time_s", config.max_sim_time_s},
+                                      {"control_period_s", config.control_period_s}}},
+                                    {"state",
+                                     {{"sim_time_s", t},
+                                      {"scans", scans},
+                                      {"next_scan_s", next_scan},
+                                      {"next_coverage_s", next_coverage},
+                                      {"robot", {s.x, s.y, s.yaw}},
+                                      {"distance_m", distance()},
+                                      {"localization", localization.save_state()}}},
+                                    {"map",
+                                     {{"file", "map.burrow"},
+                                      {"known_cells", map_now.known_cells()},
+                                      {"checksum", hex64(map::content_checksum(map_now))}}}};
+          const std::string text = j.dump(2) + "\n";
+          io::write_file_atomically(out_dir / "resume.json", text.data(), text.size(), "autosave");
+          ++autosaves;
+          last_autosave = Clock::now();
+        };
+        std::string termination = "time_limit";
+        nlohmann::json coverage_curve = nlohmann::json::array();
+        double coverage = 0.0;
+        std::int64_t explored_cells = 0;
+        std::int64_t blocked_events = 0;
+
+        auto measure_coverage = [&] {
+          explored_cells = 0;
+          truth.for_each_reachable([&](map::CellIndex c) {
+            if (explorer.map().is_known(c)) ++explored_cells;
+          });
+          coverage =
+              static_cast<double>(explored_cells) / static_cast<double>(truth.reachable_cells());
+          coverage_curve.push_back({t, coverage});
+        };
+        auto report_progress = [&] {
+          if (progress) {
+            progress({t, config.max_sim_time_s, coverage, distance(), explorer.decision_count(),
+                      explorer.map().known_cells()});
+          }
+        };
+
+        // A resumed localization continues from its saved estimate (the robot stands where it
+        // stood), without a drift increment.
+        sensor::Pose estimate =
+            resume ? localization.estimate() : localization.update(motion.body_pose());
+        while (t < config.max_sim_time_s) {
+          if (t + 1e-9 >= next_scan) {
+            const sensor::Pose true_sensor = motion.sensor_pose();
+            const sensor::Pose est_sensor = estimate * sim::sensor_mount(profile);
+            const auto cloud = scanner.scan(
+                world, true_sensor,
+                config.seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(scans));
+            if (on_scan) {
+              on_scan({t, scans, &cloud, est_sensor, true_sensor, estimate,
+                       sim::sensor_mount(profile)});
+            }
+            explorer.integrate(cloud, est_sensor, pose2_of(estimate), t);
+            explorer.decide(pose2_of(estimate), t);
+            ++scans;
+            next_scan += scan_period;
+            if (explorer.finished()) {
+              termination = "no_reachable_goal";
+              break;
+            }
+            if (config.autosave_period_s > 0.0 &&
+                std::chrono::duration<double>(Clock::now() - last_autosave).count() >=
+                    config.autosave_period_s) {
+              autosave();
+            }
+          }
+          if (t + 1e-9 >= next_coverage) {
+            measure_coverage();
+            report_progress();
+            next_coverage += config.coverage_period_s;
+          }
+          const control::Twist cmd = explorer.command(pose2_of(estimate));
+          const sim::StepResult step = motion.step(cmd.linear, cmd.angular, dt);
+          if (step.blocked) ++blocked_events;
+          estimate = localization.update(motion.body_pose());
+          t += dt;
+          const auto& s = motion.state();
+          result.trajectory.push_back({t, s.x, s.y, s.z, s.yaw, estimate.translation().x(),
+                                       estimate.translation().y(), pose2_of(estimate).yaw});
+          if (motion.blocked_time_s() > config.stuck_after_s) {
+            termination = "stuck";
+            break;
+          }
         }
-      }
-      if (t + 1e-9 >= next_coverage) {
         measure_coverage();
         report_progress();
-        next_coverage += config.coverage_period_s;
-      }
-      const control::Twist cmd = explorer.command(pose2_of(estimate));
-      const sim::StepResult step = motion.step(cmd.linear, cmd.angular, dt);
-      if (step.blocked) ++blocked_events;
-      estimate = localization.update(motion.body_pose());
-      t += dt;
-      const auto& s = motion.state();
-      result.trajectory.push_back({t, s.x, s.y, s.z, s.yaw, estimate.translation().x(),
-                                   estimate.translation().y(), pose2_of(estimate).yaw});
-      if (motion.blocked_time_s() > config.stuck_after_s) {
-        termination = "stuck";
-        break;
-      }
-    }
-    measure_coverage();
-    report_progress();
 
-    // Outputs.
-    const auto& storage = explorer.map();
-    const io::MapLayers layers = io::extract_layers(storage);
-    io::write_layers_npy(layers, out_dir / "map.npy", out_dir / "map_variance.npy");
-    io::RenderOptions ro;
-    ro.cells_per_pixel = io::cells_per_pixel_to_fit(layers.rows, layers.cols, 2048);
-    ro.pixels_per_cell =
-        std::max(1, 1024 / static_cast<int>(std::max<std::size_t>(
-                               1, std::max(layers.rows, layers.cols) /
-                                      static_cast<std::size_t>(ro.cells_per_pixel))));
-    io::RgbImage image = io::render_hillshade(layers, ro);
-    const double scale = static_cast<double>(ro.pixels_per_cell) / ro.cells_per_pixel;
-    const double r = config.resolution;
-    auto px = [&](double x, double y) {
-      return std::pair<double, double>{(x / r - layers.box.min.i) * scale,
-                                       (static_cast<double>(layers.box.max.j) - y / r) * scale};
-    };
-    for (std::size_t k = 1; k < result.trajectory.size(); k += 1) {
-      const auto [x0, y0] = px(result.trajectory[k - 1].est_x, result.trajectory[k - 1].est_y);
-      const auto [x1, y1] = px(result.trajectory[k].est_x, result.trajectory[k].est_y);
-      image.draw_line(static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1),
-                      static_cast<int>(y1), io::Rgb{230, 40, 40});
-    }
-    for (const auto& f : explorer.memory().frontiers()) {
-      const auto [x, y] = px(f.position.x, f.position.y);
-      image.fill_circle(x, y, 3.0, io::Rgb{255, 140, 0});
-    }
-    for (const auto& g : explorer.goals()) {
-      const auto [x, y] = px(g.goal.x, g.goal.y);
-      image.fill_circle(x, y, 2.0, io::Rgb{255, 255, 255});
-    }
-    io::write_png(out_dir / "map.png", image);
-    io::save_map(out_dir / "map.burrow", storage);
-    {
-      std::ofstream csv(out_dir / "trajectory.csv");
-      csv << "t,x,y,z,yaw,est_x,est_y,est_yaw\n";
-      for (const auto& s : result.trajectory) {
-        csv << s.t << ',' << s.x << ',' << s.y << ',' << s.z << ',' << s.yaw << ',' << s.est_x
-            << ',' << s.est_y << ',' << s.est_yaw << '\n';
-      }
-      if (!csv) throw std::runtime_error("cannot write " + (out_dir / "trajectory.csv").string());
-    }
+        // Outputs.
+        const auto& storage = explorer.map();
+        const io::MapLayers layers = io::extract_layers(storage);
+        io::write_layers_npy(layers, out_dir / "map.npy", out_dir / "map_variance.npy");
+        io::RenderOptions ro;
+        ro.cells_per_pixel = io::cells_per_pixel_to_fit(layers.rows, layers.cols, 2048);
+        ro.pixels_per_cell =
+            std::max(1, 1024 / static_cast<int>(std::max<std::size_t>(
+                                   1, std::max(layers.rows, layers.cols) /
+                                          static_cast<std::size_t>(ro.cells_per_pixel))));
+        io::RgbImage image = io::render_hillshade(layers, ro);
+        const double scale = static_cast<double>(ro.pixels_per_cell) / ro.cells_per_pixel;
+        const double r = config.resolution;
+        auto px = [&](double x, double y) {
+          return std::pair<double, double>{(x / r - layers.box.min.i) * scale,
+                                           (static_cast<double>(layers.box.max.j) - y / r) * scale};
+        };
+        for (std::size_t k = 1; k < result.trajectory.size(); k += 1) {
+          const auto [x0, y0] = px(result.trajectory[k - 1].est_x, result.trajectory[k - 1].est_y);
+          const auto [x1, y1] = px(result.trajectory[k].est_x, result.trajectory[k].est_y);
+          image.draw_line(static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1),
+                          static_cast<int>(y1), io::Rgb{230, 40, 40});
+        }
+        for (const auto& f : explorer.memory().frontiers()) {
+          const auto [x, y] = px(f.position.x, f.position.y);
+          image.fill_circle(x, y, 3.0, io::Rgb{255, 140, 0});
+        }
+        for (const auto& g : explorer.goals()) {
+          const auto [x, y] = px(g.goal.x, g.goal.y);
+          image.fill_circle(x, y, 2.0, io::Rgb{255, 255, 255});
+        }
+        io::write_png(out_dir / "map.png", image);
+        io::save_map(out_dir / "map.burrow", storage);
+        {
+          std::ofstream csv(out_dir / "trajectory.csv");
+          csv << "t,x,y,z,yaw,est_x,est_y,est_yaw\n";
+          for (const auto& s : result.trajectory) {
+            csv << s.t << ',' << s.x << ',' << s.y << ',' << s.z << ',' << s.yaw << ',' << s.est_x
+                << ',' << s.est_y << ',' << s.est_yaw << '\n';
+          }
+          if (!csv)
+            throw std::runtime_error("cannot write " + (out_dir / "trajectory.csv").string());
+        }
 
-    const map::MemoryUsage mem = storage.memory();
-    nlohmann::json steps = nlohmann::json::object();
-    explorer.timings().for_each(
-        [&](const char* name, const explore::Stats& s) { steps[name] = stats_json(s); });
-    const double cell_area = r * r;
-    nlohmann::json& rep = result.report;
-    rep["world"] = world.name();
-    rep["robot"] = profile.name;
-    rep["storage"] = std::string(map::storage_name(config.storage));
-    rep["seed"] = config.seed;
-    rep["sim_time_s"] = t;
-    rep["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
-    rep["distance_m"] = motion.distance_travelled();
-    rep["explored_area_m2"] = static_cast<double>(explored_cells) * cell_area;
-    rep["reachable_area_m2"] = truth.reachable_area_m2();
-    rep["coverage"] = coverage;
-    rep["termination"] = termination;
-    rep["perfect_localization"] = config.perfect_localization;
-    rep["scans"] = scans;
-    rep["decisions"] = explorer.decision_count();
-    rep["blocked_steps"] = blocked_events;
-    rep["map"] = {{"known_cells", storage.known_cells()},
-                  {"memory_bytes", mem.bytes},
-                  {"bytes_per_known_cell", mem.bytes_per_known_cell()},
-                  {"checksum", hex64(map::content_checksum(storage))}};
-    rep["steps"] = steps;
-    rep["local_budget_hits"] = explorer.local_budget_hits();
-    rep["remembered_frontiers"] = explorer.memory().frontiers().size();
-    rep["coverage_curve"] = coverage_curve;
-    std::ofstream(out_dir / "report.json") << rep.dump(2) << "\n";
-    report::write_report_html(out_dir / "report.html", rep, read_bytes(out_dir / "map.png"));
-  });
+        const map::MemoryUsage mem = storage.memory();
+        nlohmann::json steps = nlohmann::json::object();
+        explorer.timings().for_each(
+            [&](const char* name, const explore::Stats& s) { steps[name] = stats_json(s); });
+        const double cell_area = r * r;
+        nlohmann::json& rep = result.report;
+        rep["world"] = world.name();
+        rep["robot"] = profile.name;
+        rep["storage"] = std::string(map::storage_name(config.storage));
+        rep["seed"] = config.seed;
+        rep["sim_time_s"] = t;
+        rep["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
+        rep["distance_m"] = distance();
+        rep["explored_area_m2"] = static_cast<double>(explored_cells) * cell_area;
+        rep["reachable_area_m2"] = truth.reachable_area_m2();
+        rep["coverage"] = coverage;
+        rep["termination"] = termination;
+        rep["perfect_localization"] = config.perfect_localization;
+        rep["scans"] = scans;
+        rep["decisions"] = explorer.decision_count();
+        rep["blocked_steps"] = blocked_events;
+        rep["map"] = {{"known_cells", storage.known_cells()},
+                      {"memory_bytes", mem.bytes},
+                      {"bytes_per_known_cell", mem.bytes_per_known_cell()},
+                      {"checksum", hex64(map::content_checksum(storage))}};
+        rep["steps"] = steps;
+        rep["local_budget_hits"] = explorer.local_budget_hits();
+        rep["remembered_frontiers"] = explorer.memory().frontiers().size();
+        rep["coverage_curve"] = coverage_curve;
+        rep["autosaves"] = autosaves;
+        if (resume) rep["resumed_from_sim_time_s"] = resume->t;
+        const sensor::PoseGuardStats& guard = explorer.pose_guard().stats();
+        rep["poses_rejected"] = guard.rejected();
+        std::ofstream(out_dir / "report.json") << rep.dump(2) << "\n";
+        report::write_report_html(out_dir / "report.html", rep, read_bytes(out_dir / "map.png"));
+      });
   return result;
 }
 

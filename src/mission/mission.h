@@ -40,6 +40,14 @@ struct MissionConfig {
   // control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two map
   // cells, or two control periods at top speed if that is more.
   std::optional<double> waypoint_pass_radius_m;
+  // Autosave: every this many seconds of WALL-CLOCK time (what a crash loses is real time), at
+  // the end of a scan, the map goes to out_dir/map.burrow and the state a resume needs to
+  // out_dir/resume.json (both written atomically). 0: no autosave.
+  double autosave_period_s = 0.0;
+  // Continue the mission an autosave described (out_dir/resume.json of the killed run): its
+  // world, robot, seed, storage, resolution, localization mode and time limit replace this
+  // config's; see docs/reliability.md for what is restored exactly and what starts afresh.
+  std::optional<std::filesystem::path> resume_from;
 };
 
 struct MissionProgress {

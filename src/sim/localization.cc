@@ -1,7 +1,9 @@
 #include "sim/localization.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -72,6 +74,59 @@ sensor::Pose DriftingLocalization::update(const sensor::Pose& true_pose) {
   estimate_.linear() = Eigen::AngleAxisd(yaw_error_, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
                        true_pose.linear();
   return estimate_;
+}
+
+namespace {
+
+void put_double(std::ostringstream& out, double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, " %.17g", v);  // 17 digits: every double reads back exactly
+  out << b;
+}
+
+void put_pose(std::ostringstream& out, const sensor::Pose& p) {
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) put_double(out, p.matrix()(r, c));
+  }
+}
+
+void get_pose(std::istringstream& in, sensor::Pose& p) {
+  p = sensor::Pose::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) in >> p.matrix()(r, c);
+  }
+}
+
+}  // namespace
+
+std::string DriftingLocalization::save_state() const {
+  std::ostringstream out;
+  out << "drift1 " << (started_ ? 1 : 0);
+  put_pose(out, last_true_);
+  put_pose(out, estimate_);
+  for (int k = 0; k < 3; ++k) put_double(out, position_error_[k]);
+  put_double(out, yaw_error_);
+  put_double(out, distance_);
+  put_double(out, turned_);
+  out << ' ' << rng_;
+  return out.str();
+}
+
+void DriftingLocalization::restore_state(const std::string& state) {
+  std::istringstream in(state);
+  std::string tag;
+  int started = 0;
+  in >> tag >> started;
+  DriftingLocalization s = *this;
+  get_pose(in, s.last_true_);
+  get_pose(in, s.estimate_);
+  for (int k = 0; k < 3; ++k) in >> s.position_error_[k];
+  in >> s.yaw_error_ >> s.distance_ >> s.turned_ >> s.rng_;
+  if (tag != "drift1" || !in || (started != 0 && started != 1)) {
+    throw std::invalid_argument("localization state is not one save_state() wrote");
+  }
+  s.started_ = started == 1;
+  *this = s;
 }
 
 }  // namespace burrow::sim

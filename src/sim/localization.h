@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <random>
+#include <string>
 
 #include "sensor/point_cloud.h"
 #include "sim/robot_profile.h"
@@ -35,6 +36,12 @@ class DriftingLocalization {
   double distance_travelled() const { return distance_; }
   double angle_turned() const { return turned_; }
   bool perfect() const { return perfect_; }
+
+  // The whole internal state (random generator included) as text, and back: a resumed mission
+  // continues the same drift as if it had not stopped. restore() throws std::invalid_argument
+  // for text that save_state() did not write.
+  std::string save_state() const;
+  void restore_state(const std::string& state);
 
  private:
   double gaussian();

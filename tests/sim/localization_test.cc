@@ -169,3 +169,27 @@ TEST(DriftingLocalization, RejectsNegativeDrift) {
 
 }  // namespace
 }  // namespace burrow::sim
+
+namespace burrow::sim {
+namespace {
+
+TEST(DriftingLocalization, RestoredStateContinuesTheSameDriftBitForBit) {
+  DriftingLocalization a(big_drift(), 42);
+  for (int k = 0; k < 150; ++k) a.update(wander(k));
+  const std::string saved = a.save_state();
+  DriftingLocalization b(big_drift(), 7);  // another seed: everything must come from the state
+  b.restore_state(saved);
+  EXPECT_EQ(b.save_state(), saved);
+  for (int k = 150; k < 300; ++k) {
+    const sensor::Pose ea = a.update(wander(k));
+    const sensor::Pose eb = b.update(wander(k));
+    ASSERT_TRUE(ea.matrix() == eb.matrix()) << k;
+  }
+  EXPECT_EQ(a.distance_travelled(), b.distance_travelled());
+  EXPECT_THROW(b.restore_state("drift1 1 nonsense"), std::invalid_argument);
+  EXPECT_THROW(b.restore_state(""), std::invalid_argument);
+  EXPECT_EQ(b.estimate().matrix(), a.estimate().matrix());  // a failed restore changes nothing
+}
+
+}  // namespace
+}  // namespace burrow::sim
