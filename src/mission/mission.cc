@@ -1,5 +1,7 @@
 #include "mission/mission.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -126,6 +128,14 @@ std::string hex64(std::uint64_t v) {
 std::vector<std::uint8_t> read_bytes(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Resident set size of this process (Linux /proc/self/statm), or 0 where there is none.
+std::size_t resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  std::size_t pages_total = 0, pages_resident = 0;
+  if (!(statm >> pages_total >> pages_resident)) return 0;
+  return pages_resident * static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
 }
 
 // What an autosave's resume.json holds besides the map.
@@ -329,6 +339,8 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
         std::int64_t explored_cells = 0;
         std::int64_t blocked_events = 0;
 
+        nlohmann::json series = nlohmann::json::array();
+        std::vector<double> window_step_ms;
         auto measure_coverage = [&] {
           explored_cells = 0;
           truth.for_each_reachable([&](map::CellIndex c) {
@@ -337,6 +349,22 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
           coverage =
               static_cast<double>(explored_cells) / static_cast<double>(truth.reachable_cells());
           coverage_curve.push_back({t, coverage});
+          // The soak series: memory against known area, and the per-scan latency of the last
+          // window (integrate + decide, wall ms), so growth and slow-down over a long mission
+          // show.
+          double p99 = 0.0;
+          if (!window_step_ms.empty()) {
+            const auto k = static_cast<std::size_t>(
+                               std::ceil(0.99 * static_cast<double>(window_step_ms.size()))) -
+                           1;
+            std::nth_element(window_step_ms.begin(),
+                             window_step_ms.begin() + static_cast<std::ptrdiff_t>(k),
+                             window_step_ms.end());
+            p99 = window_step_ms[k];
+            window_step_ms.clear();
+          }
+          series.push_back({t, explorer.map().known_cells(), explorer.map().memory().bytes,
+                            resident_bytes(), p99, distance()});
         };
         auto report_progress = [&] {
           if (progress) {
@@ -360,8 +388,11 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
               on_scan({t, scans, &cloud, est_sensor, true_sensor, estimate,
                        sim::sensor_mount(profile)});
             }
+            const auto step_start = Clock::now();
             explorer.integrate(cloud, est_sensor, pose2_of(estimate), t);
             explorer.decide(pose2_of(estimate), t);
+            window_step_ms.push_back(
+                std::chrono::duration<double, std::milli>(Clock::now() - step_start).count());
             ++scans;
             next_scan += scan_period;
             if (explorer.finished()) {
@@ -469,6 +500,9 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
         rep["remembered_frontiers"] = explorer.memory().frontiers().size();
         rep["coverage_curve"] = coverage_curve;
         rep["autosaves"] = autosaves;
+        rep["series_fields"] = {"sim_time_s",     "known_cells",           "map_memory_bytes",
+                                "resident_bytes", "step_ms_p99_of_window", "distance_m"};
+        rep["series"] = series;
         if (resume) rep["resumed_from_sim_time_s"] = resume->t;
         const sensor::PoseGuardStats& guard = explorer.pose_guard().stats();
         rep["poses_rejected"] = guard.rejected();
