@@ -19,6 +19,9 @@ nlohmann::json read_json(const std::filesystem::path& p) {
 nlohmann::json without_wall_clock(nlohmann::json r) {
   r.erase("wall_time_s");
   r.erase("steps");
+  // The series' memory columns depend on the storage, its latency and RSS on the machine: keep
+  // what the simulation decides (time, known cells, distance).
+  for (auto& row : r["series"]) row = nlohmann::json::array({row[0], row[1], row[5]});
   return r;
 }
 
