@@ -3,7 +3,7 @@ JOBS ?= $(shell nproc)
 PREFIX ?= /usr/local
 BURROW := build/release/bin/burrow
 
-.PHONY: all deps build debug asan test test-asan demo bench format clean install
+.PHONY: all deps build debug asan test test-asan fuzz demo bench format clean install
 
 all: build
 
@@ -27,6 +27,13 @@ test: build
 
 test-asan: asan
 	@ctest --preset asan -j $(JOBS)
+
+# libFuzzer targets (clang): each runs FUZZ_SECONDS seconds (see scripts/fuzz, docs/reliability.md).
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	@cmake --preset fuzz >/dev/null
+	@cmake --build --preset fuzz -j $(JOBS)
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) scripts/fuzz
 
 demo: build
 	@$(BURROW) explore --out out/demo

@@ -43,3 +43,18 @@ if(BURROW_WITH_ROS)
   target_compile_definitions(ros_tests PRIVATE BURROW_NODE="$<TARGET_FILE:burrow_node>")
   add_dependencies(ros_tests burrow burrow_node)
 endif()
+
+# The fuzz targets' seeds and every input a fuzzer once crashed on (fuzz/regressions/<target>/),
+# replayed through the target's code without libFuzzer: a regression test per target.
+file(GLOB fuzz_targets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/fuzz/*_fuzz.cc)
+foreach(source ${fuzz_targets})
+  get_filename_component(target ${source} NAME_WE)
+  add_executable(${target}_replay ${PROJECT_SOURCE_DIR}/fuzz/replay_main.cc ${source})
+  target_link_libraries(${target}_replay PRIVATE burrow::io burrow::sim burrow::map xxhash
+                                                 burrow_warnings)
+  add_test(NAME FuzzReplay.${target}
+           COMMAND ${target}_replay ${PROJECT_SOURCE_DIR}/fuzz/corpus/${target}
+                   ${PROJECT_SOURCE_DIR}/fuzz/regressions/${target})
+  set_tests_properties(FuzzReplay.${target} PROPERTIES
+    ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/fuzz/lsan.supp" TIMEOUT 120)
+endforeach()

@@ -27,6 +27,7 @@ struct ExploreOptions {
   double robot_radius = -1.0;
   bool local_only = false;
   std::string record;  // rosbag of the sensor stream, when set
+  std::string resume;
 };
 
 // A progress bar on a terminal, a line now and then otherwise.
@@ -91,6 +92,7 @@ void run_explore(ExploreOptions& o) {
 #else
   if (!o.record.empty()) throw UserError("--record: this burrow was built without ROS support");
 #endif
+  if (!o.resume.empty()) c.resume_from = o.resume;
   mission::MissionResult result;
   {
     ProgressPrinter printer;
@@ -132,7 +134,8 @@ void add_explore_command(CLI::App& app) {
                   "grid, quadtree, cached_quadtree, tiled, tiled_quantised")
       ->capture_default_str();
   cmd->add_option("--seed", o->config.seed, "World, sensor noise and drift seed")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-sim-time", o->config.max_sim_time_s, "Mission time limit, simulated s")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 1e6));
@@ -152,6 +155,16 @@ void add_explore_command(CLI::App& app) {
   cmd->add_option("--record", o->record,
                   "Write the sensor stream as a rosbag (PointCloud2 on /points, /tf, /tf_static, "
                   "/odom; needs a build with ROS)");
+  o->config.autosave_period_s = 30.0;
+  cmd->add_option("--autosave-period", o->config.autosave_period_s,
+                  "Save the map and the resume state to the output folder every S wall-clock "
+                  "seconds (0: never)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--resume", o->resume,
+                  "Continue the mission saved in this resume.json (an autosave); its world, "
+                  "robot, seed and storage are used")
+      ->check(CLI::ExistingFile);
   cmd->callback([o] { run_explore(*o); });
 }
 

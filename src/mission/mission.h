@@ -47,6 +47,14 @@ struct MissionConfig {
   std::optional<double> waypoint_pass_radius_m;
   // The robot's sensor (default: the robot profile's), e.g. a denser camera mode for a benchmark.
   std::optional<sim::SensorSpec> sensor;
+  // Autosave: every this many seconds of WALL-CLOCK time (what a crash loses is real time), at
+  // the end of a scan, the map goes to out_dir/map.burrow and the state a resume needs to
+  // out_dir/resume.json (both written atomically). 0: no autosave.
+  double autosave_period_s = 0.0;
+  // Continue the mission an autosave described (out_dir/resume.json of the killed run): its
+  // world, robot, seed, storage, resolution, localization mode and time limit replace this
+  // config's; see docs/reliability.md for what is restored exactly and what starts afresh.
+  std::optional<std::filesystem::path> resume_from;
 };
 
 struct MissionProgress {
