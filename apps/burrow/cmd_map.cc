@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -12,6 +13,9 @@
 #include "io/npy.h"
 #include "mission/offline_map.h"
 #include "recording/file_sources.h"
+#ifdef BURROW_WITH_ROS
+#include "ros/bridge/bag_cloud_source.h"
+#endif
 
 namespace burrow::cli {
 namespace {
@@ -21,6 +25,9 @@ struct MapOptions {
   std::string clouds;  // with poses
   std::string poses;
   std::string depth;
+  std::string bag;  // a rosbag: PointCloud2 on cloud_topic, poses from its tf
+  std::string cloud_topic = "/points";
+  std::string map_frame = "map";
   // Depth images.
   double depth_scale = 1000.0;
   double max_depth = 10.0;
@@ -44,16 +51,43 @@ struct Source {
   std::unique_ptr<sensor::CloudSource> stream;
   std::optional<std::size_t> frames;
   std::string default_robot;
+  // After the run: what the source has to add to the summary (clouds it dropped).
+  std::function<std::string()> summary;
 };
 
 // One function per kind of recording; a new kind (a rosbag) adds its options and a branch here.
 Source open_source(const MapOptions& o) {
-  const int kinds = (o.clouds.empty() ? 0 : 1) + (o.depth.empty() ? 0 : 1);
-  if (kinds != 1)
-    throw UserError("give exactly one source: --clouds DIR --poses FILE, or --depth DIR");
+  const int kinds =
+      (o.clouds.empty() ? 0 : 1) + (o.depth.empty() ? 0 : 1) + (o.bag.empty() ? 0 : 1);
+  if (kinds != 1) {
+    throw UserError(
+        "give exactly one source: --clouds DIR --poses FILE, --depth DIR, or --bag FILE");
+  }
   Source s;
   try {
-    if (!o.clouds.empty()) {
+    if (!o.bag.empty()) {
+#ifdef BURROW_WITH_ROS
+      if (!o.poses.empty()) throw UserError("--poses goes with --clouds, not --bag");
+      ros::BagSourceOptions options;
+      options.cloud_topic = o.cloud_topic;
+      options.map_frame = o.map_frame;
+      std::unique_ptr<ros::BagCloudSource> bag;
+      try {
+        bag = std::make_unique<ros::BagCloudSource>(o.bag, options);
+      } catch (const std::runtime_error& e) {
+        throw UserError(e.what());
+      }
+      s.frames = static_cast<std::size_t>(bag->clouds_in_bag());
+      const ros::BagCloudSource* b = bag.get();
+      s.summary = [b] {
+        return std::to_string(b->dropped_without_tf()) + " clouds dropped without a transform";
+      };
+      s.stream = std::move(bag);
+      s.default_robot = "wheeled";  // the simulator's bags are lidar; --robot for others
+#else
+      throw UserError("--bag: this burrow was built without ROS support");
+#endif
+    } else if (!o.clouds.empty()) {
       if (o.poses.empty()) throw UserError("--clouds needs --poses FILE");
       auto folder = std::make_unique<recording::CloudFolderSource>(o.clouds, o.poses);
       s.frames = folder->frames();
@@ -138,19 +172,28 @@ void run_map(const MapOptions& o) {
       rep["clouds_skipped"].get<std::size_t>(), rep["points"]["read"].get<std::size_t>(),
       rep["map"]["known_cells"].get<std::size_t>(),
       rep["map"]["checksum"].get<std::string>().c_str(), o.out.c_str());
+  if (source.summary) std::printf("map: %s\n", source.summary().c_str());
 }
 
 }  // namespace
 
 void add_map_command(CLI::App& app) {
   auto o = std::make_shared<MapOptions>();
-  auto* cmd = app.add_subcommand("map", "Build a map offline from recorded clouds or depth images");
+  auto* cmd = app.add_subcommand(
+      "map", "Build a map offline from recorded clouds, depth images or a rosbag");
   cmd->add_option("--clouds", o->clouds, "Folder of PCD, PLY or x y z (.xyz/.txt/.dat) clouds");
   cmd->add_option("--poses", o->poses,
                   "Poses file of --clouds: one line per cloud, 'file x y z qx qy qz qw'");
   cmd->add_option("--depth", o->depth,
                   "Folder of depth images: camera-intrinsics.txt, frame-*.depth.png, "
                   "frame-*.pose.txt (4x4 camera-to-world)");
+  cmd->add_option("--bag", o->bag,
+                  "A rosbag: the PointCloud2 messages of --cloud-topic, each with the sensor "
+                  "pose from the bag's tf (needs a build with ROS)");
+  cmd->add_option("--cloud-topic", o->cloud_topic, "The bag's PointCloud2 topic")
+      ->capture_default_str();
+  cmd->add_option("--map-frame", o->map_frame, "The bag's fixed frame for the tf lookups")
+      ->capture_default_str();
   cmd->add_option("--depth-scale", o->depth_scale, "Depth image units per metre")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

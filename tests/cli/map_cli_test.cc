@@ -194,6 +194,9 @@ TEST(MapCli, UserMistakesExitWithCode2) {
       {"info " + poses, "poses.txt"},
       {"export " + poses + " --npy x.npy", "poses.txt"},
       {"export " + (scene.dir / "none.burrow").string() + " --npy x.npy", "no such file"},
+      {"map --bag " + poses + " --clouds " + clouds, "exactly one source"},
+      // Not a bag (with ROS: the bag reader names the file; without: the build says so).
+      {"map --bag " + poses, "bag"},
   };
   for (const auto& c : cases) {
     const auto r = run_burrow(c.args);

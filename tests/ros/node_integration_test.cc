@@ -1,6 +1,7 @@
 // burrow_node against a real ROS graph: a roscore on a free port of its own, the node, and
 // `rosbag play` of a bag recorded by `burrow explore --record`; the node's saved map must be the
-// offline map built from the same bag by the same library code (build_offline_map), cell by cell.
+// offline map built from the same bag by `burrow map --bag` and by the library code
+// (build_offline_map), cell by cell.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
@@ -146,13 +147,22 @@ TEST(NodeIntegration, ReplayedBagGivesTheOfflineMap) {
     ASSERT_EQ(explore.wait_for(std::chrono::seconds(240)), 0) << "burrow explore --record failed";
   }
 
-  // The reference: the same bag through the same library code, offline.
+  // The reference: the same bag mapped offline by `burrow map --bag`, as a user would (its
+  // defaults are the node's: wheeled, tiled, 7.5 cm), and by the library's replay.
+  {
+    Child map({BURROW_CLI, "map", "--bag", bag.string(), "--out", (dir.path() / "cli").string()},
+              dir.path() / "map.log");
+    ASSERT_EQ(map.wait_for(std::chrono::seconds(240)), 0)
+        << "burrow map --bag failed" << tail(dir.path() / "map.log");
+  }
   NodeParams params;  // the node runs with its defaults too
   BagCloudSource source(bag);
   const OfflineMapResult offline = build_offline_map(params, source, dir.path() / "offline.burrow");
   ASSERT_EQ(source.dropped_without_tf(), 0);
   ASSERT_EQ(offline.clouds, source.clouds_in_bag());
   ASSERT_GT(offline.known_cells, 1000u);
+  const auto from_cli = cells_of(dir.path() / "cli" / "map.burrow");
+  ASSERT_EQ(from_cli.size(), offline.known_cells);
 
   const int port = free_port();
   ASSERT_GT(port, 0);
@@ -203,14 +213,22 @@ TEST(NodeIntegration, ReplayedBagGivesTheOfflineMap) {
   const auto got = cells_of(node_map);
   EXPECT_EQ(got.size(), offline.known_cells);
   ASSERT_EQ(got.size(), expected.size());
-  std::size_t differ = 0;
+  ASSERT_EQ(got.size(), from_cli.size());
+  std::size_t differ = 0, differ_cli = 0;
   for (const auto& [c, v] : expected) {
     const auto it = got.find(c);
     if (it == got.end() || it->second.height != v.height || it->second.variance != v.variance) {
       ++differ;
     }
   }
+  for (const auto& [c, v] : from_cli) {
+    const auto it = got.find(c);
+    if (it == got.end() || it->second.height != v.height || it->second.variance != v.variance) {
+      ++differ_cli;
+    }
+  }
   EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(differ_cli, 0u) << "the node's map differs from `burrow map --bag`";
   char hex[32];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(offline.checksum));
   EXPECT_NE(last.find(std::string("checksum ") + hex), std::string::npos) << last;
