@@ -79,7 +79,10 @@ bool ExplorationCore::excluded_as_goal(map::Point2 p) const {
 void ExplorationCore::report_blocked(const control::Pose2& robot, bool forward) {
   const double ahead = config_.blocked_mark_radius_m + geometry_.resolution();
   const double s = forward ? ahead : -ahead;
-  blocked_marks_.push_back({robot.x + s * std::cos(robot.yaw), robot.y + s * std::sin(robot.yaw)});
+  const map::Point2 mark{robot.x + s * std::cos(robot.yaw), robot.y + s * std::sin(robot.yaw)};
+  blocked_marks_.push_back(mark);
+  // A route link through the spot would send a travelling robot the same way again.
+  route_.cut_links_near(mark, config_.blocked_mark_radius_m);
   follower_.clear();
   replan_ = true;
 }

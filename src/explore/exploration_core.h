@@ -97,7 +97,8 @@ class ExplorationCore {
   // localization drift near a wall, a step the sensor under-estimated). A disc just ahead of the
   // robot's centre, `forward` or backward along its heading (blocked_mark_radius_m, its near edge
   // one cell from the centre), is untraversable for the robot's centre from the next terrain
-  // run on, and the current path is dropped so that the next decide() plans afresh.
+  // run on, route-graph links through it are cut, and the current path is dropped so that the
+  // next decide() plans afresh.
   void report_blocked(const control::Pose2& robot, bool forward = true);
   // Spots marked by report_blocked, in the map frame.
   const std::vector<map::Point2>& blocked_marks() const { return blocked_marks_; }

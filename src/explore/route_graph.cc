@@ -37,6 +37,34 @@ void RouteGraph::link(int a, int b) {
   }
 }
 
+std::size_t RouteGraph::cut_links_near(map::Point2 p, double radius) {
+  auto near_segment = [&](map::Point2 a, map::Point2 b) {
+    const double dx = b.x - a.x, dy = b.y - a.y;
+    const double len2 = dx * dx + dy * dy;
+    const double s =
+        len2 > 0.0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
+    const double ex = a.x + s * dx - p.x, ey = a.y + s * dy - p.y;
+    return ex * ex + ey * ey <= radius * radius;
+  };
+  std::size_t cut = 0;
+  for (std::size_t a = 0; a < nodes_.size(); ++a) {
+    std::vector<int>& links = nodes_[a].links;
+    for (auto it = links.begin(); it != links.end();) {
+      const auto b = static_cast<std::size_t>(*it);
+      if (b > a && near_segment(nodes_[a].position, nodes_[b].position)) {
+        std::vector<int>& back = nodes_[b].links;
+        back.erase(std::lower_bound(back.begin(), back.end(), static_cast<int>(a)));
+        it = links.erase(it);
+        --edge_count_;
+        ++cut;
+      } else {
+        ++it;
+      }
+    }
+  }
+  return cut;
+}
+
 int RouteGraph::nearest(map::Point2 p) const {
   int best = -1;
   double best_d2 = std::numeric_limits<double>::infinity();

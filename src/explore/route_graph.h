@@ -65,6 +65,10 @@ class RouteGraph {
   // The node nearest to p (ties to the lower id), -1 for an empty graph.
   int nearest(map::Point2 p) const;
 
+  // Removes every link whose segment passes within `radius` of p (the robot found the way there
+  // blocked). Returns how many.
+  std::size_t cut_links_near(map::Point2 p, double radius);
+
  private:
   int add_node(map::Point2 p);
   void link(int a, int b);

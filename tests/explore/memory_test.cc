@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -63,6 +64,47 @@ TEST(RouteGraph, NodesAlongAStraightDriveAreChained) {
     EXPECT_TRUE(std::count(nodes[k].links.begin(), nodes[k].links.end(), static_cast<int>(k - 1)));
   }
   EXPECT_EQ(graph.attached(), static_cast<int>(nodes.size()) - 1);
+}
+
+TEST(RouteGraph, CutLinksNearRemovesExactlyTheSegmentsWithinTheRadius) {
+  const map::MapGeometry g(0.1);
+  const auto L = floor_layers(CellBox{{-50, -50}, {300, 300}}, [](CellIndex) { return false; });
+  RouteGraph graph(RouteGraphConfig{1.5, 3.0});
+  drive(graph, L, g, {1.0, 1.0}, {13.0, 1.0});
+  drive(graph, L, g, {13.0, 1.0}, {13.0, 12.0});
+  const std::vector<RouteEdge> before = graph.edges();
+  ASSERT_GE(before.size(), 10u);
+  const Point2 p{7.3, 1.2};
+  const double radius = 0.25;
+  // Brute force: the distance from p to each segment, sampled densely.
+  auto near = [&](const RouteEdge& e) {
+    const Point2 a = graph.nodes()[e.a].position, b = graph.nodes()[e.b].position;
+    for (int k = 0; k <= 20000; ++k) {
+      const double t = k / 20000.0;
+      if (dist({a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)}, p) <= radius) return true;
+    }
+    return false;
+  };
+  std::size_t expected_cut = 0;
+  for (const RouteEdge& e : before) expected_cut += near(e) ? 1 : 0;
+  ASSERT_GE(expected_cut, 1u);
+  ASSERT_LT(expected_cut, before.size());
+  EXPECT_EQ(graph.cut_links_near(p, radius), expected_cut);
+  EXPECT_EQ(graph.edge_count(), before.size() - expected_cut);
+  const std::vector<RouteEdge> after = graph.edges();
+  for (const RouteEdge& e : before) {
+    const bool kept = std::any_of(after.begin(), after.end(),
+                                  [&](const RouteEdge& f) { return f.a == e.a && f.b == e.b; });
+    EXPECT_EQ(kept, !near(e)) << e.a << "-" << e.b;
+  }
+  for (std::size_t n = 0; n < graph.nodes().size(); ++n) {  // links stay symmetric and sorted
+    const auto& links = graph.nodes()[n].links;
+    EXPECT_TRUE(std::is_sorted(links.begin(), links.end()));
+    for (const int m : links) {
+      const auto& back = graph.nodes()[m].links;
+      EXPECT_TRUE(std::binary_search(back.begin(), back.end(), static_cast<int>(n)));
+    }
+  }
 }
 
 TEST(RouteGraph, LoopClosesAndWallsAreNotCrossed) {
