@@ -2,7 +2,7 @@
 # <name>_fuzz, seeded from fuzz/corpus/<name>/ (scripts/fuzz runs them). Adding a parser's target
 # is adding its file here: every target links every library a parser lives in.
 # Built by the `fuzz` preset (clang, -fsanitize=fuzzer,address,undefined); see docs/reliability.md.
-set(BURROW_FUZZ_LIBS burrow::io burrow::sim burrow::map xxhash)
+set(BURROW_FUZZ_LIBS burrow::io burrow::recording burrow::sim burrow::map xxhash)
 
 file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)
 add_custom_target(fuzzers)

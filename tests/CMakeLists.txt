@@ -50,7 +50,7 @@ file(GLOB fuzz_targets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/fuzz/*_fuzz.cc)
 foreach(source ${fuzz_targets})
   get_filename_component(target ${source} NAME_WE)
   add_executable(${target}_replay ${PROJECT_SOURCE_DIR}/fuzz/replay_main.cc ${source})
-  target_link_libraries(${target}_replay PRIVATE burrow::io burrow::sim burrow::map xxhash
+  target_link_libraries(${target}_replay PRIVATE burrow::io burrow::recording burrow::sim burrow::map xxhash
                                                  burrow_warnings)
   add_test(NAME FuzzReplay.${target}
            COMMAND ${target}_replay ${PROJECT_SOURCE_DIR}/fuzz/corpus/${target}
