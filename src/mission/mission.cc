@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "explore/explorer.h"
+#include "explore/replay.h"
 #include "io/atomic_file.h"
 #include "io/map_file.h"
 #include "map/checksum.h"
@@ -38,11 +39,6 @@ class GroundTruthOracle final : public sim::TerrainOracle {
  private:
   const sim::GroundTruth* gt_;
 };
-
-control::Pose2 pose2_of(const sensor::Pose& p) {
-  const Eigen::Vector3d x = p.rotation().col(0);
-  return {p.translation().x(), p.translation().y(), std::atan2(x.y(), x.x())};
-}
 
 sim::World make_world(const MissionConfig& c) {
   if (sim::is_builtin_world(c.world)) return sim::make_builtin_world(c.world, c.seed);
@@ -390,8 +386,8 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
                        sim::sensor_mount(profile)});
             }
             const auto step_start = Clock::now();
-            explorer.integrate(cloud, est_sensor, pose2_of(estimate), t);
-            explorer.decide(pose2_of(estimate), t);
+            explorer.integrate(cloud, est_sensor, explore::planar_pose(estimate), t);
+            explorer.decide(explore::planar_pose(estimate), t);
             window_step_ms.push_back(
                 std::chrono::duration<double, std::milli>(Clock::now() - step_start).count());
             ++scans;
@@ -411,13 +407,13 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
             report_progress();
             next_coverage += config.coverage_period_s;
           }
-          const control::Twist cmd = explorer.command(pose2_of(estimate));
+          const control::Twist cmd = explorer.command(explore::planar_pose(estimate));
           const sim::StepResult step = motion.step(cmd.linear, cmd.angular, dt);
           if (step.blocked) ++blocked_events;
           if (motion.blocked_time_s() == 0.0) {
             next_blocked_report = config.report_blocked_after_s;
           } else if (motion.blocked_time_s() >= next_blocked_report) {
-            explorer.report_blocked(pose2_of(estimate), cmd.linear >= 0.0);
+            explorer.report_blocked(explore::planar_pose(estimate), cmd.linear >= 0.0);
             ++blocked_reports;
             next_blocked_report += config.report_blocked_after_s;
           }
@@ -425,7 +421,8 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
           t += dt;
           const auto& s = motion.state();
           result.trajectory.push_back({t, s.x, s.y, s.z, s.yaw, estimate.translation().x(),
-                                       estimate.translation().y(), pose2_of(estimate).yaw});
+                                       estimate.translation().y(),
+                                       explore::planar_pose(estimate).yaw});
           if (motion.blocked_time_s() > config.stuck_after_s) {
             termination = "stuck";
             break;

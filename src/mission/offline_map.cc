@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "explore/explorer.h"
+#include "explore/replay.h"
 #include "io/npy.h"
 #include "mission/outputs.h"
 #include "sim/robot_profile.h"
@@ -43,11 +44,6 @@ explore::ExplorerConfig explorer_config(const OfflineMapConfig& c, const sim::Ro
   return e;
 }
 
-control::Pose2 pose2_of(const sensor::Pose& p) {
-  const Eigen::Vector3d x = p.rotation().col(0);
-  return {p.translation().x(), p.translation().y(), std::atan2(x.y(), x.x())};
-}
-
 }  // namespace
 
 nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapConfig& config,
@@ -82,8 +78,7 @@ nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapCo
       read_ms.add(ms_since(t0));
       ++read;
       points += frame.points.size();
-      const control::Pose2 robot = pose2_of(frame.sensor_pose);
-      explorer.integrate(frame.points, frame.sensor_pose, robot, frame.stamp_s);
+      explore::integrate_recorded(explorer, frame);  // the ROS node's step, too
       const sensor::MeasurementStats& s = explorer.last_measurement_stats();
       totals.points_in += s.points_in;
       totals.non_finite += s.non_finite;
@@ -94,7 +89,8 @@ nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapCo
       totals.above_map_surface += s.above_map_surface;
       totals.points_used += s.points_used;
       totals.cells_measured += s.cells_measured;
-      overlay.trajectory.push_back({robot.x, robot.y});
+      overlay.trajectory.push_back(
+          {frame.sensor_pose.translation().x(), frame.sensor_pose.translation().y()});
       if (progress) {
         progress({read + skipped, frames_total, points, explorer.map().known_cells()});
       }
