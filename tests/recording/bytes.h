@@ -1,6 +1,6 @@
 #pragma once
 
-// Building test files byte by byte, and a scratch folder per test.
+// Building test files byte by byte, a scratch folder per test, and the message a parser throws.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -13,7 +13,20 @@
 #include <string>
 #include <vector>
 
+#include "io/npy.h"
+
 namespace burrow::recording::testing {
+
+// The message of the FormatError parsing throws ("" when it does not throw).
+template <class F>
+std::string error_of(F&& parse) {
+  try {
+    parse();
+  } catch (const io::FormatError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 inline std::vector<std::uint8_t> bytes_of(const std::string& s) {
   return {s.begin(), s.end()};

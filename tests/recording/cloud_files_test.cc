@@ -19,20 +19,10 @@ namespace {
 using testing::append;
 using testing::append_le;
 using testing::bytes_of;
+using testing::error_of;
 using ::testing::HasSubstr;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-// The message of the FormatError parsing throws ("" when it does not throw).
-template <class F>
-std::string error_of(F&& parse) {
-  try {
-    parse();
-  } catch (const io::FormatError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 void expect_point(const Eigen::Vector3f& p, float x, float y, float z) {
   EXPECT_EQ(p.x(), x);

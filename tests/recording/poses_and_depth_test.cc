@@ -16,17 +16,8 @@ namespace burrow::recording {
 namespace {
 
 using testing::bytes_of;
+using testing::error_of;
 using ::testing::HasSubstr;
-
-template <class F>
-std::string error_of(F&& parse) {
-  try {
-    parse();
-  } catch (const io::FormatError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(PosesFile, Values) {
   const auto poses = parse_poses(bytes_of("# file x y z qx qy qz qw\n\n"
