@@ -8,7 +8,8 @@ target_link_libraries(burrow_bench_access PUBLIC burrow::map burrow::sim burrow:
 file(GLOB micro_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/micro/*.cc)
 add_executable(burrow_microbench ${micro_sources})
 target_link_libraries(burrow_microbench PRIVATE burrow_bench_access burrow::map burrow::sim burrow::terrain
-                                                benchmark::benchmark burrow_warnings)
+                                                burrow::explore burrow::mission benchmark::benchmark
+                                                burrow_warnings)
 
 # `burrow bench paper`: the paper's Tables 1-3 (a recorded mission replayed through every storage,
 # memory per world) with OctoMap as a peer.

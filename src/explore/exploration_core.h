@@ -164,6 +164,7 @@ class ExplorationCore {
   terrain::TerrainLayers layers_;
   terrain::DistanceTransform edt_;
   terrain::PathPlanner planner_;
+  terrain::FrontierClusterer clusterer_;
   std::vector<terrain::FrontierCluster> clusters_;
   control::PathFollower follower_;
 
@@ -210,7 +211,7 @@ void ExplorationCore::process(const V& view, const control::Pose2& robot, double
   border_dropped_ += static_cast<std::int64_t>(drop_frontiers_outside(layers_, interior_));
   t0 = Clock::now();
   timings_.frontiers.add(ms(t1, t0));
-  clusters_ = terrain::cluster_frontiers(layers_, tc);
+  clusters_ = clusterer_.cluster(layers_, tc);
   t1 = Clock::now();
   timings_.clustering.add(ms(t0, t1));
   ++runs_;

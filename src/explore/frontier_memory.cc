@@ -46,13 +46,17 @@ void FrontierMemory::update(const map::CellBox& window,
     f.live = true;
     // Continue the nearest unclaimed entry within the merge distance (clusters in their order,
     // so the result does not depend on anything but the inputs).
+    // Squared distances: this runs for every cluster against every entry in the window, each
+    // cloud, and a square root per pair was most of its time.
     std::size_t match = replaced.size();
-    double best = merge_distance_m_;
+    double best = merge_distance_m_ * merge_distance_m_;
     for (std::size_t k = 0; k < replaced.size(); ++k) {
       if (used[k]) continue;
-      const double d = distance(replaced[k].position, f.position);
-      if (d <= best) {
-        best = d;
+      const double dx = replaced[k].position.x - f.position.x;
+      const double dy = replaced[k].position.y - f.position.y;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 <= best) {
+        best = d2;
         match = k;
       }
     }

@@ -35,12 +35,14 @@ class MapGeometry {
   // The cell holding (x, y), or nothing when the position is not finite or beyond the
   // signed 32-bit index range.
   std::optional<CellIndex> try_index_of(double x, double y) const {
-    const double fi = std::floor(x / resolution_);
-    const double fj = std::floor(y / resolution_);
-    if (!(fi >= kMinIndex && fi <= kMaxIndex && fj >= kMinIndex && fj <= kMaxIndex)) {
+    const double qi = x / resolution_;
+    const double qj = y / resolution_;
+    // floor(q) lies in [kMinIndex, kMaxIndex] exactly when q lies in [kMinIndex, kMaxIndex + 1)
+    // (both bounds are integers); NaN fails every comparison.
+    if (!(qi >= kMinIndex && qi < kMaxIndex + 1.0 && qj >= kMinIndex && qj < kMaxIndex + 1.0)) {
       return std::nullopt;
     }
-    return CellIndex{static_cast<std::int32_t>(fi), static_cast<std::int32_t>(fj)};
+    return CellIndex{floor_in_range(qi), floor_in_range(qj)};
   }
   std::optional<CellIndex> try_index_of(Point2 p) const { return try_index_of(p.x, p.y); }
 
@@ -68,6 +70,15 @@ class MapGeometry {
   friend bool operator==(const MapGeometry&, const MapGeometry&) = default;
 
  private:
+  // floor(q) for q in [kMinIndex, kMaxIndex + 1): truncation, one less for a negative
+  // non-integer. The same value as std::floor, without the library call or the long inline
+  // sequence that targets lacking a rounding instruction (baseline x86-64) get for it; binning
+  // every point of every cloud goes through here.
+  static std::int32_t floor_in_range(double q) {
+    const auto t = static_cast<std::int64_t>(q);
+    return static_cast<std::int32_t>(t - static_cast<std::int64_t>(static_cast<double>(t) > q));
+  }
+
   static constexpr double kMinIndex = -2147483648.0;
   static constexpr double kMaxIndex = 2147483647.0;
   double resolution_;

@@ -81,6 +81,10 @@ const MeasurementBatch& HeightMeasurementBuilder::build(const PointCloud& cloud,
     batch_.stats.cells_measured = batch_.measurements.size();
     return batch_;
   }
+  if (measure_around_sensor(cloud, pose, map_height)) {
+    batch_.stats.cells_measured = batch_.measurements.size();
+    return batch_;
+  }
   bin_points(cloud, pose);
   if (!binned_.empty()) {
     // Rows and columns are each below 2^32, their product may not fit in 64 bits: divide.
@@ -128,6 +132,83 @@ void HeightMeasurementBuilder::for_each_point(const PointCloud& cloud, const Pos
     }
     f(*cell, q.z(), static_cast<float>(range_sq));
   }
+}
+
+// The common case in one pass over the cloud: every point within the sensor's range lies in the
+// square of cells within max_range of the sensor, which is known before the first point, so a
+// point finds (or opens) its cell's scratch record as it is binned. The square must fit the
+// scratch grid; false (nothing measured, stats reset) when it does not, and build() takes the
+// two-pass path that first finds the cells' bounding box.
+bool HeightMeasurementBuilder::measure_around_sensor(const PointCloud& cloud, const Pose& pose,
+                                                     const MapHeightLookup& map_height) {
+  const double reach = noise_.max_range_m();
+  const Eigen::Vector3d t = pose.translation();
+  const double res = geometry_.resolution();
+  // One cell of margin on each side covers the rounding of the transform.
+  const double qi0 = std::floor((t.x() - reach) / res) - 1.0;
+  const double qi1 = std::floor((t.x() + reach) / res) + 1.0;
+  const double qj0 = std::floor((t.y() - reach) / res) - 1.0;
+  const double qj1 = std::floor((t.y() + reach) / res) + 1.0;
+  const double side_i = qi1 - qi0 + 1.0;
+  const double side_j = qj1 - qj0 + 1.0;
+  if (!(side_i * side_j <= static_cast<double>(max_scratch_cells_)) ||
+      !(qi0 >= -2147483648.0 && qi1 <= 2147483647.0 && qj0 >= -2147483648.0 &&
+        qj1 <= 2147483647.0)) {
+    return false;
+  }
+  const auto i0 = static_cast<std::int64_t>(qi0);
+  const auto j0 = static_cast<std::int64_t>(qj0);
+  const auto rows = static_cast<std::int64_t>(side_i);
+  const auto cols = static_cast<std::int64_t>(side_j);
+  const auto grid_cells = static_cast<std::size_t>(rows * cols);
+  if (slot_.size() < grid_cells) slot_.resize(grid_cells, kNoSlot);
+  cells_.clear();
+  slotted_.clear();
+  slotted_.reserve(std::min(cloud.size(), streaming_points_));
+
+  std::int64_t min_r = rows, max_r = -1, min_c = cols, max_c = -1;
+  bool escaped = false;  // a point outside the square: cannot happen, but stays correct if it does
+  for_each_point(cloud, pose, true, [&](map::CellIndex cell, double z, float range_sq) {
+    const std::int64_t r = cell.i - i0;
+    const std::int64_t c = cell.j - j0;
+    if (static_cast<std::uint64_t>(r) >= static_cast<std::uint64_t>(rows) ||
+        static_cast<std::uint64_t>(c) >= static_cast<std::uint64_t>(cols)) {
+      escaped = true;
+      return;
+    }
+    const std::int64_t offset = r * cols + c;
+    std::int32_t& slot = slot_[static_cast<std::size_t>(offset)];
+    if (slot == kNoSlot) {
+      slot = static_cast<std::int32_t>(cells_.size());
+      CellScratch s;
+      s.index = cell;
+      s.offset = offset;
+      s.floor_z = z;
+      cells_.push_back(s);
+      min_r = std::min(min_r, r);
+      max_r = std::max(max_r, r);
+      min_c = std::min(min_c, c);
+      max_c = std::max(max_c, c);
+    } else {
+      double& floor_z = cells_[static_cast<std::size_t>(slot)].floor_z;
+      floor_z = std::min(floor_z, z);
+    }
+    slotted_.push_back({z, range_sq, static_cast<std::uint32_t>(slot)});
+  });
+  if (escaped) {
+    for (const CellScratch& c : cells_) slot_[static_cast<std::size_t>(c.offset)] = kNoSlot;
+    cells_.clear();
+    const std::size_t points_in = batch_.stats.points_in;
+    batch_.stats = {};
+    batch_.stats.points_in = points_in;
+    return false;
+  }
+  for (CellScratch& c : cells_) set_limits(c, map_height);
+  for (const SlottedPoint& p : slotted_) {
+    offer(cells_[p.slot], {cells_[p.slot].index, p.z, p.range_sq, p.slot});
+  }
+  if (!cells_.empty()) emit_dense(min_r, max_r - min_r + 1, min_c, max_c - min_c + 1, cols);
+  return true;
 }
 
 void HeightMeasurementBuilder::bin_points(const PointCloud& cloud, const Pose& pose) {
@@ -189,7 +270,7 @@ bool HeightMeasurementBuilder::measure_streaming(const PointCloud& cloud, const 
     const std::int32_t slot = slot_[static_cast<std::size_t>(offset)];
     offer(cells_[static_cast<std::size_t>(slot)], {cell, z, range_sq, 0});
   });
-  emit_dense(grid_cells);
+  emit_dense(0, max_i_ - min_i_ + 1, 0, cols, cols);
   return true;
 }
 
@@ -268,19 +349,25 @@ void HeightMeasurementBuilder::measure_dense(const MapHeightLookup& map_height) 
   }
   for (CellScratch& c : cells_) set_limits(c, map_height);
   for (const BinnedPoint& p : binned_) offer(cells_[p.slot], p);
-  emit_dense(cells);
+  emit_dense(0, max_i_ - min_i_ + 1, 0, cols, cols);
 }
 
-// Emits the touched cells of the dense grid in index order and resets their grid entries.
-void HeightMeasurementBuilder::emit_dense(std::size_t cells) {
+// Emits the touched cells of the dense grid in index order and resets their grid entries. They
+// all lie in rows [row0, row0 + rows) and columns [col0, col0 + cols) of the grid, whose rows
+// are `stride` entries apart.
+void HeightMeasurementBuilder::emit_dense(std::int64_t row0, std::int64_t rows, std::int64_t col0,
+                                          std::int64_t cols, std::int64_t stride) {
   // Cells were met in point order; the output order is by index, which is the grid's row-major
   // order. Walking the grid costs a few cycles a cell, sorting some tens a touched cell, so walk
   // unless the cloud is very sparse in its box.
-  if (cells <= kWalkCellsPerTouchedCell * cells_.size()) {
-    for (std::size_t k = 0; k < cells; ++k) {
-      if (slot_[k] != kNoSlot) {
-        emit(cells_[static_cast<std::size_t>(slot_[k])]);
-        slot_[k] = kNoSlot;
+  if (static_cast<std::size_t>(rows * cols) <= kWalkCellsPerTouchedCell * cells_.size()) {
+    for (std::int64_t r = row0; r < row0 + rows; ++r) {
+      std::int32_t* row = slot_.data() + r * stride;
+      for (std::int64_t c = col0; c < col0 + cols; ++c) {
+        if (row[c] != kNoSlot) {
+          emit(cells_[static_cast<std::size_t>(row[c])]);
+          row[c] = kNoSlot;
+        }
       }
     }
   } else {

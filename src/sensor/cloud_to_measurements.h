@@ -152,6 +152,12 @@ class HeightMeasurementBuilder {
     float range_sq;      // squared range in the sensor frame, for the variance
     std::uint32_t slot;  // index into cells_ (dense path)
   };
+  // A point of the one-pass path: its cell's slot in cells_ is known as it is binned. 16 bytes.
+  struct SlottedPoint {
+    double z;            // map frame
+    float range_sq;      // squared range in the sensor frame
+    std::uint32_t slot;  // index into cells_
+  };
   // One touched cell while its points are examined.
   struct CellScratch {
     map::CellIndex index;
@@ -168,11 +174,14 @@ class HeightMeasurementBuilder {
   // others in batch_.stats when `count` is set.
   template <class F>
   void for_each_point(const PointCloud& cloud, const Pose& pose, bool count, F&& f);
+  bool measure_around_sensor(const PointCloud& cloud, const Pose& pose,
+                             const MapHeightLookup& map_height);
   void bin_points(const PointCloud& cloud, const Pose& pose);
   bool measure_streaming(const PointCloud& cloud, const Pose& pose,
                          const MapHeightLookup& map_height);
   CellScratch& dense_cell(map::CellIndex cell, double z, std::int64_t cols);
-  void emit_dense(std::size_t grid_cells);
+  void emit_dense(std::int64_t row0, std::int64_t rows, std::int64_t col0, std::int64_t cols,
+                  std::int64_t stride);
   void set_limits(CellScratch& cell, const MapHeightLookup& map_height) const;
   void offer(CellScratch& cell, const BinnedPoint& p);
   void emit(const CellScratch& cell);
@@ -192,6 +201,7 @@ class HeightMeasurementBuilder {
   std::int64_t min_i_ = 0, max_i_ = 0, min_j_ = 0, max_j_ = 0;
 
   std::vector<BinnedPoint> binned_;
+  std::vector<SlottedPoint> slotted_;
   std::vector<CellScratch> cells_;
   std::vector<std::int32_t> slot_;  // dense scratch grid over the bounding box; -1 = untouched
   MeasurementBatch batch_;

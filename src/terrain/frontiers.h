@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "map/storage.h"
@@ -58,5 +59,34 @@ struct FrontierCluster {
 // by their first cell in row-major order. Reads no map: it works on the frontier layer.
 std::vector<FrontierCluster> cluster_frontiers(const TerrainLayers& layers,
                                                const TerrainConfig& config);
+
+// cluster_frontiers with scratch space kept from one call to the next (a mark per layer cell
+// and the cell lists), so that a run per cloud allocates only the clusters it returns. The
+// result is cluster_frontiers'. Keep one per pipeline; not thread-safe.
+class FrontierClusterer {
+ public:
+  std::vector<FrontierCluster> cluster(const TerrainLayers& layers, const TerrainConfig& config);
+
+ private:
+  // Cells are keys (row << 32) | column within the layers' box, so that key order is row-major
+  // order and no division recovers a row or a column.
+  using Key = std::uint64_t;
+  void split(std::size_t begin, std::size_t end);
+  std::size_t components(std::size_t begin, std::size_t end);
+  void halve(std::size_t begin, std::size_t end);
+
+  std::int64_t rows_ = 0;
+  std::int64_t cols_ = 0;
+  std::size_t max_size_ = 0;
+  // Per layer cell: values below generation_ are stale; components() uses generation_ + 1 for
+  // the cells of its range and the values after that as their component labels.
+  std::vector<std::uint32_t> mark_;
+  std::uint32_t generation_ = 0;
+  std::vector<std::size_t> counts_;  // per component, for the counting sort
+  std::vector<Key> cells_;           // the frontier, rearranged in place into finished groups
+  std::vector<Key> scratch_;         // the flood fill's queue, then the rearranged range
+  std::vector<std::size_t> bounds_;  // a stack of component boundaries, shared by the levels
+  std::vector<std::pair<std::size_t, std::size_t>> groups_;  // [begin, end) in cells_
+};
 
 }  // namespace burrow::terrain

@@ -60,7 +60,7 @@ class TerrainPipeline {
     detect_frontiers(view, layers_);
     t0 = Clock::now();
     times_.frontiers_ms = ms(t1, t0);
-    clusters_ = cluster_frontiers(layers_, config_);
+    clusters_ = clusterer_.cluster(layers_, config_);
     t1 = Clock::now();
     times_.clustering_ms = ms(t0, t1);
     return times_;
@@ -94,6 +94,7 @@ class TerrainPipeline {
   TerrainConfig config_;
   TerrainLayers layers_;
   DistanceTransform edt_;
+  FrontierClusterer clusterer_;
   PathPlanner planner_;
   std::vector<FrontierCluster> clusters_;
   StepTimes times_;

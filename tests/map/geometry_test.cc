@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
+#include <random>
 
 #include "map/cell.h"
 #include "map/dense_grid.h"
@@ -40,6 +42,41 @@ TEST(MapGeometry, RejectsUnaddressablePositionsAndBadResolution) {
   EXPECT_THROW(MapGeometry(0.0), std::invalid_argument);
   EXPECT_THROW(MapGeometry(-0.1), std::invalid_argument);
   EXPECT_THROW(MapGeometry(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
+}
+
+// try_index_of's own floor against std::floor: random positions over many scales, positions
+// on and one ulp either side of cell borders, and the ends of the index range.
+TEST(MapGeometry, TryIndexOfIsFloorOfTheQuotient) {
+  const auto reference = [](const MapGeometry& g, double x, double y) -> std::optional<CellIndex> {
+    const double fi = std::floor(x / g.resolution());
+    const double fj = std::floor(y / g.resolution());
+    const double lo = -2147483648.0, hi = 2147483647.0;
+    if (!(fi >= lo && fi <= hi && fj >= lo && fj <= hi)) return std::nullopt;
+    return CellIndex{static_cast<std::int32_t>(fi), static_cast<std::int32_t>(fj)};
+  };
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-12, 34);
+  std::size_t checked = 0;
+  for (const double res : {0.075, 0.05, 0.1, 1.0, 0.3}) {
+    const MapGeometry g(res);
+    std::vector<double> xs;
+    for (int k = 0; k < 20000; ++k) xs.push_back(unit(rng) * std::ldexp(1.0, exponent(rng)));
+    for (const double cell : {0.0, 1.0, -1.0, 7.0, -7.0, 133333.0, -133334.0, 2147483647.0,
+                              -2147483648.0, 2147483648.0, -2147483649.0}) {
+      const double x = cell * res;
+      xs.push_back(x);
+      xs.push_back(std::nextafter(x, -INFINITY));
+      xs.push_back(std::nextafter(x, INFINITY));
+    }
+    for (const double x : xs) {
+      for (const double y : {0.0, -0.0, 1e-300, -1e-300, x}) {
+        ASSERT_EQ(g.try_index_of(x, y), reference(g, x, y)) << res << " " << x << " " << y;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 500000u);
 }
 
 TEST(Fusion, MatchesEquationsOneAndTwo) {

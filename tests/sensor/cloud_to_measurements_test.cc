@@ -478,11 +478,16 @@ TEST(HeightMeasurementBuilder, MatchesBruteForceOnRandomClouds) {
   LidarNoiseModel lidar;
   lidar.min_range_m = 1.0;
   lidar.max_range_m = 6.5;
+  // A range so long that the square of cells around the sensor does not fit the scratch grid:
+  // the default builder then takes the two-pass dense path (bounding box first) instead of the
+  // one-pass path around the sensor that the two models above take.
+  LidarNoiseModel far = lidar;
+  far.max_range_m = 1000.0;
   // Coarse cells hold several points each, so the gaps matter; at fine cells the cloud is sparse
   // in its bounding box, which takes the dense path's sorting branch.
   for (const double res : {0.5, 0.05}) {
     const MapGeometry geo(res);
-    for (const NoiseModel& noise : {NoiseModel(rgbd), NoiseModel(lidar)}) {
+    for (const NoiseModel& noise : {NoiseModel(rgbd), NoiseModel(lidar), NoiseModel(far)}) {
       // One dense and one sorting builder, reused over all clouds: stale scratch would show.
       HeightMeasurementBuilder dense(geo, noise, f);
       HeightMeasurementBuilder sorting(geo, noise, f, 0);
@@ -504,7 +509,7 @@ TEST(HeightMeasurementBuilder, MatchesBruteForceOnRandomClouds) {
       }
       // Every test did drop points somewhere, or this comparison proves little.
       EXPECT_GT(total.non_finite, 0u);
-      EXPECT_GT(total.out_of_range, 0u);
+      EXPECT_GT(total.out_of_range, 0u);  // the far model too: closer than its 1 m
       EXPECT_GT(total.above_clearance, 0u);
       EXPECT_GT(total.above_cell_floor, 0u);
       EXPECT_GT(total.above_map_surface, 0u);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <random>
 #include <set>
@@ -98,6 +99,75 @@ TEST(Clustering, PartitionsFrontierIntoConnectedBoundedClusters) {
     std::size_t frontier_cells = 0;
     for (const auto f : L.frontier) frontier_cells += f;
     ASSERT_EQ(owner.size(), frontier_cells) << "every frontier cell in exactly one cluster";
+  }
+}
+
+// The clustering rule written plainly: components by flood fill over a std::set, an oversize
+// one cut at the median of its cells ordered along the longer side of its bounding box (rows
+// on a tie; ties along that axis broken row-major), each half split again.
+void reference_split(std::vector<CellIndex> cells, std::size_t max_size,
+                     std::vector<std::vector<CellIndex>>& out) {
+  std::set<CellIndex> left(cells.begin(), cells.end());
+  while (!left.empty()) {
+    std::vector<CellIndex> part{*left.begin()};
+    left.erase(left.begin());
+    for (std::size_t q = 0; q < part.size(); ++q) {
+      for (int di = -1; di <= 1; ++di) {
+        for (int dj = -1; dj <= 1; ++dj) {
+          const auto it = left.find(CellIndex{part[q].i + di, part[q].j + dj});
+          if (it == left.end()) continue;
+          part.push_back(*it);
+          left.erase(it);
+        }
+      }
+    }
+    std::sort(part.begin(), part.end());
+    if (part.size() <= max_size) {
+      out.push_back(part);
+      continue;
+    }
+    int i0 = part.front().i, i1 = i0, j0 = part.front().j, j1 = j0;
+    for (const CellIndex c : part) {
+      i0 = std::min(i0, c.i);
+      i1 = std::max(i1, c.i);
+      j0 = std::min(j0, c.j);
+      j1 = std::max(j1, c.j);
+    }
+    if (j1 - j0 > i1 - i0) {
+      std::sort(part.begin(), part.end(),
+                [](CellIndex a, CellIndex b) { return a.j != b.j ? a.j < b.j : a.i < b.i; });
+    }
+    const auto half = static_cast<std::ptrdiff_t>(part.size() / 2);
+    reference_split({part.begin(), part.begin() + half}, max_size, out);
+    reference_split({part.begin() + half, part.end()}, max_size, out);
+  }
+}
+
+TEST(Clustering, MatchesThePlainRuleWithScratchReusedAcrossLayers) {
+  std::mt19937_64 rng(13);
+  FrontierClusterer clusterer;  // one for every trial: stale marks or lists would show
+  for (int trial = 0; trial < 150; ++trial) {
+    const int rows = 1 + static_cast<int>(rng() % 70), cols = 1 + static_cast<int>(rng() % 70);
+    const TerrainLayers L =
+        random_frontiers(rng, rows, cols, 0.05 + 0.6 * static_cast<double>(rng() % 100) / 100.0);
+    TerrainConfig c;
+    c.cluster_max_size = 1 + static_cast<int>(rng() % 40);
+    std::vector<CellIndex> cells;
+    for (std::size_t k = 0; k < L.cells(); ++k) {
+      if (L.frontier[k]) cells.push_back(L.cell_at(k));
+    }
+    std::vector<std::vector<CellIndex>> want;
+    reference_split(cells, static_cast<std::size_t>(c.cluster_max_size), want);
+    std::sort(want.begin(), want.end(),
+              [](const auto& a, const auto& b) { return a.front() < b.front(); });
+    const auto got = clusterer.cluster(L, c);
+    ASSERT_EQ(got.size(), want.size()) << trial;
+    for (std::size_t k = 0; k < got.size(); ++k) ASSERT_EQ(got[k].cells, want[k]) << trial;
+    const auto fresh = cluster_frontiers(L, c);
+    ASSERT_EQ(fresh.size(), got.size());
+    for (std::size_t k = 0; k < got.size(); ++k) {
+      EXPECT_EQ(fresh[k].representative, got[k].representative);
+    }
   }
 }
 

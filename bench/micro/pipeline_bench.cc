@@ -1,0 +1,147 @@
+// Google Benchmark micro-benchmarks of the per-cloud mapping steps that every storage shares,
+// on the workload of `burrow bench paper`'s Table 1: the hexapod on the `outdoor` world with the
+// D435's 424 x 240 depth mode (about 90 000 points a cloud), after a short walk from the start
+// (kWalkClouds clouds mapped), so the map and the frontier layer look as they do mid-mission.
+//   BM_BuildMeasurements  cloud -> one height measurement per cell (the surface filter), the
+//                         part of `insert` before the storage's fuse_all
+//   BM_ClusterFrontiers   frontier clustering over the window's frontier layer
+//   BM_Integrate<S>       the explorer's whole integrate (window, insert, terrain processes,
+//                         frontiers, clusters, memory) per storage: Table 1's total
+// build/release/bin/burrow_microbench
+// --benchmark_filter='BM_(BuildMeasurements|ClusterFrontiers|Integrate)'
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <variant>
+#include <vector>
+
+#include "explore/explorer.h"
+#include "map/cached_quadtree.h"
+#include "map/dense_grid.h"
+#include "map/quadtree.h"
+#include "map/tiled_tree.h"
+#include "mission/mission.h"
+#include "sim/builtin_worlds.h"
+#include "sim/robot_motion.h"
+#include "sim/robot_profile.h"
+#include "sim/sim_sensors.h"
+#include "terrain/frontiers.h"
+
+namespace {
+
+using namespace burrow;
+
+constexpr int kWalkClouds = 40;
+
+struct Scan {
+  sensor::PointCloud cloud;
+  sensor::Pose sensor_pose;
+  control::Pose2 robot;
+};
+
+// The walk: kWalkClouds clouds 0.1 m apart, turning slowly, from the world's start.
+struct Workload {
+  explore::ExplorerConfig config;
+  std::vector<Scan> scans;
+
+  Workload() {
+    mission::MissionConfig mc;
+    mc.world = "outdoor";
+    mc.robot = "hexapod";
+    sim::RobotProfile profile = sim::robot_profile(mc.robot);
+    auto& camera = std::get<sim::RgbdCameraSpec>(profile.sensor);
+    camera.columns = 424;
+    camera.rows = 240;
+    mc.sensor = profile.sensor;
+    config = mission::explorer_config(mc);
+    const sim::World world = sim::make_builtin_world(mc.world, mc.seed);
+    const sim::Scanner scanner(profile.sensor);
+    const sim::StartPose& start = world.start();
+    sim::RobotState s;
+    s.x = start.x;
+    s.y = start.y;
+    s.yaw = start.yaw;
+    for (int k = 0; k < kWalkClouds; ++k) {
+      // The floor under the robot: the first surface below a point well above it.
+      const Eigen::Vector3d above(s.x, s.y, start.z.value_or(0.0) + 2.0);
+      const auto hit = world.raycast(above, Eigen::Vector3d(0, 0, -1), 10.0);
+      s.z = hit ? above.z() - hit->distance : start.z.value_or(0.0);
+      const sensor::Pose pose = sim::sensor_pose(s, profile);
+      scans.push_back({scanner.scan(world, pose, 1000 + static_cast<std::uint64_t>(k)), pose,
+                       control::Pose2{s.x, s.y, s.yaw}});
+      s.x += 0.1 * std::cos(s.yaw);
+      s.y += 0.1 * std::sin(s.yaw);
+      s.yaw += 0.02;
+    }
+  }
+};
+
+const Workload& workload() {
+  static const Workload w;
+  return w;
+}
+
+// An explorer that has mapped every cloud of the walk but the last.
+template <class S>
+explore::Explorer<S> walked_explorer() {
+  const Workload& w = workload();
+  explore::Explorer<S> e(w.config);
+  for (std::size_t k = 0; k + 1 < w.scans.size(); ++k) {
+    e.integrate(w.scans[k].cloud, w.scans[k].sensor_pose, w.scans[k].robot,
+                0.2 * static_cast<double>(k));
+  }
+  return e;
+}
+
+void BM_BuildMeasurements(benchmark::State& state) {
+  const Workload& w = workload();
+  const auto e = walked_explorer<map::TiledTree>();
+  sensor::HeightMeasurementBuilder builder(e.map().geometry(), w.config.noise,
+                                           w.config.surface_filter);
+  const Scan& last = w.scans.back();
+  for (auto _ : state) {
+    const auto& batch = builder.build(last.cloud, last.sensor_pose, e.map());
+    benchmark::DoNotOptimize(batch.measurements.data());
+  }
+  state.counters["points"] = static_cast<double>(last.cloud.size());
+  state.counters["cells"] =
+      static_cast<double>(builder.build(last.cloud, last.sensor_pose, e.map()).measurements.size());
+}
+BENCHMARK(BM_BuildMeasurements)->Unit(benchmark::kMicrosecond);
+
+void BM_ClusterFrontiers(benchmark::State& state) {
+  const Workload& w = workload();
+  auto e = walked_explorer<map::TiledTree>();
+  const Scan& last = w.scans.back();
+  e.integrate(last.cloud, last.sensor_pose, last.robot, 0.2 * kWalkClouds);
+  const terrain::TerrainLayers& layers = e.core().layers();
+  std::size_t frontier_cells = 0;
+  for (const auto f : layers.frontier) frontier_cells += f != 0;
+  for (auto _ : state) {
+    auto clusters = terrain::cluster_frontiers(layers, w.config.terrain);
+    benchmark::DoNotOptimize(clusters.data());
+  }
+  state.counters["frontier_cells"] = static_cast<double>(frontier_cells);
+  state.counters["clusters"] =
+      static_cast<double>(terrain::cluster_frontiers(layers, w.config.terrain).size());
+}
+BENCHMARK(BM_ClusterFrontiers)->Unit(benchmark::kMicrosecond);
+
+template <class S>
+void BM_Integrate(benchmark::State& state) {
+  const Workload& w = workload();
+  auto e = walked_explorer<S>();
+  const Scan& last = w.scans.back();
+  double t = 0.2 * kWalkClouds;
+  for (auto _ : state) {
+    t += 0.2;
+    benchmark::DoNotOptimize(e.integrate(last.cloud, last.sensor_pose, last.robot, t));
+  }
+}
+BENCHMARK(BM_Integrate<map::TiledTree>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Integrate<map::DenseGrid>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Integrate<map::CachedQuadtree>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Integrate<map::Quadtree>)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
