@@ -69,6 +69,17 @@ TEST(MapGeometry, TryIndexOfIsFloorOfTheQuotient) {
       xs.push_back(std::nextafter(x, -INFINITY));
       xs.push_back(std::nextafter(x, INFINITY));
     }
+    // Every border of the cells around the origin and far out, where the product by the
+    // inverse and the quotient can fall on different sides.
+    for (std::int64_t k = -3000; k <= 3000; ++k) {
+      for (const std::int64_t base :
+           {std::int64_t{0}, std::int64_t{1} << 20, -(std::int64_t{1} << 28)}) {
+        const double x = static_cast<double>(base + k) * res;
+        xs.push_back(x);
+        xs.push_back(std::nextafter(x, -INFINITY));
+        xs.push_back(std::nextafter(x, INFINITY));
+      }
+    }
     for (const double x : xs) {
       for (const double y : {0.0, -0.0, 1e-300, -1e-300, x}) {
         ASSERT_EQ(g.try_index_of(x, y), reference(g, x, y)) << res << " " << x << " " << y;
