@@ -32,10 +32,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-double ms_between(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
 // CPU time of the calling thread, seconds: what Table 2 counts (no other thread runs mapping).
 double thread_cpu_s() {
   timespec ts{};
@@ -231,7 +227,6 @@ class OctomapPeer {
 
   void insert(const sensor::PointCloud& cloud, const sensor::Pose& sensor_pose) {
     const double c0 = thread_cpu_s();
-    const auto t0 = Clock::now();
     octomap::Pointcloud pc;
     pc.reserve(cloud.size());
     for (const auto& p : cloud.points) {
@@ -244,8 +239,9 @@ class OctomapPeer {
                            octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
                                             static_cast<float>(o.z())),
                            max_range_);
-    insert_.add(ms_between(t0, Clock::now()));
-    cpu_s_ += thread_cpu_s() - c0;
+    const double cpu_s = thread_cpu_s() - c0;
+    insert_.add(cpu_s * 1e3);  // thread CPU time, as the storages' steps
+    cpu_s_ += cpu_s;
   }
   const explore::Stats& insert_ms() const { return insert_; }
   double cpu_s() const { return cpu_s_; }
@@ -272,6 +268,9 @@ void replay(const PaperBenchConfig& c, const std::vector<RecordedScan>& scans,
   explore::ExplorerConfig ecfg = mission::explorer_config(mc);
   // The paper's mapping: no global frontier memory (burrow's addition is not in its Table 1).
   ecfg.memory.enabled = false;
+  // Table 1 counts the work of each step on one core: the mapping thread's CPU time, which
+  // other jobs on a shared machine do not inflate as they do wall time.
+  ecfg.timing_clock = explore::TimingClock::kThreadCpu;
   const sim::SensorSpec spec = sensor_spec(c);
   const sim::World world = sim::make_builtin_world(c.world, c.seed);
   const sim::Scanner scanner(spec);

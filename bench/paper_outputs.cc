@@ -107,8 +107,11 @@ std::string results_markdown(const PaperBenchReport& r) {
        "clouds interleaved so each storage maps cloud k before any maps cloud k+1.\n\n";
 
   o << "## Table 1: time of each mapping step, ms per cloud (mean)\n\n";
-  o << "The paper's numbers are its Intel i5-3320M column; its insertion is not a row of its "
-       "table, (in brackets) is its total minus its other rows.\n\n";
+  o << "Each step is timed as the mapping thread's CPU time (CLOCK_THREAD_CPUTIME_ID): the "
+       "work of the step on one core, which other jobs on a shared machine do not inflate as they "
+       "do wall time (time the thread waits preempted is not counted; cache contention from "
+       "other jobs still is). The paper's numbers are its Intel i5-3320M column; its insertion is "
+       "not a row of its table, (in brackets) is its total minus its other rows.\n\n";
   o << "| process | paper no cache | paper with cache | quadtree | cached_quadtree | grid | tiled "
        "| octomap |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& p : kProcesses) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "control/path_follower.h"
+#include "explore/stats.h"
 #include "map/storage.h"
 #include "sensor/cloud_to_measurements.h"
 #include "sensor/noise_model.h"
@@ -46,6 +47,9 @@ struct ExplorerConfig {
   sensor::PoseGuardConfig pose_guard;
   // T_exp: a new goal is chosen after this long even when the path is not finished.
   double exploration_period_s = 8.0;
+  // The clock of timings() (see TimingClock): wall time for missions, the thread's CPU time for
+  // benchmarks on shared machines.
+  TimingClock timing_clock = TimingClock::kWall;
   control::FollowerConfig follower;
   GlobalMemoryConfig memory;
   // The robot's own cell may be unknown (under the robot the sensor sees nothing) or inside the

@@ -128,7 +128,7 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     d.kind = DecisionKind::kKeep;
     return d;
   }
-  const auto t0 = Clock::now();
+  const double t0 = stamp();
   const bool blocked = replan_;  // the path was dropped, not finished
   replan_ = false;
   ++decisions_;
@@ -172,7 +172,7 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   }
   mode_ = d.kind;
   goals_.push_back(d);
-  timings_.planning.add(ms(t0, Clock::now()));
+  timings_.planning.add(stamp() - t0);
   return d;
 }
 

@@ -139,10 +139,7 @@ class ExplorationCore {
   const StepTimings& timings() const { return timings_; }
 
  private:
-  using Clock = std::chrono::steady_clock;
-  static double ms(Clock::time_point a, Clock::time_point b) {
-    return std::chrono::duration<double, std::milli>(b - a).count();
-  }
+  double stamp() const { return timing_stamp_ms(config_.timing_clock); }
 
   void after_run(const control::Pose2& robot, double time_s);
   // Makes the known cells within blocked_mark_radius_m of blocked_marks_ untraversable in the
@@ -195,28 +192,28 @@ class ExplorationCore {
 template <map::MapView V>
 void ExplorationCore::process(const V& view, const control::Pose2& robot, double time_s) {
   const terrain::TerrainConfig& tc = config_.terrain;
-  auto t0 = Clock::now();
+  double t0 = stamp();
   terrain::assess_traversability(view, tc, layers_);
-  auto t1 = Clock::now();
-  timings_.traversability.add(ms(t0, t1));
+  double t1 = stamp();
+  timings_.traversability.add(t1 - t0);
   terrain::grow_obstacles(view, tc, layers_, edt_);
   apply_blocked_marks();
-  t0 = Clock::now();
-  timings_.growing.add(ms(t1, t0));
+  t0 = stamp();
+  timings_.growing.add(t0 - t1);
   terrain::build_cost_map(view, tc, layers_);
-  t1 = Clock::now();
-  timings_.cost_map.add(ms(t0, t1));
+  t1 = stamp();
+  timings_.cost_map.add(t1 - t0);
   terrain::detect_frontiers(view, layers_);
   interior_ = interior_of(layers_.box, border_margin_);
   border_dropped_ += static_cast<std::int64_t>(drop_frontiers_outside(layers_, interior_));
-  t0 = Clock::now();
-  timings_.frontiers.add(ms(t1, t0));
+  t0 = stamp();
+  timings_.frontiers.add(t0 - t1);
   clusters_ = clusterer_.cluster(layers_, tc);
-  t1 = Clock::now();
-  timings_.clustering.add(ms(t0, t1));
+  t1 = stamp();
+  timings_.clustering.add(t1 - t0);
   ++runs_;
   after_run(robot, time_s);
-  timings_.memory.add(ms(t1, Clock::now()));
+  timings_.memory.add(stamp() - t1);
 }
 
 }  // namespace burrow::explore

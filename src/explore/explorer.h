@@ -58,21 +58,20 @@ class Explorer {
     }
     sensor::PoseCheck check = guard_.check(sensor_pose, time_s);
     if (!check.accepted()) return check;
-    using Clock = std::chrono::steady_clock;
-    const auto t0 = Clock::now();
+    const TimingClock clock = core_.config().timing_clock;
+    const double t0 = timing_stamp_ms(clock);
     // The window first, so that the cloud's cells are written through the cache.
     if (auto cell = storage_.geometry().try_index_of(robot.x, robot.y)) {
       storage_.update_window(*cell);
     } else {
       throw std::invalid_argument("Explorer::integrate: robot position outside the map");
     }
-    const auto t1 = Clock::now();
+    const double t1 = timing_stamp_ms(clock);
     const sensor::MeasurementBatch& batch = builder_.build(cloud, sensor_pose, storage_);
     storage_.fuse_all(batch.measurements);
-    const auto t2 = Clock::now();
+    const double t2 = timing_stamp_ms(clock);
     last_stats_ = batch.stats;
-    core_.record_map_update(std::chrono::duration<double, std::milli>(t1 - t0).count(),
-                            std::chrono::duration<double, std::milli>(t2 - t1).count());
+    core_.record_map_update(t1 - t0, t2 - t1);
     const auto view = storage_.view(storage_.window());
     core_.process(view, robot, time_s);
     core_.forget_closed_frontiers([this](map::CellIndex c) { return storage_.is_known(c); });

@@ -1,8 +1,10 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <ctime>
 #include <vector>
 
 namespace burrow::explore {
@@ -41,7 +43,25 @@ class Stats {
   double max_ = 0.0;
 };
 
-// Wall time of every step of the exploration loop, milliseconds, one sample per run of the step.
+// Which clock the step timings read. Wall time is what a robot waits for; the thread's CPU time
+// leaves out the time the thread was not running (preempted on a shared machine), so it measures
+// the work of a step on one core whatever else the machine does: benchmarks use it.
+enum class TimingClock { kWall, kThreadCpu };
+
+// A time stamp in milliseconds on `clock` (differences only: the origin is unspecified).
+inline double timing_stamp_ms(TimingClock clock) {
+  if (clock == TimingClock::kThreadCpu) {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+  }
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// Time of every step of the exploration loop (wall time unless ExplorerConfig::timing_clock
+// says otherwise), milliseconds, one sample per run of the step.
 // The per-cloud steps (window update, insert, the terrain processes, memory) get one sample per
 // cloud; planning one per decision that chose a goal or ended the mission.
 struct StepTimings {
