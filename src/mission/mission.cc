@@ -1,7 +1,5 @@
 #include "mission/mission.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,54 +7,17 @@
 #include <stdexcept>
 
 #include "explore/explorer.h"
-#include "explore/replay.h"
 #include "io/atomic_file.h"
 #include "io/map_file.h"
 #include "map/checksum.h"
+#include "mission/mission_loop.h"
 #include "mission/outputs.h"
-#include "sim/builtin_worlds.h"
-#include "sim/ground_truth.h"
-#include "sim/localization.h"
-#include "sim/robot_motion.h"
+#include "mission/simulation.h"
 #include "sim/robot_profile.h"
 #include "sim/sim_sensors.h"
 
 namespace burrow::mission {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-// The robot's motion asks the ground truth what the floor is like.
-class GroundTruthOracle final : public sim::TerrainOracle {
- public:
-  explicit GroundTruthOracle(const sim::GroundTruth& gt) : gt_(&gt) {}
-  map::MapGeometry geometry() const override { return gt_->geometry(); }
-  std::optional<float> floor_height(map::CellIndex c) const override {
-    return gt_->floor_height(c);
-  }
-  bool is_traversable(map::CellIndex c) const override { return gt_->is_traversable(c); }
-
- private:
-  const sim::GroundTruth* gt_;
-};
-
-sim::World make_world(const MissionConfig& c) {
-  if (sim::is_builtin_world(c.world)) return sim::make_builtin_world(c.world, c.seed);
-  if (!std::filesystem::exists(c.world)) {
-    std::string names;
-    for (const auto& n : sim::builtin_world_names()) names += (names.empty() ? "" : ", ") + n;
-    throw std::invalid_argument("world '" + c.world + "' is neither a built-in world (" + names +
-                                ") nor a file");
-  }
-  sim::MeshLoadOptions options;
-  options.up = c.up;
-  try {
-    return sim::load_world_file(c.world, options, c.start);
-  } catch (const std::runtime_error& e) {
-    // A mesh that cannot be read is the user's file, not a fault of the mission: exit code 2.
-    throw std::invalid_argument(e.what());
-  }
-}
 
 double window_half_extent(const sim::RobotProfile& p) {
   // The window covers what the sensor sees plus a margin (capped: a 30 m lidar's full range
@@ -110,14 +71,6 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
 }
 
 namespace {
-
-// Resident set size of this process (Linux /proc/self/statm), or 0 where there is none.
-std::size_t resident_bytes() {
-  std::ifstream statm("/proc/self/statm");
-  std::size_t pages_total = 0, pages_resident = 0;
-  if (!(statm >> pages_total >> pages_resident)) return 0;
-  return pages_resident * static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
-}
 
 // What an autosave's resume.json holds besides the map.
 struct ResumeState {
@@ -186,6 +139,8 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
   return r;
 }
 
+}  // namespace
+
 void validate(const MissionConfig& c) {
   if (!(c.max_sim_time_s > 0.0) || !std::isfinite(c.max_sim_time_s)) {
     throw std::invalid_argument("max sim time must be a positive number of seconds");
@@ -210,18 +165,193 @@ void validate(const MissionConfig& c) {
   }
 }
 
-// The robot's profile with the config's sensor when it sets one.
-sim::RobotProfile mission_profile(const MissionConfig& config) {
-  sim::RobotProfile p = sim::robot_profile(config.robot);
-  if (config.sensor) p.sensor = *config.sensor;
-  return p;
-}
-
-}  // namespace
-
 explore::ExplorerConfig explorer_config(const MissionConfig& config) {
   return explorer_config(config, mission_profile(config));
 }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A resumed mission's map: validated completely (identity, size, checksum, every tile) before
+// the storage is touched; then it must be the map resume.json describes.
+template <map::ElevationStorage S>
+void load_resumed_map(const ResumeState& resume, const std::filesystem::path& resume_file,
+                      S& storage) {
+  try {
+    io::load_map_into(resume.map_file, storage);
+  } catch (const io::FormatError& e) {
+    throw std::invalid_argument("cannot resume: " + std::string(e.what()));
+  }
+  if (map::content_checksum(storage) != resume.map_checksum ||
+      storage.known_cells() != resume.known_cells) {
+    throw std::invalid_argument("cannot resume: '" + resume.map_file.string() +
+                                "' is not the map '" + resume_file.string() +
+                                "' describes (checksum " + hex64(map::content_checksum(storage)) +
+                                ", expected " + hex64(resume.map_checksum) + ")");
+  }
+}
+
+// The map to out_dir/map.burrow and what a resume needs to out_dir/resume.json, both atomically.
+template <class Explorer>
+void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
+              const MissionLoop<Explorer>& loop, const Explorer& explorer) {
+  const MissionConfig& config = sim.config();
+  const auto& map_now = explorer.map();
+  io::save_map(out_dir / "map.burrow", map_now);
+  const auto& s = sim.motion().state();
+  const nlohmann::json j = {{"version", kResumeVersion},
+                            {"mission",
+                             {{"world", config.world},
+                              {"robot", config.robot},
+                              {"storage", std::string(map::storage_name(config.storage))},
+                              {"seed", config.seed},
+                              {"resolution", config.resolution},
+                              {"perfect_localization", config.perfect_localization},
+                              {"max_sim_time_s", config.max_sim_time_s},
+                              {"control_period_s", config.control_period_s}}},
+                            {"state",
+                             {{"sim_time_s", loop.t()},
+                              {"scans", loop.scans()},
+                              {"next_scan_s", loop.next_scan_s()},
+                              {"next_coverage_s", loop.next_coverage_s()},
+                              {"robot", {s.x, s.y, s.yaw}},
+                              {"distance_m", loop.distance_m()},
+                              {"localization", sim.localization().save_state()}}},
+                            {"map",
+                             {{"file", "map.burrow"},
+                              {"known_cells", map_now.known_cells()},
+                              {"checksum", hex64(map::content_checksum(map_now))}}}};
+  const std::string text = j.dump(2) + "\n";
+  io::write_file_atomically(out_dir / "resume.json", text.data(), text.size(), "autosave");
+}
+
+// What a mission's loop ends with, besides the loop's own state.
+struct MissionEnd {
+  std::string termination = "time_limit";
+  std::int64_t blocked_reports = 0;
+  std::int64_t autosaves = 0;
+};
+
+// The explorer steers until it finds no goal, the robot is stuck, or time is up.
+template <class Explorer>
+MissionEnd drive_mission(Simulation& sim, Explorer& explorer, MissionLoop<Explorer>& loop,
+                         const std::filesystem::path& out_dir, MissionResult& result,
+                         const ProgressCallback& progress, const ScanCallback& on_scan) {
+  const MissionConfig& config = sim.config();
+  const sim::RobotMotion& motion = sim.motion();
+  MissionEnd end;
+  auto last_autosave = Clock::now();
+  double next_blocked_report = config.report_blocked_after_s;
+  while (loop.t() < config.max_sim_time_s) {
+    if (loop.scan_if_due(on_scan)) {
+      if (explorer.finished()) {
+        end.termination = "no_reachable_goal";
+        break;
+      }
+      if (config.autosave_period_s > 0.0 &&
+          std::chrono::duration<double>(Clock::now() - last_autosave).count() >=
+              config.autosave_period_s) {
+        autosave(out_dir, sim, loop, explorer);
+        ++end.autosaves;
+        last_autosave = Clock::now();
+      }
+    }
+    if (loop.sample_if_due() && progress) progress(loop.progress());
+    const control::Twist cmd = explorer.command(loop.estimate_planar());
+    loop.move(cmd);
+    // Blocked while commanded: the explorer marks the spot ahead and replans (the pose it
+    // judges is the one it commanded from, before the localization follows this step).
+    if (motion.blocked_time_s() == 0.0) {
+      next_blocked_report = config.report_blocked_after_s;
+    } else if (motion.blocked_time_s() >= next_blocked_report) {
+      explorer.report_blocked(loop.estimate_planar(), cmd.linear >= 0.0);
+      ++end.blocked_reports;
+      next_blocked_report += config.report_blocked_after_s;
+    }
+    loop.end_tick();
+    const auto& s = motion.state();
+    const control::Pose2 est = loop.estimate_planar();
+    result.trajectory.push_back({loop.t(), s.x, s.y, s.z, s.yaw, loop.estimate().translation().x(),
+                                 loop.estimate().translation().y(), est.yaw});
+    if (motion.blocked_time_s() > config.stuck_after_s) {
+      end.termination = "stuck";
+      break;
+    }
+  }
+  loop.sample();
+  if (progress) progress(loop.progress());
+  return end;
+}
+
+// map.npy, map_variance.npy, map.png, map.burrow, trajectory.csv, report.json, report.html.
+template <class Explorer>
+void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
+                           const MissionLoop<Explorer>& loop, const MissionEnd& end,
+                           const std::optional<ResumeState>& resume, Clock::time_point wall_start,
+                           const std::filesystem::path& out_dir, MissionResult& result) {
+  const MissionConfig& config = sim.config();
+  const auto& storage = explorer.map();
+  MapPictureOverlay overlay;
+  overlay.trajectory.reserve(result.trajectory.size());
+  for (const auto& s : result.trajectory) overlay.trajectory.push_back({s.est_x, s.est_y});
+  for (const auto& f : explorer.memory().frontiers()) overlay.frontiers.push_back(f.position);
+  for (const auto& g : explorer.goals()) overlay.goals.push_back(g.goal);
+  write_map_outputs(storage, out_dir, overlay);
+  {
+    std::ofstream csv(out_dir / "trajectory.csv");
+    csv << "t,x,y,z,yaw,est_x,est_y,est_yaw\n";
+    for (const auto& s : result.trajectory) {
+      csv << s.t << ',' << s.x << ',' << s.y << ',' << s.z << ',' << s.yaw << ',' << s.est_x << ','
+          << s.est_y << ',' << s.est_yaw << '\n';
+    }
+    if (!csv) throw std::runtime_error("cannot write " + (out_dir / "trajectory.csv").string());
+  }
+
+  const double r = config.resolution;
+  const double cell_area = r * r;
+  nlohmann::json& rep = result.report;
+  rep["world"] = sim.world().name();
+  rep["robot"] = sim.profile().name;
+  rep["storage"] = std::string(map::storage_name(config.storage));
+  rep["seed"] = config.seed;
+  rep["sim_time_s"] = loop.t();
+  rep["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  rep["distance_m"] = loop.distance_m();
+  rep["explored_area_m2"] = static_cast<double>(loop.explored_cells()) * cell_area;
+  rep["reachable_area_m2"] = sim.truth().reachable_area_m2();
+  rep["coverage"] = loop.coverage();
+  rep["termination"] = end.termination;
+  rep["perfect_localization"] = config.perfect_localization;
+  rep["scans"] = loop.scans();
+  rep["decisions"] = explorer.decision_count();
+  rep["blocked_steps"] = loop.blocked_steps();
+  rep["blocked_reports"] = end.blocked_reports;
+  rep["map"] = map_summary_json(storage);
+  rep["steps"] = step_timings_json(explorer.timings());
+  rep["local_budget_hits"] = explorer.local_budget_hits();
+  rep["remembered_frontiers"] = explorer.memory().frontiers().size();
+  nlohmann::json coverage_curve = nlohmann::json::array();
+  for (const auto& [t, c] : loop.coverage_curve()) coverage_curve.push_back({t, c});
+  rep["coverage_curve"] = coverage_curve;
+  rep["autosaves"] = end.autosaves;
+  // The soak series: memory against known area, and the per-scan latency of each window
+  // (integrate + decide, wall ms), so growth and slow-down over a long mission show.
+  rep["series_fields"] = {"sim_time_s",     "known_cells",           "map_memory_bytes",
+                          "resident_bytes", "step_ms_p99_of_window", "distance_m"};
+  nlohmann::json series = nlohmann::json::array();
+  for (const SeriesRow& row : loop.series()) {
+    series.push_back({row.sim_time_s, row.known_cells, row.map_bytes, row.resident_bytes,
+                      row.step_ms_p99, row.distance_m});
+  }
+  rep["series"] = series;
+  if (resume) rep["resumed_from_sim_time_s"] = resume->t;
+  const sensor::PoseGuardStats& guard = explorer.pose_guard().stats();
+  rep["poses_rejected"] = guard.rejected();
+  write_report(out_dir, rep);
+}
+
+}  // namespace
 
 MissionResult run_mission(const MissionConfig& requested, const std::filesystem::path& out_dir,
                           const ProgressCallback& progress, const ScanCallback& on_scan) {
@@ -230,259 +360,37 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
   if (config.resume_from) resume = read_resume(*config.resume_from, config);
   validate(config);
   const auto wall_start = Clock::now();
-  const sim::RobotProfile profile = mission_profile(config);
-  const sim::World world = make_world(config);
-
-  sim::GroundTruthConfig gtc;
-  gtc.resolution = config.resolution;
-  gtc.g_max = config.g_max.value_or(profile.g_max_m);
-  gtc.robot_radius = config.robot_radius.value_or(profile.radius_m);
-  gtc.max_step = profile.max_step_m;
-  gtc.min_headroom = profile.clearance_m;  // the same ceiling rule as the map's filter
-  gtc.start = config.start;
-  const sim::GroundTruth truth = sim::compute_ground_truth(world, gtc);
-  if (!truth.start_found() || truth.reachable_cells() == 0) {
-    throw std::invalid_argument("world '" + world.name() +
-                                "': the start pose is not on traversable floor for this robot");
-  }
-  const GroundTruthOracle oracle(truth);
-  const sim::StartPose start = config.start.value_or(world.start());
-  sim::RobotMotion motion(profile, oracle, resume ? resume->x : start.x,
-                          resume ? resume->y : start.y, resume ? resume->yaw : start.yaw);
-  sim::DriftingLocalization localization(profile.drift, config.seed ^ 0x10ca112a7e0ULL,
-                                         config.perfect_localization);
+  std::optional<control::Pose2> place;
+  if (resume) place = control::Pose2{resume->x, resume->y, resume->yaw};
+  Simulation sim(config, place);
   if (resume) {
     try {
-      localization.restore_state(resume->localization);
+      sim.localization().restore_state(resume->localization);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("cannot resume from '" + config.resume_from->string() +
                                   "': " + e.what());
     }
   }
-  const sim::Scanner scanner(profile.sensor);
-  const explore::ExplorerConfig ecfg = explorer_config(config, profile);
+  const explore::ExplorerConfig& ecfg = sim.explorer_config();
 
   MissionResult result;
   std::filesystem::create_directories(out_dir);
-
-  map::with_storage(
-      config.storage, map::MapGeometry(ecfg.terrain.resolution), ecfg.window,
-      [&](auto& fresh_storage) {
-        if (resume) {
-          // The map is validated completely (identity, size, checksum, every tile) before the
-          // storage is touched; then it must be the map resume.json describes.
-          try {
-            io::load_map_into(resume->map_file, fresh_storage);
-          } catch (const io::FormatError& e) {
-            throw std::invalid_argument("cannot resume: " + std::string(e.what()));
-          }
-          if (map::content_checksum(fresh_storage) != resume->map_checksum ||
-              fresh_storage.known_cells() != resume->known_cells) {
-            throw std::invalid_argument("cannot resume: '" + resume->map_file.string() +
-                                        "' is not the map '" + config.resume_from->string() +
-                                        "' describes (checksum " +
-                                        hex64(map::content_checksum(fresh_storage)) +
-                                        ", expected " + hex64(resume->map_checksum) + ")");
-          }
-        }
-        using S = std::remove_cvref_t<decltype(fresh_storage)>;
-        explore::Explorer<S> explorer(ecfg, std::move(fresh_storage));
-        const double scan_period = 1.0 / scanner.rate_hz();
-        const double dt = config.control_period_s;
-        double t = resume ? resume->t : 0.0;
-        double next_scan = resume ? resume->next_scan : 0.0;
-        double next_coverage = resume ? resume->next_coverage : 0.0;
-        std::int64_t scans = resume ? resume->scans : 0;
-        const double distance_before = resume ? resume->distance_m : 0.0;
-        auto distance = [&] { return distance_before + motion.distance_travelled(); };
-        std::int64_t autosaves = 0;
-        auto last_autosave = Clock::now();
-        auto autosave = [&] {
-          const auto& map_now = explorer.map();
-          io::save_map(out_dir / "map.burrow", map_now);
-          const auto& s = motion.state();
-          const nlohmann::json j = {{"version", kResumeVersion},
-                                    {"mission",
-                                     {{"world", config.world},
-                                      {"robot", config.robot},
-                                      {"storage", std::string(map::storage_name(config.storage))},
-                                      {"seed", config.seed},
-                                      {"resolution", config.resolution},
-                                      {"perfect_localization", config.perfect_localization},
-                                      {"max_sim_time_s", config.max_sim_time_s},
-                                      {"control_period_s", config.control_period_s}}},
-                                    {"state",
-                                     {{"sim_time_s", t},
-                                      {"scans", scans},
-                                      {"next_scan_s", next_scan},
-                                      {"next_coverage_s", next_coverage},
-                                      {"robot", {s.x, s.y, s.yaw}},
-                                      {"distance_m", distance()},
-                                      {"localization", localization.save_state()}}},
-                                    {"map",
-                                     {{"file", "map.burrow"},
-                                      {"known_cells", map_now.known_cells()},
-                                      {"checksum", hex64(map::content_checksum(map_now))}}}};
-          const std::string text = j.dump(2) + "\n";
-          io::write_file_atomically(out_dir / "resume.json", text.data(), text.size(), "autosave");
-          ++autosaves;
-          last_autosave = Clock::now();
-        };
-        std::string termination = "time_limit";
-        nlohmann::json coverage_curve = nlohmann::json::array();
-        double coverage = 0.0;
-        std::int64_t explored_cells = 0;
-        std::int64_t blocked_events = 0;
-        std::int64_t blocked_reports = 0;
-        double next_blocked_report = config.report_blocked_after_s;
-
-        nlohmann::json series = nlohmann::json::array();
-        std::vector<double> window_step_ms;
-        auto measure_coverage = [&] {
-          explored_cells = 0;
-          truth.for_each_reachable([&](map::CellIndex c) {
-            if (explorer.map().is_known(c)) ++explored_cells;
-          });
-          coverage =
-              static_cast<double>(explored_cells) / static_cast<double>(truth.reachable_cells());
-          coverage_curve.push_back({t, coverage});
-          // The soak series: memory against known area, and the per-scan latency of the last
-          // window (integrate + decide, wall ms), so growth and slow-down over a long mission
-          // show.
-          double p99 = 0.0;
-          if (!window_step_ms.empty()) {
-            const auto k = static_cast<std::size_t>(
-                               std::ceil(0.99 * static_cast<double>(window_step_ms.size()))) -
-                           1;
-            std::nth_element(window_step_ms.begin(),
-                             window_step_ms.begin() + static_cast<std::ptrdiff_t>(k),
-                             window_step_ms.end());
-            p99 = window_step_ms[k];
-            window_step_ms.clear();
-          }
-          series.push_back({t, explorer.map().known_cells(), explorer.map().memory().bytes,
-                            resident_bytes(), p99, distance()});
-        };
-        auto report_progress = [&] {
-          if (progress) {
-            progress({t, config.max_sim_time_s, coverage, distance(), explorer.decision_count(),
-                      explorer.map().known_cells()});
-          }
-        };
-
-        // A resumed localization continues from its saved estimate (the robot stands where it
-        // stood), without a drift increment.
-        sensor::Pose estimate =
-            resume ? localization.estimate() : localization.update(motion.body_pose());
-        while (t < config.max_sim_time_s) {
-          if (t + 1e-9 >= next_scan) {
-            const sensor::Pose true_sensor = motion.sensor_pose();
-            const sensor::Pose est_sensor = estimate * sim::sensor_mount(profile);
-            const auto cloud = scanner.scan(
-                world, true_sensor,
-                config.seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(scans));
-            if (on_scan) {
-              on_scan({t, scans, &cloud, est_sensor, true_sensor, estimate,
-                       sim::sensor_mount(profile)});
-            }
-            const auto step_start = Clock::now();
-            explorer.integrate(cloud, est_sensor, explore::planar_pose(estimate), t);
-            explorer.decide(explore::planar_pose(estimate), t);
-            window_step_ms.push_back(
-                std::chrono::duration<double, std::milli>(Clock::now() - step_start).count());
-            ++scans;
-            next_scan += scan_period;
-            if (explorer.finished()) {
-              termination = "no_reachable_goal";
-              break;
-            }
-            if (config.autosave_period_s > 0.0 &&
-                std::chrono::duration<double>(Clock::now() - last_autosave).count() >=
-                    config.autosave_period_s) {
-              autosave();
-            }
-          }
-          if (t + 1e-9 >= next_coverage) {
-            measure_coverage();
-            report_progress();
-            next_coverage += config.coverage_period_s;
-          }
-          const control::Twist cmd = explorer.command(explore::planar_pose(estimate));
-          const sim::StepResult step = motion.step(cmd.linear, cmd.angular, dt);
-          if (step.blocked) ++blocked_events;
-          if (motion.blocked_time_s() == 0.0) {
-            next_blocked_report = config.report_blocked_after_s;
-          } else if (motion.blocked_time_s() >= next_blocked_report) {
-            explorer.report_blocked(explore::planar_pose(estimate), cmd.linear >= 0.0);
-            ++blocked_reports;
-            next_blocked_report += config.report_blocked_after_s;
-          }
-          estimate = localization.update(motion.body_pose());
-          t += dt;
-          const auto& s = motion.state();
-          result.trajectory.push_back({t, s.x, s.y, s.z, s.yaw, estimate.translation().x(),
-                                       estimate.translation().y(),
-                                       explore::planar_pose(estimate).yaw});
-          if (motion.blocked_time_s() > config.stuck_after_s) {
-            termination = "stuck";
-            break;
-          }
-        }
-        measure_coverage();
-        report_progress();
-
-        // Outputs.
-        const auto& storage = explorer.map();
-        MapPictureOverlay overlay;
-        overlay.trajectory.reserve(result.trajectory.size());
-        for (const auto& s : result.trajectory) overlay.trajectory.push_back({s.est_x, s.est_y});
-        for (const auto& f : explorer.memory().frontiers()) overlay.frontiers.push_back(f.position);
-        for (const auto& g : explorer.goals()) overlay.goals.push_back(g.goal);
-        write_map_outputs(storage, out_dir, overlay);
-        {
-          std::ofstream csv(out_dir / "trajectory.csv");
-          csv << "t,x,y,z,yaw,est_x,est_y,est_yaw\n";
-          for (const auto& s : result.trajectory) {
-            csv << s.t << ',' << s.x << ',' << s.y << ',' << s.z << ',' << s.yaw << ',' << s.est_x
-                << ',' << s.est_y << ',' << s.est_yaw << '\n';
-          }
-          if (!csv)
-            throw std::runtime_error("cannot write " + (out_dir / "trajectory.csv").string());
-        }
-
-        const double r = config.resolution;
-        const double cell_area = r * r;
-        nlohmann::json& rep = result.report;
-        rep["world"] = world.name();
-        rep["robot"] = profile.name;
-        rep["storage"] = std::string(map::storage_name(config.storage));
-        rep["seed"] = config.seed;
-        rep["sim_time_s"] = t;
-        rep["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
-        rep["distance_m"] = distance();
-        rep["explored_area_m2"] = static_cast<double>(explored_cells) * cell_area;
-        rep["reachable_area_m2"] = truth.reachable_area_m2();
-        rep["coverage"] = coverage;
-        rep["termination"] = termination;
-        rep["perfect_localization"] = config.perfect_localization;
-        rep["scans"] = scans;
-        rep["decisions"] = explorer.decision_count();
-        rep["blocked_steps"] = blocked_events;
-        rep["blocked_reports"] = blocked_reports;
-        rep["map"] = map_summary_json(storage);
-        rep["steps"] = step_timings_json(explorer.timings());
-        rep["local_budget_hits"] = explorer.local_budget_hits();
-        rep["remembered_frontiers"] = explorer.memory().frontiers().size();
-        rep["coverage_curve"] = coverage_curve;
-        rep["autosaves"] = autosaves;
-        rep["series_fields"] = {"sim_time_s",     "known_cells",           "map_memory_bytes",
-                                "resident_bytes", "step_ms_p99_of_window", "distance_m"};
-        rep["series"] = series;
-        if (resume) rep["resumed_from_sim_time_s"] = resume->t;
-        const sensor::PoseGuardStats& guard = explorer.pose_guard().stats();
-        rep["poses_rejected"] = guard.rejected();
-        write_report(out_dir, rep);
-      });
+  map::with_storage(config.storage, map::MapGeometry(ecfg.terrain.resolution), ecfg.window,
+                    [&](auto& fresh_storage) {
+                      if (resume) load_resumed_map(*resume, *config.resume_from, fresh_storage);
+                      using S = std::remove_cvref_t<decltype(fresh_storage)>;
+                      explore::Explorer<S> explorer(ecfg, std::move(fresh_storage));
+                      LoopStart start;
+                      if (resume) {
+                        start = {resume->t,     resume->next_scan,  resume->next_coverage,
+                                 resume->scans, resume->distance_m, true};
+                      }
+                      MissionLoop<explore::Explorer<S>> loop(sim, explorer, start);
+                      const MissionEnd end =
+                          drive_mission(sim, explorer, loop, out_dir, result, progress, on_scan);
+                      write_mission_outputs(sim, explorer, loop, end, resume, wall_start, out_dir,
+                                            result);
+                    });
   return result;
 }
 

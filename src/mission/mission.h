@@ -92,6 +92,10 @@ struct ScanRecord {
 };
 using ScanCallback = std::function<void(const ScanRecord&)>;
 
+// Throws std::invalid_argument naming the value when one is out of range (time limit, control,
+// coverage and blocked periods, g_max, radii, autosave period).
+void validate(const MissionConfig& config);
+
 // The explorer configuration a mission runs with (the robot profile's terrain limits, sensor
 // noise, window and follower), so a replay of a recorded mission maps exactly as the mission did.
 // Throws std::invalid_argument for an unknown robot.

@@ -1,0 +1,73 @@
+#include "mission/simulation.h"
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "sim/builtin_worlds.h"
+#include "sim/mesh_loader.h"
+
+namespace burrow::mission {
+namespace {
+
+sim::World make_world(const MissionConfig& c) {
+  if (sim::is_builtin_world(c.world)) return sim::make_builtin_world(c.world, c.seed);
+  if (!std::filesystem::exists(c.world)) {
+    std::string names;
+    for (const auto& n : sim::builtin_world_names()) names += (names.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("world '" + c.world + "' is neither a built-in world (" + names +
+                                ") nor a file");
+  }
+  sim::MeshLoadOptions options;
+  options.up = c.up;
+  try {
+    return sim::load_world_file(c.world, options, c.start);
+  } catch (const std::runtime_error& e) {
+    // A mesh that cannot be read is the user's file, not a fault of the mission: exit code 2.
+    throw std::invalid_argument(e.what());
+  }
+}
+
+sim::GroundTruth make_truth(const MissionConfig& c, const sim::RobotProfile& profile,
+                            const sim::World& world) {
+  sim::GroundTruthConfig gtc;
+  gtc.resolution = c.resolution;
+  gtc.g_max = c.g_max.value_or(profile.g_max_m);
+  gtc.robot_radius = c.robot_radius.value_or(profile.radius_m);
+  gtc.max_step = profile.max_step_m;
+  gtc.min_headroom = profile.clearance_m;  // the same ceiling rule as the map's filter
+  gtc.start = c.start;
+  sim::GroundTruth truth = sim::compute_ground_truth(world, gtc);
+  if (!truth.start_found() || truth.reachable_cells() == 0) {
+    throw std::invalid_argument("world '" + world.name() +
+                                "': the start pose is not on traversable floor for this robot");
+  }
+  return truth;
+}
+
+control::Pose2 start_place(const MissionConfig& c, const sim::World& world) {
+  const sim::StartPose start = c.start.value_or(world.start());
+  return {start.x, start.y, start.yaw};
+}
+
+}  // namespace
+
+sim::RobotProfile mission_profile(const MissionConfig& config) {
+  sim::RobotProfile p = sim::robot_profile(config.robot);
+  if (config.sensor) p.sensor = *config.sensor;
+  return p;
+}
+
+Simulation::Simulation(const MissionConfig& config, std::optional<control::Pose2> place)
+    : config_(config),
+      profile_(mission_profile(config_)),
+      world_(make_world(config_)),
+      truth_(make_truth(config_, profile_, world_)),
+      oracle_(truth_),
+      place_(place.value_or(start_place(config_, world_))),
+      motion_(profile_, oracle_, place_.x, place_.y, place_.yaw),
+      localization_(profile_.drift, config_.seed ^ 0x10ca112a7e0ULL, config_.perfect_localization),
+      scanner_(profile_.sensor),
+      explorer_(mission::explorer_config(config_, profile_)) {}
+
+}  // namespace burrow::mission
