@@ -1,6 +1,4 @@
 // `burrow explore`: an autonomous exploration mission in simulation (see src/mission/).
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +7,7 @@
 
 #include "commands.h"
 #include "mission/mission.h"
+#include "progress.h"
 #include "sim/builtin_worlds.h"
 #ifdef BURROW_WITH_ROS
 #include "ros/bridge/bag_recorder.h"
@@ -28,39 +27,6 @@ struct ExploreOptions {
   bool local_only = false;
   std::string record;  // rosbag of the sensor stream, when set
   std::string resume;
-};
-
-// A progress bar on a terminal, a line now and then otherwise.
-class ProgressPrinter {
- public:
-  ProgressPrinter() : tty_(::isatty(STDERR_FILENO) != 0), start_(Clock::now()) {}
-  void operator()(const mission::MissionProgress& p) {
-    const double frac = std::clamp(p.sim_time_s / p.max_sim_time_s, 0.0, 1.0);
-    const double wall = std::chrono::duration<double>(Clock::now() - start_).count();
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "sim %7.1f s  coverage %5.1f %%  distance %7.1f m  decisions %5lld  cells %zu",
-                  p.sim_time_s, 100.0 * p.coverage, p.distance_m,
-                  static_cast<long long>(p.decisions), p.known_cells);
-    if (tty_) {
-      const int width = 24;
-      const int filled = static_cast<int>(std::lround(frac * width));
-      std::cerr << "\r[" << std::string(filled, '#') << std::string(width - filled, '-') << "] "
-                << line << std::flush;
-    } else if (wall - last_print_ >= 10.0 || frac >= 1.0) {
-      last_print_ = wall;
-      std::cerr << "explore: " << line << std::endl;
-    }
-  }
-  ~ProgressPrinter() {
-    if (tty_) std::cerr << std::endl;
-  }
-
- private:
-  using Clock = std::chrono::steady_clock;
-  bool tty_;
-  Clock::time_point start_;
-  double last_print_ = -1e9;
 };
 
 void run_explore(ExploreOptions& o) {
@@ -95,9 +61,19 @@ void run_explore(ExploreOptions& o) {
   if (!o.resume.empty()) c.resume_from = o.resume;
   mission::MissionResult result;
   {
-    ProgressPrinter printer;
+    ProgressPrinter printer("explore");
     result = mission::run_mission(
-        c, o.out, [&](const mission::MissionProgress& p) { printer(p); }, on_scan);
+        c, o.out,
+        [&](const mission::MissionProgress& p) {
+          char line[256];
+          std::snprintf(
+              line, sizeof line,
+              "sim %7.1f s  coverage %5.1f %%  distance %7.1f m  decisions %5lld  cells %zu",
+              p.sim_time_s, 100.0 * p.coverage, p.distance_m, static_cast<long long>(p.decisions),
+              p.known_cells);
+          printer(p.sim_time_s / p.max_sim_time_s, line);
+        },
+        on_scan);
   }
 #ifdef BURROW_WITH_ROS
   if (recorder) {

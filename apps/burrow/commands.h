@@ -17,6 +17,7 @@ struct UserError : std::runtime_error {
 void add_bench_command(CLI::App& app);
 void add_bench_paper_command(CLI::App& bench);  // under `bench`
 void add_explore_command(CLI::App& app);
+void add_soak_command(CLI::App& app);
 void add_costmap_command(CLI::App& app);
 void add_plan_command(CLI::App& app);
 void add_map_command(CLI::App& app);

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "burrow 0.1.0");
   burrow::cli::add_bench_command(app);
   burrow::cli::add_explore_command(app);
+  burrow::cli::add_soak_command(app);
   burrow::cli::add_costmap_command(app);
   burrow::cli::add_plan_command(app);
   burrow::cli::add_map_command(app);
