@@ -42,6 +42,10 @@ TEST(UsageErrors, UnknownOptionsMissingValuesAndBadNumbersInEverySubcommand) {
   const std::string costmap = "costmap --resolution 0.1 --elevation " + e + " --out " + out;
   const std::string plan = "plan --resolution 0.1 --elevation " + e + " --from 1,1 --to 2,2";
   const std::string explore = "explore --max-sim-time 5 --out " + out;
+  // Each option once: CLI11 refuses an option given twice, which would hide the case tested.
+  const std::string soak = "soak --out " + out;
+  const std::string soak_demo = soak + " --world demo_tunnel";
+  const std::string soak_short = soak_demo + " --distance-km 0.01";
   expect_usage_errors(
       {
           {"", "subcommand"},
@@ -61,6 +65,17 @@ TEST(UsageErrors, UnknownOptionsMissingValuesAndBadNumbersInEverySubcommand) {
           {explore + " --gmax -0.1", "gmax"},
           {explore + " --robot-radius -2", "robot-radius"},
           {explore + " --robot", "robot"},
+          {soak_short + " --frobnicate", "frobnicate"},
+          {soak_demo + " --distance-km", "distance-km"},
+          {soak_demo + " --distance-km far", "distance-km"},
+          {soak_demo + " --distance-km 0", "distance-km"},
+          {soak_demo + " --distance-km -3", "distance-km"},
+          {soak_demo + " --distance-km nan", "distance-km"},
+          {soak_demo + " --distance-km 5000", "distance-km"},
+          {soak_short + " --max-sim-time 0", "max-sim-time"},
+          {soak_short + " --max-sim-time inf", "max-sim-time"},
+          {soak_short + " --seed -1", "seed"},
+          {soak_short + " --robot cat", "robot"},
           {costmap + " --frobnicate", "frobnicate"},
           {costmap + " --gmax", "gmax"},
           {costmap + " --gmax steep", "gmax"},
@@ -83,6 +98,8 @@ TEST(UsageErrors, UnknownOptionsMissingValuesAndBadNumbersInEverySubcommand) {
   expect_usage_errors(
       {
           {explore + " --world " + (dir / "broken.obj").string(), "broken.obj"},
+          {soak + " --distance-km 0.01 --world " + (dir / "broken.obj").string(), "broken.obj"},
+          {soak + " --distance-km 0.01 --world " + (dir / "missing.obj").string(), "missing.obj"},
           {"costmap --resolution 0.1 --elevation " + (dir / "truncated.npy").string() + " --out " +
                out,
            "truncated.npy"},
@@ -97,6 +114,7 @@ TEST(UsageErrors, UnknownOptionsMissingValuesAndBadNumbersInEverySubcommand) {
           {"bench access --quick --size-m -5", "size"},
           {"bench access --quick --storages grid,octree", "octree"},
           {explore + " --storage octree", "octree"},
+          {soak_short + " --storage octree", "octree"},
           {explore + " --start 1", "start"},
           {"costmap --resolution -1 --elevation " + e + " --out " + out, "resolution"},
           {costmap + " --gmax -1", "g_max"},
@@ -104,6 +122,7 @@ TEST(UsageErrors, UnknownOptionsMissingValuesAndBadNumbersInEverySubcommand) {
       },
       false);
   EXPECT_FALSE(fs::exists(dir / "out" / "report.json"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "soak.json"));
 }
 
 }  // namespace
