@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "commands.h"
@@ -50,24 +51,53 @@ void run_soak(SoakOptions& o) {
       std::to_string(t["map"]["known_cells"].get<std::size_t>()).c_str(),
       static_cast<double>(t["map"]["memory_bytes"].get<std::size_t>()) / 1e6,
       t["map"]["checksum"].get<std::string>().c_str(), o.out.c_str());
-  // The run at the start and at the end of every tenth of the distance; the latency is that of
-  // the tenth's scans.
-  std::printf("soak: %10s %9s %12s %8s %8s %8s %9s %9s\n", "distance_m", "sim_s", "known_cells",
-              "map_MB", "B/cell", "RSS_MiB", "p99_ms", "cpu_p99");
+  // The run at the start and at the end of every tenth of the distance (see tenths_fields);
+  // the latency is that of the tenth's scans.
+  const auto& rep = result.report;
+  auto at = [&](const nlohmann::json& row, const char* fields, const char* name) {
+    const auto& f = rep[fields];
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      if (f[k] == name) return row[k];
+    }
+    throw std::logic_error(std::string("soak.json has no field ") + name);
+  };
   constexpr double kMiB = 1024.0 * 1024.0;
-  const auto& first = result.report["series"].front();  // see series_fields
-  std::printf("soak: %10.1f %9.1f %12zu %8.2f %8.2f %8.1f %9s %9s\n", first[1].get<double>(),
-              first[0].get<double>(), first[2].get<std::size_t>(),
-              static_cast<double>(first[3].get<std::size_t>()) / 1e6, first[4].get<double>(),
-              static_cast<double>(first[5].get<std::size_t>()) / kMiB, "-", "-");
-  for (const auto& b : result.report["tenths"]) {  // see tenths_fields
-    const auto known = b[5].get<std::size_t>();
-    const auto bytes = b[6].get<std::size_t>();
-    std::printf("soak: %10.1f %9.1f %12zu %8.2f %8.2f %8.1f %9.1f %9.1f\n", b[3].get<double>(),
-                b[4].get<double>(), known, static_cast<double>(bytes) / 1e6,
-                known ? static_cast<double>(bytes) / static_cast<double>(known) : 0.0,
-                static_cast<double>(b[7].get<std::size_t>()) / kMiB, b[10].get<double>(),
-                b[13].get<double>());
+  std::printf("soak: %10s %9s %12s %8s %8s %8s %9s %9s %8s\n", "distance_m", "sim_s", "known_cells",
+              "map_MB", "B/cell", "RSS_MiB", "p99_ms", "cpu_p99", "nodes");
+  const auto& first = rep["series"].front();
+  std::printf("soak: %10.1f %9.1f %12zu %8.2f %8.2f %8.1f %9s %9s %8zu\n",
+              at(first, "series_fields", "distance_m").get<double>(),
+              at(first, "series_fields", "sim_time_s").get<double>(),
+              at(first, "series_fields", "known_cells").get<std::size_t>(),
+              at(first, "series_fields", "map_bytes").get<double>() / 1e6,
+              at(first, "series_fields", "bytes_per_known_cell").get<double>(),
+              at(first, "series_fields", "resident_bytes").get<double>() / kMiB, "-", "-",
+              at(first, "series_fields", "route_nodes").get<std::size_t>());
+  for (const auto& b : rep["tenths"]) {
+    const auto known = at(b, "tenths_fields", "known_cells").get<std::size_t>();
+    const auto bytes = at(b, "tenths_fields", "map_bytes").get<double>();
+    std::printf("soak: %10.1f %9.1f %12zu %8.2f %8.2f %8.1f %9.1f %9.1f %8zu\n",
+                at(b, "tenths_fields", "to_m").get<double>(),
+                at(b, "tenths_fields", "to_s").get<double>(), known, bytes / 1e6,
+                known ? bytes / static_cast<double>(known) : 0.0,
+                at(b, "tenths_fields", "resident_bytes").get<double>() / kMiB,
+                at(b, "tenths_fields", "step_ms_p99").get<double>(),
+                at(b, "tenths_fields", "cpu_ms_p99").get<double>(),
+                at(b, "tenths_fields", "route_nodes").get<std::size_t>());
+  }
+  // Where each tenth's scan time went (mean wall ms; planning per decision, the rest per scan).
+  std::printf("soak: %6s %8s %8s %8s %8s %8s %8s %8s %10s\n", "tenth", "scan", "window", "insert",
+              "terrain", "memory", "other", "planning", "plan_p99");
+  for (const auto& tenth : rep["tenth_steps"]) {
+    const auto& st = tenth["steps"];
+    auto mean = [&](const char* name) { return st[name]["mean_ms"].get<double>(); };
+    const double terrain = mean("traversability") + mean("growing") + mean("cost_map") +
+                           mean("frontiers") + mean("clustering");
+    std::printf("soak: %6d %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.1f %10.1f\n",
+                tenth["tenth"].get<int>(), tenth["scan_mean_ms"].get<double>(),
+                mean("window_update"), mean("insert"), terrain, mean("memory"),
+                tenth["other_ms_per_scan"].get<double>(), mean("planning"),
+                st["planning"]["p99_ms"].get<double>());
   }
   for (const std::string& line : result.verdict) std::printf("soak: %s\n", line.c_str());
 }

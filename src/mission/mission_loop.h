@@ -77,6 +77,9 @@ struct SeriesRow {
   double step_ms_p99 = 0.0;
   double step_ms_max = 0.0;
   double cpu_ms_p99 = 0.0;
+  // The explorer's global memory, which grows with what the robot has driven and seen.
+  std::size_t route_nodes = 0;
+  std::size_t remembered_frontiers = 0;
 };
 
 // Where a loop starts: a fresh mission, or the state an autosave recorded.
@@ -158,6 +161,8 @@ class MissionLoop {
     row.resident_bytes = resident_bytes();
     row.coverage = coverage_;
     row.window_scans = window_wall_ms_.size();
+    row.route_nodes = explorer_->route_graph().nodes().size();
+    row.remembered_frontiers = explorer_->memory().frontiers().size();
     if (!window_wall_ms_.empty()) {
       std::sort(window_wall_ms_.begin(), window_wall_ms_.end());
       std::sort(window_cpu_ms_.begin(), window_cpu_ms_.end());

@@ -1,6 +1,7 @@
 #include "mission/soak.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -22,13 +23,31 @@ constexpr double kMiB = 1024.0 * 1024.0;
 constexpr int kBlocks = 10;  // the latency is summarised per tenth of the target distance
 
 // The state of the run at the end of a tenth.
+constexpr std::size_t kSteps = 9;  // explore::StepTimings' steps
+
 struct Snapshot {
   double t = 0.0;
   double distance_m = 0.0;
   std::size_t known_cells = 0;
   std::size_t map_bytes = 0;
   std::size_t resident_bytes = 0;
+  std::size_t route_nodes = 0;
+  std::size_t remembered_frontiers = 0;
+  // How many samples each of the explorer's step timings held (explore::StepTimings::for_each
+  // order): the tenth's own samples are those since the previous tenth's end.
+  std::array<std::size_t, kSteps> step_samples{};
 };
+
+template <class Explorer>
+std::array<std::size_t, kSteps> step_sample_counts(const Explorer& explorer) {
+  std::array<std::size_t, kSteps> counts{};
+  std::size_t k = 0;
+  explorer.timings().for_each([&](const char*, const explore::Stats& s) {
+    if (k < kSteps) counts[k] = s.count();
+    ++k;
+  });
+  return counts;
+}
 
 // The scans of one tenth of the target distance: their latency, and the run's state at the end.
 struct Block {
@@ -39,6 +58,7 @@ struct Block {
   std::size_t scans = 0;
   double wall_p50 = 0.0, wall_p99 = 0.0, wall_max = 0.0;
   double cpu_p50 = 0.0, cpu_p99 = 0.0;
+  double wall_mean = 0.0;
 };
 
 // Collects the scans of the current tenth; its samples are dropped when the tenth is closed
@@ -72,6 +92,9 @@ class BlockRecorder {
     open_.wall_p50 = sorted_percentile(wall_, 0.5);
     open_.wall_p99 = sorted_percentile(wall_, 0.99);
     open_.wall_max = wall_.back();
+    double sum = 0.0;
+    for (const double w : wall_) sum += w;
+    open_.wall_mean = sum / static_cast<double>(wall_.size());
     open_.cpu_p50 = sorted_percentile(cpu_, 0.5);
     open_.cpu_p99 = sorted_percentile(cpu_, 0.99);
     blocks_.push_back(open_);
@@ -143,8 +166,14 @@ SoakEnd drive_soak(Simulation& sim, Explorer& explorer, MissionLoop<Explorer>& l
   };
 
   auto snapshot = [&]() -> Snapshot {
-    return {loop.t(), loop.distance_m(), explorer.map().known_cells(),
-            explorer.map().memory().bytes, resident_bytes()};
+    return {loop.t(),
+            loop.distance_m(),
+            explorer.map().known_cells(),
+            explorer.map().memory().bytes,
+            resident_bytes(),
+            explorer.route_graph().nodes().size(),
+            explorer.memory().frontiers().size(),
+            step_sample_counts(explorer)};
   };
 
   double next_blocked_report = config.report_blocked_after_s;
@@ -318,15 +347,15 @@ nlohmann::json bookkeeping_json(const Explorer& explorer) {
           {"route_nodes", explorer.route_graph().nodes().size()}};
 }
 
-const char* const kSeriesFields[] = {"sim_time_s",  "distance_m",           "known_cells",
-                                     "map_bytes",   "bytes_per_known_cell", "resident_bytes",
-                                     "coverage",    "window_scans",         "step_ms_p50",
-                                     "step_ms_p99", "step_ms_max",          "cpu_ms_p99"};
+const char* const kSeriesFields[] = {
+    "sim_time_s",     "distance_m", "known_cells",  "map_bytes",           "bytes_per_known_cell",
+    "resident_bytes", "coverage",   "window_scans", "step_ms_p50",         "step_ms_p99",
+    "step_ms_max",    "cpu_ms_p99", "route_nodes",  "remembered_frontiers"};
 
 nlohmann::json series_row_json(const SeriesRow& r) {
-  return {r.sim_time_s,      r.distance_m,     r.known_cells, r.map_bytes,
-          bytes_per_cell(r), r.resident_bytes, r.coverage,    r.window_scans,
-          r.step_ms_p50,     r.step_ms_p99,    r.step_ms_max, r.cpu_ms_p99};
+  return {r.sim_time_s,     r.distance_m, r.known_cells,  r.map_bytes,           bytes_per_cell(r),
+          r.resident_bytes, r.coverage,   r.window_scans, r.step_ms_p50,         r.step_ms_p99,
+          r.step_ms_max,    r.cpu_ms_p99, r.route_nodes,  r.remembered_frontiers};
 }
 
 void write_csv(const std::filesystem::path& path, const std::vector<SeriesRow>& rows) {
@@ -340,9 +369,48 @@ void write_csv(const std::filesystem::path& path, const std::vector<SeriesRow>& 
     csv << r.sim_time_s << ',' << r.distance_m << ',' << r.known_cells << ',' << r.map_bytes << ','
         << bytes_per_cell(r) << ',' << r.resident_bytes << ',' << r.coverage << ','
         << r.window_scans << ',' << r.step_ms_p50 << ',' << r.step_ms_p99 << ',' << r.step_ms_max
-        << ',' << r.cpu_ms_p99 << '\n';
+        << ',' << r.cpu_ms_p99 << ',' << r.route_nodes << ',' << r.remembered_frontiers << '\n';
   }
   if (!csv) throw std::runtime_error("cannot write " + path.string());
+}
+
+// Where each tenth's time went: the explorer's own step timings (explore::StepTimings, every
+// sample kept) over the samples the tenth added, and what integrate + decide took beyond them
+// (forgetting closed frontiers, the pose guard, the loop's bookkeeping) per scan.
+template <class Explorer>
+nlohmann::json tenth_steps_json(const Explorer& explorer, const std::vector<Block>& blocks) {
+  std::vector<const explore::Stats*> stats;
+  std::vector<std::string> names;
+  explorer.timings().for_each([&](const char* name, const explore::Stats& st) {
+    names.emplace_back(name);
+    stats.push_back(&st);
+  });
+  nlohmann::json out = nlohmann::json::array();
+  std::array<std::size_t, kSteps> from{};
+  for (const Block& b : blocks) {
+    nlohmann::json steps = nlohmann::json::object();
+    double per_scan_sum = 0.0;
+    for (std::size_t k = 0; k < stats.size() && k < kSteps; ++k) {
+      const std::vector<double>& all = stats[k]->samples();
+      const std::size_t to = std::min(b.end.step_samples[k], all.size());
+      std::vector<double> part(all.begin() + static_cast<std::ptrdiff_t>(std::min(from[k], to)),
+                               all.begin() + static_cast<std::ptrdiff_t>(to));
+      double sum = 0.0;
+      for (const double v : part) sum += v;
+      std::sort(part.begin(), part.end());
+      steps[names[k]] = {{"count", part.size()},
+                         {"mean_ms", part.empty() ? 0.0 : sum / static_cast<double>(part.size())},
+                         {"p99_ms", part.empty() ? 0.0 : sorted_percentile(part, 0.99)},
+                         {"max_ms", part.empty() ? 0.0 : part.back()}};
+      per_scan_sum += b.scans ? sum / static_cast<double>(b.scans) : 0.0;
+      from[k] = to;
+    }
+    out.push_back({{"tenth", b.index},
+                   {"scan_mean_ms", b.wall_mean},
+                   {"other_ms_per_scan", b.wall_mean - per_scan_sum},
+                   {"steps", steps}});
+  }
+  return out;
 }
 
 }  // namespace
@@ -427,17 +495,20 @@ SoakResult run_soak(const SoakConfig& requested, const std::filesystem::path& ou
     rep["verdict_lines"] = result.verdict;
     // Per tenth of the target distance: where it started, the state at its end, and the
     // latency of its scans.
-    rep["tenths_fields"] = {"tenth",      "from_m",      "from_s",      "to_m",
-                            "to_s",       "known_cells", "map_bytes",   "resident_bytes",
-                            "scans",      "step_ms_p50", "step_ms_p99", "step_ms_max",
-                            "cpu_ms_p50", "cpu_ms_p99"};
+    rep["tenths_fields"] = {
+        "tenth",       "from_m",      "from_s",         "to_m",        "to_s",
+        "known_cells", "map_bytes",   "resident_bytes", "route_nodes", "remembered_frontiers",
+        "scans",       "step_ms_p50", "step_ms_p99",    "step_ms_max", "cpu_ms_p50",
+        "cpu_ms_p99"};
     nlohmann::json tenths = nlohmann::json::array();
     for (const Block& b : blocks.blocks()) {
       tenths.push_back({b.index, b.from_m, b.from_s, b.end.distance_m, b.end.t, b.end.known_cells,
-                        b.end.map_bytes, b.end.resident_bytes, b.scans, b.wall_p50, b.wall_p99,
-                        b.wall_max, b.cpu_p50, b.cpu_p99});
+                        b.end.map_bytes, b.end.resident_bytes, b.end.route_nodes,
+                        b.end.remembered_frontiers, b.scans, b.wall_p50, b.wall_p99, b.wall_max,
+                        b.cpu_p50, b.cpu_p99});
     }
     rep["tenths"] = tenths;
+    rep["tenth_steps"] = tenth_steps_json(explorer, blocks.blocks());
     rep["series_fields"] = kSeriesFields;
     nlohmann::json series = nlohmann::json::array();
     for (const SeriesRow& r : rows) series.push_back(series_row_json(r));
