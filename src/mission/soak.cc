@@ -49,6 +49,36 @@ std::array<std::size_t, kSteps> step_sample_counts(const Explorer& explorer) {
   return counts;
 }
 
+// Bytes held by the explorer's records that grow with what the robot has driven and decided
+// rather than with the map: every step time is kept (explore::Stats), a route node is laid
+// every route_node_spacing_m of new ground, frontiers are remembered, every decision is kept.
+// Element storage only (vector capacities), no allocator overhead.
+struct ExplorerRecords {
+  std::size_t step_timings = 0;
+  std::size_t route_graph = 0;
+  std::size_t frontier_memory = 0;
+  std::size_t decisions = 0;
+  std::size_t total() const { return step_timings + route_graph + frontier_memory + decisions; }
+};
+
+template <class Explorer>
+ExplorerRecords explorer_records(const Explorer& explorer) {
+  ExplorerRecords r;
+  explorer.timings().for_each([&](const char*, const explore::Stats& st) {
+    r.step_timings += st.samples().capacity() * sizeof(double);
+  });
+  const auto& nodes = explorer.route_graph().nodes();
+  r.route_graph = nodes.capacity() * sizeof(explore::RouteNode);
+  for (const explore::RouteNode& n : nodes) r.route_graph += n.links.capacity() * sizeof(int);
+  const auto& frontiers = explorer.memory().frontiers();
+  r.frontier_memory = frontiers.capacity() * sizeof(explore::RememberedFrontier);
+  for (const explore::RememberedFrontier& f : frontiers) {
+    r.frontier_memory += f.cells.capacity() * sizeof(map::CellIndex);
+  }
+  r.decisions = explorer.goals().capacity() * sizeof(explore::Decision);
+  return r;
+}
+
 // The scans of one tenth of the target distance: their latency, and the run's state at the end.
 struct Block {
   int index = 0;
@@ -123,6 +153,7 @@ struct SoakEnd {
   std::int64_t abandoned_legs = 0;  // too many replans or too slow: a new target
   double planned_m = 0.0;           // length of every path planned
   std::optional<double> explorer_finished_at_s;
+  std::vector<ExplorerRecords> records;  // one per series row
 };
 
 // The tour steers (in the true frame) until the distance is driven, the robot is stuck, or time
@@ -183,7 +214,10 @@ SoakEnd drive_soak(Simulation& sim, Explorer& explorer, MissionLoop<Explorer>& l
       blocks.add(loop.distance_m(), loop.t(), *latency);
       if (explorer.finished() && !end.explorer_finished_at_s) end.explorer_finished_at_s = loop.t();
     }
-    if (loop.sample_if_due()) report();
+    if (loop.sample_if_due()) {
+      end.records.push_back(explorer_records(explorer));
+      report();
+    }
     if (follower.finished()) {
       start_leg(true);
     } else if (loop.t() >= leg_deadline) {
@@ -213,6 +247,7 @@ SoakEnd drive_soak(Simulation& sim, Explorer& explorer, MissionLoop<Explorer>& l
   if (loop.distance_m() >= target_m) end.termination = "distance";
   blocks.close(snapshot());
   loop.sample();
+  end.records.push_back(explorer_records(explorer));
   report();
   return end;
 }
@@ -229,7 +264,8 @@ std::string format(const char* fmt, auto... args) {
 }
 
 // The verdict: each criterion's figures and whether it holds.
-nlohmann::json judge(const std::vector<SeriesRow>& rows, const std::vector<Block>& blocks,
+nlohmann::json judge(const std::vector<SeriesRow>& rows,
+                     const std::vector<ExplorerRecords>& records, const std::vector<Block>& blocks,
                      const SoakCriteria& c, std::vector<std::string>& lines, bool& flat) {
   nlohmann::json v;
   flat = true;
@@ -283,20 +319,35 @@ nlohmann::json judge(const std::vector<SeriesRow>& rows, const std::vector<Block
   const double map_half = mib(last.map_bytes, half.map_bytes);
   const double unexplained = rss_half - map_half;
   const bool rss_ok = unexplained <= c.unexplained_rss_mib;
+  // What of it the explorer's growing records account for.
+  const ExplorerRecords& rec_half = records[std::min(h, records.size() - 1)];
+  const ExplorerRecords& rec_last = records.back();
+  const double records_half = mib(rec_last.total(), rec_half.total());
   v["resident_memory"] = {
       {"rss_growth_last_half_mib", rss_half},
       {"map_growth_last_half_mib", map_half},
       {"unexplained_last_half_mib", unexplained},
+      {"explorer_records_growth_last_half_mib", records_half},
+      {"step_timings_growth_last_half_mib", mib(rec_last.step_timings, rec_half.step_timings)},
+      {"route_graph_growth_last_half_mib", mib(rec_last.route_graph, rec_half.route_graph)},
+      {"frontier_memory_growth_last_half_mib",
+       mib(rec_last.frontier_memory, rec_half.frontier_memory)},
+      {"rest_last_half_mib", unexplained - records_half},
       {"rss_growth_whole_run_mib", mib(last.resident_bytes, first.resident_bytes)},
       {"map_growth_whole_run_mib", mib(last.map_bytes, first.map_bytes)},
       {"limit_mib", c.unexplained_rss_mib},
       {"ok", rss_ok}};
-  lines.push_back(
-      format("resident memory over the last half: %+.1f MiB, map %+.1f MiB, not explained by the "
-             "map %+.1f MiB (limit %.0f MiB); whole run %+.1f MiB, map %+.1f MiB: %s",
-             rss_half, map_half, unexplained, c.unexplained_rss_mib,
-             mib(last.resident_bytes, first.resident_bytes), mib(last.map_bytes, first.map_bytes),
-             rss_ok ? "ok" : "NOT ok"));
+  lines.push_back(format(
+      "resident memory over the last half: %+.1f MiB, map %+.1f MiB, not explained by the map "
+      "%+.1f MiB (limit %.0f MiB), of which the explorer's records %+.1f MiB (step times %+.1f, "
+      "route graph %+.1f, frontier memory %+.1f), the rest %+.1f MiB; whole run %+.1f MiB, map "
+      "%+.1f MiB: %s",
+      rss_half, map_half, unexplained, c.unexplained_rss_mib, records_half,
+      mib(rec_last.step_timings, rec_half.step_timings),
+      mib(rec_last.route_graph, rec_half.route_graph),
+      mib(rec_last.frontier_memory, rec_half.frontier_memory), unexplained - records_half,
+      mib(last.resident_bytes, first.resident_bytes), mib(last.map_bytes, first.map_bytes),
+      rss_ok ? "ok" : "NOT ok"));
 
   // Latency of the last tenth against the run's typical tenth. The first tenth is no reference:
   // it starts from an empty map with frontiers all round, where decisions price many goals.
@@ -333,43 +384,35 @@ nlohmann::json judge(const std::vector<SeriesRow>& rows, const std::vector<Block
   return v;
 }
 
-// The bytes the explorer's bookkeeping holds that grow with the number of scans rather than with
-// the area: every step time is kept (explore::Stats), and every decision.
-template <class Explorer>
-nlohmann::json bookkeeping_json(const Explorer& explorer) {
-  std::size_t timing = 0;
-  explorer.timings().for_each([&](const char*, const explore::Stats& s) {
-    timing += s.samples().capacity() * sizeof(double);
-  });
-  return {{"step_timing_samples_bytes", timing},
-          {"decisions_bytes", explorer.goals().capacity() * sizeof(explore::Decision)},
-          {"remembered_frontiers", explorer.memory().frontiers().size()},
-          {"route_nodes", explorer.route_graph().nodes().size()}};
-}
-
 const char* const kSeriesFields[] = {
-    "sim_time_s",     "distance_m", "known_cells",  "map_bytes",           "bytes_per_known_cell",
-    "resident_bytes", "coverage",   "window_scans", "step_ms_p50",         "step_ms_p99",
-    "step_ms_max",    "cpu_ms_p99", "route_nodes",  "remembered_frontiers"};
+    "sim_time_s",  "distance_m",           "known_cells",
+    "map_bytes",   "bytes_per_known_cell", "resident_bytes",
+    "coverage",    "window_scans",         "step_ms_p50",
+    "step_ms_p99", "step_ms_max",          "cpu_ms_p99",
+    "route_nodes", "remembered_frontiers", "explorer_records_bytes"};
 
-nlohmann::json series_row_json(const SeriesRow& r) {
-  return {r.sim_time_s,     r.distance_m, r.known_cells,  r.map_bytes,           bytes_per_cell(r),
-          r.resident_bytes, r.coverage,   r.window_scans, r.step_ms_p50,         r.step_ms_p99,
-          r.step_ms_max,    r.cpu_ms_p99, r.route_nodes,  r.remembered_frontiers};
+nlohmann::json series_row_json(const SeriesRow& r, const ExplorerRecords& e) {
+  return {r.sim_time_s,      r.distance_m,           r.known_cells, r.map_bytes,
+          bytes_per_cell(r), r.resident_bytes,       r.coverage,    r.window_scans,
+          r.step_ms_p50,     r.step_ms_p99,          r.step_ms_max, r.cpu_ms_p99,
+          r.route_nodes,     r.remembered_frontiers, e.total()};
 }
 
-void write_csv(const std::filesystem::path& path, const std::vector<SeriesRow>& rows) {
+void write_csv(const std::filesystem::path& path, const std::vector<SeriesRow>& rows,
+               const std::vector<ExplorerRecords>& records) {
   std::ofstream csv(path);
   for (std::size_t k = 0; k < std::size(kSeriesFields); ++k) {
     csv << (k ? "," : "") << kSeriesFields[k];
   }
   csv << '\n';
   csv.precision(10);
-  for (const SeriesRow& r : rows) {
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const SeriesRow& r = rows[k];
     csv << r.sim_time_s << ',' << r.distance_m << ',' << r.known_cells << ',' << r.map_bytes << ','
         << bytes_per_cell(r) << ',' << r.resident_bytes << ',' << r.coverage << ','
         << r.window_scans << ',' << r.step_ms_p50 << ',' << r.step_ms_p99 << ',' << r.step_ms_max
-        << ',' << r.cpu_ms_p99 << ',' << r.route_nodes << ',' << r.remembered_frontiers << '\n';
+        << ',' << r.cpu_ms_p99 << ',' << r.route_nodes << ',' << r.remembered_frontiers << ','
+        << records[k].total() << '\n';
   }
   if (!csv) throw std::runtime_error("cannot write " + path.string());
 }
@@ -484,14 +527,21 @@ SoakResult run_soak(const SoakConfig& requested, const std::filesystem::path& ou
         {"resident_bytes_first", rows.front().resident_bytes},
         {"resident_bytes_last", rows.back().resident_bytes},
         {"poses_rejected", explorer.pose_guard().stats().rejected()},
-        {"explorer_bookkeeping", bookkeeping_json(explorer)}};
+        {"route_nodes", explorer.route_graph().nodes().size()},
+        {"remembered_frontiers", explorer.memory().frontiers().size()},
+        {"explorer_records_bytes",
+         {{"step_timings", end.records.back().step_timings},
+          {"route_graph", end.records.back().route_graph},
+          {"frontier_memory", end.records.back().frontier_memory},
+          {"decisions", end.records.back().decisions}}}};
     totals["explorer_finished_at_s"] =
         end.explorer_finished_at_s ? nlohmann::json(*end.explorer_finished_at_s) : nlohmann::json();
     rep["totals"] = totals;
     rep["criteria"] = {{"bytes_per_cell_rise", requested.criteria.bytes_per_cell_rise},
                        {"unexplained_rss_mib", requested.criteria.unexplained_rss_mib},
                        {"p99_ratio", requested.criteria.p99_ratio}};
-    rep["verdict"] = judge(rows, blocks.blocks(), requested.criteria, result.verdict, result.flat);
+    rep["verdict"] =
+        judge(rows, end.records, blocks.blocks(), requested.criteria, result.verdict, result.flat);
     rep["verdict_lines"] = result.verdict;
     // Per tenth of the target distance: where it started, the state at its end, and the
     // latency of its scans.
@@ -511,9 +561,12 @@ SoakResult run_soak(const SoakConfig& requested, const std::filesystem::path& ou
     rep["tenth_steps"] = tenth_steps_json(explorer, blocks.blocks());
     rep["series_fields"] = kSeriesFields;
     nlohmann::json series = nlohmann::json::array();
-    for (const SeriesRow& r : rows) series.push_back(series_row_json(r));
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      series.push_back(series_row_json(rows[k], end.records[k]));
+    }
     rep["series"] = series;
-    write_csv(out_dir / "soak.csv", rows);  // the series again, for a spreadsheet or a plot
+    write_csv(out_dir / "soak.csv", rows,
+              end.records);  // the series again, for a spreadsheet or a plot
   });
   const std::string text = result.report.dump(1) + "\n";
   {
