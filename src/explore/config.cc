@@ -39,6 +39,7 @@ void validate(const ExplorerConfig& c) {
           "finite and positive");
   require(non_negative(c.start_search_radius_m), "start_search_radius_m", c.start_search_radius_m,
           "finite and >= 0");
+  require(non_negative(c.start_max_slope), "start_max_slope", c.start_max_slope, "finite and >= 0");
   require(c.max_goal_visits >= 1, "max_goal_visits", c.max_goal_visits, ">= 1");
   require(non_negative(c.goal_visit_radius_m), "goal_visit_radius_m", c.goal_visit_radius_m,
           "finite and >= 0");

@@ -51,6 +51,13 @@ struct ExplorerConfig {
   // The robot's own cell may be unknown (under the robot the sensor sees nothing) or inside the
   // grown obstacles; planning then starts from the nearest node cell within this distance.
   double start_search_radius_m = 1.0;
+  // ... but only from a cell whose height lies within g_max plus this slope times its distance
+  // of the robot's base height (when the explorer knows it). Right around the robot a level lidar
+  // sees no floor, only the foot of a wall next to it: those wall cells, seen from a metre away,
+  // form a small plateau half a metre or more above the floor with no known neighbour to show the
+  // step, so they pass as traversable, and planning from them sends the robot into the wall.
+  // 0.35 is a 19 degree grade, above what mine ramps have (the built-in network: up to 8 %).
+  double start_max_slope = 0.35;
   // A frontier the robot reached but could not clear (it stays a frontier, e.g. a cell the
   // sensor cannot see from where the robot stands) would be chosen again and again. After this
   // many completed paths to goals within goal_visit_radius_m of a spot, clusters there are no

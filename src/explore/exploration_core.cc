@@ -72,6 +72,13 @@ void ExplorationCore::after_run(const control::Pose2& robot, double time_s) {
   memory_.update(interior_, clusters_, geometry_, route_.attached(), positions, time_s);
 }
 
+bool ExplorationCore::start_allowed(map::CellIndex c) const {
+  if (start_refused_.empty() || !start_box_.contains(c)) return true;
+  const std::size_t n = static_cast<std::size_t>(start_box_.max.j - start_box_.min.j);
+  return start_refused_[static_cast<std::size_t>(c.i - start_box_.min.i) * n +
+                        static_cast<std::size_t>(c.j - start_box_.min.j)] == 0;
+}
+
 bool ExplorationCore::excluded_as_goal(map::Point2 p) const {
   return visits_.count_near(p) >= config_.max_goal_visits;
 }
@@ -146,7 +153,10 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
 
   const std::optional<map::CellIndex> robot_cell = geometry_.try_index_of(robot.x, robot.y);
   std::optional<map::CellIndex> start;
-  if (robot_cell) start = nearest_planning_node(layers_, *robot_cell, start_radius_cells_);
+  if (robot_cell) {
+    start = nearest_planning_node(layers_, *robot_cell, start_radius_cells_,
+                                  [this](map::CellIndex c) { return start_allowed(c); });
+  }
   d.start = start ? *start : robot_cell.value_or(map::CellIndex{});
 
   unreachable_live_.clear();

@@ -65,9 +65,12 @@ class ExplorationCore {
 
   // One terrain run over `view` (the robot window): traversability, growing, cost map, frontier
   // detection (frontiers only in interior(), see border_frontiers.h) and clustering; then the
-  // global memory is brought up to date with the robot at `robot`.
+  // global memory is brought up to date with the robot at `robot`. `base_height` is the
+  // robot's base (ground contact) height in the map frame when known: the next decide() then
+  // starts planning only from cells whose height is consistent with it (start_max_slope).
   template <map::MapView V>
-  void process(const V& view, const control::Pose2& robot, double time_s);
+  void process(const V& view, const control::Pose2& robot, double time_s,
+               std::optional<double> base_height = std::nullopt);
 
   // Re-checks the remembered frontiers outside the window against the map: one none of whose
   // cells has an unknown 4-neighbour any more (mapped from afar, e.g. by a long-range sensor) is
@@ -136,6 +139,9 @@ class ExplorationCore {
   // are no longer goals.
   const SpotList& goal_visits() const { return visits_; }
   bool excluded_as_goal(map::Point2 p) const;
+  // Whether planning may start from cell c (see ExplorerConfig::start_max_slope): false for a
+  // known cell near the robot of the last process() whose height is too far from its base.
+  bool start_allowed(map::CellIndex c) const;
   const StepTimings& timings() const { return timings_; }
 
  private:
@@ -145,6 +151,8 @@ class ExplorationCore {
   }
 
   void after_run(const control::Pose2& robot, double time_s);
+  template <map::MapView V>
+  void mark_start_cells(const V& view, const control::Pose2& robot, double base_height);
   // Makes the known cells within blocked_mark_radius_m of blocked_marks_ untraversable in the
   // grown layer (the robot centre's free space), before the cost map and frontiers.
   void apply_blocked_marks();
@@ -189,10 +197,46 @@ class ExplorationCore {
   StepTimings timings_;
   std::vector<map::Point2> blocked_marks_;
   bool replan_ = false;  // report_blocked: the next decide() plans whatever else holds
+  // Cells around the robot of the last process() that planning may not start from: 1 in
+  // start_refused_ (row-major over start_box_).
+  map::CellBox start_box_{};
+  std::vector<std::uint8_t> start_refused_;
 };
 
 template <map::MapView V>
-void ExplorationCore::process(const V& view, const control::Pose2& robot, double time_s) {
+void ExplorationCore::mark_start_cells(const V& view, const control::Pose2& robot,
+                                       double base_height) {
+  const std::optional<map::CellIndex> rc = geometry_.try_index_of(robot.x, robot.y);
+  start_refused_.clear();
+  start_box_ = {};
+  if (!rc) return;
+  start_box_ = map::CellBox::around(*rc, start_radius_cells_).intersected(view.box());
+  if (start_box_.empty()) return;
+  const std::int32_t n = start_box_.max.j - start_box_.min.j;
+  start_refused_.assign(
+      static_cast<std::size_t>(start_box_.max.i - start_box_.min.i) * static_cast<std::size_t>(n),
+      0);
+  std::vector<float> h(static_cast<std::size_t>(n));
+  std::vector<std::uint8_t> known(static_cast<std::size_t>(n));
+  const double g = config_.terrain.g_max;
+  const double slope = config_.start_max_slope;
+  std::size_t k = 0;
+  for (std::int32_t i = start_box_.min.i; i < start_box_.max.i; ++i) {
+    view.read_row(i, start_box_.min.j, n, h.data(), known.data());
+    for (std::int32_t t = 0; t < n; ++t, ++k) {
+      if (!known[static_cast<std::size_t>(t)]) continue;
+      const map::Point2 p = geometry_.centre_of(map::CellIndex{i, start_box_.min.j + t});
+      const double d = std::hypot(p.x - robot.x, p.y - robot.y);
+      if (std::abs(double{h[static_cast<std::size_t>(t)]} - base_height) > g + slope * d) {
+        start_refused_[k] = 1;
+      }
+    }
+  }
+}
+
+template <map::MapView V>
+void ExplorationCore::process(const V& view, const control::Pose2& robot, double time_s,
+                              std::optional<double> base_height) {
   const terrain::TerrainConfig& tc = config_.terrain;
   auto t0 = Clock::now();
   terrain::assess_traversability(view, tc, layers_);
@@ -214,6 +258,12 @@ void ExplorationCore::process(const V& view, const control::Pose2& robot, double
   t1 = Clock::now();
   timings_.clustering.add(ms(t0, t1));
   ++runs_;
+  if (base_height) {
+    mark_start_cells(view, robot, *base_height);
+  } else {
+    start_refused_.clear();
+    start_box_ = {};
+  }
   after_run(robot, time_s);
   timings_.memory.add(ms(t1, Clock::now()));
 }

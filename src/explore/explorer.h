@@ -39,7 +39,8 @@ class Explorer {
       : storage_(std::move(storage)),
         builder_(storage_.geometry(), config.noise, config.surface_filter),
         core_(config, storage_.geometry()),
-        guard_(config.pose_guard) {}
+        guard_(config.pose_guard),
+        config_surface_height_m_(config.surface_filter.sensor_height_m) {}
   // A fresh storage with the config's resolution and window.
   explicit Explorer(const ExplorerConfig& config)
       : Explorer(config, Storage(map::MapGeometry(config.terrain.resolution), config.window)) {}
@@ -74,7 +75,8 @@ class Explorer {
     core_.record_map_update(std::chrono::duration<double, std::milli>(t1 - t0).count(),
                             std::chrono::duration<double, std::milli>(t2 - t1).count());
     const auto view = storage_.view(storage_.window());
-    core_.process(view, robot, time_s);
+    // The base's height from the sensor's: what the surface filter takes it to be too.
+    core_.process(view, robot, time_s, sensor_pose.translation().z() - config_surface_height_m_);
     core_.forget_closed_frontiers([this](map::CellIndex c) { return storage_.is_known(c); });
     return check;
   }
@@ -112,6 +114,7 @@ class Explorer {
   ExplorationCore core_;
   sensor::MeasurementStats last_stats_;
   sensor::PoseGuard guard_;
+  double config_surface_height_m_;
 };
 
 // Builds the storage of kind `kind` (with config's resolution and window) and an explorer over

@@ -33,7 +33,13 @@ bool segment_passable(const terrain::TerrainLayers& layers, const map::MapGeomet
 
 std::optional<map::CellIndex> nearest_planning_node(const terrain::TerrainLayers& layers,
                                                     map::CellIndex c, std::int32_t radius_cells) {
-  if (is_planning_node(layers, c)) return c;
+  return nearest_planning_node(layers, c, radius_cells, [](map::CellIndex) { return true; });
+}
+
+std::optional<map::CellIndex> nearest_planning_node(
+    const terrain::TerrainLayers& layers, map::CellIndex c, std::int32_t radius_cells,
+    const std::function<bool(map::CellIndex)>& accept) {
+  if (is_planning_node(layers, c) && accept(c)) return c;
   const map::CellBox search =
       map::CellBox::around(c, std::max(radius_cells, 0)).intersected(layers.box);
   std::optional<map::CellIndex> best;
@@ -45,6 +51,7 @@ std::optional<map::CellIndex> nearest_planning_node(const terrain::TerrainLayers
       // Row-major scan: the first cell at the smallest distance has the lowest offset.
       if (d2 > best_d2 || (best && d2 == best_d2)) continue;
       if (layers.grown[layers.offset({i, j})] != terrain::kTraversable) continue;
+      if (!accept(map::CellIndex{i, j})) continue;
       best = map::CellIndex{i, j};
       best_d2 = d2;
     }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <span>
@@ -92,6 +93,10 @@ bool segment_passable(const terrain::TerrainLayers& layers, const map::MapGeomet
 // layer offset) within `radius_cells`; `c` itself when it is a node.
 std::optional<map::CellIndex> nearest_planning_node(const terrain::TerrainLayers& layers,
                                                     map::CellIndex c, std::int32_t radius_cells);
+// The same among the planning nodes for which accept(cell) holds.
+std::optional<map::CellIndex> nearest_planning_node(
+    const terrain::TerrainLayers& layers, map::CellIndex c, std::int32_t radius_cells,
+    const std::function<bool(map::CellIndex)>& accept);
 
 // The waypoints for an A* cell path: the cell centres where the path bends, by Douglas-Peucker
 // with `tolerance_m` (a cell is dropped when it lies within the tolerance of the straight line

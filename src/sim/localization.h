@@ -3,7 +3,8 @@
 // The pose the mapping sees: the true pose with an error that drifts like a real tracker's (a
 // visual-inertial odometry such as the paper's T265, or ICP with wheel odometry). The error is a
 // random walk in x, y, z and yaw whose variance grows with the distance travelled and the angle
-// turned (see LocalizationDrift), so a robot that stands still does not drift.
+// turned, plus a heading scale error on the net turn (see LocalizationDrift), so a robot that
+// stands still does not drift.
 
 #include <cstdint>
 #include <random>
@@ -35,6 +36,9 @@ class DriftingLocalization {
   double yaw_error() const { return yaw_error_; }
   double distance_travelled() const { return distance_; }
   double angle_turned() const { return turned_; }
+  // The signed turn since the start (unwrapped) and the track's heading scale error.
+  double net_turn() const { return net_turn_; }
+  double yaw_scale_error() const { return yaw_scale_; }
   bool perfect() const { return perfect_; }
 
   // The whole internal state (random generator included) as text, and back: a resumed mission
@@ -56,6 +60,8 @@ class DriftingLocalization {
   double yaw_error_ = 0.0;
   double distance_ = 0.0;
   double turned_ = 0.0;
+  double net_turn_ = 0.0;
+  double yaw_scale_ = 0.0;
 };
 
 }  // namespace burrow::sim

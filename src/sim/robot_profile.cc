@@ -70,13 +70,24 @@ RobotProfile wheeled_profile() {
   p.sensor_pitch_deg = 0.0;
   p.sensor = LidarSpec{};
   // ICP against the map plus wheel odometry drifts a few tenths of a percent of the distance:
-  // 0.2 % at 100 m for a random walk is 0.002 * sqrt(100) = 2 cm per sqrt(metre). The lidar's
-  // 360 degree view keeps the heading much better than a camera (0.5 % of a turn, 0.6 degrees
-  // over 100 m); the floor in every scan keeps the height within a few centimetres.
+  // 0.2 % at 100 m for a random walk is 0.002 * sqrt(100) = 2 cm per sqrt(metre); the floor in
+  // every scan keeps the height within a few centimetres.
+  // Heading: each 360 degree scan is registered against the map built from the scans before, so
+  // turning on the spot in a place already mapped adds only the registration residual, not the
+  // wheel odometry's error (skid steering slips most when turning: that is exactly what ICP
+  // corrects). The heading drifts as new ground is mapped: 0.001 rad per sqrt(metre) is 0.6
+  // degrees after 100 m, in line with the rotation error of lidar odometry on the KITTI odometry
+  // benchmark (LOAM class: a few thousandths of a degree per metre, turns included). Turning adds
+  // a residual random walk of 0.001 rad per sqrt(radian) (0.7 degrees after 80 turns on the spot)
+  // and a scale error of 0.05 % of the net turn (0.2 degrees per net full turn). Before, turning
+  // drew 0.005 rad per sqrt(radian) whatever the turn's direction: a robot that turned to and fro
+  // 150 rad over 300 m of mine was 0.1 rad (6 degrees) off, a metre sideways at 10 m range,
+  // which no scan matcher working against its own map would let through.
   p.drift.position_per_m = 0.02;
-  p.drift.yaw_per_rad = 0.005;
+  p.drift.yaw_per_rad = 0.001;
   p.drift.yaw_per_m = 0.001;
   p.drift.height_per_m = 0.005;
+  p.drift.yaw_scale_sd = 0.0005;
   return p;
 }
 

@@ -35,16 +35,21 @@ struct LidarSpec {
 
 using SensorSpec = std::variant<RgbdCameraSpec, LidarSpec>;
 
-// Drift of the pose the mapping sees, as a random walk growing with distance travelled and turn:
-// after D metres and A radians turned, each of the x, y errors has standard deviation
-// position_per_m * sqrt(D), the height error height_per_m * sqrt(D) and the heading error
-// sqrt(yaw_per_rad^2 A + yaw_per_m^2 D). So each coefficient is the standard deviation after one
-// metre (or radian); a random walk grows like the square root of the distance.
+// Drift of the pose the mapping sees, as a random walk growing with distance travelled and turn,
+// plus a heading scale error: after D metres, A radians turned (|turn| summed) and a net signed
+// turn N (radians, unwrapped), each of the x, y errors has standard deviation
+// position_per_m * sqrt(D), the height error height_per_m * sqrt(D), and the heading error is
+// s N plus a random walk of standard deviation sqrt(yaw_per_rad^2 A + yaw_per_m^2 D), where the
+// scale error s is drawn once per track with standard deviation yaw_scale_sd. So each random-walk
+// coefficient is the standard deviation after one metre (or radian); a random walk grows like the
+// square root of the distance. A scale error (a gyro's or an odometry's) gives back what it took
+// when the robot turns back, so turning to and fro on the spot adds nothing from it.
 struct LocalizationDrift {
   double position_per_m = 0.01;  // metres per sqrt(metre travelled), each of x and y
   double yaw_per_rad = 0.005;    // radians per sqrt(radian turned)
   double yaw_per_m = 0.0005;     // radians per sqrt(metre travelled)
   double height_per_m = 0.002;   // metres per sqrt(metre travelled)
+  double yaw_scale_sd = 0.0;     // standard deviation of the heading scale error (1 = 100 %)
 };
 
 struct RobotProfile {

@@ -3,10 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "explore/exploration_core.h"
+#include "explore/layer_queries.h"
 #include "map/dense_grid.h"
 #include "mission.h"
 
@@ -246,6 +248,79 @@ TEST(DecisionRules, UnreachableFrontierIsTriedOnceThenTheMissionEnds) {
     for (double y = 0.05; y < 1.2; y += 0.1) {
       EXPECT_TRUE(ex.map().is_known(ex.map().geometry().index_of(x, y))) << x << " " << y;
     }
+  }
+}
+
+}  // namespace
+}  // namespace burrow::explore::testing
+
+namespace burrow::explore::testing {
+namespace {
+
+// What a level lidar shows right after the start next to a wall: no floor within its blind
+// disc, the wall's foot a metre away as a two-cell plateau 0.8 m up (no known neighbour shows
+// the step), and floor only from 1.2 m on, rising at 10 % (a ramp).
+map::DenseGrid wall_and_far_floor(const ExplorerConfig& config) {
+  map::DenseGrid grid(map::MapGeometry(config.terrain.resolution), config.window);
+  for (int j = -15; j < 15; ++j) {
+    for (int i = -10; i <= -9; ++i) grid.set({i, j}, {0.8f, 1e-4f});  // x in [-1.0, -0.8)
+    for (int i = 12; i < 25; ++i) {
+      const double x = (i + 0.5) * config.terrain.resolution;
+      grid.set({i, j}, {static_cast<float>(0.1 * x), 1e-4f});
+    }
+  }
+  return grid;
+}
+
+TEST(DecisionRules, PlanningStartsOnlyFromCellsAtTheRobotsHeight) {
+  ExplorerConfig config = test_config();
+  config.start_search_radius_m = 2.0;
+  map::DenseGrid grid = wall_and_far_floor(config);
+  const map::MapGeometry& geo = grid.geometry();
+  const control::Pose2 robot{0.05, 0.05, 0.0};
+  const map::CellIndex rc = geo.index_of(robot.x, robot.y);
+
+  // The reference, by brute force over the cells set above: the nearest floor cell (height
+  // within g_max + start_max_slope * distance of the base at 0) and the nearest cell of all.
+  auto nearest = [&](bool floor_only) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int i = -10; i < 25; ++i) {
+      for (int j = -15; j < 15; ++j) {
+        const auto cell = grid.find({i, j});
+        if (!cell) continue;
+        const map::Point2 p = geo.centre_of({i, j});
+        const double d = std::hypot(p.x - geo.centre_of(rc).x, p.y - geo.centre_of(rc).y);
+        const double allowed = config.terrain.g_max + config.start_max_slope * d;
+        if (floor_only && std::abs(cell->height) > allowed) continue;
+        best = std::min(best, d);
+      }
+    }
+    return best;
+  };
+  auto start_distance = [&](const Decision& d) {
+    const map::Point2 s = geo.centre_of(d.start);
+    return std::hypot(s.x - geo.centre_of(rc).x, s.y - geo.centre_of(rc).y);
+  };
+
+  {  // Without the base height (the paper's explorer): the plateau is the nearest node.
+    ExplorationCore core(config, geo);
+    grid.update_window(rc);
+    core.process(grid.view(grid.window()), robot, 0.0);
+    ASSERT_TRUE(is_planning_node(core.layers(), map::CellIndex{-9, 0}));  // it passes as floor
+    const Decision d = core.decide(robot, 0.0);
+    EXPECT_NEAR(start_distance(d), nearest(false), 1e-9);
+    EXPECT_LT(geo.centre_of(d.start).x, 0.0);
+  }
+  {  // With it: the plateau is refused, the start is the nearest floor cell, up the ramp.
+    ExplorationCore core(config, geo);
+    core.process(grid.view(grid.window()), robot, 0.0, 0.0);
+    EXPECT_FALSE(core.start_allowed({-9, 0}));
+    EXPECT_TRUE(core.start_allowed({12, 0}));
+    const Decision d = core.decide(robot, 0.0);
+    ASSERT_EQ(d.kind, DecisionKind::kLocalGoal);
+    EXPECT_NEAR(start_distance(d), nearest(true), 1e-9);
+    EXPECT_GT(geo.centre_of(d.start).x, 1.0);
+    EXPECT_GT(d.goal.x, 1.0);  // the goal lies on the floor's side too
   }
 }
 

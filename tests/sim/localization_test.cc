@@ -193,3 +193,83 @@ TEST(DriftingLocalization, RestoredStateContinuesTheSameDriftBitForBit) {
 
 }  // namespace
 }  // namespace burrow::sim
+
+namespace burrow::sim {
+namespace {
+
+LocalizationDrift scale_only(double sd) {
+  LocalizationDrift d;
+  d.position_per_m = 0.0;
+  d.yaw_per_rad = 0.0;
+  d.yaw_per_m = 0.0;
+  d.height_per_m = 0.0;
+  d.yaw_scale_sd = sd;
+  return d;
+}
+
+// Turns on the spot from `from` to `to` (radians, unwrapped) in steps of at most 0.1 rad.
+void turn(DriftingLocalization& loc, double from, double to) {
+  const int n = static_cast<int>(std::ceil(std::abs(to - from) / 0.1));
+  for (int k = 1; k <= n; ++k) loc.update(pose_at(1.0, 1.0, 0.0, from + (to - from) * k / n));
+}
+
+TEST(DriftingLocalization, ScaleErrorFollowsTheNetTurnAndCancelsWhenTurningBack) {
+  DriftingLocalization loc(scale_only(0.01), 17);
+  const double s = loc.yaw_scale_error();
+  ASSERT_NE(s, 0.0);
+  loc.update(pose_at(1.0, 1.0, 0.0, 0.0));
+  turn(loc, 0.0, 3.0 * kPi);  // one and a half turns left
+  EXPECT_NEAR(loc.net_turn(), 3.0 * kPi, 1e-9);
+  EXPECT_NEAR(loc.yaw_error(), s * 3.0 * kPi, 1e-12);
+  // To and fro: 20 swings of 1 rad each way add |turn| but no net turn, hence no error.
+  for (int k = 0; k < 20; ++k) {
+    turn(loc, 3.0 * kPi, 3.0 * kPi + 1.0);
+    turn(loc, 3.0 * kPi + 1.0, 3.0 * kPi);
+  }
+  EXPECT_NEAR(loc.angle_turned(), 3.0 * kPi + 40.0, 1e-9);
+  EXPECT_NEAR(loc.yaw_error(), s * 3.0 * kPi, 1e-12);
+  turn(loc, 3.0 * kPi, 0.0);  // all the way back
+  EXPECT_NEAR(loc.yaw_error(), 0.0, 1e-12);
+}
+
+TEST(DriftingLocalization, ScaleErrorHasTheConfiguredSpreadOverSeeds) {
+  constexpr int kSeeds = 4000;
+  const double sd = 0.002;
+  double sum = 0.0, sum2 = 0.0;
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    const double s = DriftingLocalization(scale_only(sd), seed * 31 + 5).yaw_scale_error();
+    sum += s;
+    sum2 += s * s;
+  }
+  EXPECT_NEAR(sum2 / kSeeds / (sd * sd), 1.0, 4.0 * std::sqrt(2.0 / kSeeds));
+  EXPECT_NEAR(sum / kSeeds, 0.0, 4.0 * sd / std::sqrt(kSeeds));
+  EXPECT_EQ(DriftingLocalization(scale_only(0.0), 3).yaw_scale_error(), 0.0);
+}
+
+TEST(DriftingLocalization, ScaleErrorLeavesTheRandomWalksAsTheSeedHasThem) {
+  // A drift with a scale error draws the same random-walk increments as one without: driving
+  // straight (no turn) gives the same track bit for bit.
+  LocalizationDrift with = big_drift();
+  with.yaw_scale_sd = 0.01;
+  DriftingLocalization a(big_drift(), 99), b(with, 99);
+  for (int k = 0; k < 200; ++k) {
+    const sensor::Pose truth = pose_at(0.1 * k, 0.0, 0.0, 0.0);
+    ASSERT_TRUE(a.update(truth).matrix() == b.update(truth).matrix()) << k;
+  }
+}
+
+TEST(DriftingLocalization, RestoresTheScaleErrorAndTheNetTurn) {
+  LocalizationDrift d = big_drift();
+  d.yaw_scale_sd = 0.01;
+  DriftingLocalization a(d, 42);
+  for (int k = 0; k < 150; ++k) a.update(wander(k));
+  DriftingLocalization b(d, 7);
+  b.restore_state(a.save_state());
+  EXPECT_EQ(b.yaw_scale_error(), a.yaw_scale_error());
+  EXPECT_EQ(b.net_turn(), a.net_turn());
+  for (int k = 150; k < 300; ++k)
+    ASSERT_TRUE(a.update(wander(k)).matrix() == b.update(wander(k)).matrix());
+}
+
+}  // namespace
+}  // namespace burrow::sim
