@@ -37,12 +37,19 @@ RobotProfile hexapod_profile() {
   // The T265 visual-inertial tracker: Intel quotes a drift below 1 % of the distance travelled.
   // A random walk whose standard deviation is 1 % of the distance at 25 m (a typical stretch
   // between revisits of the paper's 46 m run) has 0.01 * sqrt(25) = 5 cm per sqrt(metre).
-  // Heading: a gyro scale error of about 1 % when turning and a slow visual yaw drift of about
-  // 0.6 degrees over 25 m. Height drifts a little less than x and y (gravity is observed).
+  // Heading: a slow visual yaw drift of about 0.6 degrees over 25 m as new ground comes into
+  // view. Turning on the spot the cameras keep seeing the features mapped a moment before, and
+  // the filter estimates the gyro's bias and scale from them: what remains is a scale error of
+  // 0.2 % of the net turn (0.7 degrees per net full turn) and a residual random walk of
+  // 0.002 rad per sqrt(radian). Before, turning drew 0.01 rad per sqrt(radian) whatever its
+  // direction: a walker that turned to and fro 750 rad in an hour was 0.18 rad (10 degrees) off
+  // with a smeared map of the place it kept turning in. Height drifts a little less than x and y
+  // (gravity is observed).
   p.drift.position_per_m = 0.05;
-  p.drift.yaw_per_rad = 0.01;
+  p.drift.yaw_per_rad = 0.002;
   p.drift.yaw_per_m = 0.002;
   p.drift.height_per_m = 0.01;
+  p.drift.yaw_scale_sd = 0.002;
   return p;
 }
 

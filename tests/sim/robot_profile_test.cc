@@ -111,3 +111,23 @@ TEST(RobotProfile, ByName) {
 
 }  // namespace
 }  // namespace burrow::sim
+
+namespace burrow::sim {
+namespace {
+
+// Both trackers register against what they have just seen (ICP against the map, features in the
+// cameras): turning to and fro on the spot, 150 rad in all with no net turn (a few minutes of a
+// mission's goal changes), leaves the heading within a degree and a half (one standard
+// deviation), where a gyro integrated alone would drift with every radian.
+TEST(RobotProfile, TurningToAndFroKeepsTheHeadingWithinADegreeAndAHalf) {
+  for (const RobotProfile& p : {hexapod_profile(), wheeled_profile()}) {
+    SCOPED_TRACE(p.name);
+    const double sd = p.drift.yaw_per_rad * std::sqrt(150.0);
+    EXPECT_LT(sd, 1.5 * 3.14159265358979 / 180.0);
+    // A net full turn costs under a degree through the scale error (one standard deviation).
+    EXPECT_LT(p.drift.yaw_scale_sd * 2.0 * 3.14159265358979, 3.14159265358979 / 180.0);
+  }
+}
+
+}  // namespace
+}  // namespace burrow::sim
