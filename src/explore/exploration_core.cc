@@ -72,6 +72,14 @@ void ExplorationCore::after_run(const control::Pose2& robot, double time_s) {
   memory_.update(interior_, clusters_, geometry_, route_.attached(), positions, time_s);
 }
 
+std::vector<map::Point2> ExplorationCore::join(std::vector<map::Point2> waypoints,
+                                               map::Point2 robot) const {
+  // The planning start lies within the start search radius of the robot: the path is joined
+  // within that distance (and a little more, for a start diagonally behind) of its start.
+  return join_path(layers_, geometry_, std::move(waypoints), robot,
+                   2.0 * config_.start_search_radius_m);
+}
+
 bool ExplorationCore::start_allowed(map::CellIndex c) const {
   if (start_refused_.empty() || !start_box_.contains(c)) return true;
   const std::size_t n = static_cast<std::size_t>(start_box_.max.j - start_box_.min.j);
@@ -160,7 +168,7 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   d.start = start ? *start : robot_cell.value_or(map::CellIndex{});
 
   unreachable_live_.clear();
-  bool chosen = start && choose_local(*start, robot_cell, d);
+  bool chosen = start && choose_local(*start, robot_cell, robot, d);
   if (!chosen && start && config_.memory.enabled) {
     chosen = choose_approach(*start, robot_cell, robot, d);
   }
@@ -187,7 +195,7 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
 }
 
 bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::CellIndex> robot_cell,
-                                   Decision& d) {
+                                   const control::Pose2& robot, Decision& d) {
   const std::int64_t budget = config_.terrain.max_expansions;
   std::vector<double> costs(clusters_.size(), kInf);
   std::vector<std::vector<map::CellIndex>> paths(clusters_.size());
@@ -236,7 +244,7 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
   if (waypoints.size() > 1 && robot_cell && paths[best].front() == *robot_cell) {
     waypoints.erase(waypoints.begin());
   }
-  follower_.set_path(std::move(waypoints));
+  follower_.set_path(join(std::move(waypoints), {robot.x, robot.y}));
   goal_position_ = d.goal;
   travel_target_ = -1;
   return true;
@@ -296,6 +304,7 @@ bool ExplorationCore::choose_approach(map::CellIndex start,
     waypoints.erase(waypoints.begin());
   }
   if (waypoints.empty()) return false;
+  waypoints = join(std::move(waypoints), {robot.x, robot.y});
   d.kind = DecisionKind::kApproach;
   d.goal = reps[static_cast<std::size_t>(target_rep[static_cast<std::size_t>(best)])];
   d.goal_cell = cell;
@@ -395,6 +404,7 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
     waypoints.push_back(nodes[route[k]].position);
   }
   if (waypoints.empty()) waypoints.push_back(nodes[best->anchor].position);
+  waypoints = join(std::move(waypoints), {robot.x, robot.y});
 
   d.kind = DecisionKind::kTravel;
   d.goal = best->position;

@@ -156,7 +156,10 @@ class ExplorationCore {
   // Makes the known cells within blocked_mark_radius_m of blocked_marks_ untraversable in the
   // grown layer (the robot centre's free space), before the cost map and frontiers.
   void apply_blocked_marks();
-  bool choose_local(map::CellIndex start, std::optional<map::CellIndex> robot_cell, Decision& d);
+  bool choose_local(map::CellIndex start, std::optional<map::CellIndex> robot_cell,
+                    const control::Pose2& robot, Decision& d);
+  // The waypoints from where the robot joins them (join_path).
+  std::vector<map::Point2> join(std::vector<map::Point2> waypoints, map::Point2 robot) const;
   bool choose_approach(map::CellIndex start, std::optional<map::CellIndex> robot_cell,
                        const control::Pose2& robot, Decision& d);
   bool choose_travel(std::optional<map::CellIndex> start, const control::Pose2& robot,

@@ -1,6 +1,7 @@
 #include "explore/layer_queries.h"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 namespace burrow::explore {
@@ -97,6 +98,42 @@ std::vector<map::Point2> simplify_path(const terrain::TerrainLayers& layers,
   for (std::size_t k = 0; k < cells.size(); ++k) {
     if (keep[k]) out.push_back(centres[k]);
   }
+  return out;
+}
+
+std::vector<map::Point2> join_path(const terrain::TerrainLayers& layers,
+                                   const map::MapGeometry& geometry,
+                                   std::vector<map::Point2> waypoints, map::Point2 robot,
+                                   double max_arc_m) {
+  if (waypoints.size() < 2) return waypoints;
+  // The nearest point over the segments that start within max_arc_m of the path's start (the
+  // last one clipped at max_arc_m).
+  double best_d = std::hypot(waypoints[0].x - robot.x, waypoints[0].y - robot.y);
+  std::size_t best_seg = 0;
+  map::Point2 best_p = waypoints[0];
+  double arc = 0.0;
+  for (std::size_t k = 0; k + 1 < waypoints.size() && arc < max_arc_m; ++k) {
+    const map::Point2 a = waypoints[k], b = waypoints[k + 1];
+    const double len = std::hypot(b.x - a.x, b.y - a.y);
+    if (len <= 0.0) continue;
+    const double t_max = std::min(1.0, (max_arc_m - arc) / len);
+    double t = ((robot.x - a.x) * (b.x - a.x) + (robot.y - a.y) * (b.y - a.y)) / (len * len);
+    t = std::clamp(t, 0.0, t_max);
+    const map::Point2 p{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)};
+    const double d = std::hypot(p.x - robot.x, p.y - robot.y);
+    if (d < best_d - 1e-12) {
+      best_d = d;
+      best_seg = k;
+      best_p = p;
+    }
+    arc += len;
+  }
+  if (best_seg == 0 && best_p.x == waypoints[0].x && best_p.y == waypoints[0].y) return waypoints;
+  if (!segment_passable(layers, geometry, robot, best_p)) return waypoints;
+  std::vector<map::Point2> out;
+  out.reserve(waypoints.size() - best_seg);
+  out.push_back(best_p);
+  for (std::size_t k = best_seg + 1; k < waypoints.size(); ++k) out.push_back(waypoints[k]);
   return out;
 }
 

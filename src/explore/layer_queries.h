@@ -107,4 +107,16 @@ std::vector<map::Point2> simplify_path(const terrain::TerrainLayers& layers,
                                        const map::MapGeometry& geometry,
                                        std::span<const map::CellIndex> cells, double tolerance_m);
 
+// Where a robot standing at `robot` joins a path that was planned from another cell (its own
+// cell was unknown or inside the grown obstacles, so planning started from a node nearby): the
+// point of the path's first `max_arc_m` metres nearest to the robot, when the straight line to it
+// is passable (segment_passable). The waypoints are returned from that point on (it becomes the
+// first), so a robot whose planning start lies behind it does not drive back to it first. A
+// robot beside the path's first waypoint, or one that cannot join further on, gets the
+// waypoints as they are.
+std::vector<map::Point2> join_path(const terrain::TerrainLayers& layers,
+                                   const map::MapGeometry& geometry,
+                                   std::vector<map::Point2> waypoints, map::Point2 robot,
+                                   double max_arc_m);
+
 }  // namespace burrow::explore

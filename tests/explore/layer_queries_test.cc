@@ -203,3 +203,75 @@ TEST(Segments, PassableAllowsUnknownOnNodesDoesNot) {
 
 }  // namespace
 }  // namespace burrow::explore
+
+namespace burrow::explore {
+namespace {
+
+// The joining point against brute force: the polyline sampled every millimetre over its first
+// max_arc metres, the sample nearest to the robot.
+TEST(JoinPath, JoinsAtTheNearestPointOfThePathsStartAgainstSampling) {
+  const map::MapGeometry g(0.1);
+  const CellBox box{{-100, -100}, {100, 100}};
+  terrain::TerrainLayers L = make_layers(box, std::vector<std::uint8_t>(40000, 1));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  int joined = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<Point2> w;
+    for (int k = 0; k < 5; ++k) w.push_back({u(rng), u(rng)});
+    const Point2 robot{u(rng), u(rng)};
+    const double max_arc = 4.0;
+    // Reference.
+    double best = std::hypot(w[0].x - robot.x, w[0].y - robot.y);
+    Point2 best_p = w[0];
+    double arc = 0.0;
+    for (std::size_t k = 0; k + 1 < w.size(); ++k) {
+      const double len = std::hypot(w[k + 1].x - w[k].x, w[k + 1].y - w[k].y);
+      for (double s = 0.0; s <= len && arc + s <= max_arc; s += 0.001) {
+        const Point2 p{w[k].x + s / len * (w[k + 1].x - w[k].x),
+                       w[k].y + s / len * (w[k + 1].y - w[k].y)};
+        const double d = std::hypot(p.x - robot.x, p.y - robot.y);
+        if (d < best) {
+          best = d;
+          best_p = p;
+        }
+      }
+      arc += len;
+    }
+    const std::vector<Point2> out = join_path(L, g, w, robot, max_arc);
+    ASSERT_FALSE(out.empty());
+    EXPECT_NEAR(std::hypot(out[0].x - robot.x, out[0].y - robot.y), best, 2e-3) << trial;
+    EXPECT_NEAR(out[0].x, best_p.x, 0.05) << trial;
+    EXPECT_NEAR(out[0].y, best_p.y, 0.05) << trial;
+    // The rest of the path is kept as it was: its last waypoints are the input's.
+    ASSERT_LE(out.size(), w.size());
+    for (std::size_t k = 1; k < out.size(); ++k) {
+      EXPECT_EQ(out[k].x, w[w.size() - out.size() + k].x);
+    }
+    if (out.size() < w.size() || out[0].x != w[0].x) ++joined;
+  }
+  EXPECT_GT(joined, 100);
+}
+
+TEST(JoinPath, PlanningStartBehindTheRobotIsSkippedUnlessTheWayIsBlocked) {
+  const map::MapGeometry g(0.1);
+  const CellBox box{{-50, -50}, {50, 50}};
+  std::vector<std::uint8_t> nodes(10000, 1);
+  terrain::TerrainLayers L = make_layers(box, nodes);
+  // Planned from 1 m behind the robot (at the origin, heading +x) on to 5 m ahead.
+  const std::vector<Point2> w{{-1.0, 0.05}, {5.0, 0.05}};
+  const std::vector<Point2> out = join_path(L, g, w, {0.0, 0.0}, 3.0);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_NEAR(out[0].x, 0.0, 1e-12);
+  EXPECT_NEAR(out[0].y, 0.05, 1e-12);
+  EXPECT_EQ(out[1].x, 5.0);
+  // Known untraversable ground between the robot and that point: the path stays as planned.
+  L.grown[L.offset(g.index_of(0.0, 0.02))] = terrain::kUntraversable;
+  L.grown[L.offset(g.index_of(0.0, 0.0))] = terrain::kUntraversable;
+  const std::vector<Point2> kept = join_path(L, g, w, {0.0, -0.3}, 3.0);
+  EXPECT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[0].x, -1.0);
+}
+
+}  // namespace
+}  // namespace burrow::explore
