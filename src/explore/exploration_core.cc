@@ -65,6 +65,8 @@ ExplorationCore::ExplorationCore(const ExplorerConfig& config, const map::MapGeo
 
 void ExplorationCore::after_run(const control::Pose2& robot, double time_s) {
   if (!config_.memory.enabled) return;
+  // Links cut at a blocked spot are replaced by ones beside it (the layers show the spot now).
+  if (route_.pending_repairs() > 0) route_.repair_links(layers_, geometry_);
   route_.update({robot.x, robot.y}, layers_, geometry_);
   std::vector<map::Point2> positions;
   positions.reserve(route_.nodes().size());

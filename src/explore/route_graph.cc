@@ -54,6 +54,7 @@ std::size_t RouteGraph::cut_links_near(map::Point2 p, double radius) {
       if (b > a && near_segment(nodes_[a].position, nodes_[b].position)) {
         std::vector<int>& back = nodes_[b].links;
         back.erase(std::lower_bound(back.begin(), back.end(), static_cast<int>(a)));
+        pending_repair_.push_back({static_cast<int>(a), static_cast<int>(b), p, radius});
         it = links.erase(it);
         --edge_count_;
         ++cut;
@@ -63,6 +64,45 @@ std::size_t RouteGraph::cut_links_near(map::Point2 p, double radius) {
     }
   }
   return cut;
+}
+
+std::size_t RouteGraph::repair_links(const terrain::TerrainLayers& layers,
+                                     const map::MapGeometry& geometry) {
+  auto in_layers = [&](map::Point2 p) {
+    const std::optional<map::CellIndex> cell = geometry.try_index_of(p);
+    return cell && layers.contains(*cell);
+  };
+  std::size_t added = 0;
+  std::vector<CutLink> still_pending;
+  for (const CutLink& cut : pending_repair_) {
+    const map::Point2 a = nodes_[cut.a].position, b = nodes_[cut.b].position;
+    if (!in_layers(a) || !in_layers(b)) {
+      still_pending.push_back(cut);  // its lines cannot be checked yet
+      continue;
+    }
+    const double len = distance(a, b);
+    if (!(len > 0.0)) continue;
+    const double nx = -(b.y - a.y) / len, ny = (b.x - a.x) / len;
+    // Offsets along the perpendicular, nearest first, one cell apart, on both sides.
+    const double step = geometry.resolution();
+    for (double s = cut.radius + step; s <= config_.link_radius_m; s += step) {
+      bool joined = false;
+      for (const double side : {1.0, -1.0}) {
+        const map::Point2 p{cut.spot.x + side * s * nx, cut.spot.y + side * s * ny};
+        if (segment_on_nodes(layers, geometry, a, p) && segment_on_nodes(layers, geometry, p, b)) {
+          const int id = add_node(p);
+          link(cut.a, id);
+          link(id, cut.b);
+          added += 2;
+          joined = true;
+          break;
+        }
+      }
+      if (joined) break;
+    }
+  }
+  pending_repair_ = std::move(still_pending);
+  return added;
 }
 
 int RouteGraph::nearest(map::Point2 p) const {

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -66,14 +67,28 @@ class RouteGraph {
   int nearest(map::Point2 p) const;
 
   // Removes every link whose segment passes within `radius` of p (the robot found the way there
-  // blocked). Returns how many.
+  // blocked). Returns how many. The nodes that lost a link wait for repair_links.
   std::size_t cut_links_near(map::Point2 p, double radius);
+  // Joins each link cut by cut_links_near again beside the blocked spot, once both its ends lie
+  // in `layers` (which then show the spot untraversable): through a new node at the spot's side,
+  // the nearest point on the perpendicular through the spot (at most the link radius away) from
+  // which the straight lines to both ends lie on planning nodes (segment_on_nodes). A corridor
+  // whose chain of nodes was cut at a blocked spot is so joined again where there is room beside
+  // the spot; where there is none the graph stays split. Returns how many links were added.
+  std::size_t repair_links(const terrain::TerrainLayers& layers, const map::MapGeometry& geometry);
+  std::size_t pending_repairs() const { return pending_repair_.size(); }
 
  private:
   int add_node(map::Point2 p);
   void link(int a, int b);
 
   RouteGraphConfig config_;
+  struct CutLink {
+    int a, b;
+    map::Point2 spot;
+    double radius;
+  };
+  std::vector<CutLink> pending_repair_;  // in the order they were cut
   std::vector<RouteNode> nodes_;
   std::size_t edge_count_ = 0;
   int attached_ = -1;

@@ -297,3 +297,58 @@ TEST(ExplorerConfig, ValidationNamesTheField) {
 
 }  // namespace
 }  // namespace burrow::explore
+
+namespace burrow::explore {
+namespace {
+
+bool connected(const RouteGraph& graph) {
+  const auto sp = graph.shortest_paths(std::vector<int>{0}, std::vector<double>{0.0});
+  return std::all_of(sp.dist.begin(), sp.dist.end(), [](double d) { return std::isfinite(d); });
+}
+
+// A corridor 3 m wide driven down its middle; the robot is blocked at a spot on the way. The
+// links through the spot are cut, and repaired beside it once the layers show it.
+TEST(RouteGraph, CutAtABlockedSpotIsRepairedBesideItWhereThereIsRoom) {
+  const map::MapGeometry g(0.1);
+  const auto open = floor_layers(CellBox{{-10, -20}, {150, 20}},
+                                 [](CellIndex c) { return c.j < -15 || c.j >= 15; });
+  RouteGraph graph(RouteGraphConfig{1.5, 3.0});
+  drive(graph, open, g, {0.5, 0.05}, {12.5, 0.05});
+  ASSERT_TRUE(connected(graph));
+  const Point2 mark{6.05, 0.05};
+  const double r = 0.25;
+  ASSERT_GT(graph.cut_links_near(mark, r), 0u);
+  EXPECT_FALSE(connected(graph));  // the chain is split at the spot
+  EXPECT_GT(graph.pending_repairs(), 0u);
+
+  // The layers with the spot untraversable (as apply_blocked_marks makes it).
+  auto marked = [&](double radius) {
+    return floor_layers(CellBox{{-10, -20}, {150, 20}}, [&](CellIndex c) {
+      const Point2 p = g.centre_of(c);
+      return c.j < -15 || c.j >= 15 || std::hypot(p.x - mark.x, p.y - mark.y) <= radius;
+    });
+  };
+  const auto L = marked(r);
+  EXPECT_GT(graph.repair_links(L, g), 0u);
+  EXPECT_EQ(graph.pending_repairs(), 0u);
+  EXPECT_TRUE(connected(graph));
+  // No link passes over the spot (dense sampling against the marked layers).
+  for (const RouteEdge& e : graph.edges()) {
+    const Point2 a = graph.nodes()[e.a].position, b = graph.nodes()[e.b].position;
+    for (int s = 0; s <= 200; ++s) {
+      const double t = s / 200.0;
+      const CellIndex c = g.index_of(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
+      ASSERT_EQ(L.grown[L.offset(c)], terrain::kTraversable);
+    }
+  }
+
+  // A spot that closes the whole corridor leaves it split.
+  RouteGraph closed(RouteGraphConfig{1.5, 3.0});
+  drive(closed, open, g, {0.5, 0.05}, {12.5, 0.05});
+  closed.cut_links_near(mark, 1.6);
+  closed.repair_links(marked(1.6), g);
+  EXPECT_FALSE(connected(closed));
+}
+
+}  // namespace
+}  // namespace burrow::explore
