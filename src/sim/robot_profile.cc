@@ -37,12 +37,19 @@ RobotProfile hexapod_profile() {
   // The T265 visual-inertial tracker: Intel quotes a drift below 1 % of the distance travelled.
   // A random walk whose standard deviation is 1 % of the distance at 25 m (a typical stretch
   // between revisits of the paper's 46 m run) has 0.01 * sqrt(25) = 5 cm per sqrt(metre).
-  // Heading: a gyro scale error of about 1 % when turning and a slow visual yaw drift of about
-  // 0.6 degrees over 25 m. Height drifts a little less than x and y (gravity is observed).
+  // Heading: a slow visual yaw drift of about 0.6 degrees over 25 m as new ground comes into
+  // view. Turning on the spot the cameras keep seeing the features mapped a moment before, and
+  // the filter estimates the gyro's bias and scale from them: what remains is a scale error of
+  // 0.2 % of the net turn (0.7 degrees per net full turn) and a residual random walk of
+  // 0.002 rad per sqrt(radian). Before, turning drew 0.01 rad per sqrt(radian) whatever its
+  // direction: a walker that turned to and fro 750 rad in an hour was 0.18 rad (10 degrees) off
+  // with a smeared map of the place it kept turning in. Height drifts a little less than x and y
+  // (gravity is observed).
   p.drift.position_per_m = 0.05;
-  p.drift.yaw_per_rad = 0.01;
+  p.drift.yaw_per_rad = 0.002;
   p.drift.yaw_per_m = 0.002;
   p.drift.height_per_m = 0.01;
+  p.drift.yaw_scale_sd = 0.002;
   return p;
 }
 
@@ -70,13 +77,24 @@ RobotProfile wheeled_profile() {
   p.sensor_pitch_deg = 0.0;
   p.sensor = LidarSpec{};
   // ICP against the map plus wheel odometry drifts a few tenths of a percent of the distance:
-  // 0.2 % at 100 m for a random walk is 0.002 * sqrt(100) = 2 cm per sqrt(metre). The lidar's
-  // 360 degree view keeps the heading much better than a camera (0.5 % of a turn, 0.6 degrees
-  // over 100 m); the floor in every scan keeps the height within a few centimetres.
+  // 0.2 % at 100 m for a random walk is 0.002 * sqrt(100) = 2 cm per sqrt(metre); the floor in
+  // every scan keeps the height within a few centimetres.
+  // Heading: each 360 degree scan is registered against the map built from the scans before, so
+  // turning on the spot in a place already mapped adds only the registration residual, not the
+  // wheel odometry's error (skid steering slips most when turning: that is exactly what ICP
+  // corrects). The heading drifts as new ground is mapped: 0.001 rad per sqrt(metre) is 0.6
+  // degrees after 100 m, in line with the rotation error of lidar odometry on the KITTI odometry
+  // benchmark (LOAM class: a few thousandths of a degree per metre, turns included). Turning adds
+  // a residual random walk of 0.001 rad per sqrt(radian) (0.7 degrees after 80 turns on the spot)
+  // and a scale error of 0.05 % of the net turn (0.2 degrees per net full turn). Before, turning
+  // drew 0.005 rad per sqrt(radian) whatever the turn's direction: a robot that turned to and fro
+  // 150 rad over 300 m of mine was 0.1 rad (6 degrees) off, a metre sideways at 10 m range,
+  // which no scan matcher working against its own map would let through.
   p.drift.position_per_m = 0.02;
-  p.drift.yaw_per_rad = 0.005;
+  p.drift.yaw_per_rad = 0.001;
   p.drift.yaw_per_m = 0.001;
   p.drift.height_per_m = 0.005;
+  p.drift.yaw_scale_sd = 0.0005;
   return p;
 }
 
