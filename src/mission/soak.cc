@@ -22,9 +22,9 @@ using Clock = std::chrono::steady_clock;
 constexpr double kMiB = 1024.0 * 1024.0;
 constexpr int kBlocks = 10;  // the latency is summarised per tenth of the target distance
 
-// The state of the run at the end of a tenth.
 constexpr std::size_t kSteps = 9;  // explore::StepTimings' steps
 
+// The state of the run at the end of a tenth.
 struct Snapshot {
   double t = 0.0;
   double distance_m = 0.0;
@@ -50,9 +50,9 @@ std::array<std::size_t, kSteps> step_sample_counts(const Explorer& explorer) {
 }
 
 // Bytes held by the explorer's records that grow with what the robot has driven and decided
-// rather than with the map: every step time is kept (explore::Stats), a route node is laid
-// every route_node_spacing_m of new ground, frontiers are remembered, every decision is kept.
-// Element storage only (vector capacities), no allocator overhead.
+// rather than with the map: every step time is kept (explore::Stats), route nodes are laid along
+// the driven trajectory, frontiers are remembered, every decision is kept. Element storage only
+// (vector capacities), no allocator overhead.
 struct ExplorerRecords {
   std::size_t step_timings = 0;
   std::size_t route_graph = 0;
@@ -284,8 +284,9 @@ nlohmann::json judge(const std::vector<SeriesRow>& rows,
   // Bytes per known cell.
   const double bpc_half = bytes_per_cell(half);
   double bpc_max = 0.0;
-  for (std::size_t k = h; k < rows.size(); ++k)
+  for (std::size_t k = h; k < rows.size(); ++k) {
     bpc_max = std::max(bpc_max, bytes_per_cell(rows[k]));
+  }
   const bool bpc_ok = bpc_max <= (1.0 + c.bytes_per_cell_rise) * bpc_half;
   v["bytes_per_known_cell"] = {{"half_way_distance_m", half.distance_m},
                                {"at_half_way", bpc_half},

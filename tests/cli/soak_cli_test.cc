@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -16,6 +17,20 @@
 
 namespace burrow::testing {
 namespace {
+
+// Under AddressSanitizer the binary's resident memory holds the allocator's quarantine of freed
+// blocks (hundreds of MiB), so it says nothing about the program's own memory.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
 
 nlohmann::json read_json(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -107,7 +122,11 @@ TEST(SoakCli, ShortTourSeriesIsCompleteAndConsistent) {
   EXPECT_GT(series.back()[d_].get<double>(), series[series.size() / 2][d_].get<double>());
   // Resident memory bounded: what the map added plus a margin for the explorer's own state.
   const double map_growth = series.back()[bytes_].get<double>() - series[0][bytes_].get<double>();
-  EXPECT_LT(rss_max - rss0, map_growth + 64.0 * 1024 * 1024);
+  if (kAddressSanitizer) {
+    std::printf("resident memory bound not checked under AddressSanitizer (quarantine)\n");
+  } else {
+    EXPECT_LT(rss_max - rss0, map_growth + 64.0 * 1024 * 1024);
+  }
 
   // Ten tenths of the distance, every scan in one of them.
   const auto& tf = rep["tenths_fields"];
