@@ -176,24 +176,12 @@ bool HeightMeasurementBuilder::measure_around_sensor(const PointCloud& cloud, co
       escaped = true;
       return;
     }
-    const std::int64_t offset = r * cols + c;
-    std::int32_t& slot = slot_[static_cast<std::size_t>(offset)];
-    if (slot == kNoSlot) {
-      slot = static_cast<std::int32_t>(cells_.size());
-      CellScratch s;
-      s.index = cell;
-      s.offset = offset;
-      s.floor_z = z;
-      cells_.push_back(s);
-      min_r = std::min(min_r, r);
-      max_r = std::max(max_r, r);
-      min_c = std::min(min_c, c);
-      max_c = std::max(max_c, c);
-    } else {
-      double& floor_z = cells_[static_cast<std::size_t>(slot)].floor_z;
-      floor_z = std::min(floor_z, z);
-    }
-    slotted_.push_back({z, range_sq, static_cast<std::uint32_t>(slot)});
+    min_r = std::min(min_r, r);
+    max_r = std::max(max_r, r);
+    min_c = std::min(min_c, c);
+    max_c = std::max(max_c, c);
+    const std::uint32_t slot = dense_cell(cell, r * cols + c, z);
+    slotted_.push_back({z, range_sq, slot});
   });
   if (escaped) {
     for (const CellScratch& c : cells_) slot_[static_cast<std::size_t>(c.offset)] = kNoSlot;
@@ -262,8 +250,9 @@ bool HeightMeasurementBuilder::measure_streaming(const PointCloud& cloud, const 
   const auto grid_cells = static_cast<std::size_t>((max_i_ - min_i_ + 1) * cols);
   if (slot_.size() < grid_cells) slot_.resize(grid_cells, kNoSlot);
   cells_.clear();
-  for_each_point(cloud, pose, false,
-                 [&](map::CellIndex cell, double z, float) { dense_cell(cell, z, cols); });
+  for_each_point(cloud, pose, false, [&](map::CellIndex cell, double z, float) {
+    dense_cell(cell, (cell.i - min_i_) * cols + (cell.j - min_j_), z);
+  });
   for (CellScratch& c : cells_) set_limits(c, map_height);
   for_each_point(cloud, pose, false, [&](map::CellIndex cell, double z, float range_sq) {
     const std::int64_t offset = (cell.i - min_i_) * cols + (cell.j - min_j_);
@@ -274,11 +263,10 @@ bool HeightMeasurementBuilder::measure_streaming(const PointCloud& cloud, const 
   return true;
 }
 
-// The cell's scratch record (created on first touch), its floor lowered to z.
-HeightMeasurementBuilder::CellScratch& HeightMeasurementBuilder::dense_cell(map::CellIndex cell,
-                                                                            double z,
-                                                                            std::int64_t cols) {
-  const std::int64_t offset = (cell.i - min_i_) * cols + (cell.j - min_j_);
+// The slot of the cell's scratch record at `offset` in the dense grid (created on first touch),
+// its floor lowered to z.
+std::uint32_t HeightMeasurementBuilder::dense_cell(map::CellIndex cell, std::int64_t offset,
+                                                   double z) {
   std::int32_t& slot = slot_[static_cast<std::size_t>(offset)];
   if (slot == kNoSlot) {
     slot = static_cast<std::int32_t>(cells_.size());
@@ -287,11 +275,11 @@ HeightMeasurementBuilder::CellScratch& HeightMeasurementBuilder::dense_cell(map:
     c.offset = offset;
     c.floor_z = z;
     cells_.push_back(c);
-    return cells_.back();
+  } else {
+    double& floor_z = cells_[static_cast<std::size_t>(slot)].floor_z;
+    floor_z = std::min(floor_z, z);
   }
-  CellScratch& c = cells_[static_cast<std::size_t>(slot)];
-  c.floor_z = std::min(c.floor_z, z);
-  return c;
+  return static_cast<std::uint32_t>(slot);
 }
 
 void HeightMeasurementBuilder::set_limits(CellScratch& cell,
@@ -343,9 +331,7 @@ void HeightMeasurementBuilder::measure_dense(const MapHeightLookup& map_height) 
   cells_.clear();
 
   for (BinnedPoint& p : binned_) {
-    dense_cell(p.cell, p.z, cols);
-    p.slot = static_cast<std::uint32_t>(
-        slot_[static_cast<std::size_t>((p.cell.i - min_i_) * cols + (p.cell.j - min_j_))]);
+    p.slot = dense_cell(p.cell, (p.cell.i - min_i_) * cols + (p.cell.j - min_j_), p.z);
   }
   for (CellScratch& c : cells_) set_limits(c, map_height);
   for (const BinnedPoint& p : binned_) offer(cells_[p.slot], p);

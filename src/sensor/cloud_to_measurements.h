@@ -179,7 +179,7 @@ class HeightMeasurementBuilder {
   void bin_points(const PointCloud& cloud, const Pose& pose);
   bool measure_streaming(const PointCloud& cloud, const Pose& pose,
                          const MapHeightLookup& map_height);
-  CellScratch& dense_cell(map::CellIndex cell, double z, std::int64_t cols);
+  std::uint32_t dense_cell(map::CellIndex cell, std::int64_t offset, double z);
   void emit_dense(std::int64_t row0, std::int64_t rows, std::int64_t col0, std::int64_t cols,
                   std::int64_t stride);
   void set_limits(CellScratch& cell, const MapHeightLookup& map_height) const;
