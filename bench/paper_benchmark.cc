@@ -162,12 +162,12 @@ class Replayer {
     do_integrate(cloud, sensor_pose, robot, t);
     cpu_s_ += thread_cpu_s() - c0;
     const explore::StepTimings& tm = timings();
-    const double w = tm.window_update.samples().back();
-    const double ins = tm.insert.samples().back();
-    const double tr = tm.traversability.samples().back();
-    const double gr = tm.growing.samples().back();
-    const double cm = tm.cost_map.samples().back();
-    const double fr = tm.frontiers.samples().back() + tm.clustering.samples().back();
+    const double w = tm.window_update.last();
+    const double ins = tm.insert.last();
+    const double tr = tm.traversability.last();
+    const double gr = tm.growing.last();
+    const double cm = tm.cost_map.last();
+    const double fr = tm.frontiers.last() + tm.clustering.last();
     steps_.cache_update.add(w);
     steps_.insert.add(ins);
     steps_.traversability.add(tr);

@@ -99,14 +99,16 @@ void add_bench_command(CLI::App& app) {
   access->add_flag("--quick", o->quick, "Small scene, one repeat (seconds, for CI)");
   access->add_option("--size-m", o->config.scene.size_m, "Side of the square scene, metres")
       ->capture_default_str()
-      ->check(CLI::Range(50.0, 20000.0));
+      ->check(finite_number() & CLI::Range(50.0, 20000.0));
   access->add_option("--tunnel-km", o->tunnel_km, "Total tunnel length, km")
       ->capture_default_str()
-      ->check(CLI::Range(0.05, 100.0));
-  access->add_option("--seed", o->config.scene.seed, "Scene seed")->capture_default_str();
+      ->check(finite_number() & CLI::Range(0.05, 100.0));
+  access->add_option("--seed", o->config.scene.seed, "Scene seed")
+      ->capture_default_str()
+      ->check(unsigned_integer());
   access->add_option("--resolution", o->config.scene.resolution, "Cell size, metres")
       ->capture_default_str()
-      ->check(CLI::Range(0.01, 1.0));
+      ->check(finite_number() & CLI::Range(0.01, 1.0));
   access->add_option("--repeats", o->config.repeats, "Best of this many runs per timing")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
@@ -122,11 +124,13 @@ void add_bench_command(CLI::App& app) {
   terr->add_flag("--quick", t->quick, "Small scene, few positions (seconds, for CI)");
   terr->add_option("--tunnel-km", t->tunnel_km, "Total tunnel length, km")
       ->capture_default_str()
-      ->check(CLI::Range(0.05, 100.0));
+      ->check(finite_number() & CLI::Range(0.05, 100.0));
   terr->add_option("--size-m", t->config.scene.size_m, "Side of the square scene, metres")
       ->capture_default_str()
-      ->check(CLI::Range(50.0, 20000.0));
-  terr->add_option("--seed", t->config.scene.seed, "Scene seed")->capture_default_str();
+      ->check(finite_number() & CLI::Range(50.0, 20000.0));
+  terr->add_option("--seed", t->config.scene.seed, "Scene seed")
+      ->capture_default_str()
+      ->check(unsigned_integer());
   terr->add_option("--positions", t->config.positions, "Robot positions along the tunnels")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));

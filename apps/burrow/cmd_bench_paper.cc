@@ -53,14 +53,16 @@ void add_bench_paper_command(CLI::App& bench) {
       "A short replay (the first 40 clouds), no meshes, and by default the entrance world only");
   paper->add_option("--path-m", o->config.path_m, "Length of the recorded path, metres")
       ->capture_default_str()
-      ->check(CLI::Range(0.1, 1000.0));
+      ->check(finite_number() & CLI::Range(0.1, 1000.0));
   paper->add_option("--camera-columns", o->config.camera_columns, "RGB-D depth image width")
       ->capture_default_str()
       ->check(CLI::Range(8, 4096));
   paper->add_option("--camera-rows", o->config.camera_rows, "RGB-D depth image height")
       ->capture_default_str()
       ->check(CLI::Range(8, 4096));
-  paper->add_option("--seed", o->config.seed, "Mission and world seed")->capture_default_str();
+  paper->add_option("--seed", o->config.seed, "Mission and world seed")
+      ->capture_default_str()
+      ->check(unsigned_integer());
   o->memory_worlds_option =
       paper
           ->add_option("--memory-worlds", o->memory_worlds,

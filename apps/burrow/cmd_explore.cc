@@ -111,21 +111,22 @@ void add_explore_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--seed", o->config.seed, "World, sensor noise and drift seed")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(unsigned_integer());
   cmd->add_option("--max-sim-time", o->config.max_sim_time_s, "Mission time limit, simulated s")
       ->capture_default_str()
-      ->check(CLI::Range(1.0, 1e6));
+      ->check(finite_number() & CLI::Range(1.0, 1e6));
   cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
   cmd->add_flag("--perfect-localization", o->config.perfect_localization,
                 "The mapping sees the true pose (no drift)");
   cmd->add_option("--up", o->up, "Up axis of a mesh file: auto, +x, -x, +y, -y, +z, -z")
       ->capture_default_str();
   cmd->add_option("--start", o->start, "Start position X,Y[,YAW] (default: the world's)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(finite_number());
   cmd->add_option("--gmax", o->g_max, "Override the robot's g_max, metres")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_number() & CLI::PositiveNumber);
   cmd->add_option("--robot-radius", o->robot_radius, "Override the robot's radius, metres")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_number() & CLI::NonNegativeNumber);
   cmd->add_flag("--local-only", o->local_only,
                 "The paper's explorer alone: no global frontier memory");
   cmd->add_option("--record", o->record,
@@ -136,7 +137,7 @@ void add_explore_command(CLI::App& app) {
                   "Save the map and the resume state to the output folder every S wall-clock "
                   "seconds (0: never)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(finite_number() & CLI::Range(0.0, 1e6));
   cmd->add_option("--resume", o->resume,
                   "Continue the mission saved in this resume.json (an autosave); its world, "
                   "robot, seed and storage are used")

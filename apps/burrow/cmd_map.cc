@@ -196,10 +196,10 @@ void add_map_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--depth-scale", o->depth_scale, "Depth image units per metre")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(finite_number() & CLI::PositiveNumber);
   cmd->add_option("--max-depth", o->max_depth, "Depth samples beyond this are dropped, metres")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(finite_number() & CLI::PositiveNumber);
   cmd->add_option("--pixel-stride", o->pixel_stride, "Use every N-th pixel of every N-th row")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
@@ -210,7 +210,7 @@ void add_map_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--resolution", o->resolution, "Cell size, metres")
       ->capture_default_str()
-      ->check(CLI::Range(0.005, 10.0));
+      ->check(finite_number() & CLI::Range(0.005, 10.0));
   cmd->add_option("--robot", o->robot,
                   "Robot profile: hexapod or wheeled (default: hexapod for --depth, wheeled for "
                   "--clouds)")
@@ -219,9 +219,9 @@ void add_map_command(CLI::App& app) {
                   "Sensor noise model: rgbd or lidar (default: the robot's sensor)")
       ->check(CLI::IsMember({"rgbd", "lidar"}));
   cmd->add_option("--gmax", o->g_max, "Override the robot's g_max, metres")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_number() & CLI::PositiveNumber);
   cmd->add_option("--robot-radius", o->robot_radius, "Override the robot's radius, metres")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_number() & CLI::NonNegativeNumber);
   cmd->add_option("--sensor-height", o->sensor_height,
                   "Sensor height above the ground, metres (default: the robot's)");
   cmd->add_option("--clearance", o->clearance,

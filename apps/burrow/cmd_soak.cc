@@ -102,19 +102,6 @@ void run_soak(SoakOptions& o) {
   for (const std::string& line : result.verdict) std::printf("soak: %s\n", line.c_str());
 }
 
-// CLI::Range lets NaN through (every comparison with it is false).
-CLI::Validator finite_number() {
-  return CLI::Validator(
-      [](std::string& in) {
-        double v = 0.0;
-        if (!CLI::detail::lexical_cast(in, v) || !std::isfinite(v)) {
-          return "not a finite number: " + in;
-        }
-        return std::string();
-      },
-      "NUMBER");
-}
-
 }  // namespace
 
 void add_soak_command(CLI::App& app) {
@@ -135,7 +122,7 @@ void add_soak_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--seed", o->config.mission.seed, "World, sensor noise, drift and tour seed")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(unsigned_integer());
   cmd->add_option("--distance-km", o->distance_km, "Distance to drive, km")
       ->capture_default_str()
       ->check(finite_number() & CLI::Range(0.001, 1000.0));

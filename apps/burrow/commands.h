@@ -1,6 +1,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -11,6 +12,35 @@ namespace burrow::cli {
 struct UserError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// Every floating-point option checks this first: CLI::Range, CLI::PositiveNumber and
+// CLI::NonNegativeNumber let NaN through (every comparison with it is false), and the last two
+// let infinity through.
+inline CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& in) {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(in, v) || !std::isfinite(v)) {
+          return "not a finite number: " + in;
+        }
+        return std::string();
+      },
+      "NUMBER");
+}
+
+// For unsigned options: CLI11 converts "-1" to an unsigned by wrapping round.
+inline CLI::Validator unsigned_integer() {
+  return CLI::Validator(
+      [](std::string& in) {
+        unsigned long long v = 0;
+        if (in.empty() || in.find_first_not_of("0123456789") != std::string::npos ||
+            !CLI::detail::lexical_cast(in, v)) {
+          return "not a non-negative integer: " + in;
+        }
+        return std::string();
+      },
+      "UINT");
+}
 
 // Each subcommand lives in its own file and registers itself on the root app. The callback it
 // sets does the work; errors propagate as exceptions.

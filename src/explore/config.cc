@@ -56,6 +56,10 @@ void validate(const ExplorerConfig& c) {
           "finite and positive");
   require(non_negative(m.route_link_radius_m), "memory.route_link_radius_m", m.route_link_radius_m,
           "finite and >= 0");
+  require(non_negative(m.route_min_node_separation_m) &&
+              m.route_min_node_separation_m <= m.route_node_spacing_m,
+          "memory.route_min_node_separation_m", m.route_min_node_separation_m,
+          "finite, >= 0 and at most memory.route_node_spacing_m");
   require(non_negative(m.node_snap_radius_m), "memory.node_snap_radius_m", m.node_snap_radius_m,
           "finite and >= 0");
   require(non_negative(m.frontier_merge_distance_m), "memory.frontier_merge_distance_m",

@@ -51,8 +51,8 @@ ExplorationCore::ExplorationCore(const ExplorerConfig& config, const map::MapGeo
       planner_(config.terrain),
       follower_(config.follower),
       memory_(config.memory.frontier_merge_distance_m),
-      route_(
-          RouteGraphConfig{config.memory.route_node_spacing_m, config.memory.route_link_radius_m}),
+      route_(RouteGraphConfig{config.memory.route_node_spacing_m, config.memory.route_link_radius_m,
+                              config.memory.route_min_node_separation_m}),
       visits_(config.goal_visit_radius_m),
       unreachable_(config.memory.unreachable_radius_m) {
   if (std::fabs(geometry.resolution() - config.terrain.resolution) >
@@ -68,10 +68,7 @@ void ExplorationCore::after_run(const control::Pose2& robot, double time_s) {
   // Links cut at a blocked spot are replaced by ones beside it (the layers show the spot now).
   if (route_.pending_repairs() > 0) route_.repair_links(layers_, geometry_);
   route_.update({robot.x, robot.y}, layers_, geometry_);
-  std::vector<map::Point2> positions;
-  positions.reserve(route_.nodes().size());
-  for (const RouteNode& n : route_.nodes()) positions.push_back(n.position);
-  memory_.update(interior_, clusters_, geometry_, route_.attached(), positions, time_s);
+  memory_.update(interior_, clusters_, geometry_, route_.attached(), route_.positions(), time_s);
 }
 
 std::vector<map::Point2> ExplorationCore::join(std::vector<map::Point2> waypoints,

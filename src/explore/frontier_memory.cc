@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace burrow::explore {
 
@@ -21,12 +22,14 @@ void FrontierMemory::update(const map::CellBox& window,
   std::vector<RememberedFrontier> next;
   std::vector<RememberedFrontier> replaced;
   next.reserve(frontiers_.size() + clusters.size());
+  // Moved, not copied: the entries outside the window are most of the memory on a long mission,
+  // and each holds its cluster's cells.
   for (RememberedFrontier& f : frontiers_) {
     if (window.contains(f.cell)) {
-      replaced.push_back(f);
+      replaced.push_back(std::move(f));
     } else {
       f.live = false;
-      next.push_back(f);
+      next.push_back(std::move(f));
     }
   }
   auto node_distance = [&](int node, map::Point2 p) {
@@ -71,7 +74,7 @@ void FrontierMemory::update(const map::CellBox& window,
     } else {
       f.id = next_id_++;
     }
-    next.push_back(f);
+    next.push_back(std::move(f));
   }
   std::sort(next.begin(), next.end(),
             [](const RememberedFrontier& a, const RememberedFrontier& b) { return a.id < b.id; });

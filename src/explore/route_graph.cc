@@ -18,9 +18,57 @@ double distance(map::Point2 a, map::Point2 b) {
 
 }  // namespace
 
+RouteGraph::RouteGraph(const RouteGraphConfig& config) : config_(config) {
+  const auto finite = [](double v) { return std::isfinite(v); };
+  if (!(finite(config.node_spacing_m) && config.node_spacing_m > 0.0)) {
+    throw std::invalid_argument("RouteGraph: node_spacing_m must be finite and positive");
+  }
+  if (!(finite(config.min_separation_m) && config.min_separation_m >= 0.0 &&
+        config.min_separation_m <= config.node_spacing_m)) {
+    throw std::invalid_argument("RouteGraph: min_separation_m must lie in [0, node_spacing_m]");
+  }
+  if (!(finite(config.link_radius_m) && config.link_radius_m >= 0.0)) {
+    throw std::invalid_argument("RouteGraph: link_radius_m must be finite and >= 0");
+  }
+  // The per-scan queries reach at most the link radius or the spacing: a disc of that radius
+  // touches at most 3 x 3 buckets.
+  bucket_size_m_ = std::max(config.link_radius_m, config.node_spacing_m);
+}
+
+std::int64_t RouteGraph::bucket_coordinate(double v) const {
+  // Poses are guarded to lie within 100 km of the origin, so this stays far inside int64.
+  return static_cast<std::int64_t>(std::floor(v / bucket_size_m_));
+}
+
+std::int64_t RouteGraph::bucket_key(std::int64_t bx, std::int64_t by) const {
+  return static_cast<std::int64_t>((static_cast<std::uint64_t>(bx) << 32) ^
+                                   (static_cast<std::uint64_t>(by) & 0xffffffffu));
+}
+
+template <class F>
+void RouteGraph::for_each_within(map::Point2 p, double radius, F&& f) const {
+  if (!(radius >= 0.0)) return;
+  const double r2 = radius * radius;
+  const std::int64_t x0 = bucket_coordinate(p.x - radius), x1 = bucket_coordinate(p.x + radius);
+  const std::int64_t y0 = bucket_coordinate(p.y - radius), y1 = bucket_coordinate(p.y + radius);
+  for (std::int64_t bx = x0; bx <= x1; ++bx) {
+    for (std::int64_t by = y0; by <= y1; ++by) {
+      const auto it = buckets_.find(bucket_key(bx, by));
+      if (it == buckets_.end()) continue;
+      for (const int n : it->second) {
+        const double dx = positions_[n].x - p.x, dy = positions_[n].y - p.y;
+        if (dx * dx + dy * dy <= r2) f(n);
+      }
+    }
+  }
+}
+
 int RouteGraph::add_node(map::Point2 p) {
   nodes_.push_back({p, {}});
-  return static_cast<int>(nodes_.size()) - 1;
+  positions_.push_back(p);
+  const int id = static_cast<int>(nodes_.size()) - 1;
+  buckets_[bucket_key(bucket_coordinate(p.x), bucket_coordinate(p.y))].push_back(id);
+  return id;
 }
 
 void RouteGraph::link(int a, int b) {
@@ -119,6 +167,20 @@ int RouteGraph::nearest(map::Point2 p) const {
   return best;
 }
 
+int RouteGraph::nearest_within(map::Point2 p, double radius) const {
+  int best = -1;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for_each_within(p, radius, [&](int n) {
+    const double dx = positions_[n].x - p.x, dy = positions_[n].y - p.y;
+    const double d2 = dx * dx + dy * dy;
+    if (d2 < best_d2 || (d2 == best_d2 && n < best)) {
+      best_d2 = d2;
+      best = n;
+    }
+  });
+  return best;
+}
+
 void RouteGraph::update(map::Point2 robot, const terrain::TerrainLayers& layers,
                         const map::MapGeometry& geometry) {
   if (nodes_.empty()) {
@@ -133,8 +195,8 @@ void RouteGraph::update(map::Point2 robot, const terrain::TerrainLayers& layers,
     last_clear_ = robot;
     // Back at another node (a loop, or returning along the route): attach to it when it is
     // nearer, linking the two if the straight line between them is passable.
-    const int n = nearest(robot);
-    if (n != attached_ && distance(nodes_[n].position, robot) < d &&
+    const int n = nearest_within(robot, d);
+    if (n >= 0 && n != attached_ && distance(nodes_[n].position, robot) < d &&
         segment_passable(layers, geometry, nodes_[n].position, robot)) {
       if (segment_passable(layers, geometry, a, nodes_[n].position)) link(attached_, n);
       attached_ = n;
@@ -142,9 +204,8 @@ void RouteGraph::update(map::Point2 robot, const terrain::TerrainLayers& layers,
     return;
   }
   // Leaving the attached node's neighbourhood: join an existing node near the robot ...
-  const int n = nearest(robot);
-  if (n != attached_ && distance(nodes_[n].position, robot) <= config_.node_spacing_m &&
-      segment_passable(layers, geometry, nodes_[n].position, robot) &&
+  const int n = nearest_within(robot, config_.node_spacing_m);
+  if (n >= 0 && n != attached_ && segment_passable(layers, geometry, nodes_[n].position, robot) &&
       segment_passable(layers, geometry, a, nodes_[n].position)) {
     link(attached_, n);
     attached_ = n;
@@ -152,19 +213,25 @@ void RouteGraph::update(map::Point2 robot, const terrain::TerrainLayers& layers,
     return;
   }
   // ... or lay a new one: where the robot is when the line back is passable, else at the last
-  // position from which it was (unless that is the attached node itself).
-  const double min_separation = geometry.resolution();
+  // position from which it was (unless that is near the attached node itself).
+  const double min_separation = std::max(config_.min_separation_m, geometry.resolution());
   const map::Point2 p = passable || distance(last_clear_, a) < min_separation ? robot : last_clear_;
+  // Too near a node to lay one: the robot drove from the attached node to beside that node
+  // (with drift, the lines between them need not look passable), so it attaches there.
+  if (const int m = nearest_within(p, config_.min_separation_m); m >= 0) {
+    if (m != attached_) {
+      link(attached_, m);
+      attached_ = m;
+      last_clear_ = robot;
+    }
+    return;
+  }
   const int id = add_node(p);
   link(attached_, id);  // the robot drove from the attached node to here
-  for (std::size_t m = 0; m + 1 < nodes_.size(); ++m) {
-    const auto mi = static_cast<int>(m);
-    if (mi == attached_) continue;
-    if (distance(nodes_[m].position, p) <= config_.link_radius_m &&
-        segment_on_nodes(layers, geometry, p, nodes_[m].position)) {
-      link(id, mi);
-    }
-  }
+  for_each_within(p, config_.link_radius_m, [&](int m) {
+    if (m == attached_ || m == id) return;
+    if (segment_on_nodes(layers, geometry, p, nodes_[m].position)) link(id, m);
+  });
   attached_ = id;
   last_clear_ = robot;
 }

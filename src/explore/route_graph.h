@@ -5,11 +5,20 @@
 // nodes (the robot drove there) and junction links to nearby nodes whose straight line is known
 // to be traversable. Edges are straight segments the path follower can drive; their weight is
 // their length.
+//
+// The graph grows with the area driven, not with the distance: no node is laid within the
+// minimum separation of another, the robot attaches to the node it comes near instead. Under
+// localization drift a re-driven tunnel is mapped a little beside itself, and walls smear into
+// the floor the robot stands on; without the separation the straight line back to the attached
+// node stays blocked there and a node would be laid every scan (tens of thousands on a 10 km
+// tour). Nodes are kept in buckets of the link radius, so the per-scan queries look at the
+// nodes around the robot only.
 
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <span>
+#include <unordered_map>
 #include <vector>
 
 #include "map/geometry.h"
@@ -30,20 +39,26 @@ struct RouteEdge {
 struct RouteGraphConfig {
   double node_spacing_m = 1.5;
   double link_radius_m = 3.0;
+  double min_separation_m = 0.75;  // at most node_spacing_m
 };
 
 class RouteGraph {
  public:
-  explicit RouteGraph(const RouteGraphConfig& config = {}) : config_(config) {}
+  // Throws std::invalid_argument unless 0 < node_spacing, 0 <= min_separation <= node_spacing
+  // and 0 <= link_radius (all finite).
+  explicit RouteGraph(const RouteGraphConfig& config = {});
 
   // The robot is at `robot` (map frame); `layers` are the terrain layers of its window, used to
   // check straight lines. Lays a node when the robot has left the attached node's neighbourhood
   // (farther than the spacing, or the straight line back to it is no longer passable) and links
-  // it; attaches to an existing node when the robot comes back to one.
+  // it; attaches to an existing node when the robot comes back to one, or when the node it would
+  // lay lies within the minimum separation of one.
   void update(map::Point2 robot, const terrain::TerrainLayers& layers,
               const map::MapGeometry& geometry);
 
   const std::vector<RouteNode>& nodes() const { return nodes_; }
+  // nodes()[n].position for every n, contiguous (what FrontierMemory::update takes).
+  std::span<const map::Point2> positions() const { return positions_; }
   std::size_t edge_count() const { return edge_count_; }
   std::vector<RouteEdge> edges() const;  // each once, a < b
   // The node the robot was last attached to (-1 before the first update).
@@ -65,6 +80,9 @@ class RouteGraph {
 
   // The node nearest to p (ties to the lower id), -1 for an empty graph.
   int nearest(map::Point2 p) const;
+  // nearest(p) if it lies within `radius` of p, else -1. Looks only at the buckets the disc
+  // touches.
+  int nearest_within(map::Point2 p, double radius) const;
 
   // Removes every link whose segment passes within `radius` of p (the robot found the way there
   // blocked). Returns how many. The nodes that lost a link wait for repair_links.
@@ -81,6 +99,11 @@ class RouteGraph {
  private:
   int add_node(map::Point2 p);
   void link(int a, int b);
+  std::int64_t bucket_key(std::int64_t bx, std::int64_t by) const;
+  std::int64_t bucket_coordinate(double v) const;
+  // f(node id) for every node within `radius` of p, in no particular order.
+  template <class F>
+  void for_each_within(map::Point2 p, double radius, F&& f) const;
 
   RouteGraphConfig config_;
   struct CutLink {
@@ -90,6 +113,9 @@ class RouteGraph {
   };
   std::vector<CutLink> pending_repair_;  // in the order they were cut
   std::vector<RouteNode> nodes_;
+  std::vector<map::Point2> positions_;
+  double bucket_size_m_ = 1.0;
+  std::unordered_map<std::int64_t, std::vector<int>> buckets_;  // node ids, ascending
   std::size_t edge_count_ = 0;
   int attached_ = -1;
   // The last robot position from which the straight line to the attached node was passable:

@@ -33,25 +33,11 @@ struct Snapshot {
   std::size_t resident_bytes = 0;
   std::size_t route_nodes = 0;
   std::size_t remembered_frontiers = 0;
-  // How many samples each of the explorer's step timings held (explore::StepTimings::for_each
-  // order): the tenth's own samples are those since the previous tenth's end.
-  std::array<std::size_t, kSteps> step_samples{};
 };
 
-template <class Explorer>
-std::array<std::size_t, kSteps> step_sample_counts(const Explorer& explorer) {
-  std::array<std::size_t, kSteps> counts{};
-  std::size_t k = 0;
-  explorer.timings().for_each([&](const char*, const explore::Stats& s) {
-    if (k < kSteps) counts[k] = s.count();
-    ++k;
-  });
-  return counts;
-}
-
 // Bytes held by the explorer's records that grow with what the robot has driven and decided
-// rather than with the map: every step time is kept (explore::Stats), route nodes are laid along
-// the driven trajectory, frontiers are remembered, every decision is kept. Element storage only
+// rather than with the map: the step-time summaries (explore::Stats, bounded), route nodes (laid
+// with the area driven), remembered frontiers, every decision. Element storage only
 // (vector capacities), no allocator overhead.
 struct ExplorerRecords {
   std::size_t step_timings = 0;
@@ -64,9 +50,8 @@ struct ExplorerRecords {
 template <class Explorer>
 ExplorerRecords explorer_records(const Explorer& explorer) {
   ExplorerRecords r;
-  explorer.timings().for_each([&](const char*, const explore::Stats& st) {
-    r.step_timings += st.samples().capacity() * sizeof(double);
-  });
+  explorer.timings().for_each(
+      [&](const char*, const explore::Stats& st) { r.step_timings += st.memory_bytes(); });
   const auto& nodes = explorer.route_graph().nodes();
   r.route_graph = nodes.capacity() * sizeof(explore::RouteNode);
   for (const explore::RouteNode& n : nodes) r.route_graph += n.links.capacity() * sizeof(int);
@@ -89,6 +74,12 @@ struct Block {
   double wall_p50 = 0.0, wall_p99 = 0.0, wall_max = 0.0;
   double cpu_p50 = 0.0, cpu_p99 = 0.0;
   double wall_mean = 0.0;
+  // The explorer's step timings over the tenth's scans (explore::StepTimings::for_each order).
+  struct Step {
+    std::size_t count = 0;
+    double total_ms = 0.0, p99_ms = 0.0, max_ms = 0.0;
+  };
+  std::array<Step, kSteps> steps{};
 };
 
 // Collects the scans of the current tenth; its samples are dropped when the tenth is closed
@@ -113,8 +104,33 @@ class BlockRecorder {
     cpu_.push_back(latency.cpu_ms);
   }
 
+  // Takes the samples the explorer's step timings gained since the last call into the open
+  // tenth's. A step gains at most one sample a scan; should it gain more between two calls, each
+  // is counted at their mean.
+  template <class Explorer>
+  void observe_steps(const Explorer& explorer) {
+    std::size_t k = 0;
+    explorer.timings().for_each([&](const char*, const explore::Stats& st) {
+      if (k >= kSteps) return;
+      const std::size_t gained = st.count() - seen_[k].count;
+      if (gained == 1) {
+        steps_[k].add(st.last());
+      } else if (gained > 1) {
+        const double mean = (st.total() - seen_[k].total) / static_cast<double>(gained);
+        for (std::size_t n = 0; n < gained; ++n) steps_[k].add(mean);
+      }
+      seen_[k] = {st.count(), st.total()};
+      ++k;
+    });
+  }
+
   void close(const Snapshot& end) {
     if (wall_.empty()) return;
+    for (std::size_t k = 0; k < kSteps; ++k) {
+      open_.steps[k] = {steps_[k].count(), steps_[k].total(), steps_[k].percentile(0.99),
+                        steps_[k].max()};
+      steps_[k] = {};
+    }
     std::sort(wall_.begin(), wall_.end());
     std::sort(cpu_.begin(), cpu_.end());
     open_.end = end;
@@ -142,6 +158,12 @@ class BlockRecorder {
   double length_m_;
   Block open_;
   std::vector<double> wall_, cpu_;
+  std::array<explore::Stats, kSteps> steps_;
+  struct Seen {
+    std::size_t count = 0;
+    double total = 0.0;
+  };
+  std::array<Seen, kSteps> seen_{};
   std::vector<Block> blocks_;
 };
 
@@ -203,12 +225,12 @@ SoakEnd drive_soak(Simulation& sim, Explorer& explorer, MissionLoop<Explorer>& l
             explorer.map().memory().bytes,
             resident_bytes(),
             explorer.route_graph().nodes().size(),
-            explorer.memory().frontiers().size(),
-            step_sample_counts(explorer)};
+            explorer.memory().frontiers().size()};
   };
 
   double next_blocked_report = config.report_blocked_after_s;
   while (loop.t() < config.max_sim_time_s && loop.distance_m() < target_m) {
+    blocks.observe_steps(explorer);
     if (blocks.ends_at(loop.distance_m())) blocks.close(snapshot());
     if (const std::optional<ScanLatency> latency = loop.scan_if_due()) {
       blocks.add(loop.distance_m(), loop.t(), *latency);
@@ -245,6 +267,7 @@ SoakEnd drive_soak(Simulation& sim, Explorer& explorer, MissionLoop<Explorer>& l
     }
   }
   if (loop.distance_m() >= target_m) end.termination = "distance";
+  blocks.observe_steps(explorer);
   blocks.close(snapshot());
   loop.sample();
   end.records.push_back(explorer_records(explorer));
@@ -418,36 +441,26 @@ void write_csv(const std::filesystem::path& path, const std::vector<SeriesRow>& 
   if (!csv) throw std::runtime_error("cannot write " + path.string());
 }
 
-// Where each tenth's time went: the explorer's own step timings (explore::StepTimings, every
-// sample kept) over the samples the tenth added, and what integrate + decide took beyond them
-// (forgetting closed frontiers, the pose guard, the loop's bookkeeping) per scan.
+// Where each tenth's time went: the explorer's own step timings (explore::StepTimings) over the
+// tenth's scans, and what integrate + decide took beyond them (forgetting closed frontiers, the
+// pose guard, the loop's bookkeeping) per scan.
 template <class Explorer>
 nlohmann::json tenth_steps_json(const Explorer& explorer, const std::vector<Block>& blocks) {
-  std::vector<const explore::Stats*> stats;
   std::vector<std::string> names;
-  explorer.timings().for_each([&](const char* name, const explore::Stats& st) {
-    names.emplace_back(name);
-    stats.push_back(&st);
-  });
+  explorer.timings().for_each(
+      [&](const char* name, const explore::Stats&) { names.emplace_back(name); });
   nlohmann::json out = nlohmann::json::array();
-  std::array<std::size_t, kSteps> from{};
   for (const Block& b : blocks) {
     nlohmann::json steps = nlohmann::json::object();
     double per_scan_sum = 0.0;
-    for (std::size_t k = 0; k < stats.size() && k < kSteps; ++k) {
-      const std::vector<double>& all = stats[k]->samples();
-      const std::size_t to = std::min(b.end.step_samples[k], all.size());
-      std::vector<double> part(all.begin() + static_cast<std::ptrdiff_t>(std::min(from[k], to)),
-                               all.begin() + static_cast<std::ptrdiff_t>(to));
-      double sum = 0.0;
-      for (const double v : part) sum += v;
-      std::sort(part.begin(), part.end());
-      steps[names[k]] = {{"count", part.size()},
-                         {"mean_ms", part.empty() ? 0.0 : sum / static_cast<double>(part.size())},
-                         {"p99_ms", part.empty() ? 0.0 : sorted_percentile(part, 0.99)},
-                         {"max_ms", part.empty() ? 0.0 : part.back()}};
-      per_scan_sum += b.scans ? sum / static_cast<double>(b.scans) : 0.0;
-      from[k] = to;
+    for (std::size_t k = 0; k < names.size() && k < kSteps; ++k) {
+      const Block::Step& st = b.steps[k];
+      steps[names[k]] = {
+          {"count", st.count},
+          {"mean_ms", st.count == 0 ? 0.0 : st.total_ms / static_cast<double>(st.count)},
+          {"p99_ms", st.p99_ms},
+          {"max_ms", st.max_ms}};
+      per_scan_sum += b.scans ? st.total_ms / static_cast<double>(b.scans) : 0.0;
     }
     out.push_back({{"tenth", b.index},
                    {"scan_mean_ms", b.wall_mean},

@@ -41,8 +41,9 @@ TEST(UsageErrors, UnknownOptionsMissingValuesAndBadNumbersInEverySubcommand) {
   io::write_npy(e, heights.data(), 4, 4);
   const std::string costmap = "costmap --resolution 0.1 --elevation " + e + " --out " + out;
   const std::string plan = "plan --resolution 0.1 --elevation " + e + " --from 1,1 --to 2,2";
-  const std::string explore = "explore --max-sim-time 5 --out " + out;
   // Each option once: CLI11 refuses an option given twice, which would hide the case tested.
+  const std::string explore_unlimited = "explore --out " + out;
+  const std::string explore = explore_unlimited + " --max-sim-time 5";
   const std::string soak = "soak --out " + out;
   const std::string soak_demo = soak + " --world demo_tunnel";
   const std::string soak_short = soak_demo + " --distance-km 0.01";
@@ -59,10 +60,16 @@ TEST(UsageErrors, UnknownOptionsMissingValuesAndBadNumbersInEverySubcommand) {
           {explore + " --seed", "seed"},
           {explore + " --seed many", "seed"},
           {explore + " --seed -1", "seed"},
-          {explore + " --max-sim-time 0", "max-sim-time"},
-          {explore + " --max-sim-time 1e9", "max-sim-time"},
-          {explore + " --max-sim-time nan", "max-sim-time"},
+          {explore + " --seed 1.5", "seed"},
+          {explore_unlimited + " --max-sim-time 0", "max-sim-time"},
+          {explore_unlimited + " --max-sim-time 1e9", "max-sim-time"},
+          {explore_unlimited + " --max-sim-time nan", "max-sim-time"},
+          {explore_unlimited + " --max-sim-time inf", "max-sim-time"},
           {explore + " --gmax -0.1", "gmax"},
+          {explore + " --gmax nan", "gmax"},
+          {explore + " --robot-radius inf", "robot-radius"},
+          {explore + " --start 1,nan", "start"},
+          {explore + " --autosave-period nan", "autosave-period"},
           {explore + " --robot-radius -2", "robot-radius"},
           {explore + " --robot", "robot"},
           {soak_short + " --frobnicate", "frobnicate"},

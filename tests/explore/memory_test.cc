@@ -352,3 +352,152 @@ TEST(RouteGraph, CutAtABlockedSpotIsRepairedBesideItWhereThereIsRoom) {
 
 }  // namespace
 }  // namespace burrow::explore
+
+namespace burrow::explore {
+namespace {
+
+// Nodes laid by update (not by repair_links): every pair at least the minimum separation apart.
+double smallest_separation(const RouteGraph& graph) {
+  double best = std::numeric_limits<double>::infinity();
+  const auto& nodes = graph.nodes();
+  for (std::size_t a = 0; a < nodes.size(); ++a) {
+    for (std::size_t b = a + 1; b < nodes.size(); ++b) {
+      best = std::min(best, dist(nodes[a].position, nodes[b].position));
+    }
+  }
+  return best;
+}
+
+// A corridor re-driven 30 times, each pass a little beside the last as under localization drift,
+// over a floor speckled with untraversable cells (walls smeared into the floor by the drift), so
+// that the straight line back to the attached node is often blocked. The graph grows with the
+// area the passes cover, not with the distance: every node keeps the minimum separation from
+// every other. Without the separation (min_separation_m = 0, the former rule) the same drive
+// lays a node almost every step.
+TEST(RouteGraph, RedrivingUnderDriftGrowsWithTheAreaNotTheDistance) {
+  const map::MapGeometry g(0.1);
+  std::mt19937_64 speckle_rng(4);
+  std::vector<char> speckled(300 * 60, 0);
+  for (char& s : speckled) s = std::uniform_real_distribution<double>(0.0, 1.0)(speckle_rng) < 0.04;
+  const auto L = floor_layers(CellBox{{-10, -30}, {290, 30}}, [&](CellIndex c) {
+    return speckled[static_cast<std::size_t>((c.i + 10) * 60 + (c.j + 30))] != 0;
+  });
+  auto run = [&](double min_separation) {
+    RouteGraph graph(RouteGraphConfig{1.5, 3.0, min_separation});
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> offset(-0.6, 0.6);
+    double y = 0.0;
+    for (int pass = 0; pass < 30; ++pass) {
+      const double next_y = offset(rng);
+      if (pass % 2 == 0) {
+        drive(graph, L, g, {0.5, y}, {25.0, next_y});
+      } else {
+        drive(graph, L, g, {25.0, y}, {0.5, next_y});
+      }
+      y = next_y;
+    }
+    return graph;
+  };
+  const RouteGraph bounded = run(0.75);
+  // 24.5 m x 1.2 m of passes: discs of radius 0.375 m about the nodes do not overlap and lie in
+  // 25.25 m x 1.95 m, so at most 25.25 x 1.95 / (pi 0.375^2) = 111 nodes.
+  EXPECT_LE(bounded.nodes().size(), 111u);
+  EXPECT_GE(smallest_separation(bounded), 0.75);
+  EXPECT_TRUE(connected(bounded));
+  const RouteGraph unbounded = run(0.0);
+  EXPECT_GT(unbounded.nodes().size(), 3 * bounded.nodes().size());
+}
+
+// nearest_within against a scan of every node, on a graph whose nodes span many buckets
+// (negative coordinates too), at radii below, at and above the bucket size.
+TEST(RouteGraph, NearestWithinMatchesAScanOfEveryNode) {
+  const map::MapGeometry g(0.1);
+  const auto L = floor_layers(CellBox{{-300, -300}, {600, 600}}, [](CellIndex) { return false; });
+  RouteGraph graph(RouteGraphConfig{1.0, 2.0, 0.5});
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-28.0, 28.0);
+  Point2 p{0.0, 0.0};
+  for (int k = 0; k < 25; ++k) {
+    const Point2 q{u(rng), u(rng)};
+    drive(graph, L, g, p, q);
+    p = q;
+  }
+  const auto& nodes = graph.nodes();
+  ASSERT_GT(nodes.size(), 200u);
+  ASSERT_EQ(graph.positions().size(), nodes.size());
+  for (int k = 0; k < 2000; ++k) {
+    const Point2 q{u(rng) * 1.1, u(rng) * 1.1};
+    const double radius = std::vector<double>{0.0, 0.3, 1.0, 2.0, 2.5, 7.0}[k % 6];
+    int expected = -1;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t n = 0; n < nodes.size(); ++n) {
+      EXPECT_EQ(graph.positions()[n].x, nodes[n].position.x);
+      const double dx = nodes[n].position.x - q.x, dy = nodes[n].position.y - q.y;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 < best) {
+        best = d2;
+        expected = static_cast<int>(n);
+      }
+    }
+    EXPECT_EQ(graph.nearest(q), expected);
+    EXPECT_EQ(graph.nearest_within(q, radius), best <= radius * radius ? expected : -1)
+        << q.x << "," << q.y << " r " << radius;
+  }
+}
+
+TEST(RouteGraph, RejectsAnInconsistentConfiguration) {
+  EXPECT_THROW(RouteGraph(RouteGraphConfig{0.0, 3.0, 0.0}), std::invalid_argument);
+  EXPECT_THROW(RouteGraph(RouteGraphConfig{1.5, 3.0, 2.0}), std::invalid_argument);
+  EXPECT_THROW(RouteGraph(RouteGraphConfig{1.5, -1.0, 0.5}), std::invalid_argument);
+  EXPECT_THROW(RouteGraph(RouteGraphConfig{1.5, 3.0, std::nan("")}), std::invalid_argument);
+  EXPECT_NO_THROW(RouteGraph(RouteGraphConfig{1.5, 0.0, 1.5}));
+  ExplorerConfig c;
+  c.memory.route_min_node_separation_m = 2.0;  // more than the spacing
+  EXPECT_THROW(validate(c), std::invalid_argument);
+}
+
+// Past Stats::kExactSamples the samples are folded into the histogram: count, sum, min, max and
+// last stay exact, every percentile lies at or above the exact one by at most 1/128 of it, and
+// the memory stops growing.
+TEST(Stats, PercentilesPastTheExactSamplesAreWithinOneBinAbove) {
+  Stats s;
+  std::vector<double> v;
+  std::mt19937_64 rng(3);
+  std::lognormal_distribution<double> latency(0.0, 1.5);  // decades of milliseconds
+  const std::size_t n = 3 * Stats::kExactSamples + 17;
+  for (std::size_t k = 0; k < n; ++k) {
+    double x = latency(rng);
+    if (k % 997 == 0) x = 0.0;    // a step that took no time
+    if (k % 1499 == 0) x = 0.25;  // a bin edge exactly
+    if (k == n / 2) x = 3e9;      // past the last bin
+    v.push_back(x);
+    s.add(x);
+    if (k + 1 == Stats::kExactSamples) {
+      EXPECT_TRUE(s.exact());
+    }
+  }
+  EXPECT_FALSE(s.exact());
+  std::vector<double> sorted = v;
+  std::sort(sorted.begin(), sorted.end());
+  double sum = 0.0;
+  for (const double x : v) sum += x;
+  EXPECT_EQ(s.count(), n);
+  EXPECT_NEAR(s.total(), sum, 1e-6 * sum);
+  EXPECT_EQ(s.max(), sorted.back());
+  EXPECT_EQ(s.min(), 0.0);
+  EXPECT_EQ(s.last(), v.back());
+  for (const double q : {0.001, 0.01, 0.1, 0.5, 0.9, 0.95, 0.99, 0.999, 1.0}) {
+    const std::size_t rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(n)));
+    const double exact = sorted[std::clamp<std::size_t>(rank, 1, n) - 1];
+    const double got = s.percentile(q);
+    EXPECT_GE(got, exact) << q;
+    EXPECT_LE(got, exact * (1.0 + 1.0 / Stats::kBinsPerOctave)) << q;
+  }
+  const std::size_t bytes = s.memory_bytes();
+  EXPECT_LT(bytes, 64u * 1024u);
+  for (std::size_t k = 0; k < 100000; ++k) s.add(latency(rng));
+  EXPECT_EQ(s.memory_bytes(), bytes);
+}
+
+}  // namespace
+}  // namespace burrow::explore
