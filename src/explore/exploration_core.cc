@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "explore/layer_queries.h"
 
@@ -61,6 +63,62 @@ ExplorationCore::ExplorationCore(const ExplorerConfig& config, const map::MapGeo
         "ExplorationCore: the map's resolution (" + std::to_string(geometry.resolution()) +
         ") differs from terrain.resolution (" + std::to_string(config.terrain.resolution) + ")");
   }
+}
+
+ExplorerMemory ExplorationCore::memory_state() const {
+  ExplorerMemory m;
+  m.frontiers = memory_.frontiers();
+  m.next_frontier_id = memory_.next_id();
+  m.route = route_.state();
+  m.goal_visit_spots.assign(visits_.spots().begin(), visits_.spots().end());
+  m.goal_visit_counts.assign(visits_.counts().begin(), visits_.counts().end());
+  m.unreachable_spots.assign(unreachable_.spots().begin(), unreachable_.spots().end());
+  m.unreachable_counts.assign(unreachable_.counts().begin(), unreachable_.counts().end());
+  m.blocked_marks = blocked_marks_;
+  m.goals = goals_;
+  m.terrain_runs = runs_;
+  m.decisions = decisions_;
+  m.local_budget_hits = local_budget_hits_;
+  m.border_frontiers_dropped = border_dropped_;
+  return m;
+}
+
+void ExplorationCore::restore_memory(ExplorerMemory m) {
+  const auto nodes = static_cast<int>(m.route.nodes.size());
+  for (const RememberedFrontier& f : m.frontiers) {
+    if (f.anchor < -1 || f.anchor >= nodes) {
+      throw std::invalid_argument("ExplorationCore::restore_memory: frontier " +
+                                  std::to_string(f.id) + " is anchored to no route node");
+    }
+  }
+  for (const map::Point2& p : m.blocked_marks) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) {
+      throw std::invalid_argument("ExplorationCore::restore_memory: blocked mark not finite");
+    }
+  }
+  if (m.terrain_runs < 0 || m.decisions < 0 || m.local_budget_hits < 0 ||
+      m.border_frontiers_dropped < 0) {
+    throw std::invalid_argument("ExplorationCore::restore_memory: negative counter");
+  }
+  // Each part validates before it changes anything; copies first, so that a part refusing
+  // its state leaves every part as it was.
+  FrontierMemory memory = memory_;
+  RouteGraph route = route_;
+  SpotList visits = visits_, unreachable = unreachable_;
+  memory.restore(std::move(m.frontiers), m.next_frontier_id);
+  route.restore(std::move(m.route));
+  visits.restore(std::move(m.goal_visit_spots), std::move(m.goal_visit_counts));
+  unreachable.restore(std::move(m.unreachable_spots), std::move(m.unreachable_counts));
+  memory_ = std::move(memory);
+  route_ = std::move(route);
+  visits_ = std::move(visits);
+  unreachable_ = std::move(unreachable);
+  blocked_marks_ = std::move(m.blocked_marks);
+  goals_ = std::move(m.goals);
+  runs_ = m.terrain_runs;
+  decisions_ = m.decisions;
+  local_budget_hits_ = m.local_budget_hits;
+  border_dropped_ = m.border_frontiers_dropped;
 }
 
 void ExplorationCore::after_run(const control::Pose2& robot, double time_s) {

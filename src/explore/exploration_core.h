@@ -55,6 +55,31 @@ struct Decision {
   // Local goal found only after lifting the A* budget for representatives that hit it (beyond
   // the paper: a representative in the window is not given up because of the budget alone).
   bool extended_budget = false;
+
+  friend bool operator==(const Decision&, const Decision&) = default;
+};
+
+// What the explorer has learnt over a mission beyond the map, saved with an autosave so that a
+// resumed mission goes on where it stopped: the frontiers it left behind and the route graph
+// back to them, the spots it gave up on, the blocked spots it marked, its decisions so far, and
+// its counters. Not in it: the current path and goal (the resumed robot stands still and
+// decides afresh), the terrain layers (recomputed from the map at the first scan), timings.
+struct ExplorerMemory {
+  std::vector<RememberedFrontier> frontiers;
+  int next_frontier_id = 0;
+  RouteGraph::State route;
+  std::vector<map::Point2> goal_visit_spots;
+  std::vector<int> goal_visit_counts;
+  std::vector<map::Point2> unreachable_spots;
+  std::vector<int> unreachable_counts;
+  std::vector<map::Point2> blocked_marks;
+  std::vector<Decision> goals;
+  std::int64_t terrain_runs = 0;
+  std::int64_t decisions = 0;
+  std::int64_t local_budget_hits = 0;
+  std::int64_t border_frontiers_dropped = 0;
+
+  friend bool operator==(const ExplorerMemory&, const ExplorerMemory&) = default;
 };
 
 class ExplorationCore {
@@ -105,6 +130,13 @@ class ExplorationCore {
   void report_blocked(const control::Pose2& robot, bool forward = true);
   // Spots marked by report_blocked, in the map frame.
   const std::vector<map::Point2>& blocked_marks() const { return blocked_marks_; }
+
+  ExplorerMemory memory_state() const;
+  // Continues from a saved memory_state() (of a core with the same configuration). Throws
+  // std::invalid_argument, leaving this core as it was, for a state no mission can reach (see
+  // RouteGraph::restore, FrontierMemory::restore, SpotList::restore; anchors must be route
+  // nodes; counters non-negative).
+  void restore_memory(ExplorerMemory memory);
 
   // Wall times of the map update, for timings().
   void record_map_update(double window_update_ms, double insert_ms) {

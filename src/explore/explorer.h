@@ -89,6 +89,9 @@ class Explorer {
     core_.report_blocked(robot, forward);
   }
 
+  // See ExplorationCore::restore_memory.
+  void restore_memory(ExplorerMemory memory) { core_.restore_memory(std::move(memory)); }
+
   bool finished() const { return core_.finished(); }
   const Storage& map() const { return storage_; }
   const ExplorationCore& core() const { return core_; }

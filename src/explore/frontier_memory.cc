@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace burrow::explore {
@@ -94,6 +96,31 @@ const RememberedFrontier* FrontierMemory::find(int id) const {
       std::lower_bound(frontiers_.begin(), frontiers_.end(), id,
                        [](const RememberedFrontier& f, int value) { return f.id < value; });
   return it != frontiers_.end() && it->id == id ? &*it : nullptr;
+}
+
+void FrontierMemory::restore(std::vector<RememberedFrontier> frontiers, int next_id) {
+  for (std::size_t k = 0; k < frontiers.size(); ++k) {
+    const RememberedFrontier& f = frontiers[k];
+    if (f.id < 0 || f.id >= next_id || (k > 0 && frontiers[k - 1].id >= f.id) ||
+        !std::isfinite(f.position.x) || !std::isfinite(f.position.y) || f.cells.empty()) {
+      throw std::invalid_argument("FrontierMemory::restore: invalid entry " + std::to_string(k));
+    }
+  }
+  frontiers_ = std::move(frontiers);
+  next_id_ = next_id;
+}
+
+void SpotList::restore(std::vector<map::Point2> spots, std::vector<int> counts) {
+  if (spots.size() != counts.size()) {
+    throw std::invalid_argument("SpotList::restore: one count per spot");
+  }
+  for (std::size_t k = 0; k < spots.size(); ++k) {
+    if (counts[k] < 1 || !std::isfinite(spots[k].x) || !std::isfinite(spots[k].y)) {
+      throw std::invalid_argument("SpotList::restore: invalid spot " + std::to_string(k));
+    }
+  }
+  spots_ = std::move(spots);
+  counts_ = std::move(counts);
 }
 
 int SpotList::add(map::Point2 p) {

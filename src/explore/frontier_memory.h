@@ -24,6 +24,8 @@ struct RememberedFrontier {
   double first_seen_s = 0.0;
   double last_seen_s = 0.0;
   bool live = false;  // a cluster of the latest terrain run (inside the window)
+
+  friend bool operator==(const RememberedFrontier&, const RememberedFrontier&) = default;
 };
 
 class FrontierMemory {
@@ -51,6 +53,11 @@ class FrontierMemory {
 
   const std::vector<RememberedFrontier>& frontiers() const { return frontiers_; }
   const RememberedFrontier* find(int id) const;
+  // The id the next new frontier gets.
+  int next_id() const { return next_id_; }
+  // Replaces the entries (a resumed mission). Throws std::invalid_argument, changing nothing,
+  // unless ids ascend strictly below next_id, positions are finite and every entry has cells.
+  void restore(std::vector<RememberedFrontier> frontiers, int next_id);
 
  private:
   double merge_distance_m_;
@@ -68,6 +75,10 @@ class SpotList {
   // The largest visit count of a spot within the radius of p (0 if none).
   int count_near(map::Point2 p) const;
   std::span<const map::Point2> spots() const { return spots_; }
+  std::span<const int> counts() const { return counts_; }
+  // Replaces the spots (a resumed mission). Throws std::invalid_argument, changing nothing,
+  // unless there is one count of at least 1 per spot and positions are finite.
+  void restore(std::vector<map::Point2> spots, std::vector<int> counts);
 
  private:
   double radius_m_;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <queue>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "explore/layer_queries.h"
@@ -234,6 +235,53 @@ void RouteGraph::update(map::Point2 robot, const terrain::TerrainLayers& layers,
   });
   attached_ = id;
   last_clear_ = robot;
+}
+
+RouteGraph::State RouteGraph::state() const {
+  return {nodes_, attached_, last_clear_, pending_repair_};
+}
+
+void RouteGraph::restore(State state) {
+  auto fail = [](const std::string& why) {
+    throw std::invalid_argument("RouteGraph::restore: " + why);
+  };
+  const auto n = static_cast<int>(state.nodes.size());
+  auto finite = [](map::Point2 p) { return std::isfinite(p.x) && std::isfinite(p.y); };
+  std::size_t links = 0;
+  for (int k = 0; k < n; ++k) {
+    const RouteNode& node = state.nodes[static_cast<std::size_t>(k)];
+    if (!finite(node.position)) fail("node " + std::to_string(k) + " is not finite");
+    for (std::size_t l = 0; l < node.links.size(); ++l) {
+      const int m = node.links[l];
+      if (m < 0 || m >= n || m == k || (l > 0 && node.links[l - 1] >= m)) {
+        fail("node " + std::to_string(k) + " has an invalid link list");
+      }
+      const auto& back = state.nodes[static_cast<std::size_t>(m)].links;
+      if (!std::binary_search(back.begin(), back.end(), k)) {
+        fail("link " + std::to_string(k) + "-" + std::to_string(m) + " is one-way");
+      }
+    }
+    links += node.links.size();
+  }
+  if (n == 0 ? state.attached != -1 : (state.attached < 0 || state.attached >= n)) {
+    fail("attached node " + std::to_string(state.attached) + " out of range");
+  }
+  if (!finite(state.last_clear)) fail("last clear position is not finite");
+  for (const CutLink& c : state.pending_repairs) {
+    if (c.a < 0 || c.a >= n || c.b < 0 || c.b >= n || !finite(c.spot) ||
+        !(std::isfinite(c.radius) && c.radius >= 0.0)) {
+      fail("invalid cut link");
+    }
+  }
+  nodes_.clear();
+  positions_.clear();
+  buckets_.clear();
+  for (const RouteNode& node : state.nodes) add_node(node.position);
+  for (std::size_t k = 0; k < state.nodes.size(); ++k) nodes_[k].links = state.nodes[k].links;
+  edge_count_ = links / 2;
+  attached_ = state.attached;
+  last_clear_ = state.last_clear;
+  pending_repair_ = std::move(state.pending_repairs);
 }
 
 std::vector<RouteEdge> RouteGraph::edges() const {

@@ -29,6 +29,8 @@ namespace burrow::explore {
 struct RouteNode {
   map::Point2 position;
   std::vector<int> links;  // neighbour node ids, ascending
+
+  friend bool operator==(const RouteNode&, const RouteNode&) = default;
 };
 
 struct RouteEdge {
@@ -96,6 +98,28 @@ class RouteGraph {
   std::size_t repair_links(const terrain::TerrainLayers& layers, const map::MapGeometry& geometry);
   std::size_t pending_repairs() const { return pending_repair_.size(); }
 
+  // A link cut at a blocked spot, waiting for repair_links.
+  struct CutLink {
+    int a = 0, b = 0;
+    map::Point2 spot;
+    double radius = 0.0;
+    friend bool operator==(const CutLink&, const CutLink&) = default;
+  };
+  // Everything the graph holds, to save and restore it (a resumed mission).
+  struct State {
+    std::vector<RouteNode> nodes;
+    int attached = -1;
+    map::Point2 last_clear;
+    std::vector<CutLink> pending_repairs;
+    friend bool operator==(const State&, const State&) = default;
+  };
+  State state() const;
+  // Replaces the graph by `state` (the configuration stays). Throws std::invalid_argument, and
+  // leaves the graph as it was, unless the state is one a graph can be in: finite positions;
+  // links in range, ascending, without self-links and symmetric; attached a node (-1 only for
+  // no nodes); cut links between nodes.
+  void restore(State state);
+
  private:
   int add_node(map::Point2 p);
   void link(int a, int b);
@@ -106,11 +130,6 @@ class RouteGraph {
   void for_each_within(map::Point2 p, double radius, F&& f) const;
 
   RouteGraphConfig config_;
-  struct CutLink {
-    int a, b;
-    map::Point2 spot;
-    double radius;
-  };
   std::vector<CutLink> pending_repair_;  // in the order they were cut
   std::vector<RouteNode> nodes_;
   std::vector<map::Point2> positions_;

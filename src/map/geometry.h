@@ -16,6 +16,8 @@ inline constexpr double kDefaultResolution = 0.075;  // metres, the paper's cell
 struct Point2 {
   double x = 0.0;
   double y = 0.0;
+
+  friend bool operator==(const Point2&, const Point2&) = default;
 };
 
 // Conversion between map-frame positions (metres, doubles) and cell indices.

@@ -10,6 +10,7 @@
 #include "io/atomic_file.h"
 #include "io/map_file.h"
 #include "map/checksum.h"
+#include "mission/explorer_memory_json.h"
 #include "mission/mission_loop.h"
 #include "mission/outputs.h"
 #include "mission/simulation.h"
@@ -84,9 +85,13 @@ struct ResumeState {
   std::filesystem::path map_file;
   std::uint64_t map_checksum = 0;  // map::content_checksum of what the map file must hold
   std::size_t known_cells = 0;
+  // The explorer's memory (explorer_memory_json.h); absent in version 1 files, whose missions
+  // resume with an empty memory.
+  std::optional<nlohmann::json> explorer;
 };
 
-constexpr int kResumeVersion = 1;
+// 2: the explorer's memory is saved too. Version 1 files are still read.
+constexpr int kResumeVersion = 2;
 
 // Reads `path` (a resume.json), overrides the mission's identity in `c` with what it names.
 // Throws std::invalid_argument naming the file for anything unreadable or missing.
@@ -99,7 +104,8 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
   ResumeState r;
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
-    if (j.at("version").get<int>() != kResumeVersion) {
+    const int version = j.at("version").get<int>();
+    if (version != kResumeVersion && version != 1) {
       throw fail("version " + j.at("version").dump() + " (this build reads " +
                  std::to_string(kResumeVersion) + ")");
     }
@@ -126,6 +132,7 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     r.map_file = path.parent_path() / mp.at("file").get<std::string>();
     r.map_checksum = std::stoull(mp.at("checksum").get<std::string>(), nullptr, 16);
     r.known_cells = mp.at("known_cells").get<std::size_t>();
+    if (version >= 2) r.explorer = j.at("explorer");
   } catch (const nlohmann::json::exception& e) {
     throw fail(std::string("not a resume file: ") + e.what());
   } catch (const std::logic_error& e) {  // stoull, parse_storage_kind
@@ -221,7 +228,8 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
                             {"map",
                              {{"file", "map.burrow"},
                               {"known_cells", map_now.known_cells()},
-                              {"checksum", hex64(map::content_checksum(map_now))}}}};
+                              {"checksum", hex64(map::content_checksum(map_now))}}},
+                            {"explorer", explorer_memory_to_json(explorer.core().memory_state())}};
   const std::string text = j.dump(2) + "\n";
   io::write_file_atomically(out_dir / "resume.json", text.data(), text.size(), "autosave");
 }
@@ -345,7 +353,22 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
                       row.step_ms_p99, row.distance_m});
   }
   rep["series"] = series;
-  if (resume) rep["resumed_from_sim_time_s"] = resume->t;
+  // The explorer's memory beyond the map at the end (what an autosave keeps for a resume).
+  rep["explorer_memory"] = {{"route_nodes", explorer.route_graph().nodes().size()},
+                            {"route_edges", explorer.route_graph().edge_count()},
+                            {"remembered_frontiers", explorer.memory().frontiers().size()},
+                            {"blocked_marks", explorer.core().blocked_marks().size()},
+                            {"decisions", explorer.decision_count()}};
+  if (resume) {
+    rep["resumed_from_sim_time_s"] = resume->t;
+    // What the resume restored (zeros: a version 1 file, without the explorer's memory).
+    const nlohmann::json& m = resume->explorer ? *resume->explorer : nlohmann::json::object();
+    auto size_of = [&](const nlohmann::json& j) { return j.is_array() ? j.size() : 0; };
+    rep["resumed_explorer_memory"] = {
+        {"route_nodes", m.contains("route") ? size_of(m["route"]["nodes"]) : 0},
+        {"remembered_frontiers", m.contains("frontiers") ? size_of(m["frontiers"]) : 0},
+        {"decisions", m.value("decisions", std::int64_t{0})}};
+  }
   const sensor::PoseGuardStats& guard = explorer.pose_guard().stats();
   rep["poses_rejected"] = guard.rejected();
   write_report(out_dir, rep);
@@ -375,22 +398,30 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
 
   MissionResult result;
   std::filesystem::create_directories(out_dir);
-  map::with_storage(config.storage, map::MapGeometry(ecfg.terrain.resolution), ecfg.window,
-                    [&](auto& fresh_storage) {
-                      if (resume) load_resumed_map(*resume, *config.resume_from, fresh_storage);
-                      using S = std::remove_cvref_t<decltype(fresh_storage)>;
-                      explore::Explorer<S> explorer(ecfg, std::move(fresh_storage));
-                      LoopStart start;
-                      if (resume) {
-                        start = {resume->t,     resume->next_scan,  resume->next_coverage,
-                                 resume->scans, resume->distance_m, true};
-                      }
-                      MissionLoop<explore::Explorer<S>> loop(sim, explorer, start);
-                      const MissionEnd end =
-                          drive_mission(sim, explorer, loop, out_dir, result, progress, on_scan);
-                      write_mission_outputs(sim, explorer, loop, end, resume, wall_start, out_dir,
-                                            result);
-                    });
+  map::with_storage(
+      config.storage, map::MapGeometry(ecfg.terrain.resolution), ecfg.window,
+      [&](auto& fresh_storage) {
+        if (resume) load_resumed_map(*resume, *config.resume_from, fresh_storage);
+        using S = std::remove_cvref_t<decltype(fresh_storage)>;
+        explore::Explorer<S> explorer(ecfg, std::move(fresh_storage));
+        if (resume && resume->explorer) {
+          try {
+            explorer.restore_memory(explorer_memory_from_json(*resume->explorer));
+          } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument("cannot resume from '" + config.resume_from->string() +
+                                        "': " + e.what());
+          }
+        }
+        LoopStart start;
+        if (resume) {
+          start = {resume->t,     resume->next_scan,  resume->next_coverage,
+                   resume->scans, resume->distance_m, true};
+        }
+        MissionLoop<explore::Explorer<S>> loop(sim, explorer, start);
+        const MissionEnd end =
+            drive_mission(sim, explorer, loop, out_dir, result, progress, on_scan);
+        write_mission_outputs(sim, explorer, loop, end, resume, wall_start, out_dir, result);
+      });
   return result;
 }
 

@@ -73,15 +73,43 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_EQ(saved["map"]["known_cells"].get<std::size_t>(), autosaved.known_cells());
   EXPECT_GT(autosaved.known_cells(), 1000u);
 
+  // The explorer's memory is in the autosave.
+  EXPECT_EQ(saved["version"].get<int>(), 2);
+  const nlohmann::json& memory = saved["explorer"];
+  const std::size_t saved_nodes = memory["route"]["nodes"].size();
+  EXPECT_GE(saved_nodes, 1u);
+  EXPECT_GE(memory["decisions"].get<std::int64_t>(), 1);
+
   const fs::path resumed = dir / "resumed";
+  // Autosaving as it goes: its autosaves show what the resumed explorer holds.
   const auto r = run_burrow("explore --resume " + (out / "resume.json").string() +
-                            " --autosave-period 0 --out " + resumed.string());
+                            " --autosave-period 0.01 --out " + resumed.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json report = *try_read_json(resumed / "report.json");
   EXPECT_EQ(report["resumed_from_sim_time_s"].get<double>(), saved_t);
   EXPECT_GE(report["sim_time_s"].get<double>(), 12.0 - 1e-6);
   EXPECT_EQ(report["termination"].get<std::string>(), "time_limit");
   EXPECT_EQ(report["poses_rejected"].get<std::int64_t>(), 0);
+  // The resumed explorer continued the saved memory: its route graph and its decisions start
+  // with the saved ones, and it remembers at least the frontiers it was saved with or more.
+  EXPECT_EQ(report["resumed_explorer_memory"]["route_nodes"].get<std::size_t>(), saved_nodes);
+  EXPECT_EQ(report["resumed_explorer_memory"]["remembered_frontiers"].get<std::size_t>(),
+            memory["frontiers"].size());
+  const nlohmann::json later = *try_read_json(resumed / "resume.json");
+  const nlohmann::json& later_memory = later["explorer"];
+  ASSERT_GE(later_memory["route"]["nodes"].size(), saved_nodes);
+  for (std::size_t n = 0; n < saved_nodes; ++n) {
+    EXPECT_EQ(later_memory["route"]["nodes"][n]["position"],
+              memory["route"]["nodes"][n]["position"])
+        << n;
+  }
+  ASSERT_GE(later_memory["goals"].size(), memory["goals"].size());
+  for (std::size_t g = 0; g < memory["goals"].size(); ++g) {
+    EXPECT_EQ(later_memory["goals"][g], memory["goals"][g]) << g;
+  }
+  EXPECT_GE(later_memory["decisions"].get<std::int64_t>(), memory["decisions"].get<std::int64_t>());
+  EXPECT_GE(report["explorer_memory"]["decisions"].get<std::int64_t>(),
+            memory["decisions"].get<std::int64_t>());
   // Nothing known before the crash is lost: every autosaved cell is in the final map.
   map::TiledTree final_map{map::MapGeometry(saved["mission"]["resolution"].get<double>())};
   io::load_map_into(resumed / "map.burrow", final_map);
@@ -92,11 +120,41 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_EQ(lost, 0u);
   EXPECT_GT(final_map.known_cells(), autosaved.known_cells());
 
+  // A version 1 autosave (no explorer memory) still resumes, with an empty memory.
+  {
+    nlohmann::json v1 = saved;
+    v1["version"] = 1;
+    v1.erase("explorer");
+    v1["map"]["file"] = (out / "map.burrow").string();
+    std::ofstream(dir / "v1.json") << v1.dump();
+    const auto old = run_burrow("explore --resume " + (dir / "v1.json").string() +
+                                " --autosave-period 0 --out " + (dir / "v1").string());
+    ASSERT_EQ(old.exit_code, 0) << old.err;
+    const nlohmann::json rep = *try_read_json(dir / "v1" / "report.json");
+    EXPECT_EQ(rep["resumed_explorer_memory"]["route_nodes"].get<std::size_t>(), 0u);
+  }
+  // An explorer memory no mission can reach (a one-way route link) is refused, naming the file.
+  {
+    nlohmann::json broken = saved;
+    broken["explorer"]["route"]["nodes"][0]["links"] = nlohmann::json::array({0});
+    broken["map"]["file"] = (out / "map.burrow").string();
+    std::ofstream(dir / "broken.json") << broken.dump();
+    const auto bad = run_burrow("explore --resume " + (dir / "broken.json").string() + " --out " +
+                                (dir / "bad").string());
+    EXPECT_EQ(bad.exit_code, 2) << bad.err;
+    EXPECT_NE(bad.err.find("broken.json"), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find("link"), std::string::npos) << bad.err;
+  }
+
   // A damaged autosave is refused with a message naming the file, exit code 2.
   {
+    // Flip every bit of one byte (writing a fixed value would leave it as it was, now and then).
     std::fstream f(out / "map.burrow", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(100);
+    const int byte = f.get();
+    ASSERT_NE(byte, std::char_traits<char>::eof());
     f.seekp(100);
-    f.put('\x5a');
+    f.put(static_cast<char>(~byte));
   }
   auto bad = run_burrow("explore --resume " + (out / "resume.json").string() + " --out " +
                         (dir / "bad").string());
