@@ -9,6 +9,9 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(BURROW_WERROR "Treat warnings as errors" OFF)
 set(BURROW_SANITIZE "" CACHE STRING "Comma-separated sanitizers (e.g. address,undefined)")
 option(BURROW_FUZZ "Build the libFuzzer targets under fuzz/ (clang; see the fuzz preset)" OFF)
+# No test runs the Google Benchmark binary; the asan preset leaves it out to save CI build time
+# (the release build, which CI builds too, keeps it compiling).
+option(BURROW_MICROBENCH "Build burrow_microbench (Google Benchmark)" ON)
 
 add_library(burrow_warnings INTERFACE)
 target_compile_options(burrow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

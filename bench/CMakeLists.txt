@@ -5,11 +5,13 @@ target_include_directories(burrow_bench_access PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(burrow_bench_access PUBLIC burrow::map burrow::sim burrow::terrain nlohmann_json::nlohmann_json
                                           PRIVATE burrow_warnings)
 
-file(GLOB micro_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/micro/*.cc)
-add_executable(burrow_microbench ${micro_sources})
-target_link_libraries(burrow_microbench PRIVATE burrow_bench_access burrow::map burrow::sim burrow::terrain
-                                                burrow::explore burrow::mission benchmark::benchmark
-                                                burrow_warnings)
+if(BURROW_MICROBENCH)
+  file(GLOB micro_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/micro/*.cc)
+  add_executable(burrow_microbench ${micro_sources})
+  target_link_libraries(burrow_microbench PRIVATE burrow_bench_access burrow::map burrow::sim
+                                                  burrow::terrain burrow::explore burrow::mission
+                                                  benchmark::benchmark burrow_warnings)
+endif()
 
 # `burrow bench paper`: the paper's Tables 1-3 (a recorded mission replayed through every storage,
 # memory per world) with OctoMap as a peer.

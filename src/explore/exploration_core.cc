@@ -119,9 +119,11 @@ void ExplorationCore::restore_memory(ExplorerMemory m) {
   decisions_ = m.decisions;
   local_budget_hits_ = m.local_budget_hits;
   border_dropped_ = m.border_frontiers_dropped;
+  forget_checked_until_s_ = -std::numeric_limits<double>::infinity();  // check them all again
 }
 
 void ExplorationCore::after_run(const control::Pose2& robot, double time_s) {
+  last_run_time_s_ = time_s;
   if (!config_.memory.enabled) return;
   // Links cut at a blocked spot are replaced by ones beside it (the layers show the spot now).
   if (route_.pending_repairs() > 0) route_.repair_links(layers_, geometry_);

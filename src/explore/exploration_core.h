@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -100,10 +101,25 @@ class ExplorationCore {
   // Re-checks the remembered frontiers outside the window against the map: one none of whose
   // cells has an unknown 4-neighbour any more (mapped from afar, e.g. by a long-range sensor) is
   // no longer a frontier and is forgotten. is_known(c) asks the map. Returns how many.
+  // `changed` bounds the cells that may have become known since the previous call (the cells
+  // the last cloud wrote; by default, anywhere). Only a frontier that has left the window since
+  // the previous call, or one whose cells' 4-neighbours meet `changed`, can have closed since;
+  // the others are not looked at, so a long mission's pile of frontiers far behind costs a
+  // bounding box each instead of map lookups.
   template <class IsKnown>
-  std::size_t forget_closed_frontiers(IsKnown&& is_known) {
+  std::size_t forget_closed_frontiers(IsKnown&& is_known, const map::CellBox& changed = kAnywhere) {
+    const double since = forget_checked_until_s_;
+    forget_checked_until_s_ = last_run_time_s_;
     return memory_.remove_if([&](const RememberedFrontier& f) {
       if (f.live) return false;
+      if (f.last_seen_s < since) {  // checked before, still open then
+        map::CellBox near{{f.cells.front().i - 1, f.cells.front().j - 1},
+                          {f.cells.front().i + 2, f.cells.front().j + 2}};
+        for (const map::CellIndex c : f.cells) {
+          near = near.united({{c.i - 1, c.j - 1}, {c.i + 2, c.j + 2}});
+        }
+        if (near.intersected(changed).empty()) return false;
+      }
       for (const map::CellIndex c : f.cells) {
         if (!is_known(map::CellIndex{c.i - 1, c.j}) || !is_known(map::CellIndex{c.i + 1, c.j}) ||
             !is_known(map::CellIndex{c.i, c.j - 1}) || !is_known(map::CellIndex{c.i, c.j + 1})) {
@@ -177,6 +193,8 @@ class ExplorationCore {
   const StepTimings& timings() const { return timings_; }
 
  private:
+  static constexpr map::CellBox kAnywhere{{-(1 << 30), -(1 << 30)}, {1 << 30, 1 << 30}};
+
   double stamp() const { return timing_stamp_ms(config_.timing_clock); }
 
   void after_run(const control::Pose2& robot, double time_s);
@@ -213,6 +231,10 @@ class ExplorationCore {
   SpotList visits_;
   SpotList unreachable_;
 
+  // forget_closed_frontiers: the time of the run before its previous call (every frontier seen
+  // live since then has not been checked), and the time of the latest run.
+  double forget_checked_until_s_ = -std::numeric_limits<double>::infinity();
+  double last_run_time_s_ = -std::numeric_limits<double>::infinity();
   bool finished_ = false;
   std::int64_t runs_ = 0;
   std::int64_t decisions_ = 0;

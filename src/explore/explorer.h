@@ -76,7 +76,13 @@ class Explorer {
     const auto view = storage_.view(storage_.window());
     // The base's height from the sensor's: what the surface filter takes it to be too.
     core_.process(view, robot, time_s, sensor_pose.translation().z() - config_surface_height_m_);
-    core_.forget_closed_frontiers([this](map::CellIndex c) { return storage_.is_known(c); });
+    // Only the cells this cloud wrote can have become known.
+    map::CellBox written{};
+    for (const map::CellMeasurement& m : batch.measurements) {
+      written = written.united(map::CellBox::single(m.index));
+    }
+    core_.forget_closed_frontiers([this](map::CellIndex c) { return storage_.is_known(c); },
+                                  written);
     return check;
   }
 

@@ -200,3 +200,63 @@ TEST(RememberedFrontiers, ForgottenOnceMappedFromAfarKeptWhileStillOpen) {
 
 }  // namespace
 }  // namespace burrow::explore::testing
+
+namespace burrow::explore::testing {
+namespace {
+
+// forget_closed_frontiers told which cells changed forgets exactly what a check of every
+// remembered frontier forgets: two cores see the same runs and the same map, one is given the
+// box of each change, the other checks everything. The map gains random patches between runs,
+// some next to frontiers left far behind, some covering a frontier's neighbours only partly, and
+// the robot moves on so frontiers keep leaving the window.
+TEST(RememberedFrontiers, ForgettingOnlyNearChangedCellsMatchesCheckingEveryFrontier) {
+  const ExplorerConfig config = test_config();
+  map::DenseGrid grid(map::MapGeometry(config.terrain.resolution), config.window);
+  std::mt19937_64 rng(21);
+  std::uniform_int_distribution<int> where(-400, 400), size(1, 25);
+  auto patch = [&](int i0, int j0, int h, int w) {
+    for (int i = i0; i < i0 + h; ++i) {
+      for (int j = j0; j < j0 + w; ++j) grid.set({i, j}, {0.0f, 1e-4f});
+    }
+    return map::CellBox{{i0, j0}, {i0 + h, j0 + w}};
+  };
+  for (int k = 0; k < 60; ++k) patch(where(rng), where(rng), size(rng), size(rng));
+  ExplorationCore pruned(config, grid.geometry()), full(config, grid.geometry());
+  const auto is_known = [&](CellIndex c) { return grid.is_known(c); };
+  std::size_t forgotten = 0;
+  double t = 0.0;
+  for (int step = 0; step < 40; ++step) {
+    const CellIndex robot{where(rng), where(rng)};
+    patch(robot.i - 10, robot.j - 10, 21, 21);  // the robot stands on known ground
+    grid.update_window(robot);
+    const map::Point2 p = grid.geometry().centre_of(robot);
+    t += 0.2;
+    for (ExplorationCore* core : {&pruned, &full}) {
+      core->process(grid.view(grid.window()), control::Pose2{p.x, p.y, 0.0}, t);
+    }
+    // A change: near a remembered frontier outside the window, or anywhere.
+    map::CellBox changed{};
+    const auto& remembered = full.memory().frontiers();
+    for (int c = 0; c < 3; ++c) {
+      if (!remembered.empty() && c < 2) {
+        const RememberedFrontier& f =
+            remembered[std::uniform_int_distribution<std::size_t>(0, remembered.size() - 1)(rng)];
+        const CellIndex at = f.cells[f.cells.size() / 2];
+        changed =
+            changed.united(patch(at.i - size(rng) / 2, at.j - size(rng) / 2, size(rng), size(rng)));
+      } else {
+        changed = changed.united(patch(where(rng), where(rng), size(rng), size(rng)));
+      }
+    }
+    const std::size_t a = pruned.forget_closed_frontiers(is_known, changed);
+    const std::size_t b = full.forget_closed_frontiers(is_known);
+    ASSERT_EQ(a, b) << "step " << step;
+    ASSERT_TRUE(pruned.memory().frontiers() == full.memory().frontiers()) << "step " << step;
+    forgotten += b;
+  }
+  EXPECT_GT(forgotten, 5u);
+  EXPECT_GT(full.memory().frontiers().size(), 5u);
+}
+
+}  // namespace
+}  // namespace burrow::explore::testing
