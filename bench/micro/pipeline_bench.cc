@@ -104,9 +104,14 @@ void BM_BuildMeasurements(benchmark::State& state) {
     const auto& batch = builder.build(last.cloud, last.sensor_pose, e.map());
     benchmark::DoNotOptimize(batch.measurements.data());
   }
+  const sensor::MeasurementStats& st = builder.build(last.cloud, last.sensor_pose, e.map()).stats;
   state.counters["points"] = static_cast<double>(last.cloud.size());
-  state.counters["cells"] =
-      static_cast<double>(builder.build(last.cloud, last.sensor_pose, e.map()).measurements.size());
+  state.counters["cells"] = static_cast<double>(st.cells_measured);
+  // Where the points go, for reading the profile: each test is a branch in the binning loop.
+  state.counters["out_of_range"] = static_cast<double>(st.out_of_range + st.non_finite);
+  state.counters["above_clearance"] = static_cast<double>(st.above_clearance);
+  state.counters["above_floor"] = static_cast<double>(st.above_cell_floor);
+  state.counters["above_map"] = static_cast<double>(st.above_map_surface);
 }
 BENCHMARK(BM_BuildMeasurements)->Unit(benchmark::kMicrosecond);
 

@@ -35,14 +35,24 @@ class MapGeometry {
   // The cell holding (x, y), or nothing when the position is not finite or beyond the
   // signed 32-bit index range.
   std::optional<CellIndex> try_index_of(double x, double y) const {
+    CellIndex c;
+    if (!try_index_of(x, y, c.i, c.j)) return std::nullopt;
+    return c;
+  }
+  // The same cell through i and j (untouched when there is none), for loops over every point of
+  // a cloud: an optional's CellIndex is put together in memory from its two halves and read back
+  // whole, which stalls such a loop on the failed store forward.
+  bool try_index_of(double x, double y, std::int32_t& i, std::int32_t& j) const {
     const double qi = x / resolution_;
     const double qj = y / resolution_;
     // floor(q) lies in [kMinIndex, kMaxIndex] exactly when q lies in [kMinIndex, kMaxIndex + 1)
     // (both bounds are integers); NaN fails every comparison.
     if (!(qi >= kMinIndex && qi < kMaxIndex + 1.0 && qj >= kMinIndex && qj < kMaxIndex + 1.0)) {
-      return std::nullopt;
+      return false;
     }
-    return CellIndex{floor_in_range(qi), floor_in_range(qj)};
+    i = floor_in_range(qi);
+    j = floor_in_range(qj);
+    return true;
   }
   std::optional<CellIndex> try_index_of(Point2 p) const { return try_index_of(p.x, p.y); }
 

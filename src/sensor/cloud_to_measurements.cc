@@ -110,14 +110,18 @@ void HeightMeasurementBuilder::for_each_point(const PointCloud& cloud, const Pos
   const double max_range_sq = noise_.max_range_m() * noise_.max_range_m();
   const double clearance_z = translation.z() - filter_.sensor_height_m + filter_.clearance_m;
   for (const Eigen::Vector3f& pf : cloud.points) {
-    if (!pf.allFinite()) {
-      if (count) ++st.non_finite;
-      continue;
-    }
     const Eigen::Vector3d p = pf.cast<double>();
     const double range_sq = p.squaredNorm();
+    // A non-finite coordinate makes range_sq NaN or +inf, which fails the test too (the maximum
+    // range is finite), so finiteness is only looked at for the count.
     if (!(range_sq >= min_range_sq && range_sq <= max_range_sq)) {
-      if (count) ++st.out_of_range;
+      if (count) {
+        if (pf.allFinite()) {
+          ++st.out_of_range;
+        } else {
+          ++st.non_finite;
+        }
+      }
       continue;
     }
     const Eigen::Vector3d q = rotation * p + translation;
@@ -125,20 +129,24 @@ void HeightMeasurementBuilder::for_each_point(const PointCloud& cloud, const Pos
       if (count) ++st.above_clearance;
       continue;
     }
-    const std::optional<map::CellIndex> cell = geometry_.try_index_of(q.x(), q.y());
-    if (!cell || !(std::abs(q.z()) <= kMaxHeight)) {
+    std::int32_t i = 0, j = 0;
+    if (!geometry_.try_index_of(q.x(), q.y(), i, j) || !(std::abs(q.z()) <= kMaxHeight)) {
       if (count) ++st.outside_map;
       continue;
     }
-    f(*cell, q.z(), static_cast<float>(range_sq));
+    f(i, j, q.z(), static_cast<float>(range_sq));
   }
 }
 
 // The common case in one pass over the cloud: every point within the sensor's range lies in the
 // square of cells within max_range of the sensor, which is known before the first point, so a
-// point finds (or opens) its cell's scratch record as it is binned. The square must fit the
-// scratch grid; false (nothing measured, stats reset) when it does not, and build() takes the
-// two-pass path that first finds the cells' bounding box.
+// point finds (or opens) its cell's scratch record as it is binned, and is offered to the cell
+// there and then against test (c), whose limit is known when the cell opens. Test (b) needs the
+// cell's final floor; a cell whose highest point turns out to be within the cell gap of its
+// floor lost no point to (b), so the offers stand. Only the other cells (none in most clouds:
+// the gap is the robot's clearance) are measured again from their points, in a second pass over
+// the cloud. The square must fit the scratch grid; false (nothing measured, stats reset) when it
+// does not, and build() takes the two-pass path that first finds the cells' bounding box.
 bool HeightMeasurementBuilder::measure_around_sensor(const PointCloud& cloud, const Pose& pose,
                                                      const MapHeightLookup& map_height) {
   const double reach = noise_.max_range_m();
@@ -163,26 +171,38 @@ bool HeightMeasurementBuilder::measure_around_sensor(const PointCloud& cloud, co
   const auto grid_cells = static_cast<std::size_t>(rows * cols);
   if (slot_.size() < grid_cells) slot_.resize(grid_cells, kNoSlot);
   cells_.clear();
-  slotted_.clear();
-  slotted_.reserve(std::min(cloud.size(), streaming_points_));
 
-  std::int64_t min_r = rows, max_r = -1, min_c = cols, max_c = -1;
   bool escaped = false;  // a point outside the square: cannot happen, but stays correct if it does
-  for_each_point(cloud, pose, true, [&](map::CellIndex cell, double z, float range_sq) {
-    const std::int64_t r = cell.i - i0;
-    const std::int64_t c = cell.j - j0;
-    if (static_cast<std::uint64_t>(r) >= static_cast<std::uint64_t>(rows) ||
-        static_cast<std::uint64_t>(c) >= static_cast<std::uint64_t>(cols)) {
-      escaped = true;
-      return;
-    }
-    min_r = std::min(min_r, r);
-    max_r = std::max(max_r, r);
-    min_c = std::min(min_c, c);
-    max_c = std::max(max_c, c);
-    const std::uint32_t slot = dense_cell(cell, r * cols + c, z);
-    slotted_.push_back({z, range_sq, slot});
-  });
+  for_each_point(cloud, pose, true,
+                 [&](std::int32_t ci, std::int32_t cj, double z, float range_sq) {
+                   const std::int64_t r = ci - i0;
+                   const std::int64_t c = cj - j0;
+                   if (static_cast<std::uint64_t>(r) >= static_cast<std::uint64_t>(rows) ||
+                       static_cast<std::uint64_t>(c) >= static_cast<std::uint64_t>(cols)) {
+                     escaped = true;
+                     return;
+                   }
+                   const std::int64_t offset = r * cols + c;
+                   std::int32_t& slot = slot_[static_cast<std::size_t>(offset)];
+                   if (slot == kNoSlot) {
+                     slot = static_cast<std::int32_t>(cells_.size());
+                     CellScratch opened;
+                     opened.index = {ci, cj};
+                     opened.offset = offset;
+                     opened.floor_z = z;
+                     opened.max_z = z;
+                     opened.map_limit = map_limit(opened.index, map_height);
+                     cells_.push_back(opened);
+                   }
+                   CellScratch& cell = cells_[static_cast<std::size_t>(slot)];
+                   cell.floor_z = std::min(cell.floor_z, z);
+                   cell.max_z = std::max(cell.max_z, z);
+                   if (z > cell.map_limit) {
+                     ++cell.above_map;
+                     return;
+                   }
+                   take_if_best(cell, z, range_sq);
+                 });
   if (escaped) {
     for (const CellScratch& c : cells_) slot_[static_cast<std::size_t>(c.offset)] = kNoSlot;
     cells_.clear();
@@ -191,11 +211,45 @@ bool HeightMeasurementBuilder::measure_around_sensor(const PointCloud& cloud, co
     batch_.stats.points_in = points_in;
     return false;
   }
-  for (CellScratch& c : cells_) set_limits(c, map_height);
-  for (const SlottedPoint& p : slotted_) {
-    offer(cells_[p.slot], {cells_[p.slot].index, p.z, p.range_sq, p.slot});
+  MeasurementStats& st = batch_.stats;
+  // Every point that passed the per-point tests was offered to its cell.
+  std::size_t offered =
+      st.points_in - st.non_finite - st.out_of_range - st.above_clearance - st.outside_map;
+  bool again = false;
+  std::int64_t min_i = i0 + rows, max_i = i0 - 1, min_j = j0 + cols, max_j = j0 - 1;
+  for (CellScratch& c : cells_) {
+    min_i = std::min<std::int64_t>(min_i, c.index.i);
+    max_i = std::max<std::int64_t>(max_i, c.index.i);
+    min_j = std::min<std::int64_t>(min_j, c.index.j);
+    max_j = std::max<std::int64_t>(max_j, c.index.j);
+    c.floor_limit = c.floor_z + cell_gap_m_;
+    if (c.max_z > c.floor_limit) {
+      // (b) drops some of the cell's points: offer them all again, against both limits.
+      c.best_z = -kInf;
+      c.best_range_sq = std::numeric_limits<float>::infinity();
+      c.again = true;
+      again = true;
+    } else {
+      st.above_map_surface += c.above_map;
+      offered -= c.above_map;
+    }
   }
-  if (!cells_.empty()) emit_dense(min_r, max_r - min_r + 1, min_c, max_c - min_c + 1, cols);
+  if (again) {
+    for_each_point(cloud, pose, false,
+                   [&](std::int32_t ci, std::int32_t cj, double z, float range_sq) {
+                     const std::int64_t offset = (ci - i0) * cols + (cj - j0);
+                     CellScratch& c =
+                         cells_[static_cast<std::size_t>(slot_[static_cast<std::size_t>(offset)])];
+                     if (c.again) {
+                       --offered;  // counted by offer() instead
+                       offer(c, {c.index, z, range_sq, 0});
+                     }
+                   });
+  }
+  st.points_used += offered;
+  if (!cells_.empty()) {
+    emit_dense(min_i - i0, max_i - min_i + 1, min_j - j0, max_j - min_j + 1, cols);
+  }
   return true;
 }
 
@@ -207,12 +261,12 @@ void HeightMeasurementBuilder::bin_points(const PointCloud& cloud, const Pose& p
   constexpr std::int64_t kLowest = std::numeric_limits<std::int64_t>::min();
   constexpr std::int64_t kHighest = std::numeric_limits<std::int64_t>::max();
   std::int64_t min_i = kHighest, max_i = kLowest, min_j = kHighest, max_j = kLowest;
-  for_each_point(cloud, pose, true, [&](map::CellIndex cell, double z, float range_sq) {
-    binned_.push_back({cell, z, range_sq, 0});
-    min_i = std::min<std::int64_t>(min_i, cell.i);
-    max_i = std::max<std::int64_t>(max_i, cell.i);
-    min_j = std::min<std::int64_t>(min_j, cell.j);
-    max_j = std::max<std::int64_t>(max_j, cell.j);
+  for_each_point(cloud, pose, true, [&](std::int32_t i, std::int32_t j, double z, float range_sq) {
+    binned_.push_back({{i, j}, z, range_sq, 0});
+    min_i = std::min<std::int64_t>(min_i, i);
+    max_i = std::max<std::int64_t>(max_i, i);
+    min_j = std::min<std::int64_t>(min_j, j);
+    max_j = std::max<std::int64_t>(max_j, j);
   });
   min_i_ = min_i;
   max_i_ = max_i;
@@ -228,12 +282,12 @@ bool HeightMeasurementBuilder::measure_streaming(const PointCloud& cloud, const 
   constexpr std::int64_t kHighest = std::numeric_limits<std::int64_t>::max();
   std::int64_t min_i = kHighest, max_i = kLowest, min_j = kHighest, max_j = kLowest;
   bool any = false;
-  for_each_point(cloud, pose, true, [&](map::CellIndex cell, double, float) {
+  for_each_point(cloud, pose, true, [&](std::int32_t i, std::int32_t j, double, float) {
     any = true;
-    min_i = std::min<std::int64_t>(min_i, cell.i);
-    max_i = std::max<std::int64_t>(max_i, cell.i);
-    min_j = std::min<std::int64_t>(min_j, cell.j);
-    max_j = std::max<std::int64_t>(max_j, cell.j);
+    min_i = std::min<std::int64_t>(min_i, i);
+    max_i = std::max<std::int64_t>(max_i, i);
+    min_j = std::min<std::int64_t>(min_j, j);
+    max_j = std::max<std::int64_t>(max_j, j);
   });
   if (!any) return true;
   const std::int64_t cols = max_j - min_j + 1;
@@ -250,14 +304,14 @@ bool HeightMeasurementBuilder::measure_streaming(const PointCloud& cloud, const 
   const auto grid_cells = static_cast<std::size_t>((max_i_ - min_i_ + 1) * cols);
   if (slot_.size() < grid_cells) slot_.resize(grid_cells, kNoSlot);
   cells_.clear();
-  for_each_point(cloud, pose, false, [&](map::CellIndex cell, double z, float) {
-    dense_cell(cell, (cell.i - min_i_) * cols + (cell.j - min_j_), z);
+  for_each_point(cloud, pose, false, [&](std::int32_t i, std::int32_t j, double z, float) {
+    dense_cell(i, j, (i - min_i_) * cols + (j - min_j_), z);
   });
   for (CellScratch& c : cells_) set_limits(c, map_height);
-  for_each_point(cloud, pose, false, [&](map::CellIndex cell, double z, float range_sq) {
-    const std::int64_t offset = (cell.i - min_i_) * cols + (cell.j - min_j_);
+  for_each_point(cloud, pose, false, [&](std::int32_t i, std::int32_t j, double z, float range_sq) {
+    const std::int64_t offset = (i - min_i_) * cols + (j - min_j_);
     const std::int32_t slot = slot_[static_cast<std::size_t>(offset)];
-    offer(cells_[static_cast<std::size_t>(slot)], {cell, z, range_sq, 0});
+    offer(cells_[static_cast<std::size_t>(slot)], {{i, j}, z, range_sq, 0});
   });
   emit_dense(0, max_i_ - min_i_ + 1, 0, cols, cols);
   return true;
@@ -265,13 +319,13 @@ bool HeightMeasurementBuilder::measure_streaming(const PointCloud& cloud, const 
 
 // The slot of the cell's scratch record at `offset` in the dense grid (created on first touch),
 // its floor lowered to z.
-std::uint32_t HeightMeasurementBuilder::dense_cell(map::CellIndex cell, std::int64_t offset,
-                                                   double z) {
+std::uint32_t HeightMeasurementBuilder::dense_cell(std::int32_t i, std::int32_t j,
+                                                   std::int64_t offset, double z) {
   std::int32_t& slot = slot_[static_cast<std::size_t>(offset)];
   if (slot == kNoSlot) {
     slot = static_cast<std::int32_t>(cells_.size());
     CellScratch c;
-    c.index = cell;
+    c.index = {i, j};
     c.offset = offset;
     c.floor_z = z;
     cells_.push_back(c);
@@ -282,16 +336,21 @@ std::uint32_t HeightMeasurementBuilder::dense_cell(map::CellIndex cell, std::int
   return static_cast<std::uint32_t>(slot);
 }
 
+double HeightMeasurementBuilder::map_limit(map::CellIndex cell,
+                                           const MapHeightLookup& map_height) const {
+  if (map_height) {
+    // An unknown cell, or a non-finite height, leaves test (c) open.
+    if (const std::optional<float> h = map_height(cell); h && std::isfinite(*h)) {
+      return static_cast<double>(*h) + map_gap_m_;
+    }
+  }
+  return kInf;
+}
+
 void HeightMeasurementBuilder::set_limits(CellScratch& cell,
                                           const MapHeightLookup& map_height) const {
   cell.floor_limit = cell.floor_z + cell_gap_m_;
-  cell.map_limit = kInf;
-  if (map_height) {
-    // An unknown cell, or a non-finite height, leaves test (c) open.
-    if (const std::optional<float> h = map_height(cell.index); h && std::isfinite(*h)) {
-      cell.map_limit = static_cast<double>(*h) + map_gap_m_;
-    }
-  }
+  cell.map_limit = map_limit(cell.index, map_height);
 }
 
 void HeightMeasurementBuilder::offer(CellScratch& cell, const BinnedPoint& p) {
@@ -305,17 +364,20 @@ void HeightMeasurementBuilder::offer(CellScratch& cell, const BinnedPoint& p) {
     return;
   }
   ++st.points_used;
-  // The tie-break on range makes the winner independent of the point order.
-  if (!cell.has_best || p.z > cell.best_z ||
-      (p.z == cell.best_z && p.range_sq < cell.best_range_sq)) {
-    cell.best_z = p.z;
-    cell.best_range_sq = p.range_sq;
-    cell.has_best = true;
+  take_if_best(cell, p.z, p.range_sq);
+}
+
+void HeightMeasurementBuilder::take_if_best(CellScratch& cell, double z, float range_sq) {
+  // The tie-break on range makes the winner independent of the point order. Heights are finite,
+  // so the first point always beats the initial -inf.
+  if (z > cell.best_z || (z == cell.best_z && range_sq < cell.best_range_sq)) {
+    cell.best_z = z;
+    cell.best_range_sq = range_sq;
   }
 }
 
 void HeightMeasurementBuilder::emit(const CellScratch& cell) {
-  if (!cell.has_best) return;
+  if (!(cell.best_z > -kInf)) return;  // every point was dropped
   const double range = std::sqrt(static_cast<double>(cell.best_range_sq));
   batch_.measurements.push_back(
       {cell.index, {static_cast<float>(cell.best_z), static_cast<float>(noise_.variance(range))}});
@@ -331,7 +393,7 @@ void HeightMeasurementBuilder::measure_dense(const MapHeightLookup& map_height) 
   cells_.clear();
 
   for (BinnedPoint& p : binned_) {
-    p.slot = dense_cell(p.cell, (p.cell.i - min_i_) * cols + (p.cell.j - min_j_), p.z);
+    p.slot = dense_cell(p.cell.i, p.cell.j, (p.cell.i - min_i_) * cols + (p.cell.j - min_j_), p.z);
   }
   for (CellScratch& c : cells_) set_limits(c, map_height);
   for (const BinnedPoint& p : binned_) offer(cells_[p.slot], p);

@@ -7,6 +7,7 @@
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -152,12 +153,6 @@ class HeightMeasurementBuilder {
     float range_sq;      // squared range in the sensor frame, for the variance
     std::uint32_t slot;  // index into cells_ (dense path)
   };
-  // A point of the one-pass path: its cell's slot in cells_ is known as it is binned. 16 bytes.
-  struct SlottedPoint {
-    double z;            // map frame
-    float range_sq;      // squared range in the sensor frame
-    std::uint32_t slot;  // index into cells_
-  };
   // One touched cell while its points are examined.
   struct CellScratch {
     map::CellIndex index;
@@ -165,13 +160,18 @@ class HeightMeasurementBuilder {
     double floor_z = 0.0;      // lowest point of the cell in this cloud
     double floor_limit = 0.0;  // (b): floor_z + cell gap
     double map_limit = 0.0;    // (c): map height + map gap, or +inf
-    double best_z = 0.0;
-    float best_range_sq = 0.0f;
-    bool has_best = false;
+    // The measurement so far; -inf: none yet.
+    double best_z = -std::numeric_limits<double>::infinity();
+    float best_range_sq = std::numeric_limits<float>::infinity();
+    // One-pass path: the highest point, how many points (c) dropped, and whether (b) makes the
+    // cell take its points again.
+    bool again = false;
+    double max_z = 0.0;
+    std::size_t above_map = 0;
   };
 
-  // Calls f(cell, z, range_sq) for every point that passes the per-point tests, counting the
-  // others in batch_.stats when `count` is set.
+  // Calls f(i, j, z, range_sq) for every point (in cell (i, j)) that passes the per-point tests,
+  // counting the others in batch_.stats when `count` is set.
   template <class F>
   void for_each_point(const PointCloud& cloud, const Pose& pose, bool count, F&& f);
   bool measure_around_sensor(const PointCloud& cloud, const Pose& pose,
@@ -179,11 +179,15 @@ class HeightMeasurementBuilder {
   void bin_points(const PointCloud& cloud, const Pose& pose);
   bool measure_streaming(const PointCloud& cloud, const Pose& pose,
                          const MapHeightLookup& map_height);
-  std::uint32_t dense_cell(map::CellIndex cell, std::int64_t offset, double z);
+  std::uint32_t dense_cell(std::int32_t i, std::int32_t j, std::int64_t offset, double z);
   void emit_dense(std::int64_t row0, std::int64_t rows, std::int64_t col0, std::int64_t cols,
                   std::int64_t stride);
+  // Test (c)'s limit for the cell: the map's height + the map gap, or +inf.
+  double map_limit(map::CellIndex cell, const MapHeightLookup& map_height) const;
   void set_limits(CellScratch& cell, const MapHeightLookup& map_height) const;
   void offer(CellScratch& cell, const BinnedPoint& p);
+  // Makes the point the cell's measurement if it is higher than the best so far.
+  static void take_if_best(CellScratch& cell, double z, float range_sq);
   void emit(const CellScratch& cell);
   void measure_dense(const MapHeightLookup& map_height);
   void measure_sorted(const MapHeightLookup& map_height);
@@ -201,7 +205,6 @@ class HeightMeasurementBuilder {
   std::int64_t min_i_ = 0, max_i_ = 0, min_j_ = 0, max_j_ = 0;
 
   std::vector<BinnedPoint> binned_;
-  std::vector<SlottedPoint> slotted_;
   std::vector<CellScratch> cells_;
   std::vector<std::int32_t> slot_;  // dense scratch grid over the bounding box; -1 = untouched
   MeasurementBatch batch_;
