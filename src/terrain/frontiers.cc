@@ -8,16 +8,24 @@ namespace burrow::terrain {
 
 namespace detail {
 
-void frontier_row(const std::uint8_t* up_known, const std::uint8_t* known,
-                  const std::uint8_t* down_known, const std::uint8_t* grown, std::int32_t n,
-                  std::uint8_t* frontier) {
-  // Bitwise, without branches, so that the loop vectorises.
-  for (std::int32_t j = 0; j < n; ++j) {
-    const int all_known =
-        (up_known[j] != 0) & (down_known[j] != 0) & (known[j - 1] != 0) & (known[j + 1] != 0);
-    const int node = (known[j] != 0) & (grown[j] == kTraversable);
-    frontier[j] = static_cast<std::uint8_t>(node & (all_known ^ 1));
+void frontier_row(const std::uint8_t* up, const std::uint8_t* traversable, const std::uint8_t* down,
+                  const std::uint8_t* grown, std::int32_t n, std::uint8_t* frontier) {
+  const std::uint8_t* t = traversable;
+  // Bitwise, without branches, so that the loops vectorise.
+  auto node = [&](std::int32_t j) { return (t[j] != kUnknown) & (grown[j] == kTraversable); };
+  if (!(up && down) || n <= 2) {
+    // The first or last row of the box, or a row of at most two cells: every node has an
+    // unknown neighbour outside the box.
+    for (std::int32_t j = 0; j < n; ++j) frontier[j] = static_cast<std::uint8_t>(node(j));
+    return;
   }
+  frontier[0] = static_cast<std::uint8_t>(node(0));  // the left neighbour is outside
+  for (std::int32_t j = 1; j + 1 < n; ++j) {
+    const int all_known = (up[j] != kUnknown) & (down[j] != kUnknown) & (t[j - 1] != kUnknown) &
+                          (t[j + 1] != kUnknown);
+    frontier[j] = static_cast<std::uint8_t>(node(j) & (all_known ^ 1));
+  }
+  frontier[n - 1] = static_cast<std::uint8_t>(node(n - 1));  // the right neighbour is outside
 }
 
 }  // namespace detail
@@ -142,6 +150,29 @@ std::size_t FrontierClusterer::components(std::size_t begin, std::size_t end) {
       const Key key = scratch_[q];
       const auto i = static_cast<std::int64_t>(key >> 32);
       const auto j = static_cast<std::int64_t>(key & 0xffffffffu);
+      if (i > 0 && i + 1 < rows_ && j > 0 && j + 1 < cols_) {
+        // Away from the box's border (almost every cell): no bounds to test. The order in which
+        // neighbours join the queue does not matter, only which component they join.
+        const std::size_t at = static_cast<std::size_t>(i * cols_ + j);
+        const std::size_t up = at - static_cast<std::size_t>(cols_);
+        const std::size_t down = at + static_cast<std::size_t>(cols_);
+        const std::size_t near[8] = {up - 1, up, up + 1, at - 1, at + 1, down - 1, down, down + 1};
+        const Key keys[8] = {key - (Key{1} << 32) - 1,
+                             key - (Key{1} << 32),
+                             key - (Key{1} << 32) + 1,
+                             key - 1,
+                             key + 1,
+                             key + (Key{1} << 32) - 1,
+                             key + (Key{1} << 32),
+                             key + (Key{1} << 32) + 1};
+        for (int t = 0; t < 8; ++t) {
+          std::uint32_t& m = mark_[near[t]];
+          if (m != member) continue;
+          m = label;
+          scratch_[out++] = keys[t];
+        }
+        continue;
+      }
       for (std::int64_t di = -1; di <= 1; ++di) {
         const std::int64_t ni = i + di;
         if (ni < 0 || ni >= rows_) continue;
@@ -156,9 +187,16 @@ std::size_t FrontierClusterer::components(std::size_t begin, std::size_t end) {
       }
     }
     ++label;
+    if (out == n) break;  // the first fill reached every cell: one component
   }
   generation_ = label;
   const std::size_t parts = label - first_label;
+  if (parts == 1) {
+    // One component (most ranges once a cluster is being halved): already sorted, in place.
+    bounds_.push_back(begin);
+    bounds_.push_back(end);
+    return 1;
+  }
   // Counting sort by label, stable over the sorted range.
   counts_.assign(parts + 1, 0);
   for (std::size_t k = begin; k < end; ++k) ++counts_[mark_[offset(cells_[k])] - first_label + 1];

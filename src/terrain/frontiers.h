@@ -7,38 +7,38 @@
 #include "map/storage.h"
 #include "terrain/config.h"
 #include "terrain/layers.h"
-#include "terrain/row_window.h"
 
 namespace burrow::terrain {
 
 namespace detail {
 
-// One row of frontier detection over padded known rows: 1 where the cell is known, grown is
-// kTraversable and one of its 4-neighbours is unknown.
-void frontier_row(const std::uint8_t* up_known, const std::uint8_t* known,
-                  const std::uint8_t* down_known, const std::uint8_t* grown, std::int32_t n,
-                  std::uint8_t* frontier);
+// One row of frontier detection from rows of layers.traversable (`up` or `down` null: the row
+// beyond the box, all unknown; the cells left and right of the row are unknown): 1 where the
+// cell is known, grown is kTraversable and one of its 4-neighbours is unknown.
+void frontier_row(const std::uint8_t* up, const std::uint8_t* traversable, const std::uint8_t* down,
+                  const std::uint8_t* grown, std::int32_t n, std::uint8_t* frontier);
 
 }  // namespace detail
 
 // Frontier detection: fills layers.frontier. Known cells, traversable after growing, with at
-// least one unknown 4-neighbour; which cells are known it reads through the view (one
-// read_row per row), and cells outside the box count as unknown. Needs grow_obstacles over the
-// same box.
+// least one unknown 4-neighbour; cells outside the box count as unknown. Which cells are known
+// it takes from layers.traversable (kUnknown exactly where the view said unknown), so it reads
+// no map: the view only names the box. Needs grow_obstacles over the same box and map.
 template <map::MapView V>
 void detect_frontiers(const V& view, TerrainLayers& layers) {
   detail::require_same_box(layers, view.box());
+  detail::require_layer(layers, layers.traversable.size(), "traversability");
   detail::require_layer(layers, layers.grown.size(), "grown");
   layers.frontier.resize(layers.cells());
   if (layers.cells() == 0) return;
   const std::int32_t rows = layers.rows();
   const std::int32_t cols = layers.cols();
-  detail::RollingRows<V> window(view);
+  const std::uint8_t* t = layers.traversable.data();
   for (std::int32_t r = 0; r < rows; ++r) {
-    window.advance(r, /*known_only=*/true);
     const std::size_t base = static_cast<std::size_t>(r) * cols;
-    detail::frontier_row(window.prev().known(), window.cur().known(), window.next().known(),
-                         layers.grown.data() + base, cols, layers.frontier.data() + base);
+    detail::frontier_row(r > 0 ? t + base - cols : nullptr, t + base,
+                         r + 1 < rows ? t + base + cols : nullptr, layers.grown.data() + base, cols,
+                         layers.frontier.data() + base);
   }
 }
 

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <random>
 
@@ -149,6 +150,51 @@ TEST(Growing, DistanceAndGrownMatchBruteForce) {
               testing::reference_grown(L.traversable, rows, cols, c.resolution, c.robot_radius))
         << "trial " << trial << " radius " << c.robot_radius;
   }
+}
+
+// The cost map skips its divisions in blocks of cells beyond the influence distance: it must
+// still give exactly the bits of the plain formula, as the distances must. Large boxes with few
+// obstacles, so that many blocks lie beyond the influence distance.
+TEST(Growing, DistanceAndCostAreThePlainFormulasBitForBit) {
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::int64_t zero_cost = 0, positive_cost = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const int rows = 60 + static_cast<int>(rng() % 140), cols = 60 + static_cast<int>(rng() % 140);
+    map::DenseGrid g{map::MapGeometry(0.075)};
+    const double bump_p = u(rng) * 0.002;
+    const double unknown_p = u(rng) * 0.3;
+    for (int i = 0; i < rows; ++i) {
+      for (int j = 0; j < cols; ++j) {
+        if (u(rng) < unknown_p) continue;
+        g.set({i, j}, {static_cast<float>(u(rng) < bump_p ? 1.0 : 0.01 * (i % 3)), 1e-4f});
+      }
+    }
+    TerrainConfig c = random_config(rng);
+    c.g_max = 0.1;
+    const CellBox box{{0, 0}, {rows, cols}};
+    TerrainLayers L;
+    DistanceTransform edt;
+    assess_traversability(g.view(box), c, L);
+    grow_obstacles(g.view(box), c, L, edt);
+    build_cost_map(g.view(box), c, L);
+    for (std::size_t k = 0; k < L.cells(); ++k) {
+      const double s2 = edt.squared()[k];
+      const auto want = static_cast<float>(std::sqrt(s2) * c.resolution);
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(L.distance[k]), std::bit_cast<std::uint32_t>(want))
+          << trial << " cell " << k << " squared " << s2;
+      if (L.grown[k] != kTraversable) {
+        ASSERT_TRUE(std::isnan(L.cost[k])) << trial << " cell " << k;
+        continue;
+      }
+      const auto cost = static_cast<float>(obstacle_cost(L.distance[k], c));
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(L.cost[k]), std::bit_cast<std::uint32_t>(cost))
+          << trial << " cell " << k << " distance " << L.distance[k];
+      (cost > 0.0f ? positive_cost : zero_cost) += 1;
+    }
+  }
+  EXPECT_GT(zero_cost, 0);
+  EXPECT_GT(positive_cost, 0);
 }
 
 TEST(Growing, RadiusThatIsAWholeNumberOfCellsIncludesTheCircle) {

@@ -136,7 +136,9 @@ TEST(TerrainOnStorages, EveryStorageGivesIdenticalResults) {
 
 // Each map-reading process goes to the map itself (so its own access is what gets timed), once
 // per row, with whole-row reads and no per-cell sampling.
-TEST(TerrainOnStorages, EachProcessReadsEachRowOnce) {
+// Traversability reads each row once; the later processes take which cells are known from its
+// layer and read no map at all.
+TEST(TerrainOnStorages, OnlyTraversabilityReadsTheMapEachRowOnce) {
   std::mt19937_64 rng(32);
   const auto s = testing::random_scene(rng, 30);
   const TerrainConfig c;
@@ -144,18 +146,20 @@ TEST(TerrainOnStorages, EachProcessReadsEachRowOnce) {
   int samples = 0;
   const CountingView<map::DenseGrid::View> view(s.grid.view(s.box), reads, samples);
   TerrainLayers L;
-  auto expect_each_row_read_once = [&](const char* what) {
-    for (std::size_t r = 0; r < reads.size(); ++r) EXPECT_EQ(reads[r], 1) << what << " row " << r;
+  auto expect_row_reads = [&](int times, const char* what) {
+    for (std::size_t r = 0; r < reads.size(); ++r) {
+      EXPECT_EQ(reads[r], times) << what << " row " << r;
+    }
     std::fill(reads.begin(), reads.end(), 0);
   };
   assess_traversability(view, c, L);
-  expect_each_row_read_once("traversability");
+  expect_row_reads(1, "traversability");
   grow_obstacles(view, c, L);
-  expect_each_row_read_once("growing");
+  expect_row_reads(0, "growing");
   build_cost_map(view, c, L);
-  expect_each_row_read_once("cost map");
+  expect_row_reads(0, "cost map");
   detect_frontiers(view, L);
-  expect_each_row_read_once("frontiers");
+  expect_row_reads(0, "frontiers");
   EXPECT_EQ(samples, 0);
 }
 
