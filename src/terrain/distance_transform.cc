@@ -54,16 +54,26 @@ void DistanceTransform::transform_row(const std::int32_t* g, std::int32_t n, dou
     return;
   }
   const std::int32_t last = k;
-  k = 0;
-  for (std::int32_t q = 0; q < n; ++q) {
-    // Step to the segment holding q: while z[k + 1] < q.
-    while (k < last && znum[k + 1] < std::int64_t{q} * zden[k + 1]) {
-      ++k;
-      ++stats.advances;
+  // Segment k holds the q with z[k] < q <= z[k + 1] (the boundaries increase strictly), so it
+  // ends at floor(z[k + 1]): one division a segment instead of a test a cell, and the cells of a
+  // segment fill in a loop that vectorises. The values are whole numbers below 2^53 (sides up to
+  // 10^6), so computing them in double is exact.
+  std::int32_t q = 0;
+  for (k = 0; q < n; ++k) {
+    std::int64_t end = n - 1;
+    if (k < last) {
+      const std::int64_t num = znum[k + 1], den = zden[k + 1];
+      const std::int64_t fl = num / den - (num % den != 0 && num < 0);  // floor, den > 0
+      end = std::min(end, fl);
     }
-    const std::int64_t dq = q - v[k];
-    d[q] = static_cast<double>(dq * dq + f[k]);
+    const double vk = v[k];
+    const auto fk = static_cast<double>(f[k]);
+    for (; q <= end; ++q) {
+      const double dq = static_cast<double>(q) - vk;
+      d[q] = dq * dq + fk;
+    }
   }
+  stats.advances += k - 1;  // the segment holding the last cell was k - 1
 }
 
 void DistanceTransform::compute(const std::uint8_t* codes, std::uint8_t source_code,
