@@ -1,6 +1,8 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "map/storage.h"
 #include "terrain/config.h"
@@ -11,13 +13,18 @@ namespace burrow::terrain {
 
 namespace detail {
 
-// Equation (3) on one row: `up`, `cur` and `down` are padded rows (index -1 and n valid and
-// unknown). Writes kUnknown for unknown cells, else kUntraversable when the largest absolute
-// height difference to a known 4-neighbour exceeds g_max (0 without known neighbours).
+// Equation (3) on one row, a 4-neighbour pair at a time: a pair of known cells is steep when
+// their absolute height difference exceeds g_max (|a - b| and |b - a| are the same number, so
+// each pair is judged once, not from both sides). `h`, `known` and `down_h`, `down_known` are
+// padded rows (index -1 and n valid and unknown), `down` the row below. Fills steep_down[j]
+// (cell j with the cell below) and, with steep_up (the row above's steep_down, or zeros),
+// writes kUnknown for unknown cells, else kUntraversable when any of the cell's four pairs is
+// steep (none without known neighbours). `steep_right` is scratch of n + 1 entries.
 // Differences are taken in double, so they are exact for the stored float heights.
-void classify_row(const float* up_h, const std::uint8_t* up_known, const float* h,
-                  const std::uint8_t* known, const float* down_h, const std::uint8_t* down_known,
-                  std::int32_t n, double g_max, std::uint8_t* out);
+void classify_row(const float* h, const std::uint8_t* known, const float* down_h,
+                  const std::uint8_t* down_known, std::int32_t n, double g_max,
+                  const std::uint8_t* steep_up, std::uint8_t* steep_down, std::uint8_t* steep_right,
+                  std::uint8_t* out);
 
 }  // namespace detail
 
@@ -32,13 +39,19 @@ void assess_traversability(const V& view, const TerrainConfig& config, TerrainLa
   if (box.empty()) return;
   const std::int32_t rows = layers.rows();
   const std::int32_t cols = layers.cols();
+  const auto n = static_cast<std::size_t>(cols);
+  // Steep pairs with the row below, for this row and the one above; pairs within a row.
+  std::vector<std::uint8_t> scratch(3 * n + 1, 0);
+  std::uint8_t* steep_up = scratch.data();
+  std::uint8_t* steep_down = steep_up + n;
+  std::uint8_t* steep_right = steep_down + n;
   detail::RollingRows<V> window(view);
   for (std::int32_t r = 0; r < rows; ++r) {
     window.advance(r);
-    detail::classify_row(window.prev().h(), window.prev().known(), window.cur().h(),
-                         window.cur().known(), window.next().h(), window.next().known(), cols,
-                         config.g_max,
-                         layers.traversable.data() + static_cast<std::size_t>(r) * cols);
+    detail::classify_row(window.cur().h(), window.cur().known(), window.next().h(),
+                         window.next().known(), cols, config.g_max, steep_up, steep_down,
+                         steep_right, layers.traversable.data() + static_cast<std::size_t>(r) * n);
+    std::swap(steep_up, steep_down);
   }
 }
 
