@@ -172,6 +172,45 @@ bool HeightMeasurementBuilder::measure_around_sensor(const PointCloud& cloud, co
   if (slot_.size() < grid_cells) slot_.resize(grid_cells, kNoSlot);
   cells_.clear();
 
+  // A point goes to its cell's record (floor, highest point, best) by a load, an update and a
+  // store; consecutive points mostly share a cell and would each wait for the previous one's
+  // store. So points are gathered in batches and each batch is taken from its four quarters in
+  // turn, whose points lie in other cells: four independent chains (two measured slower). The
+  // outcome per cell does not depend on the order of its points.
+  if (pending_.size() < kBatch) pending_.resize(kBatch);
+  std::size_t pending = 0;
+  const auto take = [&](const PendingPoint& p) {
+    std::int32_t& slot = slot_[static_cast<std::size_t>(p.offset)];
+    if (slot == kNoSlot) {
+      slot = static_cast<std::int32_t>(cells_.size());
+      CellScratch opened;
+      opened.index = p.cell;
+      opened.offset = p.offset;
+      opened.floor_z = p.z;
+      opened.max_z = p.z;
+      opened.map_limit = map_limit(opened.index, map_height);
+      cells_.push_back(opened);
+    }
+    CellScratch& cell = cells_[static_cast<std::size_t>(slot)];
+    cell.floor_z = std::min(cell.floor_z, p.z);
+    cell.max_z = std::max(cell.max_z, p.z);
+    if (p.z > cell.map_limit) {
+      ++cell.above_map;
+      return;
+    }
+    take_if_best(cell, p.z, p.range_sq);
+  };
+  const auto take_pending = [&] {
+    const std::size_t quarter = pending / 4;
+    for (std::size_t k = 0; k < quarter; ++k) {
+      take(pending_[k]);
+      take(pending_[quarter + k]);
+      take(pending_[2 * quarter + k]);
+      take(pending_[3 * quarter + k]);
+    }
+    for (std::size_t k = 4 * quarter; k < pending; ++k) take(pending_[k]);
+    pending = 0;
+  };
   bool escaped = false;  // a point outside the square: cannot happen, but stays correct if it does
   for_each_point(cloud, pose, true,
                  [&](std::int32_t ci, std::int32_t cj, double z, float range_sq) {
@@ -182,27 +221,10 @@ bool HeightMeasurementBuilder::measure_around_sensor(const PointCloud& cloud, co
                      escaped = true;
                      return;
                    }
-                   const std::int64_t offset = r * cols + c;
-                   std::int32_t& slot = slot_[static_cast<std::size_t>(offset)];
-                   if (slot == kNoSlot) {
-                     slot = static_cast<std::int32_t>(cells_.size());
-                     CellScratch opened;
-                     opened.index = {ci, cj};
-                     opened.offset = offset;
-                     opened.floor_z = z;
-                     opened.max_z = z;
-                     opened.map_limit = map_limit(opened.index, map_height);
-                     cells_.push_back(opened);
-                   }
-                   CellScratch& cell = cells_[static_cast<std::size_t>(slot)];
-                   cell.floor_z = std::min(cell.floor_z, z);
-                   cell.max_z = std::max(cell.max_z, z);
-                   if (z > cell.map_limit) {
-                     ++cell.above_map;
-                     return;
-                   }
-                   take_if_best(cell, z, range_sq);
+                   pending_[pending++] = {r * cols + c, z, range_sq, {ci, cj}};
+                   if (pending == kBatch) take_pending();
                  });
+  take_pending();
   if (escaped) {
     for (const CellScratch& c : cells_) slot_[static_cast<std::size_t>(c.offset)] = kNoSlot;
     cells_.clear();

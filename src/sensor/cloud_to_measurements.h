@@ -153,6 +153,14 @@ class HeightMeasurementBuilder {
     float range_sq;      // squared range in the sensor frame, for the variance
     std::uint32_t slot;  // index into cells_ (dense path)
   };
+  // A point of the one-pass path waiting in a batch for its cell. 32 bytes.
+  struct PendingPoint {
+    std::int64_t offset;  // into slot_
+    double z;             // map frame
+    float range_sq;       // squared range in the sensor frame
+    map::CellIndex cell;
+  };
+  static constexpr std::size_t kBatch = 256;
   // One touched cell while its points are examined.
   struct CellScratch {
     map::CellIndex index;
@@ -205,6 +213,7 @@ class HeightMeasurementBuilder {
   std::int64_t min_i_ = 0, max_i_ = 0, min_j_ = 0, max_j_ = 0;
 
   std::vector<BinnedPoint> binned_;
+  std::vector<PendingPoint> pending_;  // kBatch entries
   std::vector<CellScratch> cells_;
   std::vector<std::int32_t> slot_;  // dense scratch grid over the bounding box; -1 = untouched
   MeasurementBatch batch_;
