@@ -22,8 +22,8 @@ struct GlobalMemoryConfig {
   // A new node is also linked to every node within this distance whose straight line to it lies
   // on known cells that are traversable after growing (junctions, loops).
   double route_link_radius_m = 3.0;
-  // No node is laid within this distance of another: the robot attaches to that one instead, so
-  // the graph grows with the area driven, not with the distance (at most route_node_spacing_m).
+  // Where the map has the robot on untraversable cells (drift), no node is laid within this
+  // distance of another: the robot attaches to that one instead (at most route_node_spacing_m).
   double route_min_node_separation_m = 0.75;
   // A route node whose cell is not a planning node (unknown, or inside grown obstacles) is
   // reached through the nearest node cell within this distance.

@@ -214,18 +214,27 @@ void RouteGraph::update(map::Point2 robot, const terrain::TerrainLayers& layers,
     return;
   }
   // ... or lay a new one: where the robot is when the line back is passable, else at the last
-  // position from which it was (unless that is near the attached node itself).
-  const double min_separation = std::max(config_.min_separation_m, geometry.resolution());
-  const map::Point2 p = passable || distance(last_clear_, a) < min_separation ? robot : last_clear_;
-  // Too near a node to lay one: the robot drove from the attached node to beside that node
-  // (with drift, the lines between them need not look passable), so it attaches there.
-  if (const int m = nearest_within(p, config_.min_separation_m); m >= 0) {
-    if (m != attached_) {
-      link(attached_, m);
-      attached_ = m;
-      last_clear_ = robot;
+  // position from which it was (the corner the robot has just driven round), when the robot is
+  // in sight of that.
+  map::Point2 p = robot;
+  if (!passable) {
+    if (distance(last_clear_, a) >= geometry.resolution() &&
+        segment_passable(layers, geometry, last_clear_, robot)) {
+      p = last_clear_;
+    } else if (!segment_passable(layers, geometry, last_clear_, robot)) {
+      // No line to the robot passes: the map has it standing on untraversable cells, as when
+      // drift smears a wall onto the floor it drives on. Nothing can be checked from here, and
+      // a node a scan would be laid; so none within the minimum separation of another: the
+      // robot stays attached, or attaches to the node it has come near (it drove from the
+      // attached node to beside that one).
+      if (const int m = nearest_within(robot, config_.min_separation_m); m >= 0) {
+        if (m != attached_) {
+          link(attached_, m);
+          attached_ = m;
+        }
+        return;
+      }
     }
-    return;
   }
   const int id = add_node(p);
   link(attached_, id);  // the robot drove from the attached node to here

@@ -6,13 +6,11 @@
 // to be traversable. Edges are straight segments the path follower can drive; their weight is
 // their length.
 //
-// The graph grows with the area driven, not with the distance: no node is laid within the
-// minimum separation of another, the robot attaches to the node it comes near instead. Under
-// localization drift a re-driven tunnel is mapped a little beside itself, and walls smear into
-// the floor the robot stands on; without the separation the straight line back to the attached
-// node stays blocked there and a node would be laid every scan (tens of thousands on a 10 km
-// tour). Nodes are kept in buckets of the link radius, so the per-scan queries look at the
-// nodes around the robot only.
+// Where the map has the robot standing on untraversable cells (drift smears walls onto the floor
+// it drives on, so no line to it can be checked), no node is laid within the minimum separation
+// of another: the robot attaches to the node it comes near instead. Without that a node was laid
+// every scan there (tens of thousands on a 10 km tour with drift). Nodes are kept in buckets of
+// the link radius, so the per-scan queries look at the nodes around the robot only.
 
 #include <cstdint>
 #include <limits>
@@ -53,8 +51,8 @@ class RouteGraph {
   // The robot is at `robot` (map frame); `layers` are the terrain layers of its window, used to
   // check straight lines. Lays a node when the robot has left the attached node's neighbourhood
   // (farther than the spacing, or the straight line back to it is no longer passable) and links
-  // it; attaches to an existing node when the robot comes back to one, or when the node it would
-  // lay lies within the minimum separation of one.
+  // it; attaches to an existing node when the robot comes back to one, or, standing where the
+  // map is untraversable, when it is within the minimum separation of one.
   void update(map::Point2 robot, const terrain::TerrainLayers& layers,
               const map::MapGeometry& geometry);
 

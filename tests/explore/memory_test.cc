@@ -369,18 +369,14 @@ double smallest_separation(const RouteGraph& graph) {
 }
 
 // A corridor re-driven 30 times, each pass a little beside the last as under localization drift,
-// over a floor speckled with untraversable cells (walls smeared into the floor by the drift), so
-// that the straight line back to the attached node is often blocked. The graph grows with the
-// area the passes cover, not with the distance: every node keeps the minimum separation from
-// every other. Without the separation (min_separation_m = 0, the former rule) the same drive
-// lays a node almost every step.
+// along a band the map shows untraversable (a wall smeared by the drift onto the floor the robot
+// drives on), so that no line to the robot passes. The graph grows with the area the passes
+// cover, not with the distance: every node keeps the minimum separation from every other.
+// Without the separation (min_separation_m = 0) the same drive lays a node almost every step.
 TEST(RouteGraph, RedrivingUnderDriftGrowsWithTheAreaNotTheDistance) {
   const map::MapGeometry g(0.1);
-  std::mt19937_64 speckle_rng(4);
-  std::vector<char> speckled(300 * 60, 0);
-  for (char& s : speckled) s = std::uniform_real_distribution<double>(0.0, 1.0)(speckle_rng) < 0.04;
   const auto L = floor_layers(CellBox{{-10, -30}, {290, 30}}, [&](CellIndex c) {
-    return speckled[static_cast<std::size_t>((c.i + 10) * 60 + (c.j + 30))] != 0;
+    return c.j >= -8 && c.j < 8;  // |y| < 0.8 m
   });
   auto run = [&](double min_separation) {
     RouteGraph graph(RouteGraphConfig{1.5, 3.0, min_separation});
