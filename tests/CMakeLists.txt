@@ -46,12 +46,20 @@ endif()
 
 # The fuzz targets' seeds and every input a fuzzer once crashed on (fuzz/regressions/<target>/),
 # replayed through the target's code without libFuzzer: a regression test per target.
+# bag_fuzz (the rosbag reader) needs the ROS bridge and C++17, as in fuzz/CMakeLists.txt.
 file(GLOB fuzz_targets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/fuzz/*_fuzz.cc)
+if(NOT TARGET burrow::ros_bridge)
+  list(REMOVE_ITEM fuzz_targets ${PROJECT_SOURCE_DIR}/fuzz/bag_fuzz.cc)
+endif()
 foreach(source ${fuzz_targets})
   get_filename_component(target ${source} NAME_WE)
   add_executable(${target}_replay ${PROJECT_SOURCE_DIR}/fuzz/replay_main.cc ${source})
   target_link_libraries(${target}_replay PRIVATE burrow::io burrow::recording burrow::sim burrow::map xxhash
                                                  burrow_warnings)
+  if(target STREQUAL "bag_fuzz")
+    target_link_libraries(${target}_replay PRIVATE burrow::ros_bridge)
+    set_target_properties(${target}_replay PROPERTIES CXX_STANDARD 17)
+  endif()
   add_test(NAME FuzzReplay.${target}
            COMMAND ${target}_replay ${PROJECT_SOURCE_DIR}/fuzz/corpus/${target}
                    ${PROJECT_SOURCE_DIR}/fuzz/regressions/${target})

@@ -14,6 +14,13 @@
 #include "io/png_image.h"
 #include "map/tiled_tree.h"
 
+#ifdef BURROW_BAG_SEEDS
+#include <cmath>
+#include <limits>
+
+#include "ros/bridge/bag_recorder.h"
+#endif
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -46,6 +53,28 @@ void map_seed(const fs::path& dir, const std::string& name,
   bytes.resize(bytes.size() - 8);
   write_all(dir / name, bytes);
 }
+
+#ifdef BURROW_BAG_SEEDS
+// A bag as the simulator records one (ros::BagRecorder): `scans` clouds of a few points, the
+// robot moving and turning, the sensor mounted above it.
+void bag_seed(const fs::path& path, int scans, const ros::BagTopics& topics) {
+  ros::BagRecorder bag(path, topics);
+  sensor::Pose mount = sensor::Pose::Identity();
+  mount.translation() = Eigen::Vector3d(0.1, 0.0, 0.5);
+  for (int k = 0; k < scans; ++k) {
+    sensor::PointCloud cloud;
+    const float f = static_cast<float>(k);
+    cloud.points = {{1.0f + f, 0.0f, -0.5f}, {0.0f, 2.0f, 0.25f}, {-1.5f, -f, 0.0f}};
+    // A driver's "no return": the reader skips it.
+    if (k == 1) cloud.points.push_back({std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f});
+    sensor::Pose body = sensor::Pose::Identity();
+    body.translation() = Eigen::Vector3d(0.5 * k, 0.1 * k, 0.0);
+    body.rotate(Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d::UnitZ()));
+    bag.write({0.1 * k, &cloud, body, mount});
+  }
+  bag.close();
+}
+#endif
 
 }  // namespace
 
@@ -103,6 +132,16 @@ int main(int argc, char** argv) {
                                 "property float y\nproperty float z\nelement face 1\n"
                                 "property list uchar int vertex_indices\nend_header\n"
                                 "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+#ifdef BURROW_BAG_SEEDS
+  // bag_fuzz reads with the default options (clouds on /points, poses from map): no_map_frame.bag
+  // records its poses from odom instead, so every cloud in it is dropped without a transform.
+  const fs::path b = root / "bag_fuzz";
+  fs::create_directories(b);
+  bag_seed(b / "three_scans.bag", 3, {});
+  ros::BagTopics odom_frame;
+  odom_frame.map_frame = "odom";
+  bag_seed(b / "no_map_frame.bag", 2, odom_frame);
+#endif
   std::printf("fuzz_seeds: wrote %s\n", root.c_str());
   return 0;
 }

@@ -8,18 +8,56 @@
 #include <tf2/exceptions.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <boost/make_shared.hpp>
 #include <stdexcept>
+#include <vector>
 
+#include "ros/bridge/bag_format.h"
 #include "ros/bridge/point_cloud2.h"
 #include "ros/bridge/transforms.h"
 
 namespace burrow::ros {
+namespace {
+
+// The reader's own errors, which name the bag already: passed on as they are, while whatever
+// librosbag, ROS's time and deserialisation or tf2 throw is wrapped to name the bag.
+struct BagError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// m.instantiate<Msg>(), but the serialised bytes are checked first: ROS's deserialisation
+// resizes a vector to the count the message claims before it checks the bytes are there.
+// Null when the message is not a Msg, as instantiate() would return.
+template <class Msg>
+boost::shared_ptr<Msg> read_message(const rosbag::MessageInstance& m,
+                                    std::string (*check)(const std::uint8_t*, std::size_t),
+                                    std::vector<std::uint8_t>& buffer, const std::string& where) {
+  if (!m.isType<Msg>()) return nullptr;
+  const std::uint32_t size = m.size();
+  // A message lies inside its chunk (checked for an uncompressed one by check_bag_layout).
+  if (size > kMaxChunkBytes) {
+    throw BagError(where + " claims " + std::to_string(size) + " bytes");
+  }
+  buffer.resize(size);
+  ::ros::serialization::OStream out(buffer.data(), size);
+  m.write(out);
+  if (const std::string why = check(buffer.data(), buffer.size()); !why.empty()) {
+    throw BagError(where + " is malformed: " + why);
+  }
+  auto msg = boost::make_shared<Msg>();
+  ::ros::serialization::IStream in(buffer.data(), size);
+  ::ros::serialization::deserialize(in, *msg);
+  return msg;
+}
+
+}  // namespace
 
 struct BagCloudSource::Reader {
   rosbag::Bag bag;
   std::unique_ptr<tf2::BufferCore> tf;
   std::unique_ptr<rosbag::View> clouds;
   rosbag::View::iterator it;
+  std::vector<std::uint8_t> buffer;  // one serialised message, reused
 };
 
 BagCloudSource::BagCloudSource(const std::filesystem::path& path, BagSourceOptions options)
@@ -27,6 +65,10 @@ BagCloudSource::BagCloudSource(const std::filesystem::path& path, BagSourceOptio
   Reader& r = *reader_;
   const std::string name = path_.string();
   try {
+    // librosbag trusts the file's lengths and offsets: refuse a bag they would take it outside.
+    if (const std::string why = check_bag_layout(path_); !why.empty()) {
+      throw BagError("cannot read bag " + name + ": " + why);
+    }
     r.bag.open(name, rosbag::bagmode::Read);
     // The whole bag's tf, so that any cloud's stamp can be looked up: the cache spans the bag.
     rosbag::View everything(r.bag);
@@ -37,27 +79,29 @@ BagCloudSource::BagCloudSource(const std::filesystem::path& path, BagSourceOptio
     rosbag::View tf_view(r.bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
     for (const rosbag::MessageInstance& m : tf_view) {
       const bool is_static = m.getTopic() == "/tf_static";
-      const auto msg = m.instantiate<tf2_msgs::TFMessage>();
+      const auto msg = read_message<tf2_msgs::TFMessage>(
+          m, check_tf_message_bytes, r.buffer, "bag " + name + ", a message on " + m.getTopic());
       if (!msg) {
-        throw std::runtime_error("bag " + name + ": " + m.getTopic() + " is " + m.getDataType() +
-                                 ", not tf2_msgs/TFMessage");
+        throw BagError("bag " + name + ": " + m.getTopic() + " is " + m.getDataType() +
+                       ", not tf2_msgs/TFMessage");
       }
       for (const auto& t : msg->transforms) r.tf->setTransform(t, "bag " + name, is_static);
     }
     r.clouds = std::make_unique<rosbag::View>(r.bag, rosbag::TopicQuery(options_.cloud_topic));
     clouds_in_bag_ = static_cast<std::int64_t>(r.clouds->size());
     if (clouds_in_bag_ == 0) {
-      throw std::runtime_error("bag " + name + " has no messages on topic '" +
-                               options_.cloud_topic + "'");
+      throw BagError("bag " + name + " has no messages on topic '" + options_.cloud_topic + "'");
     }
     for (const rosbag::ConnectionInfo* c : r.clouds->getConnections()) {
       if (c->datatype != "sensor_msgs/PointCloud2") {
-        throw std::runtime_error("bag " + name + ": topic '" + options_.cloud_topic + "' is " +
-                                 c->datatype + ", not sensor_msgs/PointCloud2");
+        throw BagError("bag " + name + ": topic '" + options_.cloud_topic + "' is " + c->datatype +
+                       ", not sensor_msgs/PointCloud2");
       }
     }
     r.it = r.clouds->begin();
-  } catch (const rosbag::BagException& e) {
+  } catch (const BagError&) {
+    throw;
+  } catch (const std::exception& e) {
     throw std::runtime_error("cannot read bag " + name + ": " + e.what());
   }
 }
@@ -68,11 +112,13 @@ bool BagCloudSource::next(sensor::StampedCloud& out) {
   Reader& r = *reader_;
   try {
     for (; r.it != r.clouds->end(); ++r.it) {
-      const auto msg = r.it->instantiate<sensor_msgs::PointCloud2>();
       ++read_;
+      const std::string where = "bag " + path_.string() + ", message " + std::to_string(read_) +
+                                " on " + options_.cloud_topic;
+      const auto msg =
+          read_message<sensor_msgs::PointCloud2>(*r.it, check_point_cloud2_bytes, r.buffer, where);
       if (!msg) {
-        throw std::runtime_error("bag " + path_.string() + ", message " + std::to_string(read_) +
-                                 " on " + options_.cloud_topic + " is not a PointCloud2");
+        throw BagError(where + " is not a PointCloud2");
       }
       geometry_msgs::TransformStamped tf;
       try {
@@ -85,8 +131,7 @@ bool BagCloudSource::next(sensor::StampedCloud& out) {
       try {
         c = from_point_cloud2(*msg);
       } catch (const std::invalid_argument& e) {
-        throw std::runtime_error("bag " + path_.string() + ", message " + std::to_string(read_) +
-                                 " on " + options_.cloud_topic + ": " + e.what());
+        throw BagError(where + ": " + e.what());
       }
       nonfinite_skipped_ += static_cast<std::int64_t>(c.nonfinite_skipped);
       out.stamp_s = msg->header.stamp.toSec();
@@ -95,7 +140,9 @@ bool BagCloudSource::next(sensor::StampedCloud& out) {
       ++r.it;
       return true;
     }
-  } catch (const rosbag::BagException& e) {
+  } catch (const BagError&) {
+    throw;
+  } catch (const std::exception& e) {
     throw std::runtime_error("cannot read bag " + path_.string() + ": " + e.what());
   }
   return false;

@@ -24,11 +24,15 @@ struct BagSourceOptions {
 class BagCloudSource final : public sensor::CloudSource {
  public:
   // Opens the bag and reads its tf. Throws std::runtime_error naming the file when the bag
-  // cannot be read, has no messages on the cloud topic, or that topic is not PointCloud2.
+  // cannot be read, has no messages on the cloud topic, or that topic is not PointCloud2. The
+  // bag's layout is checked before librosbag reads it (bag_format.h): a bag whose lengths or
+  // offsets point outside it is refused, as is any other version than 2.0 and an encrypted one.
   explicit BagCloudSource(const std::filesystem::path& path, BagSourceOptions options = {});
   ~BagCloudSource() override;
 
-  // Throws std::runtime_error naming the bag and the message for a malformed PointCloud2.
+  // Throws std::runtime_error naming the bag and the message for a malformed PointCloud2 (its
+  // lengths and counts are checked before it is deserialised), and naming the bag for whatever
+  // else librosbag cannot read.
   bool next(sensor::StampedCloud& out) override;
   std::string describe() const override;
 
