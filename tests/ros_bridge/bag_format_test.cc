@@ -161,6 +161,36 @@ TEST(BagFormat, RecordedBagsPassAndReadBack) {
   EXPECT_EQ(read, 8);
 }
 
+// rosbag record --bz2 / --lz4: the chunks' contents are not checked, their sizes and the index
+// offsets into them are, and a compressed bag reads back whole.
+TEST(BagFormat, CompressedBagsPassAndReadBack) {
+  TempDir dir;
+  for (const auto compression : {rosbag::compression::BZ2, rosbag::compression::LZ4}) {
+    const auto path = dir.path() / "compressed.bag";
+    {
+      rosbag::Bag bag(path.string(), rosbag::bagmode::Write);
+      bag.setCompression(compression);
+      tf2_msgs::TFMessage tf;
+      tf.transforms.resize(1);
+      tf.transforms[0].header.frame_id = "map";
+      tf.transforms[0].header.stamp = ::ros::Time(100.0);
+      tf.transforms[0].child_frame_id = "sensor";
+      tf.transforms[0].transform.rotation.w = 1.0;
+      bag.write("/tf_static", ::ros::Time(100.0), tf);
+      bag.write("/points", ::ros::Time(100.0), cloud_msg(1.0f));
+      bag.write("/points", ::ros::Time(100.0), cloud_msg(2.0f));
+    }
+    EXPECT_EQ(check_bag_layout(path), "");
+    BagCloudSource source(path);
+    sensor::StampedCloud c;
+    ASSERT_TRUE(source.next(c));
+    EXPECT_EQ(c.points.points.at(0).x(), 1.0f);
+    ASSERT_TRUE(source.next(c));
+    EXPECT_EQ(c.points.points.at(0).x(), 2.0f);
+    EXPECT_FALSE(source.next(c));
+  }
+}
+
 // fuzz/regressions/bag_fuzz/connection-record-header-length: librosbag allocated the 4 GiB a
 // connection record's header length claimed, when it read the index.
 TEST(BagFormat, ConnectionRecordHeaderLengthPastTheFileIsRefused) {
