@@ -22,7 +22,7 @@ struct GlobalMemoryConfig {
   // A new node is also linked to every node within this distance whose straight line to it lies
   // on known cells that are traversable after growing (junctions, loops).
   double route_link_radius_m = 3.0;
-  // Where the map has the robot on untraversable cells (drift), no node is laid within this
+  // Where the map shows a wall under the robot (drift), no node is laid within this
   // distance of another: the robot attaches to that one instead (at most route_node_spacing_m).
   double route_min_node_separation_m = 0.75;
   // A route node whose cell is not a planning node (unknown, or inside grown obstacles) is

@@ -17,6 +17,14 @@ double distance(map::Point2 a, map::Point2 b) {
   return std::hypot(b.x - a.x, b.y - a.y);
 }
 
+// The robot's cell is untraversable by equation (3) itself, not only by growing.
+bool on_mapped_wall(const terrain::TerrainLayers& layers, const map::MapGeometry& geometry,
+                    map::Point2 robot) {
+  const std::optional<map::CellIndex> c = geometry.try_index_of(robot);
+  return c && layers.contains(*c) &&
+         layers.traversable[layers.offset(*c)] == terrain::kUntraversable;
+}
+
 }  // namespace
 
 RouteGraph::RouteGraph(const RouteGraphConfig& config) : config_(config) {
@@ -221,12 +229,13 @@ void RouteGraph::update(map::Point2 robot, const terrain::TerrainLayers& layers,
     if (distance(last_clear_, a) >= geometry.resolution() &&
         segment_passable(layers, geometry, last_clear_, robot)) {
       p = last_clear_;
-    } else if (!segment_passable(layers, geometry, last_clear_, robot)) {
-      // No line to the robot passes: the map has it standing on untraversable cells, as when
-      // drift smears a wall onto the floor it drives on. Nothing can be checked from here, and
-      // a node a scan would be laid; so none within the minimum separation of another: the
-      // robot stays attached, or attaches to the node it has come near (it drove from the
-      // attached node to beside that one).
+    } else if (on_mapped_wall(layers, geometry, robot)) {
+      // The map has a wall where the robot stands, as when drift smears a wall onto the floor
+      // it drives on: no line to it passes, nothing can be checked from here, and a node a scan
+      // would be laid. So none within the minimum separation of another: the robot stays
+      // attached, or attaches to the node it has come near (it drove from the attached node to
+      // beside that one). (Next to an obstacle, inside the grown band only, nodes are laid as
+      // elsewhere: there they trace the way round it.)
       if (const int m = nearest_within(robot, config_.min_separation_m); m >= 0) {
         if (m != attached_) {
           link(attached_, m);

@@ -6,9 +6,8 @@
 // to be traversable. Edges are straight segments the path follower can drive; their weight is
 // their length.
 //
-// Where the map has the robot standing on untraversable cells (drift smears walls onto the floor
-// it drives on, so no line to it can be checked), no node is laid within the minimum separation
-// of another: the robot attaches to the node it comes near instead. Without that a node was laid
+// Where the map has a wall where the robot stands (drift smears walls onto the floor it drives
+// on, so no line to it can be checked), no node is laid within the minimum separation of another: the robot attaches to the node it comes near instead. Without that a node was laid
 // every scan there (tens of thousands on a 10 km tour with drift). Nodes are kept in buckets of
 // the link radius, so the per-scan queries look at the nodes around the robot only.
 
@@ -52,7 +51,7 @@ class RouteGraph {
   // check straight lines. Lays a node when the robot has left the attached node's neighbourhood
   // (farther than the spacing, or the straight line back to it is no longer passable) and links
   // it; attaches to an existing node when the robot comes back to one, or, standing where the
-  // map is untraversable, when it is within the minimum separation of one.
+  // map shows a wall (equation (3), not growing), when it is within the minimum separation of one.
   void update(map::Point2 robot, const terrain::TerrainLayers& layers,
               const map::MapGeometry& geometry);
 

@@ -375,9 +375,12 @@ double smallest_separation(const RouteGraph& graph) {
 // Without the separation (min_separation_m = 0) the same drive lays a node almost every step.
 TEST(RouteGraph, RedrivingUnderDriftGrowsWithTheAreaNotTheDistance) {
   const map::MapGeometry g(0.1);
-  const auto L = floor_layers(CellBox{{-10, -30}, {290, 30}}, [&](CellIndex c) {
+  auto L = floor_layers(CellBox{{-10, -30}, {290, 30}}, [&](CellIndex c) {
     return c.j >= -8 && c.j < 8;  // |y| < 0.8 m
   });
+  for (std::size_t k = 0; k < L.cells(); ++k) {  // a wall by equation (3), not by growing
+    if (L.grown[k] == terrain::kUntraversable) L.traversable[k] = terrain::kUntraversable;
+  }
   auto run = [&](double min_separation) {
     RouteGraph graph(RouteGraphConfig{1.5, 3.0, min_separation});
     std::mt19937_64 rng(11);
