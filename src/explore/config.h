@@ -22,8 +22,9 @@ struct GlobalMemoryConfig {
   // A new node is also linked to every node within this distance whose straight line to it lies
   // on known cells that are traversable after growing (junctions, loops).
   double route_link_radius_m = 3.0;
-  // Where the map shows a wall under the robot (drift), no node is laid within this
-  // distance of another: the robot attaches to that one instead (at most route_node_spacing_m).
+  // Where the map shows a wall under the robot (drift), no node is laid within this distance of
+  // the attached node (at most route_node_spacing_m). 0 turns the rule off: a node a scan there,
+  // at the last position the attached node was in sight from.
   double route_min_node_separation_m = 0.75;
   // A route node whose cell is not a planning node (unknown, or inside grown obstacles) is
   // reached through the nearest node cell within this distance.

@@ -225,24 +225,21 @@ void RouteGraph::update(map::Point2 robot, const terrain::TerrainLayers& layers,
   // position from which it was (the corner the robot has just driven round), when the robot is
   // in sight of that.
   map::Point2 p = robot;
-  if (!passable) {
+  if (!passable && config_.min_separation_m == 0.0) {
+    if (distance(last_clear_, a) >= geometry.resolution()) p = last_clear_;
+  } else if (!passable) {
     if (distance(last_clear_, a) >= geometry.resolution() &&
         segment_passable(layers, geometry, last_clear_, robot)) {
       p = last_clear_;
     } else if (on_mapped_wall(layers, geometry, robot)) {
       // The map has a wall where the robot stands, as when drift smears a wall onto the floor
       // it drives on: no line to it passes, nothing can be checked from here, and a node a scan
-      // would be laid. So none within the minimum separation of another: the robot stays
-      // attached, or attaches to the node it has come near (it drove from the attached node to
-      // beside that one). (Next to an obstacle, inside the grown band only, nodes are laid as
-      // elsewhere: there they trace the way round it.)
-      if (const int m = nearest_within(robot, config_.min_separation_m); m >= 0) {
-        if (m != attached_) {
-          link(attached_, m);
-          attached_ = m;
-        }
-        return;
-      }
+      // would be laid. So the robot stays attached until it is the minimum separation away,
+      // and the nodes along such a stretch are laid that far apart. (Next to an obstacle,
+      // inside the grown band only, nodes are laid as elsewhere: there they trace the way
+      // round it. Joining a node it comes near without a checked line, as a first form of
+      // this rule did, made links past obstacles that the robot was then blocked on.)
+      if (distance(robot, a) < config_.min_separation_m) return;
     }
   }
   const int id = add_node(p);

@@ -7,8 +7,8 @@
 // their length.
 //
 // Where the map has a wall where the robot stands (drift smears walls onto the floor it drives
-// on, so no line to it can be checked), no node is laid within the minimum separation of another: the robot attaches to the node it comes near instead. Without that a node was laid
-// every scan there (tens of thousands on a 10 km tour with drift). Nodes are kept in buckets of
+// on, so no line to it can be checked), nodes are laid no closer than the minimum separation to
+// the attached one; without that a node was laid every scan there. Nodes are kept in buckets of
 // the link radius, so the per-scan queries look at the nodes around the robot only.
 
 #include <cstdint>
@@ -38,7 +38,7 @@ struct RouteEdge {
 struct RouteGraphConfig {
   double node_spacing_m = 1.5;
   double link_radius_m = 3.0;
-  double min_separation_m = 0.75;  // at most node_spacing_m
+  double min_separation_m = 0.75;  // at most node_spacing_m; 0: the rule is off
 };
 
 class RouteGraph {
@@ -50,8 +50,9 @@ class RouteGraph {
   // The robot is at `robot` (map frame); `layers` are the terrain layers of its window, used to
   // check straight lines. Lays a node when the robot has left the attached node's neighbourhood
   // (farther than the spacing, or the straight line back to it is no longer passable) and links
-  // it; attaches to an existing node when the robot comes back to one, or, standing where the
-  // map shows a wall (equation (3), not growing), when it is within the minimum separation of one.
+  // it; attaches to an existing node when the robot comes back to one. Standing where the map
+  // shows a wall (equation (3), not growing), it lays none within the minimum separation of the
+  // attached node.
   void update(map::Point2 robot, const terrain::TerrainLayers& layers,
               const map::MapGeometry& geometry);
 

@@ -356,24 +356,12 @@ TEST(RouteGraph, CutAtABlockedSpotIsRepairedBesideItWhereThereIsRoom) {
 namespace burrow::explore {
 namespace {
 
-// Nodes laid by update (not by repair_links): every pair at least the minimum separation apart.
-double smallest_separation(const RouteGraph& graph) {
-  double best = std::numeric_limits<double>::infinity();
-  const auto& nodes = graph.nodes();
-  for (std::size_t a = 0; a < nodes.size(); ++a) {
-    for (std::size_t b = a + 1; b < nodes.size(); ++b) {
-      best = std::min(best, dist(nodes[a].position, nodes[b].position));
-    }
-  }
-  return best;
-}
-
 // A corridor re-driven 30 times, each pass a little beside the last as under localization drift,
-// along a band the map shows untraversable (a wall smeared by the drift onto the floor the robot
-// drives on), so that no line to the robot passes. The graph grows with the area the passes
-// cover, not with the distance: every node keeps the minimum separation from every other.
-// Without the separation (min_separation_m = 0) the same drive lays a node almost every step.
-TEST(RouteGraph, RedrivingUnderDriftGrowsWithTheAreaNotTheDistance) {
+// along a band the map shows as a wall (by equation (3): drift smears a wall onto the floor the
+// robot drives on), so that no line to the robot passes. Nodes are laid along the drive no closer
+// than the minimum separation to the one before; without it (min_separation_m = 0) the same
+// drive lays a node almost every step.
+TEST(RouteGraph, DrivingOnAMappedWallLaysNodesTheSeparationApart) {
   const map::MapGeometry g(0.1);
   auto L = floor_layers(CellBox{{-10, -30}, {290, 30}}, [&](CellIndex c) {
     return c.j >= -8 && c.j < 8;  // |y| < 0.8 m
@@ -381,30 +369,31 @@ TEST(RouteGraph, RedrivingUnderDriftGrowsWithTheAreaNotTheDistance) {
   for (std::size_t k = 0; k < L.cells(); ++k) {  // a wall by equation (3), not by growing
     if (L.grown[k] == terrain::kUntraversable) L.traversable[k] = terrain::kUntraversable;
   }
+  double driven = 0.0;
   auto run = [&](double min_separation) {
     RouteGraph graph(RouteGraphConfig{1.5, 3.0, min_separation});
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> offset(-0.6, 0.6);
     double y = 0.0;
+    driven = 0.0;
     for (int pass = 0; pass < 30; ++pass) {
       const double next_y = offset(rng);
-      if (pass % 2 == 0) {
-        drive(graph, L, g, {0.5, y}, {25.0, next_y});
-      } else {
-        drive(graph, L, g, {25.0, y}, {0.5, next_y});
-      }
+      const Point2 from{pass % 2 == 0 ? 0.5 : 25.0, y}, to{pass % 2 == 0 ? 25.0 : 0.5, next_y};
+      drive(graph, L, g, from, to);
+      driven += dist(from, to);
       y = next_y;
     }
     return graph;
   };
-  const RouteGraph bounded = run(0.75);
-  // 24.5 m x 1.2 m of passes: discs of radius 0.375 m about the nodes do not overlap and lie in
-  // 25.25 m x 1.95 m, so at most 25.25 x 1.95 / (pi 0.375^2) = 111 nodes.
-  EXPECT_LE(bounded.nodes().size(), 111u);
-  EXPECT_GE(smallest_separation(bounded), 0.75);
-  EXPECT_TRUE(connected(bounded));
-  const RouteGraph unbounded = run(0.0);
-  EXPECT_GT(unbounded.nodes().size(), 3 * bounded.nodes().size());
+  const RouteGraph spaced = run(0.75);
+  const auto& nodes = spaced.nodes();
+  for (std::size_t k = 1; k < nodes.size(); ++k) {
+    EXPECT_GE(dist(nodes[k].position, nodes[k - 1].position), 0.75) << k;
+  }
+  EXPECT_LE(static_cast<double>(nodes.size()), driven / 0.75 + 1.0);
+  EXPECT_TRUE(connected(spaced));
+  const RouteGraph dense = run(0.0);
+  EXPECT_GT(dense.nodes().size(), 3 * spaced.nodes().size());
 }
 
 // nearest_within against a scan of every node, on a graph whose nodes span many buckets
