@@ -20,26 +20,13 @@
 #include <string>
 #include <vector>
 
+#include "../ros/temp_dir.h"
 #include "ros/bridge/bag_cloud_source.h"
 #include "ros/bridge/bag_recorder.h"
 #include "ros/bridge/point_cloud2.h"
 
 namespace burrow::ros {
 namespace {
-
-class TempDir {
- public:
-  TempDir() {
-    std::string t = (std::filesystem::temp_directory_path() / "burrow_bagfmt_XXXXXX").string();
-    if (!::mkdtemp(t.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = t;
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 std::vector<std::uint8_t> read_all(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -11,25 +11,12 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "../ros/temp_dir.h"
 #include "ros/bridge/bag_cloud_source.h"
 #include "ros/bridge/point_cloud2.h"
 
 namespace burrow::ros {
 namespace {
-
-class TempDir {
- public:
-  TempDir() {
-    std::string t = (std::filesystem::temp_directory_path() / "burrow_bag_XXXXXX").string();
-    if (!::mkdtemp(t.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = t;
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 geometry_msgs::TransformStamped tf(const std::string& parent, const std::string& child, double t,
                                    double x) {
