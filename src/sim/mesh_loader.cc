@@ -10,9 +10,12 @@
 #include <assimp/Importer.hpp>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 namespace burrow::sim {
 
@@ -20,6 +23,94 @@ namespace {
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) {
   throw std::runtime_error("cannot load mesh '" + path + "': " + why);
+}
+
+// A PLY header states how many of each element follow (`element vertex N`), and assimp reserves
+// and loops over that many before it looks at the data: a 200-byte file claiming 200 million
+// vertices took 2.4 GB and 12 s (binary) or over a minute (ASCII). So the header's counts are
+// checked against the bytes that follow it first. Each instance needs at least: in a binary
+// file, the sizes of its scalar properties and of its lists' count fields; in an ASCII file, one
+// character and one separator per property (and any instance one byte). Headers this check
+// cannot read are left to assimp, which rejects them itself.
+void check_ply_counts(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return;  // assimp says why
+  constexpr std::size_t kMaxHeader = 1 << 20;
+  std::string header;
+  header.resize(kMaxHeader);
+  in.read(header.data(), static_cast<std::streamsize>(kMaxHeader));
+  header.resize(static_cast<std::size_t>(in.gcount()));
+  if (header.rfind("ply", 0) != 0) return;
+  const std::size_t end = header.find("end_header");
+  if (end == std::string::npos) return;
+  std::size_t data_start = header.find('\n', end);
+  data_start = data_start == std::string::npos ? header.size() : data_start + 1;
+  std::error_code ec;
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  if (ec || file_size < data_start) return;
+  const std::uint64_t data_bytes = file_size - data_start;
+
+  auto scalar_size = [](const std::string& t) -> std::uint64_t {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" ||
+        t == "float32") {
+      return 4;
+    }
+    if (t == "double" || t == "float64") return 8;
+    return 0;
+  };
+  struct Element {
+    std::string name;
+    std::uint64_t count = 0;
+    std::uint64_t binary_bytes = 0;  // at least, per instance
+    std::uint64_t properties = 0;
+  };
+  std::vector<Element> elements;
+  bool ascii = false;
+  std::istringstream lines(header.substr(0, end));
+  std::string line;
+  while (std::getline(lines, line)) {
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "format") {
+      std::string kind;
+      words >> kind;
+      ascii = kind == "ascii";
+    } else if (key == "element") {
+      Element e;
+      std::string count;
+      words >> e.name >> count;
+      if (count.empty() || count.size() > 19 ||
+          count.find_first_not_of("0123456789") != std::string::npos) {
+        fail(path,
+             "PLY element '" + e.name + "' has count '" + count + "', not a non-negative integer");
+      }
+      e.count = std::stoull(count);
+      elements.push_back(e);
+    } else if (key == "property" && !elements.empty()) {
+      std::string type;
+      words >> type;
+      if (type == "list") words >> type;  // the count's type; the items may be none
+      elements.back().binary_bytes += scalar_size(type);
+      ++elements.back().properties;
+    }
+  }
+  std::uint64_t need = 0;
+  for (const Element& e : elements) {
+    const std::uint64_t per = std::max<std::uint64_t>(1, ascii ? 2 * e.properties : e.binary_bytes);
+    // count <= data_bytes first, so the product below stays far from overflowing.
+    const bool too_many = e.count > data_bytes + 1 || e.count * per > data_bytes + 1 ||
+                          need + e.count * per > data_bytes + 1;
+    if (too_many) {
+      fail(path, "its PLY header claims " + std::to_string(e.count) + " " + e.name +
+                     " elements, which need at least " + std::to_string(e.count * per) +
+                     " bytes, but only " + std::to_string(data_bytes) +
+                     " bytes follow the header (truncated or corrupted)");
+    }
+    need += e.count * per;
+  }
 }
 
 Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
@@ -286,6 +377,7 @@ TriangleMesh load_mesh(const std::string& path, const MeshLoadOptions& options,
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) fail(path, "no such file");
   if (std::filesystem::is_directory(path, ec)) fail(path, "it is a directory");
+  check_ply_counts(path);
   Assimp::Importer importer;
   // Headers lie about the up axis (see data/worlds/README.md): keep the file's axes as they
   // are and choose up ourselves.

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -162,6 +163,70 @@ TEST(MeshLoader, PlyAndAsciiStlLoad) {
   EXPECT_EQ(s.triangles.size(), 2u);
   EXPECT_EQ(s.vertices.size(), 4u);  // identical vertices merged
   expect_vertex(s, {1.0f, 1.0f, 0.0f});
+}
+
+// The header's counts are checked against the bytes after it before assimp sees the file:
+// assimp reserves what a header claims (2.4 GB for the binary file below).
+TEST(MeshLoader, PlyHeaderCountsBeyondTheFileAreRefusedNamingTheElement) {
+  ScratchDir dir;
+  const std::string head =
+      "element vertex 200000000\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n";
+  auto expect_refused = [](const std::string& path, const std::string& what) {
+    try {
+      load_mesh(path);
+      ADD_FAILURE() << "no error for " << path;
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(path), std::string::npos) << m;
+      EXPECT_NE(m.find(what), std::string::npos) << m;
+    }
+  };
+  expect_refused(dir.write("ascii.ply", "ply\nformat ascii 1.0\n" + head + "0 0 0\n"),
+                 "claims 200000000 vertex elements");
+  expect_refused(dir.write("binary.ply",
+                           "ply\nformat binary_little_endian 1.0\n" + head + std::string(12, '\0')),
+                 "claims 200000000 vertex elements");
+  expect_refused(dir.write("negative.ply",
+                           "ply\nformat ascii 1.0\nelement vertex -1\n"
+                           "property float x\nend_header\n0\n"),
+                 "count '-1'");
+  // Faces past the vertices: the running total counts.
+  expect_refused(dir.write("faces.ply",
+                           "ply\nformat binary_little_endian 1.0\n"
+                           "element vertex 3\nproperty float x\nproperty float y\n"
+                           "property float z\nelement face 1000\n"
+                           "property list uchar int vertex_indices\nend_header\n" +
+                               std::string(36 + 13, '\0')),
+                 "claims 1000 face elements");
+}
+
+// The smallest data a header allows is accepted: an ASCII file without the last newline and a
+// binary file of exactly the stated size.
+TEST(MeshLoader, PlyOfExactlyTheStatedSizeLoads) {
+  ScratchDir dir;
+  const std::string head =
+      "element vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n";
+  MeshLoadOptions options;
+  options.up = UpAxis::kPlusZ;
+  const TriangleMesh a = load_mesh(
+      dir.write("tight.ply", "ply\nformat ascii 1.0\n" + head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2"),
+      options);
+  EXPECT_EQ(a.triangles.size(), 1u);
+  std::string body;
+  auto put = [&body](const auto& v) { body.append(reinterpret_cast<const char*>(&v), sizeof(v)); };
+  for (const float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) put(v);
+  put(static_cast<std::uint8_t>(3));
+  for (const std::int32_t i : {0, 1, 2}) put(i);
+  ASSERT_EQ(body.size(), 36u + 13u);
+  const TriangleMesh b = load_mesh(
+      dir.write("tight_binary.ply", "ply\nformat binary_little_endian 1.0\n" + head + body),
+      options);
+  EXPECT_EQ(b.triangles.size(), 1u);
+  expect_vertex(b, {0.0f, 1.0f, 0.0f});
 }
 
 TEST(MeshLoader, ChosenUpAxisBecomesPlusZByAProperRotation) {
