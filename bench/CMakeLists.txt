@@ -21,3 +21,6 @@ target_include_directories(burrow_bench_paper PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_include_directories(burrow_bench_paper SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(burrow_bench_paper PUBLIC burrow::mission burrow::io
                                          PRIVATE ${OCTOMAP_LIBRARIES} burrow_warnings)
+# The same nlohmann::json code in every file: one translation unit per library.
+set_target_properties(burrow_bench_access burrow_bench_paper PROPERTIES UNITY_BUILD ON
+                                                                        UNITY_BUILD_BATCH_SIZE 0)

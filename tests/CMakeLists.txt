@@ -7,6 +7,10 @@ function(burrow_module_tests module)
     return()
   endif()
   add_executable(${module}_tests ${sources})
+  # Test files of a module repeat the same gtest, Eigen and nlohmann::json instantiations: built
+  # in batches of translation units, each batch generates that code once (the biggest part of
+  # the test build's time, three builds of it in CI).
+  set_target_properties(${module}_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
   target_link_libraries(${module}_tests PRIVATE ${ARGN} burrow_warnings GTest::gtest_main GTest::gmock)
   target_compile_definitions(${module}_tests PRIVATE
     BURROW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

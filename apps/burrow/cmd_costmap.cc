@@ -9,6 +9,7 @@
 #include <string>
 
 #include "commands.h"
+#include "elevation_input.h"
 #include "io/npy.h"
 #include "terrain/height_grid.h"
 #include "terrain/pipeline.h"
@@ -21,17 +22,6 @@ struct CostmapOptions {
   std::string out;
   terrain::TerrainConfig config;
 };
-
-io::Grid2D read_elevation(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw UserError("no such file: " + path);
-  try {
-    return io::read_npy_grid(path);
-  } catch (const io::FormatError& e) {
-    throw UserError(e.what());
-  } catch (const std::runtime_error& e) {  // unreadable: the user's file, not our bug
-    throw UserError(path + ": " + e.what());
-  }
-}
 
 void write_layers(const std::filesystem::path& dir, const terrain::TerrainLayers& layers) {
   const auto rows = static_cast<std::size_t>(layers.rows());

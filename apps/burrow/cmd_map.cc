@@ -1,6 +1,5 @@
 // `burrow map`: a map built offline from recorded data (clouds + poses, or depth images), with
 // the outputs of a mission (see src/mission/offline_map.h).
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -12,6 +11,7 @@
 #include "commands.h"
 #include "io/npy.h"
 #include "mission/offline_map.h"
+#include "progress.h"
 #include "recording/file_sources.h"
 #ifdef BURROW_WITH_ROS
 #include "ros/bridge/bag_cloud_source.h"
@@ -115,31 +115,22 @@ Source open_source(const MapOptions& o) {
   return s;
 }
 
-// A progress bar on a terminal, nothing otherwise (scripts get the summary line).
-class ProgressPrinter {
- public:
-  ProgressPrinter() : tty_(::isatty(STDERR_FILENO) != 0) {}
-  void operator()(const mission::OfflineMapProgress& p) {
-    if (!tty_) return;
-    char line[160];
-    if (p.frames_total) {
-      std::snprintf(line, sizeof line, "frame %zu/%zu  points %zu  cells %zu", p.frames_done,
-                    *p.frames_total, p.points, p.known_cells);
-    } else {
-      std::snprintf(line, sizeof line, "frame %zu  points %zu  cells %zu", p.frames_done, p.points,
-                    p.known_cells);
+// The frame count and cells so far: a bar on a terminal, a line now and then in a log.
+void print_progress(ProgressPrinter& printer, const mission::OfflineMapProgress& p) {
+  char line[160];
+  double fraction = 0.0;
+  if (p.frames_total) {
+    std::snprintf(line, sizeof line, "frame %zu/%zu  points %zu  cells %zu", p.frames_done,
+                  *p.frames_total, p.points, p.known_cells);
+    if (*p.frames_total > 0) {
+      fraction = static_cast<double>(p.frames_done) / static_cast<double>(*p.frames_total);
     }
-    std::cerr << "\rmap: " << line << std::flush;
-    printed_ = true;
+  } else {
+    std::snprintf(line, sizeof line, "frame %zu  points %zu  cells %zu", p.frames_done, p.points,
+                  p.known_cells);
   }
-  ~ProgressPrinter() {
-    if (printed_) std::cerr << std::endl;
-  }
-
- private:
-  bool tty_;
-  bool printed_ = false;
-};
+  printer(fraction, line);
+}
 
 void run_map(const MapOptions& o) {
   Source source = open_source(o);
@@ -156,9 +147,10 @@ void run_map(const MapOptions& o) {
   c.skip_bad_frames = o.skip_bad;
   nlohmann::json rep;
   try {
-    ProgressPrinter printer;
-    rep = mission::build_map_offline(*source.stream, c, o.out, source.frames,
-                                     [&](const mission::OfflineMapProgress& p) { printer(p); });
+    ProgressPrinter printer("map");
+    rep = mission::build_map_offline(
+        *source.stream, c, o.out, source.frames,
+        [&](const mission::OfflineMapProgress& p) { print_progress(printer, p); });
   } catch (const io::FormatError& e) {
     throw UserError(e.what());
   }

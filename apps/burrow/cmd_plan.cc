@@ -9,6 +9,7 @@
 #include <string>
 
 #include "commands.h"
+#include "elevation_input.h"
 #include "io/npy.h"
 #include "terrain/height_grid.h"
 #include "terrain/obstacles.h"
@@ -24,17 +25,6 @@ struct PlanOptions {
   std::string to;
   terrain::TerrainConfig config;
 };
-
-io::Grid2D read_elevation(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw UserError("no such file: " + path);
-  try {
-    return io::read_npy_grid(path);
-  } catch (const io::FormatError& e) {
-    throw UserError(e.what());
-  } catch (const std::runtime_error& e) {  // unreadable: the user's file, not our bug
-    throw UserError(path + ": " + e.what());
-  }
-}
 
 // "I,J" -> cell (I, J).
 map::CellIndex parse_cell(const std::string& text, const char* what) {

@@ -10,11 +10,6 @@
 namespace burrow::testing {
 namespace {
 
-nlohmann::json read_json(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
-
 // report.json without the fields that measure wall-clock time.
 nlohmann::json without_wall_clock(nlohmann::json r) {
   r.erase("wall_time_s");

@@ -19,11 +19,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-nlohmann::json read_json(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
-
 constexpr double kResolution = 0.075;
 // The hand-made scene: a flat floor at map height 0 seen from a sensor at (1, 2, 0.5), as two
 // clouds (the second from (1.5, 2, 0.5)), points every 1/16 m (exact in binary) within 2 m.

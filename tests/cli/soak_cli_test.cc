@@ -32,11 +32,6 @@ constexpr bool kAddressSanitizer = false;
 constexpr bool kAddressSanitizer = false;
 #endif
 
-nlohmann::json read_json(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
-
 // Index of a named field in a "<name>_fields" array.
 std::size_t field(const nlohmann::json& fields, const std::string& name) {
   for (std::size_t k = 0; k < fields.size(); ++k) {

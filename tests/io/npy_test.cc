@@ -4,6 +4,7 @@
 
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -313,7 +314,10 @@ TEST(NpyReader, AcceptsHeaderVariantsOtherWritersProduce) {
   };
   int n = 0;
   for (const auto& d : variants) {
-    const auto path = dir / ("v" + std::to_string(n++) + ".npy");
+    // snprintf, not "v" + std::to_string(n): GCC 12 warns falsely (-Wrestrict) on that at -O3.
+    char name[32];
+    std::snprintf(name, sizeof name, "v%d.npy", n++);
+    const auto path = dir / name;
     write_bytes(path, npy_file(1, d, data));
     EXPECT_EQ(read_error(path), "") << d;
     EXPECT_EQ(read_npy_grid(path).values, (std::vector<double>{1, 2, 3, 4, 5, 6})) << d;

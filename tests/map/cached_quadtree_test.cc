@@ -10,24 +10,15 @@
 #include <random>
 #include <vector>
 
+#include "cell_test_util.h"
 #include "map/checksum.h"
 #include "map/dense_grid.h"
 
 namespace burrow::map {
 namespace {
 
-bool same_bits(const std::optional<Cell>& a, const std::optional<Cell>& b) {
-  if (a.has_value() != b.has_value()) return false;
-  if (!a) return true;
-  return std::bit_cast<std::uint32_t>(a->height) == std::bit_cast<std::uint32_t>(b->height) &&
-         std::bit_cast<std::uint32_t>(a->variance) == std::bit_cast<std::uint32_t>(b->variance);
-}
-
-HeightMeasurement random_measurement(std::mt19937_64& rng) {
-  std::uniform_real_distribution<float> height(-5.0f, 5.0f);
-  std::uniform_real_distribution<float> log_var(-9.0f, 0.0f);
-  return {height(rng), std::exp(log_var(rng))};
-}
+using test_util::random_measurement;
+using test_util::same_bits;
 
 // Every row of `box` and a sample of every cell, read through both views, bit for bit.
 template <class A, class B>

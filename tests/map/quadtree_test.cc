@@ -14,21 +14,17 @@
 #include <utility>
 #include <vector>
 
+#include "cell_test_util.h"
 #include "map/checksum.h"
 #include "map/dense_grid.h"
 
 namespace burrow::map {
 namespace {
 
-using Node = Quadtree::Node;
+using test_util::random_measurement;
+using test_util::same_bits;
 
-// Exact equality of the stored bits (operator== on floats would equate 0.0 and -0.0).
-bool same_bits(const std::optional<Cell>& a, const std::optional<Cell>& b) {
-  if (a.has_value() != b.has_value()) return false;
-  if (!a) return true;
-  return std::bit_cast<std::uint32_t>(a->height) == std::bit_cast<std::uint32_t>(b->height) &&
-         std::bit_cast<std::uint32_t>(a->variance) == std::bit_cast<std::uint32_t>(b->variance);
-}
+using Node = Quadtree::Node;
 
 // glibc may hand a 48-byte request a slightly larger chunk (a split remainder too small to keep),
 // so a node costs between sizeof(Node) + 8 and a few granules more.
@@ -44,12 +40,6 @@ std::vector<std::tuple<CellIndex, std::uint32_t, std::uint32_t>> all_cells(const
   });
   std::sort(out.begin(), out.end());
   return out;
-}
-
-HeightMeasurement random_measurement(std::mt19937_64& rng) {
-  std::uniform_real_distribution<float> height(-5.0f, 5.0f);
-  std::uniform_real_distribution<float> log_var(-9.0f, 0.0f);
-  return {height(rng), std::exp(log_var(rng))};
 }
 
 // The tight box of a set of cells, from scratch.

@@ -10,7 +10,7 @@ namespace burrow::sensor {
 namespace {
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 Pose at(double x, double y, double z = 0.3) {
   Pose p = Pose::Identity();
@@ -50,11 +50,11 @@ TEST(PoseGuard, RejectsNonFiniteAndNonRigidPosesWithAReason) {
   EXPECT_EQ(g.check(reflected, 0.0).verdict, PoseVerdict::kInvalidPose);
 
   Pose inf_rot = at(0.0, 0.0);
-  inf_rot.linear()(1, 1) = kInf;
+  inf_rot.linear()(1, 1) = kInfinity;
   EXPECT_EQ(g.check(inf_rot, 0.0).verdict, PoseVerdict::kInvalidPose);
 
   EXPECT_EQ(g.check(at(0.0, 0.0), kNan).verdict, PoseVerdict::kInvalidTime);
-  EXPECT_EQ(g.check(at(0.0, 0.0), kInf).verdict, PoseVerdict::kInvalidTime);
+  EXPECT_EQ(g.check(at(0.0, 0.0), kInfinity).verdict, PoseVerdict::kInvalidTime);
   EXPECT_EQ(g.stats().invalid_pose, 5);
   EXPECT_EQ(g.stats().invalid_time, 2);
   EXPECT_EQ(g.stats().accepted, 0);
@@ -120,10 +120,10 @@ TEST(PoseGuard, RejectsBadConfig) {
   c.max_distance_m = 0.0;
   EXPECT_THROW(PoseGuard{c}, std::invalid_argument);
   c = {};
-  c.rotation_tolerance = kInf;
+  c.rotation_tolerance = kInfinity;
   EXPECT_THROW(PoseGuard{c}, std::invalid_argument);
   c = {};
-  c.max_speed_mps = kInf;  // switches the jump test off
+  c.max_speed_mps = kInfinity;  // switches the jump test off
   EXPECT_NO_THROW(PoseGuard{c});
 }
 

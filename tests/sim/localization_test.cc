@@ -10,7 +10,7 @@
 namespace burrow::sim {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using std::numbers::pi;
 
 sensor::Pose pose_at(double x, double y, double z, double yaw, double pitch = 0.0,
                      double roll = 0.0) {
@@ -76,7 +76,7 @@ TEST(DriftingLocalization, EstimateIsARigidTransformAndErrorsAreAsReported) {
     const sensor::Pose est = loc.update(truth);
     ASSERT_TRUE(sensor::is_valid_pose(est, 1e-9)) << *sensor::pose_error(est, 1e-9);
     ASSERT_TRUE((est.translation() - truth.translation()).isApprox(loc.position_error(), 1e-9));
-    ASSERT_NEAR(std::remainder(yaw_of(est) - yaw_of(truth) - loc.yaw_error(), 2 * kPi), 0.0, 1e-9);
+    ASSERT_NEAR(std::remainder(yaw_of(est) - yaw_of(truth) - loc.yaw_error(), 2 * pi), 0.0, 1e-9);
     // Only the heading is off (a turn about the vertical): the body's tilt is the truth's.
     ASSERT_NEAR(est.linear()(2, 2), truth.linear()(2, 2), 1e-12);
     ASSERT_NEAR(est.linear()(2, 0), truth.linear()(2, 0), 1e-12);
@@ -144,7 +144,7 @@ TEST(DriftingLocalization, HeadingDriftGrowsWithTheAngleTurned) {
   const LocalizationDrift drift = big_drift();
   constexpr int kSeeds = 2000;
   double sum_yaw2 = 0.0, sum_pos2 = 0.0;
-  const double turned = 4.0 * kPi;  // two turns on the spot, through +-pi
+  const double turned = 4.0 * pi;  // two turns on the spot, through +-pi
   for (int seed = 0; seed < kSeeds; ++seed) {
     DriftingLocalization loc(drift, static_cast<std::uint64_t>(seed) + 100000);
     for (int k = 0; k <= 80; ++k) loc.update(pose_at(1.0, 1.0, 0.0, turned * k / 80.0));
@@ -218,17 +218,17 @@ TEST(DriftingLocalization, ScaleErrorFollowsTheNetTurnAndCancelsWhenTurningBack)
   const double s = loc.yaw_scale_error();
   ASSERT_NE(s, 0.0);
   loc.update(pose_at(1.0, 1.0, 0.0, 0.0));
-  turn(loc, 0.0, 3.0 * kPi);  // one and a half turns left
-  EXPECT_NEAR(loc.net_turn(), 3.0 * kPi, 1e-9);
-  EXPECT_NEAR(loc.yaw_error(), s * 3.0 * kPi, 1e-12);
+  turn(loc, 0.0, 3.0 * pi);  // one and a half turns left
+  EXPECT_NEAR(loc.net_turn(), 3.0 * pi, 1e-9);
+  EXPECT_NEAR(loc.yaw_error(), s * 3.0 * pi, 1e-12);
   // To and fro: 20 swings of 1 rad each way add |turn| but no net turn, hence no error.
   for (int k = 0; k < 20; ++k) {
-    turn(loc, 3.0 * kPi, 3.0 * kPi + 1.0);
-    turn(loc, 3.0 * kPi + 1.0, 3.0 * kPi);
+    turn(loc, 3.0 * pi, 3.0 * pi + 1.0);
+    turn(loc, 3.0 * pi + 1.0, 3.0 * pi);
   }
-  EXPECT_NEAR(loc.angle_turned(), 3.0 * kPi + 40.0, 1e-9);
-  EXPECT_NEAR(loc.yaw_error(), s * 3.0 * kPi, 1e-12);
-  turn(loc, 3.0 * kPi, 0.0);  // all the way back
+  EXPECT_NEAR(loc.angle_turned(), 3.0 * pi + 40.0, 1e-9);
+  EXPECT_NEAR(loc.yaw_error(), s * 3.0 * pi, 1e-12);
+  turn(loc, 3.0 * pi, 0.0);  // all the way back
   EXPECT_NEAR(loc.yaw_error(), 0.0, 1e-12);
 }
 

@@ -11,8 +11,8 @@
 namespace burrow::sim {
 namespace {
 
-constexpr double kRes = 0.075;
-constexpr double kPi = std::numbers::pi;
+constexpr double kResolution = 0.075;
+using std::numbers::pi;
 
 // A terrain given by two functions of the cell: its floor height (nothing = rock) and whether
 // the robot's centre may stand there.
@@ -21,7 +21,7 @@ class FunctionTerrain : public TerrainOracle {
   FunctionTerrain(std::function<std::optional<float>(map::CellIndex)> height,
                   std::function<bool(map::CellIndex)> traversable)
       : height_(std::move(height)), traversable_(std::move(traversable)) {}
-  map::MapGeometry geometry() const override { return map::MapGeometry(kRes); }
+  map::MapGeometry geometry() const override { return map::MapGeometry(kResolution); }
   std::optional<float> floor_height(map::CellIndex c) const override { return height_(c); }
   bool is_traversable(map::CellIndex c) const override { return traversable_(c); }
 
@@ -134,7 +134,7 @@ TEST(RobotMotion, ConstantVelocitiesDriveACircle) {
       const double a = w * t;
       ASSERT_NEAR(m.state().x, radius * std::sin(a), 1e-6);
       ASSERT_NEAR(m.state().y, radius * (1.0 - std::cos(a)), 1e-6);
-      ASSERT_NEAR(std::remainder(m.state().yaw - a, 2.0 * kPi), 0.0, 1e-6);
+      ASSERT_NEAR(std::remainder(m.state().yaw - a, 2.0 * pi), 0.0, 1e-6);
     }
     EXPECT_NEAR(m.distance_travelled(), v * t, 1e-5);
   }
@@ -151,9 +151,9 @@ TEST(RobotMotion, TurnsOnTheSpot) {
   EXPECT_EQ(m.state().y, 0.0);
   // Continues through +-pi: the heading stays wrapped.
   for (int k = 0; k < 20; ++k) m.step(0.0, 5.0, 0.1);
-  EXPECT_NEAR(m.state().yaw, std::remainder(3.75, 2.0 * kPi), 1e-9);
-  EXPECT_GT(m.state().yaw, -kPi);
-  EXPECT_LE(m.state().yaw, kPi);
+  EXPECT_NEAR(m.state().yaw, std::remainder(3.75, 2.0 * pi), 1e-9);
+  EXPECT_GT(m.state().yaw, -pi);
+  EXPECT_LE(m.state().yaw, pi);
 }
 
 // Against an independent fine integration of the unicycle with linear velocity ramps.
@@ -209,18 +209,18 @@ TEST(RobotMotion, NeverSlipsThroughADiagonalWall) {
   p.max_angular_radps = 3.0;
   p.max_angular_accel_radps2 = 1e6;
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> pos(0.0, 3.0), angle(-kPi, kPi), speed(0.0, 20.0),
+  std::uniform_real_distribution<double> pos(0.0, 3.0), angle(-pi, pi), speed(0.0, 20.0),
       turn(-3.0, 3.0), step(0.001, 2.0);
   int blocked = 0;
   for (int trial = 0; trial < 400; ++trial) {
     double x = pos(rng), y = pos(rng);
-    const map::CellIndex c = map::MapGeometry(kRes).index_of(x, y);
+    const map::CellIndex c = map::MapGeometry(kResolution).index_of(x, y);
     if (c.i == c.j) continue;
     const bool above = c.j > c.i;
     RobotMotion m(p, terrain, x, y, angle(rng));
     for (int k = 0; k < 20; ++k) {
       blocked += m.step(speed(rng), turn(rng), step(rng)).blocked ? 1 : 0;
-      const map::CellIndex now = map::MapGeometry(kRes).index_of(m.state().x, m.state().y);
+      const map::CellIndex now = map::MapGeometry(kResolution).index_of(m.state().x, m.state().y);
       ASSERT_NE(now.i, now.j) << "inside the wall at trial " << trial;
       ASSERT_EQ(now.j > now.i, above) << "crossed the wall at trial " << trial;
     }
@@ -241,9 +241,9 @@ TEST(RobotMotion, DiagonalThroughACornerIsBlockedOnlyWhenBothSidesAre) {
         [](map::CellIndex) { return true; });
     RobotProfile p = test_profile();
     p.max_accel_mps2 = 1e6;
-    RobotMotion m(p, terrain, 10.5 * kRes, 10.5 * kRes, kPi / 4);
+    RobotMotion m(p, terrain, 10.5 * kResolution, 10.5 * kResolution, pi / 4);
     for (int k = 0; k < 30; ++k) m.step(0.1, 0.0, 0.1);
-    const map::CellIndex now = map::MapGeometry(kRes).index_of(m.state().x, m.state().y);
+    const map::CellIndex now = map::MapGeometry(kResolution).index_of(m.state().x, m.state().y);
     if (both) {
       EXPECT_EQ(now, (map::CellIndex{10, 10}));
     } else {
@@ -277,14 +277,14 @@ TEST(RobotMotion, RefusesUntraversableCellsButMayLeaveThem) {
   const FunctionTerrain terrain([](map::CellIndex) { return std::optional<float>(0.0f); },
                                 [](map::CellIndex c) { return c.i < 20 && c.i != 5; });
   const RobotProfile p = test_profile();
-  RobotMotion m(p, terrain, 5.5 * kRes, 0.3, 0.0);  // on the untraversable cell i = 5
+  RobotMotion m(p, terrain, 5.5 * kResolution, 0.3, 0.0);  // on the untraversable cell i = 5
   for (int k = 0; k < 100; ++k) m.step(0.5, 0.0, 0.1);
   EXPECT_LT(m.state().x, 1.5);
   EXPECT_GT(m.state().x, 1.4);
   // Back across i = 5, which is now refused from the traversable side.
   for (int k = 0; k < 40; ++k) m.step(0.0, 1.0, 0.1);
   for (int k = 0; k < 200; ++k) m.step(0.5, 0.0, 0.1);
-  EXPECT_GE(m.state().x, 6.0 * kRes);
+  EXPECT_GE(m.state().x, 6.0 * kResolution);
 }
 
 TEST(RobotMotion, FollowsTheTerrain) {
@@ -292,7 +292,7 @@ TEST(RobotMotion, FollowsTheTerrain) {
   const double slope = 0.05;
   const FunctionTerrain terrain(
       [slope](map::CellIndex c) {
-        return std::optional<float>(static_cast<float>(slope * (c.i + 0.5) * kRes));
+        return std::optional<float>(static_cast<float>(slope * (c.i + 0.5) * kResolution));
       },
       [](map::CellIndex) { return true; });
   const RobotProfile p = test_profile();
@@ -309,7 +309,7 @@ TEST(RobotMotion, FollowsTheTerrain) {
   }
   {
     // Driving along +y, the slope rises to the right: left side down, negative roll.
-    RobotMotion m(p, terrain, 1.0, 0.0, kPi / 2);
+    RobotMotion m(p, terrain, 1.0, 0.0, pi / 2);
     for (int k = 0; k < 20; ++k) m.step(0.5, 0.0, 0.1);
     EXPECT_NEAR(m.state().z, slope * 1.0, 1e-6);
     EXPECT_NEAR(m.state().pitch, 0.0, 1e-6);
@@ -351,13 +351,13 @@ TEST(RobotMotion, SensorPoseFromTheMount) {
   s.x = 1.0;
   s.y = 2.0;
   s.z = 0.5;
-  s.yaw = kPi / 2;
+  s.yaw = pi / 2;
   const sensor::Pose pose = sensor_pose(s, p);
   EXPECT_TRUE(sensor::is_valid_pose(pose));
   EXPECT_TRUE(pose.translation().isApprox(Eigen::Vector3d(1.0, 2.2, 0.8), 1e-12));
   // Optical axis: heading +y, 30 degrees down.
   const Eigen::Vector3d axis = pose.linear() * Eigen::Vector3d::UnitX();
-  EXPECT_TRUE(axis.isApprox(Eigen::Vector3d(0.0, std::cos(kPi / 6), -std::sin(kPi / 6)), 1e-12));
+  EXPECT_TRUE(axis.isApprox(Eigen::Vector3d(0.0, std::cos(pi / 6), -std::sin(pi / 6)), 1e-12));
   // The sensor's left is the body's left (-x when heading +y).
   const Eigen::Vector3d left = pose.linear() * Eigen::Vector3d::UnitY();
   EXPECT_TRUE(left.isApprox(Eigen::Vector3d(-1.0, 0.0, 0.0), 1e-12));

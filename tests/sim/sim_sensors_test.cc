@@ -13,8 +13,8 @@
 namespace burrow::sim {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
+using std::numbers::pi;
+constexpr double kDeg = pi / 180.0;
 
 // The plane x = d, 200 m x 200 m, as two triangles.
 World wall_at(double d) {
@@ -156,7 +156,7 @@ TEST(Scanner, CameraKeepsOnlyRangesWithinItsLimits) {
   EXPECT_TRUE(scanner.scan(wall_at(12.0), sensor::Pose::Identity(), 1).empty());  // too far
   // Facing away from the wall: nothing to see.
   sensor::Pose back = sensor::Pose::Identity();
-  back.linear() = Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  back.linear() = Eigen::AngleAxisd(pi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   EXPECT_TRUE(scanner.scan(wall_at(3.0), back, 1).empty());
   // At 9 m the centre of the image is in range, the edges (9 / cos > 10 m) are not.
   const sensor::PointCloud cloud = scanner.scan(wall_at(9.0), sensor::Pose::Identity(), 1);
@@ -218,11 +218,11 @@ TEST(Scanner, LidarRingsAndFullCircle) {
   for (int count : per_beam) EXPECT_EQ(count, spec.azimuth_steps);
   // 360 degrees: no gap between neighbouring azimuths wider than one step.
   std::sort(azimuths.begin(), azimuths.end());
-  double widest = azimuths.front() + 2.0 * kPi - azimuths.back();
+  double widest = azimuths.front() + 2.0 * pi - azimuths.back();
   for (std::size_t k = 1; k < azimuths.size(); ++k) {
     widest = std::max(widest, azimuths[k] - azimuths[k - 1]);
   }
-  EXPECT_LT(widest, 2.0 * kPi / spec.azimuth_steps * 1.01);
+  EXPECT_LT(widest, 2.0 * pi / spec.azimuth_steps * 1.01);
   // Constant noise.
   const Moments m = moments(z_scores);
   const double n = static_cast<double>(z_scores.size());
