@@ -72,6 +72,9 @@ struct ExplorerConfig {
   // longer goals.
   int max_goal_visits = 3;
   double goal_visit_radius_m = 0.5;
+  // A path to a local goal (or an approach) that ended with the robot blocked counts as a visit
+  // of its goal too: a goal it is blocked on the way to max_goal_visits times is given up.
+  bool count_blocked_as_visit = true;
   // The A* cell path is reduced to the cells where it bends (Douglas-Peucker within this
   // distance, shortcuts only over known traversable cells); 0 keeps every cell.
   double path_simplify_tolerance_m = 0.04;

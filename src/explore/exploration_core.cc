@@ -216,6 +216,12 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
       visits_.add(goal_position_);
     }
     if (mode_ == DecisionKind::kTravel) arrived_at_target = travel_target_;
+  } else if (blocked && config_.count_blocked_as_visit &&
+             (mode_ == DecisionKind::kLocalGoal || mode_ == DecisionKind::kApproach)) {
+    // A goal the robot was blocked on the way to counts as tried: where drift has shifted the
+    // map, the next plan from that map leads into the same obstacle, and the blocked marks alone
+    // let the robot be blocked there thousands of times (entrance seed 3).
+    visits_.add(goal_position_);
   }
 
   const std::optional<map::CellIndex> robot_cell = geometry_.try_index_of(robot.x, robot.y);

@@ -88,7 +88,7 @@ TEST(DecisionRules, BlockedRobotMarksTheSpotAheadAndReplansAroundIt) {
   // Next run: the known cells within the mark's radius are untraversable for the robot's centre
   // (the grown layer; equation (3)'s layer is what the map says), the robot's own cell is not,
   // and the next decide() replans though neither T_exp nor the map asked for it; the dropped
-  // path does not count as a visit to its goal.
+  // path counts as a visit to its goal (count_blocked_as_visit).
   run_once(core, grid, robot, 0.5);
   const terrain::TerrainLayers& L = core.layers();
   const map::MapGeometry& g = grid.geometry();
@@ -108,9 +108,50 @@ TEST(DecisionRules, BlockedRobotMarksTheSpotAheadAndReplansAroundIt) {
   const std::int64_t before = core.decision_count();
   ASSERT_EQ(core.decide(robot, 0.5).kind, DecisionKind::kLocalGoal);
   EXPECT_EQ(core.decision_count(), before + 1);
-  EXPECT_EQ(core.goal_visits().count_near(first_goal), 0);
+  EXPECT_EQ(core.goal_visits().count_near(first_goal), 1);
   for (const map::Point2 w : core.path()) {
     EXPECT_GT(std::hypot(w.x - mark.x, w.y - mark.y), config.blocked_mark_radius_m);
+  }
+}
+
+// A robot blocked again and again on the way to goals (where drift has shifted the map, every
+// plan leads into the same obstacle) gives each goal up after max_goal_visits blocked tries and
+// the mission ends, instead of being blocked for ever. With the rule off it never ends.
+TEST(DecisionRules, GoalsTheRobotIsBlockedOnTheWayToAreGivenUp) {
+  for (const bool rule : {true, false}) {
+    ExplorerConfig config = test_config();
+    config.count_blocked_as_visit = rule;
+    map::DenseGrid grid = square_floor(config);
+    ExplorationCore core(config, grid.geometry());
+    const control::Pose2 robot{0.05, 0.05, 0.0};
+    double t = 0.0;
+    int blocks = 0;
+    for (int step = 0; step < 400 && !core.finished(); ++step) {
+      run_once(core, grid, robot, t);
+      const Decision d = core.decide(robot, t);
+      if (d.kind == DecisionKind::kLocalGoal || d.kind == DecisionKind::kApproach) {
+        // Blocked backwards, so the marks land behind the robot and no goal is ruled out by
+        // them: only the count can end this.
+        core.report_blocked(robot, false);
+        ++blocks;
+      }
+      t += 0.2;
+    }
+    if (!rule) {
+      EXPECT_FALSE(core.finished());
+      continue;
+    }
+    ASSERT_TRUE(core.finished());
+    EXPECT_EQ(core.goals().back().kind, DecisionKind::kNoReachableGoal);
+    int tried = 0;
+    for (const Decision& d : core.goals()) {
+      if (d.kind != DecisionKind::kLocalGoal && d.kind != DecisionKind::kApproach) continue;
+      ++tried;
+      EXPECT_TRUE(core.excluded_as_goal(d.goal));
+      EXPECT_LE(core.goal_visits().count_near(d.goal), config.max_goal_visits + 1);
+    }
+    EXPECT_EQ(tried, blocks);
+    EXPECT_GT(blocks, config.max_goal_visits);
   }
 }
 
