@@ -16,7 +16,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string name = std::string("mesh.") + kExtensions[data[0] % 4];
   const std::filesystem::path path = fuzz::write_input(name.c_str(), data + 1, size - 1);
   try {
-    const sim::TriangleMesh mesh = sim::load_mesh(path.string());
+    // One reader for the whole run, as a user loading several files would: a new importer per
+    // input cost 0.1 s of the fuzzer's time (10 inputs a second).
+    static sim::MeshReader reader;
+    const sim::TriangleMesh mesh = reader.read(path.string());
     const auto n = static_cast<int>(mesh.vertices.size());
     for (const auto& t : mesh.triangles) {
       if (t.minCoeff() < 0 || t.maxCoeff() >= n) std::abort();

@@ -8,10 +8,12 @@
 #include <algorithm>
 #include <array>
 #include <assimp/Importer.hpp>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -25,30 +27,35 @@ namespace {
   throw std::runtime_error("cannot load mesh '" + path + "': " + why);
 }
 
-// A PLY header states how many of each element follow (`element vertex N`), and assimp reserves
-// and loops over that many before it looks at the data: a 200-byte file claiming 200 million
-// vertices took 2.4 GB and 12 s (binary) or over a minute (ASCII). So the header's counts are
-// checked against the bytes that follow it first. Each instance needs at least: in a binary
-// file, the sizes of its scalar properties and of its lists' count fields; in an ASCII file, one
-// character and one separator per property (and any instance one byte). Headers this check
-// cannot read are left to assimp, which rejects them itself.
-void check_ply_counts(const std::string& path) {
+// PLY files are checked by burrow before assimp reads them, because Debian's assimp 5.2 does not
+// survive bad ones (all found by fuzzing):
+//  - a header states how many of each element follow (`element vertex N`), and assimp reserves
+//    and loops over that many before it looks at the data: a 200-byte file claiming 200 million
+//    vertices took 2.4 GB and 12 s (binary) or over a minute (ASCII). So the counts are checked
+//    against the bytes after the header: each instance needs at least, in a binary file, the
+//    sizes of its scalar properties and of its lists' count fields; in an ASCII file, one
+//    character and one separator per property (and any instance one byte);
+//  - without an `end_header` line, or with a header line it does not know, it read past the
+//    end of the file for ever; so every header line must be one the format defines (ply,
+//    format, comment, obj_info, element, property, end_header) with known types;
+//  - an ASCII body with control bytes in it (a NUL) hung it too; an ASCII body may only hold
+//    printable characters and white space.
+void check_ply(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return;  // assimp says why
   constexpr std::size_t kMaxHeader = 1 << 20;
-  std::string header;
-  header.resize(kMaxHeader);
-  in.read(header.data(), static_cast<std::streamsize>(kMaxHeader));
-  header.resize(static_cast<std::size_t>(in.gcount()));
-  if (header.rfind("ply", 0) != 0) return;
-  const std::size_t end = header.find("end_header");
-  if (end == std::string::npos) return;
-  std::size_t data_start = header.find('\n', end);
-  data_start = data_start == std::string::npos ? header.size() : data_start + 1;
-  std::error_code ec;
-  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
-  if (ec || file_size < data_start) return;
-  const std::uint64_t data_bytes = file_size - data_start;
+  // assimp reads a file as PLY by its extension, or by a "ply" of any case at its start.
+  std::string head(3, '\0');
+  in.read(head.data(), 3);
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  std::string lower_head = head, extension = std::filesystem::path(path).extension().string();
+  for (std::string* t : {&lower_head, &extension}) {
+    for (char& ch : *t) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  }
+  if (lower_head != "ply" && extension != ".ply") return;
+  in.clear();
+  in.seekg(0);
+  auto bad = [&path](const std::string& why) { fail(path, "its PLY header " + why); };
 
   auto scalar_size = [](const std::string& t) -> std::uint64_t {
     if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
@@ -68,35 +75,65 @@ void check_ply_counts(const std::string& path) {
   };
   std::vector<Element> elements;
   bool ascii = false;
-  std::istringstream lines(header.substr(0, end));
+  bool format_seen = false;
+  bool ended = false;
   std::string line;
-  while (std::getline(lines, line)) {
+  std::size_t header_bytes = 0;
+  for (int n = 1; !ended && std::getline(in, line); ++n) {
+    header_bytes += line.size() + 1;
+    if (header_bytes > kMaxHeader) bad("is longer than " + std::to_string(kMaxHeader) + " bytes");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream words(line);
-    std::string key;
+    std::string key, a, b, c, extra;
     words >> key;
-    if (key == "format") {
-      std::string kind;
-      words >> kind;
-      ascii = kind == "ascii";
-    } else if (key == "element") {
-      Element e;
-      std::string count;
-      words >> e.name >> count;
-      if (count.empty() || count.size() > 19 ||
-          count.find_first_not_of("0123456789") != std::string::npos) {
-        fail(path,
-             "PLY element '" + e.name + "' has count '" + count + "', not a non-negative integer");
+    const std::string where = "line " + std::to_string(n) + " ('" + line.substr(0, 40) + "')";
+    if (n == 1) {
+      if (line != "ply") bad(where + " is not 'ply'");
+    } else if (key == "comment" || key == "obj_info") {
+    } else if (key == "format") {
+      words >> a >> b;
+      if (a != "ascii" && a != "binary_little_endian" && a != "binary_big_endian") {
+        bad(where + ": unknown format");
       }
-      e.count = std::stoull(count);
-      elements.push_back(e);
-    } else if (key == "property" && !elements.empty()) {
-      std::string type;
-      words >> type;
-      if (type == "list") words >> type;  // the count's type; the items may be none
-      elements.back().binary_bytes += scalar_size(type);
+      ascii = a == "ascii";
+      format_seen = true;
+    } else if (key == "element") {
+      words >> a >> b;
+      if (a.empty() || b.empty() || b.size() > 19 ||
+          b.find_first_not_of("0123456789") != std::string::npos) {
+        bad(where + ": element count '" + b + "' is not a non-negative integer");
+      }
+      elements.push_back({a, std::stoull(b), 0, 0});
+    } else if (key == "property") {
+      if (elements.empty()) bad(where + ": a property before any element");
+      words >> a;
+      std::uint64_t size = 0;
+      if (a == "list") {
+        words >> b >> c;  // count type, item type (the items may be none)
+        size = scalar_size(b);
+        if (size == 0 || scalar_size(c) == 0) bad(where + ": unknown list type");
+      } else {
+        size = scalar_size(a);
+        if (size == 0) bad(where + ": unknown property type '" + a + "'");
+      }
+      words >> extra;
+      if (extra.empty()) bad(where + ": the property has no name");
+      elements.back().binary_bytes += size;
       ++elements.back().properties;
+    } else if (key == "end_header" && line.find_first_not_of(" \t", 10) == std::string::npos) {
+      ended = true;
+    } else {
+      bad(where + " is not a PLY header line");
     }
   }
+  if (!ended) bad("has no end_header line");
+  if (!format_seen) bad("has no format line");
+  const std::streamoff data_start = in.tellg();
+  std::error_code ec;
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  if (ec || data_start < 0 || file_size < static_cast<std::uintmax_t>(data_start)) return;
+  const std::uint64_t data_bytes = file_size - static_cast<std::uint64_t>(data_start);
+
   std::uint64_t need = 0;
   for (const Element& e : elements) {
     const std::uint64_t per = std::max<std::uint64_t>(1, ascii ? 2 * e.properties : e.binary_bytes);
@@ -104,12 +141,54 @@ void check_ply_counts(const std::string& path) {
     const bool too_many = e.count > data_bytes + 1 || e.count * per > data_bytes + 1 ||
                           need + e.count * per > data_bytes + 1;
     if (too_many) {
-      fail(path, "its PLY header claims " + std::to_string(e.count) + " " + e.name +
-                     " elements, which need at least " + std::to_string(e.count * per) +
-                     " bytes, but only " + std::to_string(data_bytes) +
-                     " bytes follow the header (truncated or corrupted)");
+      bad("claims " + std::to_string(e.count) + " " + e.name + " elements, which need at least " +
+          std::to_string(e.count * per) + " bytes, but only " + std::to_string(data_bytes) +
+          " bytes follow the header (truncated or corrupted)");
     }
     need += e.count * per;
+  }
+  if (ascii) {
+    char buffer[1 << 16];
+    std::uint64_t offset = static_cast<std::uint64_t>(data_start);
+    while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+      const auto got = static_cast<std::size_t>(in.gcount());
+      for (std::size_t k = 0; k < got; ++k) {
+        const auto ch = static_cast<unsigned char>(buffer[k]);
+        if (ch < 0x20 && ch != '\n' && ch != '\r' && ch != '\t' && ch != '\v' && ch != '\f') {
+          fail(path, "its ASCII PLY data has the control byte " + std::to_string(ch) +
+                         " at offset " + std::to_string(offset + k));
+        }
+      }
+      offset += got;
+    }
+  }
+}
+
+// Every face of every mesh has at least one index, each below the mesh's vertex count, and each
+// mesh's primitive types are set from its faces (what assimp's post-processing assumes).
+void check_faces(const std::string& path, aiScene& scene) {
+  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
+    aiMesh* mesh = scene.mMeshes[m];
+    if (mesh == nullptr) fail(path, "mesh " + std::to_string(m) + " is missing");
+    unsigned types = 0;
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices == 0 || face.mIndices == nullptr) {
+        fail(path, "mesh " + std::to_string(m) + " face " + std::to_string(f) + " has no vertices");
+      }
+      for (unsigned k = 0; k < face.mNumIndices; ++k) {
+        if (face.mIndices[k] >= mesh->mNumVertices) {
+          fail(path, "mesh " + std::to_string(m) + " face " + std::to_string(f) +
+                         " refers to vertex " + std::to_string(face.mIndices[k]) + " of " +
+                         std::to_string(mesh->mNumVertices));
+        }
+      }
+      types |= face.mNumIndices == 1   ? aiPrimitiveType_POINT
+               : face.mNumIndices == 2 ? aiPrimitiveType_LINE
+               : face.mNumIndices == 3 ? aiPrimitiveType_TRIANGLE
+                                       : aiPrimitiveType_POLYGON;
+    }
+    mesh->mPrimitiveTypes = types;
   }
 }
 
@@ -372,20 +451,45 @@ UpAxis orient_up(TriangleMesh& mesh, UpAxis up) {
   return up;
 }
 
+MeshReader::MeshReader() : importer_(std::make_unique<Assimp::Importer>()) {
+  // Headers lie about the up axis (see data/worlds/README.md): keep the file's axes as they
+  // are and choose up ourselves.
+  importer_->SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+  importer_->SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                                aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+}
+
+MeshReader::~MeshReader() = default;
+MeshReader::MeshReader(MeshReader&&) noexcept = default;
+MeshReader& MeshReader::operator=(MeshReader&&) noexcept = default;
+
 TriangleMesh load_mesh(const std::string& path, const MeshLoadOptions& options,
                        MeshLoadReport* report) {
+  return MeshReader().read(path, options, report);
+}
+
+TriangleMesh MeshReader::read(const std::string& path, const MeshLoadOptions& options,
+                              MeshLoadReport* report) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) fail(path, "no such file");
   if (std::filesystem::is_directory(path, ec)) fail(path, "it is a directory");
-  check_ply_counts(path);
-  Assimp::Importer importer;
-  // Headers lie about the up axis (see data/worlds/README.md): keep the file's axes as they
-  // are and choose up ourselves.
-  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
-                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  check_ply(path);
+  Assimp::Importer& importer = *importer_;
+  // The scene is the importer's until the next file: free it however this one ends.
+  struct FreeScene {
+    Assimp::Importer& importer;
+    ~FreeScene() { importer.FreeScene(); }
+  } free_scene{importer};
+  // Read first, check, then post-process: Debian's assimp asserts (abort()) in its triangulation
+  // when a reader's faces disagree with the primitive types it declared for the mesh (a PLY
+  // whose vertex lines have more values than properties, found by fuzzing).
+  const aiScene* raw = importer.ReadFile(path, aiProcess_ValidateDataStructure);
+  if (!raw || !raw->mRootNode) {
+    fail(path, std::string("unreadable (") + importer.GetErrorString() + ")");
+  }
+  check_faces(path, *const_cast<aiScene*>(raw));  // the importer owns it; post-processing edits it
+  const aiScene* scene = importer.ApplyPostProcessing(
+      aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (!scene || !scene->mRootNode) {
     fail(path, std::string("unreadable (") + importer.GetErrorString() + ")");
   }

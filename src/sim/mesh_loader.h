@@ -4,11 +4,16 @@
 // map frame (z up, metres), and the automatic choice of where a robot starts on them.
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 
 #include "sim/world.h"
+
+namespace Assimp {
+class Importer;
+}  // namespace Assimp
 
 namespace burrow::sim {
 
@@ -32,6 +37,24 @@ struct MeshLoadReport {
   std::size_t triangles_read = 0;  // after triangulation, before dropping
   std::size_t degenerate_dropped = 0;
   double unit_scale = 1.0;  // metres per file unit (COLLADA <unit>), applied
+};
+
+// A mesh file reader that keeps one assimp importer for every file it reads: building an importer
+// (it registers every format assimp has) costs more than reading a small file, about 0.1 s an
+// input under the fuzzer's sanitizers. read() is load_mesh(); nothing of one file stays for the
+// next.
+class MeshReader {
+ public:
+  MeshReader();
+  ~MeshReader();
+  MeshReader(MeshReader&&) noexcept;
+  MeshReader& operator=(MeshReader&&) noexcept;
+
+  TriangleMesh read(const std::string& path, const MeshLoadOptions& options = {},
+                    MeshLoadReport* report = nullptr);
+
+ private:
+  std::unique_ptr<Assimp::Importer> importer_;
 };
 
 // Reads every mesh of the file with its node transform (the whole chain up to the root, which

@@ -191,7 +191,30 @@ TEST(MeshLoader, PlyHeaderCountsBeyondTheFileAreRefusedNamingTheElement) {
   expect_refused(dir.write("negative.ply",
                            "ply\nformat ascii 1.0\nelement vertex -1\n"
                            "property float x\nend_header\n0\n"),
-                 "count '-1'");
+                 "element count '-1' is not a non-negative integer");
+  expect_refused(dir.write("no_end.ply",
+                           "ply\nformat ascii 1.0\nelement vertex 3\n"
+                           "property float x\nend_headep\n0\n1\n2\n"),
+                 "line 5 ('end_headep') is not a PLY header line");
+  expect_refused(dir.write("seend.ply",
+                           "ply\nformat ascii 1.0\nelement vertex 1\n"
+                           "property float x\nseend_header\n0\n"),
+                 "is not a PLY header line");
+  expect_refused(dir.write("type.ply",
+                           "ply\nformat ascii 1.0\nelement vertex 1\n"
+                           "property fleat x\nend_header\n0\n"),
+                 "unknown property type 'fleat'");
+  expect_refused(dir.write("nul.ply", std::string("ply\nformat ascii 1.0\nelement vertex 1\n"
+                                                  "property float x\nend_header\n0 \0\n",
+                                                  70)),
+                 "control byte 0 at offset 68");
+  // assimp reads a ".ply" file, or one starting with "Ply", as PLY whatever the magic says.
+  expect_refused(dir.write("capital.ply",
+                           "Ply\nformat ascii 1.0\nelement vertex 1\n"
+                           "property float x\nend_header\n0\n"),
+                 "line 1 ('Ply') is not 'ply'");
+  expect_refused(dir.write("capital.obj", "PLY\nformat ascii 1.0\nend_header\n"),
+                 "line 1 ('PLY') is not 'ply'");
   // Faces past the vertices: the running total counts.
   expect_refused(dir.write("faces.ply",
                            "ply\nformat binary_little_endian 1.0\n"
@@ -200,6 +223,25 @@ TEST(MeshLoader, PlyHeaderCountsBeyondTheFileAreRefusedNamingTheElement) {
                            "property list uchar int vertex_indices\nend_header\n" +
                                std::string(36 + 13, '\0')),
                  "claims 1000 face elements");
+}
+
+// Vertex lines with more values than the header has properties shift every later value (assimp
+// reads tokens): here the face reads a count of 0. Debian's assimp then aborts the process in its
+// triangulation (ai_assert); load_mesh checks the faces before any post-processing.
+TEST(MeshLoader, FacesWithoutVerticesAreRefusedBeforeAssimpPostProcessing) {
+  ScratchDir dir;
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0 3\n0 1 2\n";
+  const std::string path = dir.write("shifted.ply", ply);
+  try {
+    load_mesh(path);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("has no vertices"), std::string::npos) << e.what();
+  }
 }
 
 // The smallest data a header allows is accepted: an ASCII file without the last newline and a
@@ -227,6 +269,33 @@ TEST(MeshLoader, PlyOfExactlyTheStatedSizeLoads) {
       options);
   EXPECT_EQ(b.triangles.size(), 1u);
   expect_vertex(b, {0.0f, 1.0f, 0.0f});
+}
+
+// One reader over several files (a refused one in between) reads each as load_mesh does.
+TEST(MeshLoader, OneReaderReadsEveryFileAsLoadMeshDoes) {
+  ScratchDir dir;
+  const std::string obj = dir.write("quad.obj", "v 0 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\nf 1 2 3 4\n");
+  const std::string dae = dir.write("nodes.dae", kCollada);
+  const std::string broken = dir.write("broken.ply", "ply\nformat ascii 1.0\nend_headerx\n");
+  MeshReader reader;
+  for (int round = 0; round < 2; ++round) {
+    for (const std::string& path : {obj, dae}) {
+      MeshLoadReport a, b;
+      const TriangleMesh ma = reader.read(path, {}, &a);
+      const TriangleMesh mb = load_mesh(path, {}, &b);
+      ASSERT_EQ(ma.vertices.size(), mb.vertices.size()) << path;
+      ASSERT_EQ(ma.triangles.size(), mb.triangles.size()) << path;
+      for (std::size_t v = 0; v < ma.vertices.size(); ++v) {
+        EXPECT_EQ(ma.vertices[v], mb.vertices[v]) << path;
+      }
+      for (std::size_t t = 0; t < ma.triangles.size(); ++t) {
+        EXPECT_EQ(ma.triangles[t], mb.triangles[t]) << path;
+      }
+      EXPECT_EQ(a.up, b.up);
+      EXPECT_EQ(a.unit_scale, b.unit_scale);
+      EXPECT_THROW(reader.read(broken), std::runtime_error);
+    }
+  }
 }
 
 TEST(MeshLoader, ChosenUpAxisBecomesPlusZByAProperRotation) {
