@@ -165,64 +165,59 @@ TEST(MeshLoader, PlyAndAsciiStlLoad) {
   expect_vertex(s, {1.0f, 1.0f, 0.0f});
 }
 
-// The header's counts are checked against the bytes after it before assimp sees the file:
-// assimp reserves what a header claims (2.4 GB for the binary file below).
-TEST(MeshLoader, PlyHeaderCountsBeyondTheFileAreRefusedNamingTheElement) {
+// PLY files Debian's assimp does not survive are refused by load_mesh before assimp reads them,
+// naming the file and the fault: a header claiming more elements than the bytes after it hold
+// (assimp reserved 2.4 GB for the binary one), and headers or data it read past the end of the
+// file for ever on.
+TEST(MeshLoader, PlyFilesAssimpDoesNotSurviveAreRefusedNamingTheFault) {
   ScratchDir dir;
   const std::string head =
       "element vertex 200000000\nproperty float x\nproperty float y\n"
       "property float z\nelement face 1\n"
       "property list uchar int vertex_indices\nend_header\n";
-  auto expect_refused = [](const std::string& path, const std::string& what) {
+  const std::string one_x = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n";
+  struct Case {
+    const char* name;
+    std::string text;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"ascii.ply", "ply\nformat ascii 1.0\n" + head + "0 0 0\n",
+       "claims 200000000 vertex elements"},
+      {"binary.ply", "ply\nformat binary_little_endian 1.0\n" + head + std::string(12, '\0'),
+       "claims 200000000 vertex elements"},
+      // Faces past the vertices: the running total counts.
+      {"faces.ply",
+       "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+       "property float y\nproperty float z\nelement face 1000\n"
+       "property list uchar int vertex_indices\nend_header\n" +
+           std::string(36 + 13, '\0'),
+       "claims 1000 face elements"},
+      {"negative.ply",
+       "ply\nformat ascii 1.0\nelement vertex -1\nproperty float x\nend_header\n0\n",
+       "element count '-1' is not a non-negative integer"},
+      {"no_end.ply", one_x + "end_headep\n0\n", "line 5 ('end_headep') is not a PLY header line"},
+      {"seend.ply", one_x + "seend_header\n0\n", "is not a PLY header line"},
+      {"type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty fleat x\nend_header\n0\n",
+       "unknown property type 'fleat'"},
+      {"nul.ply", one_x + "end_header\n0 " + std::string(1, '\0') + "\n",
+       "control byte 0 at offset 68"},
+      // assimp reads a ".ply" file, or one starting with "Ply", as PLY whatever the magic says.
+      {"capital.ply", "Ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n0\n",
+       "line 1 ('Ply') is not 'ply'"},
+      {"capital.obj", "PLY\nformat ascii 1.0\nend_header\n", "line 1 ('PLY') is not 'ply'"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = dir.write(c.name, c.text);
     try {
       load_mesh(path);
       ADD_FAILURE() << "no error for " << path;
     } catch (const std::runtime_error& e) {
       const std::string m = e.what();
       EXPECT_NE(m.find(path), std::string::npos) << m;
-      EXPECT_NE(m.find(what), std::string::npos) << m;
+      EXPECT_NE(m.find(c.message), std::string::npos) << m;
     }
-  };
-  expect_refused(dir.write("ascii.ply", "ply\nformat ascii 1.0\n" + head + "0 0 0\n"),
-                 "claims 200000000 vertex elements");
-  expect_refused(dir.write("binary.ply",
-                           "ply\nformat binary_little_endian 1.0\n" + head + std::string(12, '\0')),
-                 "claims 200000000 vertex elements");
-  expect_refused(dir.write("negative.ply",
-                           "ply\nformat ascii 1.0\nelement vertex -1\n"
-                           "property float x\nend_header\n0\n"),
-                 "element count '-1' is not a non-negative integer");
-  expect_refused(dir.write("no_end.ply",
-                           "ply\nformat ascii 1.0\nelement vertex 3\n"
-                           "property float x\nend_headep\n0\n1\n2\n"),
-                 "line 5 ('end_headep') is not a PLY header line");
-  expect_refused(dir.write("seend.ply",
-                           "ply\nformat ascii 1.0\nelement vertex 1\n"
-                           "property float x\nseend_header\n0\n"),
-                 "is not a PLY header line");
-  expect_refused(dir.write("type.ply",
-                           "ply\nformat ascii 1.0\nelement vertex 1\n"
-                           "property fleat x\nend_header\n0\n"),
-                 "unknown property type 'fleat'");
-  expect_refused(dir.write("nul.ply", std::string("ply\nformat ascii 1.0\nelement vertex 1\n"
-                                                  "property float x\nend_header\n0 \0\n",
-                                                  70)),
-                 "control byte 0 at offset 68");
-  // assimp reads a ".ply" file, or one starting with "Ply", as PLY whatever the magic says.
-  expect_refused(dir.write("capital.ply",
-                           "Ply\nformat ascii 1.0\nelement vertex 1\n"
-                           "property float x\nend_header\n0\n"),
-                 "line 1 ('Ply') is not 'ply'");
-  expect_refused(dir.write("capital.obj", "PLY\nformat ascii 1.0\nend_header\n"),
-                 "line 1 ('PLY') is not 'ply'");
-  // Faces past the vertices: the running total counts.
-  expect_refused(dir.write("faces.ply",
-                           "ply\nformat binary_little_endian 1.0\n"
-                           "element vertex 3\nproperty float x\nproperty float y\n"
-                           "property float z\nelement face 1000\n"
-                           "property list uchar int vertex_indices\nend_header\n" +
-                               std::string(36 + 13, '\0')),
-                 "claims 1000 face elements");
+  }
 }
 
 // Vertex lines with more values than the header has properties shift every later value (assimp
