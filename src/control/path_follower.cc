@@ -24,10 +24,6 @@ void require_non_negative(double v, const char* name) {
   }
 }
 
-double distance(const map::Point2& a, const map::Point2& b) {
-  return std::hypot(b.x - a.x, b.y - a.y);
-}
-
 }  // namespace
 
 void validate(const FollowerConfig& config) {

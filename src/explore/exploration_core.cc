@@ -15,10 +15,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-double distance(map::Point2 a, map::Point2 b) {
-  return std::hypot(b.x - a.x, b.y - a.y);
-}
-
 const ExplorerConfig& validated(const ExplorerConfig& c) {
   validate(c);
   return c;

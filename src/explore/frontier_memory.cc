@@ -9,14 +9,6 @@
 
 namespace burrow::explore {
 
-namespace {
-
-double distance(map::Point2 a, map::Point2 b) {
-  return std::hypot(b.x - a.x, b.y - a.y);
-}
-
-}  // namespace
-
 void FrontierMemory::update(const map::CellBox& window,
                             std::span<const terrain::FrontierCluster> clusters,
                             const map::MapGeometry& geometry, int anchor_node,

@@ -13,10 +13,6 @@ namespace burrow::explore {
 
 namespace {
 
-double distance(map::Point2 a, map::Point2 b) {
-  return std::hypot(b.x - a.x, b.y - a.y);
-}
-
 // The robot's cell is untraversable by equation (3) itself, not only by growing.
 bool on_mapped_wall(const terrain::TerrainLayers& layers, const map::MapGeometry& geometry,
                     map::Point2 robot) {

@@ -20,6 +20,11 @@ struct Point2 {
   friend bool operator==(const Point2&, const Point2&) = default;
 };
 
+// Euclidean distance between two map-frame points, metres.
+inline double distance(Point2 a, Point2 b) {
+  return std::hypot(b.x - a.x, b.y - a.y);
+}
+
 // Conversion between map-frame positions (metres, doubles) and cell indices.
 // Cell (i, j) covers [i r, (i + 1) r) x [j r, (j + 1) r); its centre is ((i + 0.5) r, (j + 0.5) r).
 class MapGeometry {

@@ -20,10 +20,6 @@ std::uint64_t splitmix64(std::uint64_t& state) {
   return z ^ (z >> 31);
 }
 
-double distance(map::Point2 a, map::Point2 b) {
-  return std::hypot(b.x - a.x, b.y - a.y);
-}
-
 // Distance from p to the segment a-b.
 double distance_to_segment(map::Point2 p, map::Point2 a, map::Point2 b) {
   const double dx = b.x - a.x, dy = b.y - a.y;
