@@ -9,6 +9,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(BURROW_WERROR "Treat warnings as errors" OFF)
 set(BURROW_SANITIZE "" CACHE STRING "Comma-separated sanitizers (e.g. address,undefined)")
 option(BURROW_FUZZ "Build the libFuzzer targets under fuzz/ (clang; see the fuzz preset)" OFF)
+set(BURROW_FUZZ_SANITIZE "address,undefined" CACHE STRING
+    "Sanitizers of the fuzz build (the fuzz-ubsan preset leaves out address: see docs/reliability.md)")
 # No test runs the Google Benchmark binary; the asan preset leaves it out to save CI build time
 # (the release build, which CI builds too, keeps it compiling).
 option(BURROW_MICROBENCH "Build burrow_microbench (Google Benchmark)" ON)
@@ -25,9 +27,9 @@ if(BURROW_SANITIZE)
 endif()
 if(BURROW_FUZZ)
   # Coverage instrumentation everywhere; the fuzz targets link libFuzzer's main (fuzz/).
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+  add_compile_options(-fsanitize=fuzzer-no-link,${BURROW_FUZZ_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=address,undefined)
+  add_link_options(-fsanitize=${BURROW_FUZZ_SANITIZE})
 endif()
 
 include(cmake/BurrowModule.cmake)
