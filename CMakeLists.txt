@@ -15,6 +15,15 @@ set(BURROW_FUZZ_SANITIZE "address,undefined" CACHE STRING
 # (the release build, which CI builds too, keeps it compiling).
 option(BURROW_MICROBENCH "Build burrow_microbench (Google Benchmark)" ON)
 
+# No contraction of a * b + c into a fused multiply-add: the result would depend on whether the
+# CPU (or a clone of a row kernel, map/cpu_dispatch.h) has FMA. Baseline x86-64 has none, so
+# this changes nothing there and keeps every other build's maps bit for bit the same.
+add_compile_options(-ffp-contract=off)
+# No floating-point exception is ever looked at (no <cfenv>), so the compiler may evaluate a
+# comparison or a select without keeping its traps: what lets loops with selects vectorise.
+# It changes no value.
+add_compile_options(-fno-trapping-math)
+
 add_library(burrow_warnings INTERFACE)
 target_compile_options(burrow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                                  -Wno-sign-conversion)

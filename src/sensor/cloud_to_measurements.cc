@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "map/cpu_dispatch.h"
+
 namespace burrow::sensor {
 namespace {
 
@@ -100,41 +102,131 @@ const MeasurementBatch& HeightMeasurementBuilder::build(const PointCloud& cloud,
   return batch_;
 }
 
+// One point p (sensor frame) at a time, the tests are:
+//   range_sq = |p|^2; dropped unless min_range^2 <= range_sq <= max_range^2 (a non-finite
+//     coordinate makes range_sq NaN or +inf, which fails too: the maximum range is finite);
+//   q = R p + t (map frame); dropped if q.z > clearance_z;
+//   (i, j) = MapGeometry::try_index_of(q.x, q.y); dropped if there is none or |q.z| > kMaxHeight.
+// test_point_batch does them for a batch of points, with selects instead of branches and every
+// parameter in a local (restrict pointers and no loads through `tests` in the loop: otherwise
+// the vectoriser has to prove that the stores alias nothing, and gives up).
+namespace {
+
+BURROW_ROW_KERNEL
+void test_point_batch(const Eigen::Vector3f* __restrict points, std::size_t n,
+                      const double* __restrict r, const double* __restrict t, double min_range_sq,
+                      double max_range_sq, double clearance_z, double res,
+                      std::int32_t* __restrict verdict, std::int32_t* __restrict ci,
+                      std::int32_t* __restrict cj, double* __restrict zs, float* __restrict rs,
+                      float* __restrict xs, float* __restrict ys, float* __restrict ps) {
+  // MapGeometry::try_index_of's range: floor(q) is an int32 exactly when q is in [lo, hi).
+  constexpr double lo = -2147483648.0;
+  constexpr double hi = 2147483648.0;
+  constexpr std::int32_t kOutOfRange = 1, kAboveClearance = 2, kOutsideMap = 3;  // PointVerdict
+  const double r0 = r[0], r1 = r[1], r2 = r[2], r3 = r[3], r4 = r[4], r5 = r[5], r6 = r[6],
+               r7 = r[7], r8 = r[8], t0 = t[0], t1 = t[1], t2 = t[2];
+  // The coordinates apart first: the vectoriser takes no 12-byte stride into doubles.
+  for (std::size_t k = 0; k < n; ++k) {
+    xs[k] = points[k].x();
+    ys[k] = points[k].y();
+    ps[k] = points[k].z();
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const double px = xs[k];
+    const double py = ys[k];
+    const double pz = ps[k];
+    const double range_sq = px * px + py * py + pz * pz;
+    const double qx = r0 * px + r1 * py + r2 * pz + t0;
+    const double qy = r3 * px + r4 * py + r5 * pz + t1;
+    // The order of the sums is the one Eigen's R * p + t took (it summed the third row's
+    // products from the right), so the maps keep their bits.
+    const double qz = (r6 * px + (r7 * py + r8 * pz)) + t2;
+    const double qi = qx / res;
+    const double qj = qy / res;
+    // Bitwise, and the verdict as arithmetic on 0/1 flags: a branch stops the vectoriser.
+    const int in_range = (range_sq >= min_range_sq) & (range_sq <= max_range_sq);
+    const int above = qz > clearance_z;
+    const int in_map =
+        (qi >= lo) & (qi < hi) & (qj >= lo) & (qj < hi) & (std::abs(qz) <= kMaxHeight);
+    // The first test failed: range, else clearance, else map, else none (0).
+    verdict[k] = (1 - in_range) * kOutOfRange +
+                 in_range * (above * kAboveClearance + (1 - above) * (1 - in_map) * kOutsideMap);
+    // MapGeometry::floor_in_range, in 32 bits (a q in [lo, hi) truncates to an int32). Clamped
+    // first, as converting a value out of range is undefined: std::max(lo, NaN) is lo, and a q
+    // in [lo, hi) has the floor of its clamped value.
+    const double si = std::min(hi - 1.0, std::max(lo, qi));
+    const double sj = std::min(hi - 1.0, std::max(lo, qj));
+    const auto ti = static_cast<std::int32_t>(si);
+    const auto tj = static_cast<std::int32_t>(sj);
+    ci[k] = ti - static_cast<std::int32_t>(static_cast<double>(ti) > si);
+    cj[k] = tj - static_cast<std::int32_t>(static_cast<double>(tj) > sj);
+    zs[k] = qz;
+    rs[k] = static_cast<float>(range_sq);
+  }
+}
+
+}  // namespace
+
+void HeightMeasurementBuilder::test_points(const Eigen::Vector3f* points, std::size_t n,
+                                           const PointTests& tests) {
+  static_assert(static_cast<int>(PointVerdict::kPass) == 0 &&
+                static_cast<int>(PointVerdict::kOutOfRange) == 1 &&
+                static_cast<int>(PointVerdict::kAboveClearance) == 2 &&
+                static_cast<int>(PointVerdict::kOutsideMap) == 3);
+  test_point_batch(points, n, tests.r, tests.t, tests.min_range_sq, tests.max_range_sq,
+                   tests.clearance_z, geometry_.resolution(), verdict_.data(), cell_i_.data(),
+                   cell_j_.data(), z_.data(), range_sq_.data(), x_.data(), y_.data(), pz_.data());
+}
+
 template <class F>
 void HeightMeasurementBuilder::for_each_point(const PointCloud& cloud, const Pose& pose, bool count,
                                               F&& f) {
   MeasurementStats& st = batch_.stats;
+  PointTests tests{};
   const Eigen::Matrix3d rotation = pose.linear();
-  const Eigen::Vector3d translation = pose.translation();
-  const double min_range_sq = noise_.min_range_m() * noise_.min_range_m();
-  const double max_range_sq = noise_.max_range_m() * noise_.max_range_m();
-  const double clearance_z = translation.z() - filter_.sensor_height_m + filter_.clearance_m;
-  for (const Eigen::Vector3f& pf : cloud.points) {
-    const Eigen::Vector3d p = pf.cast<double>();
-    const double range_sq = p.squaredNorm();
-    // A non-finite coordinate makes range_sq NaN or +inf, which fails the test too (the maximum
-    // range is finite), so finiteness is only looked at for the count.
-    if (!(range_sq >= min_range_sq && range_sq <= max_range_sq)) {
-      if (count) {
-        if (pf.allFinite()) {
-          ++st.out_of_range;
-        } else {
-          ++st.non_finite;
-        }
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) tests.r[3 * a + b] = rotation(a, b);
+    tests.t[a] = pose.translation()(a);
+  }
+  tests.min_range_sq = noise_.min_range_m() * noise_.min_range_m();
+  tests.max_range_sq = noise_.max_range_m() * noise_.max_range_m();
+  tests.clearance_z = tests.t[2] - filter_.sensor_height_m + filter_.clearance_m;
+  if (verdict_.size() < kPointBatch) {
+    verdict_.resize(kPointBatch);
+    x_.resize(kPointBatch);
+    y_.resize(kPointBatch);
+    pz_.resize(kPointBatch);
+    cell_i_.resize(kPointBatch);
+    cell_j_.resize(kPointBatch);
+    z_.resize(kPointBatch);
+    range_sq_.resize(kPointBatch);
+  }
+  const std::size_t size = cloud.points.size();
+  for (std::size_t b = 0; b < size; b += kPointBatch) {
+    const std::size_t n = std::min(kPointBatch, size - b);
+    test_points(cloud.points.data() + b, n, tests);
+    for (std::size_t k = 0; k < n; ++k) {
+      switch (static_cast<PointVerdict>(verdict_[k])) {
+        case PointVerdict::kPass:
+          f(cell_i_[k], cell_j_[k], z_[k], range_sq_[k]);
+          break;
+        case PointVerdict::kOutOfRange:
+          if (count) {
+            if (cloud.points[b + k].allFinite()) {
+              ++st.out_of_range;
+            } else {
+              ++st.non_finite;
+            }
+          }
+          break;
+        case PointVerdict::kAboveClearance:
+          if (count) ++st.above_clearance;
+          break;
+        case PointVerdict::kOutsideMap:
+          if (count) ++st.outside_map;
+          break;
       }
-      continue;
     }
-    const Eigen::Vector3d q = rotation * p + translation;
-    if (q.z() > clearance_z) {
-      if (count) ++st.above_clearance;
-      continue;
-    }
-    std::int32_t i = 0, j = 0;
-    if (!geometry_.try_index_of(q.x(), q.y(), i, j) || !(std::abs(q.z()) <= kMaxHeight)) {
-      if (count) ++st.outside_map;
-      continue;
-    }
-    f(i, j, q.z(), static_cast<float>(range_sq));
   }
 }
 

@@ -178,6 +178,23 @@ class HeightMeasurementBuilder {
     std::size_t above_map = 0;
   };
 
+  // What the per-point tests make of a point, the first test it fails.
+  enum class PointVerdict : std::int32_t { kPass, kOutOfRange, kAboveClearance, kOutsideMap };
+  // The per-point tests' parameters for one cloud: the pose's rotation (row-major) and
+  // translation, the squared range limits and the clearance height.
+  struct PointTests {
+    double r[9];
+    double t[3];
+    double min_range_sq;
+    double max_range_sq;
+    double clearance_z;
+  };
+  static constexpr std::size_t kPointBatch = 256;
+  // The per-point tests over points[0, n), n <= kPointBatch, in loops without branches (so they
+  // vectorise): verdict_[k] for every point; cell_i_, cell_j_, z_ and range_sq_ for those that
+  // pass. The same operations, in the same order, as the one-point-at-a-time definition in
+  // for_each_point's comment, so the same bits.
+  void test_points(const Eigen::Vector3f* points, std::size_t n, const PointTests& tests);
   // Calls f(i, j, z, range_sq) for every point (in cell (i, j)) that passes the per-point tests,
   // counting the others in batch_.stats when `count` is set.
   template <class F>
@@ -211,6 +228,14 @@ class HeightMeasurementBuilder {
   // Bounding box of the binned cells, inclusive, in 64 bits (a cell at INT32_MAX has no
   // exclusive end in 32).
   std::int64_t min_i_ = 0, max_i_ = 0, min_j_ = 0, max_j_ = 0;
+
+  // test_points' output, kPointBatch entries each.
+  std::vector<std::int32_t> verdict_;  // a PointVerdict each
+  std::vector<std::int32_t> cell_i_;
+  std::vector<std::int32_t> cell_j_;
+  std::vector<double> z_;
+  std::vector<float> range_sq_;
+  std::vector<float> x_, y_, pz_;  // the batch's sensor-frame coordinates
 
   std::vector<BinnedPoint> binned_;
   std::vector<PendingPoint> pending_;  // kBatch entries

@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "map/cpu_dispatch.h"
+
 namespace burrow::terrain {
 
 namespace {
@@ -18,6 +20,7 @@ constexpr std::int32_t kMaxSide = 1'000'000;
 
 }  // namespace
 
+BURROW_ROW_KERNEL
 void DistanceTransform::transform_row(const std::int32_t* g, std::int32_t n, double* d,
                                       DistanceTransformStats& stats) {
   std::int32_t* v = vertex_.data();
@@ -76,6 +79,7 @@ void DistanceTransform::transform_row(const std::int32_t* g, std::int32_t n, dou
   stats.advances += k - 1;  // the segment holding the last cell was k - 1
 }
 
+BURROW_ROW_KERNEL
 void DistanceTransform::compute(const std::uint8_t* codes, std::uint8_t source_code,
                                 std::int32_t rows, std::int32_t cols,
                                 DistanceTransformStats* stats) {

@@ -4,10 +4,13 @@
 #include <cstring>
 #include <limits>
 
+#include "map/cpu_dispatch.h"
+
 namespace burrow::terrain {
 
 namespace detail {
 
+BURROW_ROW_KERNEL
 void frontier_row(const std::uint8_t* up, const std::uint8_t* traversable, const std::uint8_t* down,
                   const std::uint8_t* grown, std::int32_t n, std::uint8_t* frontier) {
   const std::uint8_t* t = traversable;

@@ -4,8 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include "map/cpu_dispatch.h"
+
 namespace burrow::terrain::detail {
 
+BURROW_ROW_KERNEL
 void grow_row(const double* squared, const std::uint8_t* traversable, std::int32_t n,
               double resolution, std::int64_t limit, float* distance, std::uint8_t* grown) {
   const auto lim = static_cast<double>(limit);  // squared distances are whole numbers
@@ -23,6 +26,7 @@ void grow_row(const double* squared, const std::uint8_t* traversable, std::int32
   }
 }
 
+BURROW_ROW_KERNEL
 void cost_row(const float* distance, const std::uint8_t* grown, const std::uint8_t* traversable,
               std::int32_t n, const TerrainConfig& config, float* cost) {
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();

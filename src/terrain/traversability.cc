@@ -2,8 +2,11 @@
 
 #include <cmath>
 
+#include "map/cpu_dispatch.h"
+
 namespace burrow::terrain::detail {
 
+BURROW_ROW_KERNEL
 void classify_row(const float* h, const std::uint8_t* known, const float* down_h,
                   const std::uint8_t* down_known, std::int32_t n, double g_max,
                   const std::uint8_t* steep_up, std::uint8_t* steep_down, std::uint8_t* steep_right,

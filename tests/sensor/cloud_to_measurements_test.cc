@@ -112,6 +112,37 @@ TEST(HeightMeasurementBuilder, TransformsPointsByHandComputedSe3) {
               1e-9);
 }
 
+TEST(HeightMeasurementBuilder, BinsPointsAtCellBordersAsTryIndexOf) {
+  // The points are binned a batch at a time by a branch-free floor of their own; each must land
+  // in the cell MapGeometry::try_index_of gives its map-frame position, one ulp either side of
+  // every border, at negative and positive indices, and at the same height bits as the pose's
+  // transform (a single point per cloud, so the cell holds that point).
+  const MapGeometry geo(0.075);
+  HeightMeasurementBuilder builder(geo, RgbdNoiseModel{}, no_surface_filter());
+  const Pose pose = make_pose(Eigen::Matrix3d::Identity(), {0.0, 2.0, 0.5});
+  PointCloud cloud;
+  cloud.points.resize(1);
+  int checked = 0;
+  for (int k = -40; k <= 40; ++k) {
+    // The float nearest the border and its neighbours (the map-frame x is the float's value).
+    const float border = static_cast<float>(k * 0.075);
+    for (float x : {std::nextafter(border, -1e9f), border, std::nextafter(border, 1e9f)}) {
+      cloud.points[0] = Eigen::Vector3f(x, 0.5f, -0.1f);
+      const Eigen::Vector3d q = pose * cloud.points[0].cast<double>();
+      const MeasurementBatch& out = builder.build(cloud, pose);
+      ASSERT_EQ(out.measurements.size(), 1u) << x;
+      const auto want = geo.try_index_of(q.x(), q.y());
+      ASSERT_TRUE(want.has_value());
+      EXPECT_EQ(out.measurements[0].index, *want) << x;
+      EXPECT_EQ(std::bit_cast<std::uint32_t>(out.measurements[0].measurement.height),
+                std::bit_cast<std::uint32_t>(static_cast<float>(q.z())))
+          << x;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 243);
+}
+
 TEST(HeightMeasurementBuilder, TransformsPointsByGeneralRotation) {
   const MapGeometry geo(0.05);
   HeightMeasurementBuilder builder(geo, RgbdNoiseModel{}, no_surface_filter());
