@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "io/npy.h"
+#include "io/ply_header.h"
 #include "recording/cloud_files.h"
 #include "recording/text_scan.h"
 
@@ -13,52 +14,10 @@ namespace {
 using detail::checked_mul;
 using detail::parse_number;
 
-constexpr std::size_t kMaxHeaderLines = 256;
-
-enum class Scalar { kInt8, kUInt8, kInt16, kUInt16, kInt32, kUInt32, kFloat32, kFloat64 };
-
-std::optional<Scalar> scalar_of(std::string_view s) {
-  if (s == "char" || s == "int8") return Scalar::kInt8;
-  if (s == "uchar" || s == "uint8") return Scalar::kUInt8;
-  if (s == "short" || s == "int16") return Scalar::kInt16;
-  if (s == "ushort" || s == "uint16") return Scalar::kUInt16;
-  if (s == "int" || s == "int32") return Scalar::kInt32;
-  if (s == "uint" || s == "uint32") return Scalar::kUInt32;
-  if (s == "float" || s == "float32") return Scalar::kFloat32;
-  if (s == "double" || s == "float64") return Scalar::kFloat64;
-  return std::nullopt;
-}
-
-std::size_t size_of(Scalar s) {
-  switch (s) {
-    case Scalar::kInt8:
-    case Scalar::kUInt8:
-      return 1;
-    case Scalar::kInt16:
-    case Scalar::kUInt16:
-      return 2;
-    case Scalar::kInt32:
-    case Scalar::kUInt32:
-    case Scalar::kFloat32:
-      return 4;
-    case Scalar::kFloat64:
-      return 8;
-  }
-  return 0;
-}
-
-struct Property {
-  std::string name;
-  Scalar type = Scalar::kFloat32;
-  bool is_list = false;
-  Scalar count_type = Scalar::kUInt8;  // lists only
-};
-
-struct Element {
-  std::string name;
-  std::uint64_t count = 0;
-  std::vector<Property> properties;
-};
+using io::ply_size;
+using io::PlyElement;
+using io::PlyProperty;
+using io::PlyScalar;
 
 [[noreturn]] void fail(const std::string& name, const std::string& what) {
   throw io::FormatError(name + ": " + what);
@@ -71,20 +30,20 @@ std::uint64_t load_uint(const std::uint8_t* p, std::size_t size) {
 }
 
 // A list's count: negative counts are errors.
-std::optional<std::uint64_t> load_list_count(const std::uint8_t* p, Scalar t) {
-  const std::uint64_t u = load_uint(p, size_of(t));
+std::optional<std::uint64_t> load_list_count(const std::uint8_t* p, PlyScalar t) {
+  const std::uint64_t u = load_uint(p, ply_size(t));
   switch (t) {
-    case Scalar::kInt8:
+    case PlyScalar::kInt8:
       if (u & 0x80u) return std::nullopt;
       break;
-    case Scalar::kInt16:
+    case PlyScalar::kInt16:
       if (u & 0x8000u) return std::nullopt;
       break;
-    case Scalar::kInt32:
+    case PlyScalar::kInt32:
       if (u & 0x80000000u) return std::nullopt;
       break;
-    case Scalar::kFloat32:
-    case Scalar::kFloat64:
+    case PlyScalar::kFloat32:
+    case PlyScalar::kFloat64:
       return std::nullopt;
     default:
       break;
@@ -92,8 +51,8 @@ std::optional<std::uint64_t> load_list_count(const std::uint8_t* p, Scalar t) {
   return u;
 }
 
-float load_coordinate(const std::uint8_t* p, Scalar t) {
-  if (t == Scalar::kFloat32)
+float load_coordinate(const std::uint8_t* p, PlyScalar t) {
+  if (t == PlyScalar::kFloat32)
     return std::bit_cast<float>(static_cast<std::uint32_t>(load_uint(p, 4)));
   return static_cast<float>(std::bit_cast<double>(load_uint(p, 8)));
 }
@@ -102,70 +61,19 @@ float load_coordinate(const std::uint8_t* p, Scalar t) {
 
 sensor::PointCloud parse_ply(std::span<const std::uint8_t> bytes, const std::string& name) {
   const std::string_view text = detail::as_text(bytes);
-  detail::LineReader lines(text);
-  std::vector<std::string_view> w;
-  const auto magic = lines.next();
-  if (!magic || *magic != "ply") fail(name, "not a PLY file (it does not start with 'ply')");
-  std::vector<Element> elements;
-  std::optional<bool> binary;
-  while (true) {
-    const auto line = lines.next();
-    if (!line) fail(name, "the header ends without 'end_header'");
-    const std::size_t n = lines.line_number();
-    if (n > kMaxHeaderLines) {
-      fail(name, "no 'end_header' in the first " + std::to_string(kMaxHeaderLines) + " lines");
-    }
-    detail::split_words(*line, w);
-    if (w.empty()) continue;
-    auto line_error = [&](const std::string& what) {
-      fail(name, "header line " + std::to_string(n) + ": " + what);
-    };
-    if (w[0] == "comment" || w[0] == "obj_info") continue;
-    if (w[0] == "end_header") break;
-    if (w[0] == "format") {
-      if (w.size() != 3) line_error("expected 'format <type> 1.0'");
-      if (w[2] != "1.0") line_error("version '" + std::string(w[2]) + "' is not 1.0");
-      if (w[1] == "ascii") {
-        binary = false;
-      } else if (w[1] == "binary_little_endian") {
-        binary = true;
-      } else if (w[1] == "binary_big_endian") {
-        line_error("binary_big_endian is not supported (only ascii and binary_little_endian)");
-      } else {
-        line_error("unknown format '" + std::string(w[1]) + "'");
-      }
-    } else if (w[0] == "element") {
-      if (w.size() != 3) line_error("expected 'element <name> <count>'");
-      const auto count = parse_number<std::uint64_t>(w[2]);
-      if (!count) line_error("element count '" + std::string(w[2]) + "' is not an integer");
-      elements.push_back({std::string(w[1]), *count, {}});
-    } else if (w[0] == "property") {
-      if (elements.empty()) line_error("property before any element");
-      Property p;
-      if (w.size() == 5 && w[1] == "list") {
-        const auto ct = scalar_of(w[2]);
-        const auto it = scalar_of(w[3]);
-        if (!ct || !it) line_error("unknown list types");
-        if (*ct == Scalar::kFloat32 || *ct == Scalar::kFloat64) {
-          line_error("a list count must be an integer type");
-        }
-        p = {std::string(w[4]), *it, true, *ct};
-      } else if (w.size() == 3) {
-        const auto t = scalar_of(w[1]);
-        if (!t) line_error("unknown property type '" + std::string(w[1]) + "'");
-        p = {std::string(w[2]), *t};
-      } else {
-        line_error("expected 'property <type> <name>' or 'property list <count> <type> <name>'");
-      }
-      for (const auto& q : elements.back().properties) {
-        if (q.name == p.name) line_error("property '" + p.name + "' appears twice");
-      }
-      elements.back().properties.push_back(p);
-    } else {
-      line_error("unknown keyword '" + std::string(w[0]) + "'");
-    }
+  io::PlyHeader header;
+  try {
+    header = io::parse_ply_header(text);
+  } catch (const io::PlyHeaderError& e) {
+    fail(name, e.what());
   }
-  if (!binary) fail(name, "the header has no 'format' line");
+  if (header.format == io::PlyFormat::kBinaryBigEndian) {
+    fail(name, "header line " + std::to_string(header.format_line) +
+                   ": binary_big_endian is not supported (only ascii and binary_little_endian)");
+  }
+  const bool binary = header.format == io::PlyFormat::kBinaryLittleEndian;
+  const std::vector<PlyElement>& elements = header.elements;
+  std::vector<std::string_view> w;
   std::size_t vertex = elements.size();
   for (std::size_t e = 0; e < elements.size(); ++e) {
     if (elements[e].name == "vertex") {
@@ -174,14 +82,14 @@ sensor::PointCloud parse_ply(std::span<const std::uint8_t> bytes, const std::str
     }
   }
   if (vertex == elements.size()) fail(name, "no 'vertex' element");
-  const Element& ve = elements[vertex];
+  const PlyElement& ve = elements[vertex];
   int axis_property[3] = {-1, -1, -1};
   for (std::size_t k = 0; k < ve.properties.size(); ++k) {
-    const Property& p = ve.properties[k];
+    const PlyProperty& p = ve.properties[k];
     const int a = p.name == "x" ? 0 : p.name == "y" ? 1 : p.name == "z" ? 2 : -1;
     if (p.is_list) fail(name, "vertex property '" + p.name + "' is a list (not supported)");
     if (a >= 0) {
-      if (p.type != Scalar::kFloat32 && p.type != Scalar::kFloat64) {
+      if (io::ply_is_integer(p.type)) {
         fail(name, "vertex property '" + p.name + "' must be float or double");
       }
       axis_property[a] = static_cast<int>(k);
@@ -193,9 +101,9 @@ sensor::PointCloud parse_ply(std::span<const std::uint8_t> bytes, const std::str
     }
   }
 
-  const std::size_t data_offset = lines.offset();
+  const std::size_t data_offset = header.data_offset;
   sensor::PointCloud cloud;
-  if (*binary) {
+  if (binary) {
     std::size_t pos = data_offset;
     const std::size_t end = bytes.size();
     auto truncated = [&](const std::string& element) {
@@ -205,21 +113,21 @@ sensor::PointCloud parse_ply(std::span<const std::uint8_t> bytes, const std::str
     // Elements before the vertices, skipped (each instance consumes at least one byte, so the
     // walk ends within the file whatever the counts say).
     for (std::size_t e = 0; e < vertex; ++e) {
-      const Element& el = elements[e];
+      const PlyElement& el = elements[e];
       if (el.properties.empty()) continue;
       for (std::uint64_t k = 0; k < el.count; ++k) {
-        for (const Property& p : el.properties) {
+        for (const PlyProperty& p : el.properties) {
           if (!p.is_list) {
-            if (end - pos < size_of(p.type)) truncated(el.name);
-            pos += size_of(p.type);
+            if (end - pos < ply_size(p.type)) truncated(el.name);
+            pos += ply_size(p.type);
             continue;
           }
-          const std::size_t cs = size_of(p.count_type);
+          const std::size_t cs = ply_size(p.count_type);
           if (end - pos < cs) truncated(el.name);
           const auto count = load_list_count(bytes.data() + pos, p.count_type);
           if (!count) fail(name, "negative list count in element '" + el.name + "'");
           pos += cs;
-          const auto len = checked_mul(*count, size_of(p.type));
+          const auto len = checked_mul(*count, ply_size(p.type));
           if (!len || *len > end - pos) truncated(el.name);
           pos += static_cast<std::size_t>(*len);
         }
@@ -231,7 +139,7 @@ sensor::PointCloud parse_ply(std::span<const std::uint8_t> bytes, const std::str
       for (int a = 0; a < 3; ++a) {
         if (axis_property[a] == static_cast<int>(k)) offset[a] = record;
       }
-      record += size_of(ve.properties[k].type);
+      record += ply_size(ve.properties[k].type);
     }
     const auto need = checked_mul(ve.count, record);
     if (!need || *need > end - pos) {
@@ -252,7 +160,7 @@ sensor::PointCloud parse_ply(std::span<const std::uint8_t> bytes, const std::str
 
   // ASCII: one element instance a line.
   detail::LineReader data(text.substr(data_offset));
-  const std::size_t header_lines = lines.line_number();
+  const std::size_t header_lines = header.lines;
   auto next_line = [&](const std::string& element) {
     while (true) {
       const auto line = data.next();

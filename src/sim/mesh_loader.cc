@@ -19,6 +19,8 @@
 #include <utility>
 #include <vector>
 
+#include "io/ply_header.h"
+
 namespace burrow::sim {
 
 namespace {
@@ -36,120 +38,56 @@ namespace {
 //    sizes of its scalar properties and of its lists' count fields; in an ASCII file, one
 //    character and one separator per property (and any instance one byte);
 //  - without an `end_header` line, or with a header line it does not know, it read past the
-//    end of the file for ever; so every header line must be one the format defines (ply,
-//    format, comment, obj_info, element, property, end_header) with known types;
+//    end of the file for ever; so the header must follow the format's grammar
+//    (io::parse_ply_header), without blank lines, which the grammar skips but assimp may not;
 //  - an ASCII body with control bytes in it (a NUL) hung it too; an ASCII body may only hold
 //    printable characters and white space.
 void check_ply(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return;  // assimp says why
-  constexpr std::size_t kMaxHeader = 1 << 20;
   // assimp reads a file as PLY by its extension, or by a "ply" of any case at its start.
-  std::string head(3, '\0');
-  in.read(head.data(), 3);
+  std::string head(io::kMaxPlyHeaderBytes + 1, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<std::size_t>(in.gcount()));
-  std::string lower_head = head, extension = std::filesystem::path(path).extension().string();
+  std::string lower_head = head.substr(0, 3),
+              extension = std::filesystem::path(path).extension().string();
   for (std::string* t : {&lower_head, &extension}) {
     for (char& ch : *t) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   }
   if (lower_head != "ply" && extension != ".ply") return;
-  in.clear();
-  in.seekg(0);
-  auto bad = [&path](const std::string& why) { fail(path, "its PLY header " + why); };
-
-  auto scalar_size = [](const std::string& t) -> std::uint64_t {
-    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" ||
-        t == "float32") {
-      return 4;
-    }
-    if (t == "double" || t == "float64") return 8;
-    return 0;
-  };
-  struct Element {
-    std::string name;
-    std::uint64_t count = 0;
-    std::uint64_t binary_bytes = 0;  // at least, per instance
-    std::uint64_t properties = 0;
-  };
-  std::vector<Element> elements;
-  bool ascii = false;
-  bool format_seen = false;
-  bool ended = false;
-  std::string line;
-  std::size_t header_bytes = 0;
-  for (int n = 1; !ended && std::getline(in, line); ++n) {
-    header_bytes += line.size() + 1;
-    if (header_bytes > kMaxHeader) bad("is longer than " + std::to_string(kMaxHeader) + " bytes");
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::istringstream words(line);
-    std::string key, a, b, c, extra;
-    words >> key;
-    const std::string where = "line " + std::to_string(n) + " ('" + line.substr(0, 40) + "')";
-    if (n == 1) {
-      if (line != "ply") bad(where + " is not 'ply'");
-    } else if (key == "comment" || key == "obj_info") {
-    } else if (key == "format") {
-      words >> a >> b;
-      if (a != "ascii" && a != "binary_little_endian" && a != "binary_big_endian") {
-        bad(where + ": unknown format");
-      }
-      ascii = a == "ascii";
-      format_seen = true;
-    } else if (key == "element") {
-      words >> a >> b;
-      if (a.empty() || b.empty() || b.size() > 19 ||
-          b.find_first_not_of("0123456789") != std::string::npos) {
-        bad(where + ": element count '" + b + "' is not a non-negative integer");
-      }
-      elements.push_back({a, std::stoull(b), 0, 0});
-    } else if (key == "property") {
-      if (elements.empty()) bad(where + ": a property before any element");
-      words >> a;
-      std::uint64_t size = 0;
-      if (a == "list") {
-        words >> b >> c;  // count type, item type (the items may be none)
-        size = scalar_size(b);
-        if (size == 0 || scalar_size(c) == 0) bad(where + ": unknown list type");
-      } else {
-        size = scalar_size(a);
-        if (size == 0) bad(where + ": unknown property type '" + a + "'");
-      }
-      words >> extra;
-      if (extra.empty()) bad(where + ": the property has no name");
-      elements.back().binary_bytes += size;
-      ++elements.back().properties;
-    } else if (key == "end_header" && line.find_first_not_of(" \t", 10) == std::string::npos) {
-      ended = true;
-    } else {
-      bad(where + " is not a PLY header line");
-    }
+  io::PlyHeader header;
+  try {
+    header = io::parse_ply_header(head);
+  } catch (const io::PlyHeaderError& e) {
+    fail(path, std::string("bad PLY header: ") + e.what());
   }
-  if (!ended) bad("has no end_header line");
-  if (!format_seen) bad("has no format line");
-  const std::streamoff data_start = in.tellg();
+  if (header.blank_lines > 0) fail(path, "bad PLY header: it has blank lines");
   std::error_code ec;
   const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
-  if (ec || data_start < 0 || file_size < static_cast<std::uintmax_t>(data_start)) return;
-  const std::uint64_t data_bytes = file_size - static_cast<std::uint64_t>(data_start);
+  if (ec || file_size < header.data_offset) return;
+  const std::uint64_t data_bytes = file_size - header.data_offset;
+  const bool ascii = header.format == io::PlyFormat::kAscii;
 
   std::uint64_t need = 0;
-  for (const Element& e : elements) {
-    const std::uint64_t per = std::max<std::uint64_t>(1, ascii ? 2 * e.properties : e.binary_bytes);
+  for (const io::PlyElement& e : header.elements) {
+    const std::uint64_t per = std::max<std::uint64_t>(
+        1, ascii ? 2 * static_cast<std::uint64_t>(e.properties.size()) : e.least_binary_bytes());
     // count <= data_bytes first, so the product below stays far from overflowing.
     const bool too_many = e.count > data_bytes + 1 || e.count * per > data_bytes + 1 ||
                           need + e.count * per > data_bytes + 1;
     if (too_many) {
-      bad("claims " + std::to_string(e.count) + " " + e.name + " elements, which need at least " +
-          std::to_string(e.count * per) + " bytes, but only " + std::to_string(data_bytes) +
-          " bytes follow the header (truncated or corrupted)");
+      fail(path, "its PLY header claims " + std::to_string(e.count) + " " + e.name +
+                     " elements, which need at least " + std::to_string(e.count * per) +
+                     " bytes, but only " + std::to_string(data_bytes) +
+                     " bytes follow the header (truncated or corrupted)");
     }
     need += e.count * per;
   }
   if (ascii) {
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(header.data_offset));
     char buffer[1 << 16];
-    std::uint64_t offset = static_cast<std::uint64_t>(data_start);
+    std::uint64_t offset = header.data_offset;
     while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
       const auto got = static_cast<std::size_t>(in.gcount());
       for (std::size_t k = 0; k < got; ++k) {
