@@ -207,13 +207,11 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
 
   // What the path that has just ended says about its goal.
   int arrived_at_target = -1;
+  const bool had_goal = mode_ == DecisionKind::kLocalGoal || mode_ == DecisionKind::kApproach;
   if (path_done && !blocked) {
-    if (mode_ == DecisionKind::kLocalGoal || mode_ == DecisionKind::kApproach) {
-      visits_.add(goal_position_);
-    }
+    if (had_goal) visits_.add(goal_position_);
     if (mode_ == DecisionKind::kTravel) arrived_at_target = travel_target_;
-  } else if (blocked && config_.count_blocked_as_visit &&
-             (mode_ == DecisionKind::kLocalGoal || mode_ == DecisionKind::kApproach)) {
+  } else if (blocked && config_.count_blocked_as_visit && had_goal) {
     // A goal the robot was blocked on the way to counts as tried: where drift has shifted the
     // map, the next plan from that map leads into the same obstacle, and the blocked marks alone
     // let the robot be blocked there thousands of times (entrance seed 3).
