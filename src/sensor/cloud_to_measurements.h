@@ -192,8 +192,8 @@ class HeightMeasurementBuilder {
   static constexpr std::size_t kPointBatch = 256;
   // The per-point tests over points[0, n), n <= kPointBatch, in loops without branches (so they
   // vectorise): verdict_[k] for every point; cell_i_, cell_j_, z_ and range_sq_ for those that
-  // pass. The same operations, in the same order, as the one-point-at-a-time definition in
-  // for_each_point's comment, so the same bits.
+  // pass. The same operations, in the same order, as the one-point-at-a-time definition above
+  // test_point_batch (cloud_to_measurements.cc), so the same bits.
   void test_points(const Eigen::Vector3f* points, std::size_t n, const PointTests& tests);
   // Calls f(i, j, z, range_sq) for every point (in cell (i, j)) that passes the per-point tests,
   // counting the others in batch_.stats when `count` is set.
