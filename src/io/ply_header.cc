@@ -2,25 +2,11 @@
 
 #include <algorithm>
 
+#include "io/text_lines.h"
+
 namespace burrow::io {
 
 namespace {
-
-bool is_blank(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
-std::vector<std::string_view> words_of(std::string_view line) {
-  std::vector<std::string_view> words;
-  std::size_t k = 0;
-  while (k < line.size()) {
-    while (k < line.size() && is_blank(line[k])) ++k;
-    const std::size_t start = k;
-    while (k < line.size() && !is_blank(line[k])) ++k;
-    if (k > start) words.push_back(line.substr(start, k - start));
-  }
-  return words;
-}
 
 // A count of at most 19 digits (fits 64 bits), nothing else.
 std::optional<std::uint64_t> count_of(std::string_view s) {
@@ -78,27 +64,21 @@ std::uint64_t PlyElement::least_binary_bytes() const {
 PlyHeader parse_ply_header(std::string_view text) {
   PlyHeader header;
   bool format_seen = false;
-  std::size_t pos = 0;
-  std::size_t n = 0;
+  LineReader lines(text);
+  std::vector<std::string_view> w;
   while (true) {
-    if (pos >= text.size() || pos >= kMaxPlyHeaderBytes) {
-      if (n == 0) throw PlyHeaderError("not a PLY file (it is empty)");
-      if (pos >= kMaxPlyHeaderBytes) {
-        throw PlyHeaderError("no 'end_header' in the first " + std::to_string(kMaxPlyHeaderBytes) +
-                             " bytes");
-      }
-      throw PlyHeaderError("the header ends without 'end_header'");
-    }
-    const std::size_t end = text.find('\n', pos);
-    const std::size_t stop = end == std::string_view::npos ? text.size() : end;
-    if (stop > kMaxPlyHeaderBytes) {
+    const std::optional<std::string_view> next = lines.next();
+    // A header of at most kMaxPlyHeaderBytes, its last line's end included.
+    if (lines.offset() > kMaxPlyHeaderBytes) {
       throw PlyHeaderError("no 'end_header' in the first " + std::to_string(kMaxPlyHeaderBytes) +
                            " bytes");
     }
-    std::string_view line = text.substr(pos, stop - pos);
-    pos = end == std::string_view::npos ? text.size() : end + 1;
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (!next) {
+      if (lines.line_number() == 0) throw PlyHeaderError("not a PLY file (it is empty)");
+      throw PlyHeaderError("the header ends without 'end_header'");
+    }
+    const std::string_view line = *next;
+    const std::size_t n = lines.line_number();
     const std::string shown(line.substr(0, 40));
     const std::string where = "header line " + std::to_string(n) + " ('" + shown + "')";
     auto bad = [&where](const std::string& what) { throw PlyHeaderError(where + ": " + what); };
@@ -106,7 +86,7 @@ PlyHeader parse_ply_header(std::string_view text) {
       if (line != "ply") throw PlyHeaderError("not a PLY file: " + where + " is not 'ply'");
       continue;
     }
-    const std::vector<std::string_view> w = words_of(line);
+    split_words(line, w);
     if (w.empty()) {
       ++header.blank_lines;
       continue;
@@ -166,8 +146,8 @@ PlyHeader parse_ply_header(std::string_view text) {
     }
   }
   if (!format_seen) throw PlyHeaderError("the header has no 'format' line");
-  header.data_offset = pos;
-  header.lines = n;
+  header.data_offset = lines.offset();
+  header.lines = lines.line_number();
   return header;
 }
 
