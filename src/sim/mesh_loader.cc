@@ -46,15 +46,25 @@ void check_ply(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return;  // assimp says why
   // assimp reads a file as PLY by its extension, or by a "ply" of any case at its start.
-  std::string head(io::kMaxPlyHeaderBytes + 1, '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
-  std::string lower_head = head.substr(0, 3),
-              extension = std::filesystem::path(path).extension().string();
-  for (std::string* t : {&lower_head, &extension}) {
+  std::string magic(3, '\0');
+  in.read(magic.data(), 3);
+  magic.resize(static_cast<std::size_t>(in.gcount()));
+  std::string extension = std::filesystem::path(path).extension().string();
+  for (std::string* t : {&magic, &extension}) {
     for (char& ch : *t) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   }
-  if (lower_head != "ply" && extension != ".ply") return;
+  if (magic != "ply" && extension != ".ply") return;
+  std::error_code ec;
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  // Only a PLY file reads on: the header, up to the grammar's limit and one byte past it (no
+  // more than the file holds, when its size is known).
+  std::uintmax_t head_bytes = io::kMaxPlyHeaderBytes + 1;
+  if (!ec) head_bytes = std::min(head_bytes, file_size);
+  in.clear();
+  in.seekg(0);
+  std::string head(static_cast<std::size_t>(head_bytes), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
   io::PlyHeader header;
   try {
     header = io::parse_ply_header(head);
@@ -62,8 +72,6 @@ void check_ply(const std::string& path) {
     fail(path, std::string("bad PLY header: ") + e.what());
   }
   if (header.blank_lines > 0) fail(path, "bad PLY header: it has blank lines");
-  std::error_code ec;
-  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
   if (ec || file_size < header.data_offset) return;
   const std::uint64_t data_bytes = file_size - header.data_offset;
   const bool ascii = header.format == io::PlyFormat::kAscii;
