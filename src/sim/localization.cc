@@ -1,7 +1,9 @@
 #include "sim/localization.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -49,6 +51,57 @@ DriftingLocalization::DriftingLocalization(const LocalizationDrift& drift, std::
   require_non_negative(drift.yaw_per_rad, "yaw_per_rad");
   require_non_negative(drift.yaw_per_m, "yaw_per_m");
   require_non_negative(drift.height_per_m, "height_per_m");
+  require_non_negative(drift.revisit_radius_m, "revisit_radius_m");
+  if (drift.revisit_radius_m > 0.0) {
+    if (!(std::isfinite(drift.anchor_spacing_m) && drift.anchor_spacing_m > 0.0)) {
+      throw std::invalid_argument(
+          "localization drift: anchor_spacing_m must be finite and > 0, got " +
+          std::to_string(drift.anchor_spacing_m));
+    }
+    if (!(std::isfinite(drift.realign_m) && drift.realign_m > 0.0)) {
+      throw std::invalid_argument("localization drift: realign_m must be finite and > 0, got " +
+                                  std::to_string(drift.realign_m));
+    }
+    // A query reaches at most the revisit radius (or the spacing): it touches 3 x 3 buckets.
+    bucket_m_ = std::max(drift.revisit_radius_m, drift.anchor_spacing_m);
+  }
+}
+
+std::int64_t DriftingLocalization::bucket_of(double v) const {
+  // Poses are guarded to lie within 100 km of the origin, so this stays far inside int64.
+  return static_cast<std::int64_t>(std::floor(v / bucket_m_));
+}
+
+std::int64_t DriftingLocalization::key_of(std::int64_t bx, std::int64_t by) {
+  return static_cast<std::int64_t>((static_cast<std::uint64_t>(bx) << 32) ^
+                                   (static_cast<std::uint64_t>(by) & 0xffffffffu));
+}
+
+void DriftingLocalization::add_anchor(const Anchor& a) {
+  anchors_.push_back(a);
+  buckets_[key_of(bucket_of(a.x), bucket_of(a.y))].push_back(static_cast<int>(anchors_.size()) - 1);
+}
+
+int DriftingLocalization::nearest_anchor(double x, double y, double radius,
+                                         double stamp_before) const {
+  int best = -1;
+  double best_d2 = radius * radius;
+  for (std::int64_t bx = bucket_of(x - radius); bx <= bucket_of(x + radius); ++bx) {
+    for (std::int64_t by = bucket_of(y - radius); by <= bucket_of(y + radius); ++by) {
+      const auto it = buckets_.find(key_of(bx, by));
+      if (it == buckets_.end()) continue;
+      for (const int k : it->second) {
+        const Anchor& a = anchors_[static_cast<std::size_t>(k)];
+        if (!(a.stamp < stamp_before)) continue;
+        const double d2 = (a.x - x) * (a.x - x) + (a.y - y) * (a.y - y);
+        if (d2 < best_d2 || (d2 == best_d2 && (best < 0 || k < best))) {
+          best_d2 = d2;
+          best = k;
+        }
+      }
+    }
+  }
+  return best;
 }
 
 double DriftingLocalization::gaussian() {
@@ -60,6 +113,10 @@ sensor::Pose DriftingLocalization::update(const sensor::Pose& true_pose) {
     started_ = true;
     last_true_ = true_pose;
     estimate_ = true_pose;
+    if (!perfect_ && drift_.revisit_radius_m > 0.0) {
+      add_anchor({true_pose.translation().x(), true_pose.translation().y(), 0.0, position_error_,
+                  yaw_error_});
+    }
     return estimate_;
   }
   const double d = (true_pose.translation() - last_true_.translation()).norm();
@@ -74,15 +131,37 @@ sensor::Pose DriftingLocalization::update(const sensor::Pose& true_pose) {
     estimate_ = true_pose;
     return estimate_;
   }
-  // Independent increments whose variances add up: after D metres and A radians the error has
-  // the variances documented on LocalizationDrift, whatever the step sizes.
-  const double sd = std::sqrt(d);
-  position_error_.x() += drift_.position_per_m * sd * gaussian();
-  position_error_.y() += drift_.position_per_m * sd * gaussian();
-  position_error_.z() += drift_.height_per_m * sd * gaussian();
-  const double yaw_var =
-      drift_.yaw_per_rad * drift_.yaw_per_rad * turn + drift_.yaw_per_m * drift_.yaw_per_m * d;
-  yaw_error_ += std::sqrt(yaw_var) * gaussian() + yaw_scale_ * signed_turn;
+  const double x = true_pose.translation().x(), y = true_pose.translation().y();
+  registered_ = false;
+  if (drift_.revisit_radius_m > 0.0) {
+    // Ground driven over before (not the stretch just driven, whose anchors carry the current
+    // error anyway): the scan is registered against the map built there.
+    const int a =
+        nearest_anchor(x, y, drift_.revisit_radius_m, distance_ - 2.0 * drift_.revisit_radius_m);
+    if (a >= 0) {
+      registered_ = true;
+      const Anchor& anchor = anchors_[static_cast<std::size_t>(a)];
+      const double share = std::min(1.0, d / drift_.realign_m);
+      position_error_ += share * (anchor.position_error - position_error_);
+      yaw_error_ += share * (anchor.yaw_error - yaw_error_);
+    }
+  }
+  if (!registered_) {
+    // Independent increments whose variances add up: after D metres and A radians the error has
+    // the variances documented on LocalizationDrift, whatever the step sizes.
+    const double sd = std::sqrt(d);
+    position_error_.x() += drift_.position_per_m * sd * gaussian();
+    position_error_.y() += drift_.position_per_m * sd * gaussian();
+    position_error_.z() += drift_.height_per_m * sd * gaussian();
+    const double yaw_var =
+        drift_.yaw_per_rad * drift_.yaw_per_rad * turn + drift_.yaw_per_m * drift_.yaw_per_m * d;
+    yaw_error_ += std::sqrt(yaw_var) * gaussian() + yaw_scale_ * signed_turn;
+    if (drift_.revisit_radius_m > 0.0 &&
+        nearest_anchor(x, y, drift_.anchor_spacing_m, std::numeric_limits<double>::infinity()) <
+            0) {
+      add_anchor({x, y, distance_, position_error_, yaw_error_});
+    }
+  }
 
   estimate_ = sensor::Pose::Identity();
   estimate_.translation() = true_pose.translation() + position_error_;
@@ -116,7 +195,7 @@ void get_pose(std::istringstream& in, sensor::Pose& p) {
 
 std::string DriftingLocalization::save_state() const {
   std::ostringstream out;
-  out << "drift2 " << (started_ ? 1 : 0);
+  out << "drift3 " << (started_ ? 1 : 0);
   put_pose(out, last_true_);
   put_pose(out, estimate_);
   for (int k = 0; k < 3; ++k) put_double(out, position_error_[k]);
@@ -126,6 +205,14 @@ std::string DriftingLocalization::save_state() const {
   put_double(out, net_turn_);
   put_double(out, yaw_scale_);
   out << ' ' << rng_;
+  out << ' ' << (registered_ ? 1 : 0) << ' ' << anchors_.size();
+  for (const Anchor& a : anchors_) {
+    put_double(out, a.x);
+    put_double(out, a.y);
+    put_double(out, a.stamp);
+    for (int k = 0; k < 3; ++k) put_double(out, a.position_error[k]);
+    put_double(out, a.yaw_error);
+  }
   return out.str();
 }
 
@@ -141,10 +228,40 @@ void DriftingLocalization::restore_state(const std::string& state) {
   in >> s.yaw_error_ >> s.distance_ >> s.turned_;
   // drift1 (written before the scale error) has neither field: no net turn recorded, and the
   // scale error of this track's seed.
-  if (tag == "drift2") in >> s.net_turn_ >> s.yaw_scale_;
+  if (tag == "drift2" || tag == "drift3") in >> s.net_turn_ >> s.yaw_scale_;
   in >> s.rng_;
-  if ((tag != "drift1" && tag != "drift2") || !in || (started != 0 && started != 1)) {
+  auto refuse = [] {
     throw std::invalid_argument("localization state is not one save_state() wrote");
+  };
+  if ((tag != "drift1" && tag != "drift2" && tag != "drift3") || !in ||
+      (started != 0 && started != 1)) {
+    refuse();
+  }
+  // drift1 and drift2 (written before the anchors) have none.
+  s.anchors_.clear();
+  s.buckets_.clear();
+  s.registered_ = false;
+  if (tag == "drift3") {
+    int registered = 0;
+    std::size_t count = 0;
+    in >> registered >> count;
+    if (!in || (registered != 0 && registered != 1)) refuse();
+    // Each anchor takes at least 14 characters of text: a count the text cannot hold is refused
+    // before anything is allocated for it.
+    if (count > state.size() / 14) refuse();
+    s.registered_ = registered == 1;
+    for (std::size_t k = 0; k < count; ++k) {
+      Anchor a;
+      in >> a.x >> a.y >> a.stamp >> a.position_error[0] >> a.position_error[1] >>
+          a.position_error[2] >> a.yaw_error;
+      if (!in || !std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(a.stamp) ||
+          !a.position_error.allFinite() || !std::isfinite(a.yaw_error)) {
+        refuse();
+      }
+      s.add_anchor(a);
+    }
+    std::string rest;
+    if (in >> rest) refuse();
   }
   s.started_ = started == 1;
   *this = s;

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <unordered_map>
+#include <vector>
 
 #include "sensor/point_cloud.h"
 #include "sim/robot_profile.h"
@@ -40,6 +42,17 @@ class DriftingLocalization {
   double net_turn() const { return net_turn_; }
   double yaw_scale_error() const { return yaw_scale_; }
   bool perfect() const { return perfect_; }
+  // Whether the last update was on ground driven over before (registration against the map:
+  // the error went towards an anchor's; see LocalizationDrift::revisit_radius_m).
+  bool registered() const { return registered_; }
+  // Places along the track where the error was recorded (true position, the error there).
+  struct Anchor {
+    double x = 0.0, y = 0.0;  // true position
+    double stamp = 0.0;       // distance_travelled() when it was laid
+    Eigen::Vector3d position_error = Eigen::Vector3d::Zero();
+    double yaw_error = 0.0;
+  };
+  const std::vector<Anchor>& anchors() const { return anchors_; }
 
   // The whole internal state (random generator included) as text, and back: a resumed mission
   // continues the same drift as if it had not stopped. restore() throws std::invalid_argument
@@ -49,6 +62,11 @@ class DriftingLocalization {
 
  private:
   double gaussian();
+  std::int64_t bucket_of(double v) const;
+  static std::int64_t key_of(std::int64_t bx, std::int64_t by);
+  void add_anchor(const Anchor& a);
+  // The nearest anchor within `radius` of (x, y) laid before `stamp_before`; -1 if none.
+  int nearest_anchor(double x, double y, double radius, double stamp_before) const;
 
   LocalizationDrift drift_;
   bool perfect_;
@@ -62,6 +80,10 @@ class DriftingLocalization {
   double turned_ = 0.0;
   double net_turn_ = 0.0;
   double yaw_scale_ = 0.0;
+  bool registered_ = false;
+  std::vector<Anchor> anchors_;
+  double bucket_m_ = 1.0;
+  std::unordered_map<std::int64_t, std::vector<int>> buckets_;  // anchor ids by bucket
 };
 
 }  // namespace burrow::sim

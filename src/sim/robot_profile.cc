@@ -95,6 +95,14 @@ RobotProfile wheeled_profile() {
   p.drift.yaw_per_m = 0.001;
   p.drift.height_per_m = 0.005;
   p.drift.yaw_scale_sd = 0.0005;
+  // Back on ground it drove before, the scan matcher aligns each scan with the map built there,
+  // so the pose returns to that map's frame (within 4 m of the old track, over 2 m of travel).
+  // Without this the error kept random-walking on known ground too: after 500 m in a mine the
+  // robot drove half a metre off the map it had drawn of a passage an hour before and was
+  // blocked by walls the map showed elsewhere (docs/exploration.md, edgar_mine.dae seed 1).
+  p.drift.revisit_radius_m = 4.0;
+  p.drift.anchor_spacing_m = 1.0;
+  p.drift.realign_m = 2.0;
   return p;
 }
 

@@ -50,6 +50,17 @@ struct LocalizationDrift {
   double yaw_per_m = 0.0005;     // radians per sqrt(metre travelled)
   double height_per_m = 0.002;   // metres per sqrt(metre travelled)
   double yaw_scale_sd = 0.0;     // standard deviation of the heading scale error (1 = 100 %)
+  // Registration against the tracker's own map (ICP against the map built so far): 0 turns it
+  // off. The tracker keeps the error it had at places along its track (an anchor every
+  // anchor_spacing_m of new ground). Within revisit_radius_m of an anchor laid more than
+  // 2 x revisit_radius_m of travel ago, the scan is matched to the map built there, so the error
+  // goes back to that anchor's, by the share step / realign_m of each step's distance (all of it
+  // after realign_m metres), and neither random walk nor scale error adds to it. So a place seen
+  // again is drawn where the map already has it, as a scan matcher working against its map
+  // keeps it, while the map as a whole is still distorted by the drift laid down on new ground.
+  double revisit_radius_m = 0.0;
+  double anchor_spacing_m = 1.0;
+  double realign_m = 2.0;
 };
 
 struct RobotProfile {

@@ -273,3 +273,153 @@ TEST(DriftingLocalization, RestoresTheScaleErrorAndTheNetTurn) {
 
 }  // namespace
 }  // namespace burrow::sim
+
+namespace burrow::sim {
+namespace {
+
+LocalizationDrift registering_drift() {
+  LocalizationDrift d = big_drift();
+  d.revisit_radius_m = 4.0;
+  d.anchor_spacing_m = 1.0;
+  d.realign_m = 2.0;
+  return d;
+}
+
+// Drives in a straight line from (x0, y0) to (x1, y1) in steps of 0.1 m; calls f after each.
+template <class F>
+void drive(DriftingLocalization& loc, double x0, double y0, double x1, double y1, F&& f) {
+  const int n = static_cast<int>(std::ceil(std::hypot(x1 - x0, y1 - y0) / 0.1));
+  for (int k = 1; k <= n; ++k) {
+    const double s = static_cast<double>(k) / n;
+    loc.update(pose_at(x0 + s * (x1 - x0), y0 + s * (y1 - y0), 0.0, 0.0));
+    f();
+  }
+}
+
+TEST(DriftingLocalization, WithoutARevisitRadiusNothingIsRegistered) {
+  DriftingLocalization loc(big_drift(), 5);
+  loc.update(pose_at(0.0, 0.0, 0.0, 0.0));
+  drive(loc, 0.0, 0.0, 30.0, 0.0, [&] { ASSERT_FALSE(loc.registered()); });
+  drive(loc, 30.0, 0.0, 0.0, 0.0, [&] { ASSERT_FALSE(loc.registered()); });
+  EXPECT_TRUE(loc.anchors().empty());
+}
+
+TEST(DriftingLocalization, BackOnItsOwnTrackTheErrorReturnsToTheOneItHadThere) {
+  DriftingLocalization loc(registering_drift(), 21);
+  loc.update(pose_at(0.0, 0.0, 0.0, 0.0));
+  double max_out = 0.0;
+  drive(loc, 0.0, 0.0, 60.0, 0.0, [&] {
+    ASSERT_FALSE(loc.registered());  // new ground all the way
+    max_out = std::max(max_out, loc.position_error().norm());
+  });
+  const Eigen::Vector3d at_end = loc.position_error();
+  ASSERT_GT(at_end.head<2>().norm(), 0.05);  // it has drifted (0.05 m per sqrt(metre))
+  // The start, then an anchor at the first step more than a metre from the last one (every
+  // 1.1 m with these 0.1 m steps): 1 + 55.
+  EXPECT_EQ(loc.anchors().size(), 56u);
+  const std::size_t anchors = loc.anchors().size();
+  // Back along the same line: registered once the anchors nearby are 8 m of travel old; the
+  // error no longer random-walks, it follows the anchors' errors.
+  // Registered, each step moves the error part of the way to an anchor's: it stays within the
+  // largest error seen so far.
+  int registered = 0;
+  double max_seen = max_out;
+  drive(loc, 60.0, 0.0, 0.0, 0.0, [&] {
+    if (loc.registered()) {
+      ++registered;
+      ASSERT_LE(loc.position_error().norm(), max_seen + 1e-12);
+    } else {
+      max_seen = std::max(max_seen, loc.position_error().norm());
+    }
+  });
+  EXPECT_GE(registered, 550);                // of the 600 steps back
+  EXPECT_EQ(loc.anchors().size(), anchors);  // no new ground, no new anchor
+  // Standing at the start (error zero when it left), a few small moves finish the realignment.
+  for (int k = 0; k < 200; ++k) {
+    loc.update(pose_at(0.1 * (k % 2), 0.0, 0.0, 0.0));
+  }
+  EXPECT_LT(loc.position_error().norm(), 1e-3);
+  EXPECT_LT(std::abs(loc.yaw_error()), 1e-3);
+  EXPECT_GT(at_end.norm(), 100.0 * loc.position_error().norm());
+  // Away from the track again (new ground to the north): it drifts and lays anchors again.
+  drive(loc, 0.0, 0.0, 0.0, 20.0, [] {});
+  EXPECT_FALSE(loc.registered());
+  EXPECT_GT(loc.anchors().size(), anchors + 10);
+  EXPECT_GT(loc.position_error().norm(), 1e-2);
+}
+
+TEST(DriftingLocalization, RealignsOverTheConfiguredDistance) {
+  // No random walk: every anchor of the way out has error zero. A pure scale error leaves the
+  // heading off after a half turn at the end (new ground); coming back over the track, each
+  // registered step of d metres removes the share d / realign_m of what is left.
+  LocalizationDrift d = scale_only(0.01);
+  d.revisit_radius_m = 4.0;
+  d.realign_m = 2.0;
+  DriftingLocalization loc(d, 8);
+  loc.update(pose_at(0.0, 0.0, 0.0, 0.0));
+  drive(loc, 0.0, 0.0, 20.0, 0.0, [] {});
+  for (int k = 1; k <= 10; ++k) loc.update(pose_at(20.0, 0.0, 0.0, pi * k / 10));
+  const double e0 = loc.yaw_error();
+  ASSERT_FALSE(loc.registered());
+  ASSERT_NEAR(e0, loc.yaw_scale_error() * pi, 1e-12);
+  ASSERT_NE(e0, 0.0);
+  int steps = 0;
+  double expected = e0;
+  for (int k = 1; k <= 150; ++k) {
+    loc.update(pose_at(20.0 - 0.1 * k, 0.0, 0.0, pi));
+    if (loc.registered()) {
+      ++steps;
+      expected *= 1.0 - 0.1 / 2.0;
+    } else {
+      ASSERT_EQ(steps, 0) << k;  // once on the old track, it stays registered along it
+    }
+    ASSERT_NEAR(loc.yaw_error(), expected, 1e-12 * std::abs(e0)) << k;
+  }
+  // Registered from 4 m back (where the anchors within 4 m are 8 m of travel old).
+  EXPECT_GE(steps, 100);
+  EXPECT_LT(std::abs(loc.yaw_error()), 0.01 * std::abs(e0));
+}
+
+TEST(DriftingLocalization, RestoresTheAnchorsBitForBit) {
+  DriftingLocalization a(registering_drift(), 42);
+  for (int k = 0; k < 600; ++k) a.update(wander(k));
+  for (int k = 600; k >= 0; --k) a.update(wander(k));  // back: registered on the way
+  ASSERT_FALSE(a.anchors().empty());
+  const std::string saved = a.save_state();
+  DriftingLocalization b(registering_drift(), 7);
+  b.restore_state(saved);
+  EXPECT_EQ(b.save_state(), saved);
+  EXPECT_EQ(b.anchors().size(), a.anchors().size());
+  EXPECT_EQ(b.registered(), a.registered());
+  for (int k = 0; k < 900; ++k) {
+    ASSERT_TRUE(a.update(wander(k)).matrix() == b.update(wander(k)).matrix()) << k;
+    ASSERT_EQ(a.registered(), b.registered()) << k;
+  }
+  // A count larger than the text could hold, a non-finite anchor, trailing text: refused.
+  const std::string head = saved.substr(0, saved.find(" 0 " + std::to_string(a.anchors().size())));
+  DriftingLocalization c(registering_drift(), 7);
+  const std::string before = c.save_state();
+  for (const std::string& bad :
+       {saved + " 5", head + " 0 999999999999", head + " 1 1 nan 0 0 0 0 0 0", head + " 2 0"}) {
+    EXPECT_THROW(c.restore_state(bad), std::invalid_argument) << bad.substr(head.size());
+    EXPECT_EQ(c.save_state(), before);
+  }
+}
+
+TEST(DriftingLocalization, RejectsInvalidRegistrationSettings) {
+  LocalizationDrift d = registering_drift();
+  d.anchor_spacing_m = 0.0;
+  EXPECT_THROW(DriftingLocalization(d, 1), std::invalid_argument);
+  d = registering_drift();
+  d.realign_m = NAN;
+  EXPECT_THROW(DriftingLocalization(d, 1), std::invalid_argument);
+  d = registering_drift();
+  d.revisit_radius_m = -1.0;
+  EXPECT_THROW(DriftingLocalization(d, 1), std::invalid_argument);
+  d.revisit_radius_m = 0.0;
+  d.anchor_spacing_m = 0.0;  // ignored while the registration is off
+  EXPECT_NO_THROW(DriftingLocalization(d, 1));
+}
+
+}  // namespace
+}  // namespace burrow::sim

@@ -79,6 +79,14 @@ TEST(RobotProfile, WheeledIsTheHuskyWithTheLidar) {
   const double drift_100m = p.drift.position_per_m * std::sqrt(100.0);
   EXPECT_GE(drift_100m, 0.001 * 100.0);
   EXPECT_LE(drift_100m, 0.005 * 100.0);
+  // ICP against the map it has built: registered back on its own track, within a few metres
+  // of it (less than the lidar's range), realigned over a couple of metres.
+  EXPECT_GT(p.drift.revisit_radius_m, 0.0);
+  EXPECT_LT(p.drift.revisit_radius_m, lidar->max_range_m);
+  EXPECT_GT(p.drift.realign_m, 0.0);
+  EXPECT_LE(p.drift.anchor_spacing_m, p.drift.revisit_radius_m);
+  // The hexapod's visual-inertial tracker keeps drifting (no registration).
+  EXPECT_EQ(hexapod_profile().drift.revisit_radius_m, 0.0);
 }
 
 TEST(RobotProfile, TheTwoRobotsDiffer) {
