@@ -51,6 +51,10 @@ void validate(const ExplorerConfig& c) {
           "finite and positive");
   require(non_negative(c.blocked_mark_radius_m), "blocked_mark_radius_m", c.blocked_mark_radius_m,
           "finite and >= 0");
+  require(non_negative(c.blocked_backup_m), "blocked_backup_m", c.blocked_backup_m,
+          "finite and >= 0");
+  require(positive(c.blocked_backup_speed_mps), "blocked_backup_speed_mps",
+          c.blocked_backup_speed_mps, "finite and positive");
   const GlobalMemoryConfig& m = c.memory;
   require(positive(m.route_node_spacing_m), "memory.route_node_spacing_m", m.route_node_spacing_m,
           "finite and positive");
@@ -66,6 +70,9 @@ void validate(const ExplorerConfig& c) {
           m.frontier_merge_distance_m, "finite and >= 0");
   require(non_negative(m.unreachable_radius_m), "memory.unreachable_radius_m",
           m.unreachable_radius_m, "finite and >= 0");
+  require(non_negative(m.cut_link_penalty_m), "memory.cut_link_penalty_m", m.cut_link_penalty_m,
+          "finite and >= 0");
+  require(m.max_link_cuts >= 1, "memory.max_link_cuts", m.max_link_cuts, ">= 1");
 }
 
 }  // namespace burrow::explore

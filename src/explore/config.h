@@ -35,6 +35,11 @@ struct GlobalMemoryConfig {
   // A remembered frontier that could not be reached from its anchor is "proved unreachable":
   // remembered frontiers within this distance of it are no longer travelled to.
   double unreachable_radius_m = 1.0;
+  // When no remembered frontier is reachable over the route graph, the links cut at blocked
+  // spots are tried too, each at its length plus this much per time it was cut; a link cut
+  // max_link_cuts times is given up for good (1: cut links are never tried again).
+  double cut_link_penalty_m = 50.0;
+  int max_link_cuts = 3;
 };
 
 struct ExplorerConfig {
@@ -73,7 +78,8 @@ struct ExplorerConfig {
   int max_goal_visits = 3;
   double goal_visit_radius_m = 0.5;
   // A path to a local goal (or an approach) that ended with the robot blocked counts as a visit
-  // of its goal too: a goal it is blocked on the way to max_goal_visits times is given up.
+  // of its goal too: a goal it is blocked on the way to max_goal_visits times is given up. So
+  // does a travel, for the remembered frontier it was travelling to.
   bool count_blocked_as_visit = true;
   // The A* cell path is reduced to the cells where it bends (Douglas-Peucker within this
   // distance, shortcuts only over known traversable cells); 0 keeps every cell.
@@ -82,6 +88,13 @@ struct ExplorerConfig {
   // this radius just ahead of its centre (its near edge one cell ahead) becomes untraversable for
   // planning from then on.
   double blocked_mark_radius_m = 0.25;
+  // Blocked driving forward, the robot first backs straight up this far (at this speed) the way
+  // it came, then plans afresh (0: no backing up, it plans from where it stands). Where the map
+  // and the world disagree by a few centimetres (drift), the robot otherwise stood against the
+  // obstacle, every plan from there left the same way, and it was blocked at one spot thousands
+  // of times (pittsburgh_mine.dae seed 1: 2 985 reports from one pose).
+  double blocked_backup_m = 0.4;
+  double blocked_backup_speed_mps = 0.2;
   // Approach (with the global memory on): when no representative in the window is reachable,
   // drive to the reachable cell, within approach_radius_m of one, that gets the robot at least
   // approach_min_gain_m closer to it; a representative approached max_goal_visits times is no

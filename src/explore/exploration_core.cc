@@ -155,6 +155,8 @@ void ExplorationCore::report_blocked(const control::Pose2& robot, bool forward) 
   route_.cut_links_near(mark, config_.blocked_mark_radius_m);
   follower_.clear();
   replan_ = true;
+  backing_up_ = forward && config_.blocked_backup_m > 0.0;
+  backup_from_ = {robot.x, robot.y};
 }
 
 void ExplorationCore::apply_blocked_marks() {
@@ -177,6 +179,15 @@ void ExplorationCore::apply_blocked_marks() {
 
 control::Twist ExplorationCore::command(const control::Pose2& robot) {
   if (finished_) return {};
+  if (backing_up_) {
+    // Straight back the way it came (the heading it drove in on), until far enough.
+    if (distance({robot.x, robot.y}, backup_from_) < config_.blocked_backup_m) {
+      control::Twist t;
+      t.linear = -config_.blocked_backup_speed_mps;
+      return t;
+    }
+    backing_up_ = false;
+  }
   return follower_.command(robot);
 }
 
@@ -189,6 +200,10 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   }
   if (runs_ == 0) {
     d.kind = DecisionKind::kWaiting;
+    return d;
+  }
+  if (backing_up_) {  // plans once it has backed up, from there
+    d.kind = DecisionKind::kKeep;
     return d;
   }
   const bool path_done = follower_.finished();
@@ -216,6 +231,8 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     // map, the next plan from that map leads into the same obstacle, and the blocked marks alone
     // let the robot be blocked there thousands of times (entrance seed 3).
     visits_.add(goal_position_);
+  } else if (blocked && config_.count_blocked_as_visit && mode_ == DecisionKind::kTravel) {
+    visits_.add(travel_target_position_);  // choose_travel leaves it out after max_goal_visits
   }
 
   const std::optional<map::CellIndex> robot_cell = geometry_.try_index_of(robot.x, robot.y);
@@ -240,7 +257,12 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
       for (const map::Point2 p : unreachable_live_) unreachable_.add(p);
       memory_.remove(arrived_at_target);
     }
-    chosen = choose_travel(start, robot, robot_cell, d);
+    // A travel whose path is still being driven (T_exp elapsed) goes on along that path when
+    // the target stays the same: planned afresh from where the robot now stands, the route may
+    // begin at an entry node behind it again, and the robot shuttled between that node and the
+    // point T_exp had brought it to (edgar_mine.dae seed 1: 0.9 m to and fro for 700 s).
+    const bool continuing = mode_ == DecisionKind::kTravel && !path_done && !blocked;
+    chosen = choose_travel(start, robot, robot_cell, continuing, d);
   }
   if (!chosen) {
     d.kind = DecisionKind::kNoReachableGoal;
@@ -378,7 +400,8 @@ bool ExplorationCore::choose_approach(map::CellIndex start,
 
 bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
                                     const control::Pose2& robot,
-                                    std::optional<map::CellIndex> robot_cell, Decision& d) {
+                                    std::optional<map::CellIndex> robot_cell, bool continuing,
+                                    Decision& d) {
   if (route_.empty()) return false;
   const std::vector<RouteNode>& nodes = route_.nodes();
   // Remembered frontiers not near a spot proved unreachable or visited to no avail. Those inside
@@ -428,18 +451,37 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
     sources.push_back(n);
     source_cost.push_back(distance(nodes[n].position, {robot.x, robot.y}));
   }
-  const RouteGraph::ShortestPaths sp = route_.shortest_paths(sources, source_cost);
+  RouteGraph::ShortestPaths sp = route_.shortest_paths(sources, source_cost);
 
   const RememberedFrontier* best = nullptr;
   double best_score = kInf;
-  for (const RememberedFrontier* f : candidates) {
-    const double score = sp.dist[f->anchor] + distance(nodes[f->anchor].position, f->position);
-    if (score < best_score) {  // candidates are in id order: ties to the lower id
-      best_score = score;
-      best = f;
+  auto choose = [&] {
+    for (const RememberedFrontier* f : candidates) {
+      const double score = sp.dist[f->anchor] + distance(nodes[f->anchor].position, f->position);
+      if (score < best_score) {  // candidates are in id order: ties to the lower id
+        best_score = score;
+        best = f;
+      }
     }
+  };
+  choose();
+  if (best == nullptr && !route_.cut_links().empty()) {
+    // The graph is split where the robot was blocked: try the cut links (a last resort).
+    sp = route_.shortest_paths_with_cut_links(
+        sources, source_cost, config_.memory.cut_link_penalty_m, config_.memory.max_link_cuts);
+    choose();
+    d.via_cut_links = best != nullptr;
   }
   if (best == nullptr) return false;
+  if (continuing && best->id == travel_target_) {
+    d.kind = DecisionKind::kTravel;
+    d.goal = best->position;
+    d.goal_cell = best->cell;
+    d.cost = best_score;
+    d.frontier_id = best->id;
+    d.kept_path = true;
+    return true;
+  }
 
   // The route starts at an entry node; drive the window part on the planner's path to the last
   // route node the robot can reach through the window, then node to node.

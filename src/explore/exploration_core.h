@@ -56,6 +56,11 @@ struct Decision {
   // Local goal found only after lifting the A* budget for representatives that hit it (beyond
   // the paper: a representative in the window is not given up because of the budget alone).
   bool extended_budget = false;
+  // Travel: the target is the one of the path being driven, which goes on (not planned afresh).
+  bool kept_path = false;
+  // Travel: no remembered frontier was reachable over the route graph's links; the route may
+  // use links cut at blocked spots (GlobalMemoryConfig::max_link_cuts).
+  bool via_cut_links = false;
 
   friend bool operator==(const Decision&, const Decision&) = default;
 };
@@ -142,7 +147,9 @@ class ExplorationCore {
   // robot's centre, `forward` or backward along its heading (blocked_mark_radius_m, its near edge
   // one cell from the centre), is untraversable for the robot's centre from the next terrain
   // run on, route-graph links through it are cut, and the current path is dropped so that the
-  // next decide() plans afresh.
+  // next decide() plans afresh. Blocked driving forward, the robot first backs up
+  // blocked_backup_m (command() drives it back, decide() waits); blocked backing up, it stops
+  // backing up.
   void report_blocked(const control::Pose2& robot, bool forward = true);
   // Spots marked by report_blocked, in the map frame.
   const std::vector<map::Point2>& blocked_marks() const { return blocked_marks_; }
@@ -161,6 +168,8 @@ class ExplorationCore {
   }
 
   bool finished() const { return finished_; }
+  // Backing up after a blocked report (see report_blocked).
+  bool backing_up() const { return backing_up_; }
   const ExplorerConfig& config() const { return config_; }
   const map::MapGeometry& geometry() const { return geometry_; }
   const terrain::TerrainLayers& layers() const { return layers_; }
@@ -209,8 +218,9 @@ class ExplorationCore {
   std::vector<map::Point2> join(std::vector<map::Point2> waypoints, map::Point2 robot) const;
   bool choose_approach(map::CellIndex start, std::optional<map::CellIndex> robot_cell,
                        const control::Pose2& robot, Decision& d);
+  // `continuing`: a travel path is being driven; choosing its target again keeps that path.
   bool choose_travel(std::optional<map::CellIndex> start, const control::Pose2& robot,
-                     std::optional<map::CellIndex> robot_cell, Decision& d);
+                     std::optional<map::CellIndex> robot_cell, bool continuing, Decision& d);
 
   ExplorerConfig config_;
   map::MapGeometry geometry_;
@@ -252,6 +262,8 @@ class ExplorationCore {
   StepTimings timings_;
   std::vector<map::Point2> blocked_marks_;
   bool replan_ = false;  // report_blocked: the next decide() plans whatever else holds
+  bool backing_up_ = false;
+  map::Point2 backup_from_{};
   // Cells around the robot of the last process() that planning may not start from: 1 in
   // start_refused_ (row-major over start_box_).
   map::CellBox start_box_{};

@@ -99,6 +99,10 @@ std::size_t RouteGraph::cut_links_near(map::Point2 p, double radius) {
     const double ex = a.x + s * dx - p.x, ey = a.y + s * dy - p.y;
     return ex * ex + ey * ey <= radius * radius;
   };
+  // Links cut before and still cut that pass the spot: cut once more.
+  for (CutRecord& c : cut_links_) {
+    if (!linked(c.a, c.b) && near_segment(nodes_[c.a].position, nodes_[c.b].position)) ++c.times;
+  }
   std::size_t cut = 0;
   for (std::size_t a = 0; a < nodes_.size(); ++a) {
     std::vector<int>& links = nodes_[a].links;
@@ -108,6 +112,15 @@ std::size_t RouteGraph::cut_links_near(map::Point2 p, double radius) {
         std::vector<int>& back = nodes_[b].links;
         back.erase(std::lower_bound(back.begin(), back.end(), static_cast<int>(a)));
         pending_repair_.push_back({static_cast<int>(a), static_cast<int>(b), p, radius});
+        const auto record =
+            std::find_if(cut_links_.begin(), cut_links_.end(), [&](const CutRecord& c) {
+              return c.a == static_cast<int>(a) && c.b == static_cast<int>(b);
+            });
+        if (record == cut_links_.end()) {
+          cut_links_.push_back({static_cast<int>(a), static_cast<int>(b), 1});
+        } else {
+          ++record->times;  // linked again since (the robot joined the two nodes), cut again
+        }
         it = links.erase(it);
         --edge_count_;
         ++cut;
@@ -248,8 +261,14 @@ void RouteGraph::update(map::Point2 robot, const terrain::TerrainLayers& layers,
   last_clear_ = robot;
 }
 
+bool RouteGraph::linked(int a, int b) const {
+  if (a < 0 || b < 0 || static_cast<std::size_t>(a) >= nodes_.size()) return false;
+  const std::vector<int>& links = nodes_[static_cast<std::size_t>(a)].links;
+  return std::binary_search(links.begin(), links.end(), b);
+}
+
 RouteGraph::State RouteGraph::state() const {
-  return {nodes_, attached_, last_clear_, pending_repair_};
+  return {nodes_, attached_, last_clear_, pending_repair_, cut_links_};
 }
 
 void RouteGraph::restore(State state) {
@@ -284,6 +303,15 @@ void RouteGraph::restore(State state) {
       fail("invalid cut link");
     }
   }
+  for (std::size_t k = 0; k < state.cut_links.size(); ++k) {
+    const CutRecord& c = state.cut_links[k];
+    if (c.a < 0 || c.b >= n || c.a >= c.b || c.times < 1) fail("invalid cut link record");
+    for (std::size_t l = 0; l < k; ++l) {
+      if (state.cut_links[l].a == c.a && state.cut_links[l].b == c.b) {
+        fail("cut link record " + std::to_string(c.a) + "-" + std::to_string(c.b) + " twice");
+      }
+    }
+  }
   nodes_.clear();
   positions_.clear();
   buckets_.clear();
@@ -293,6 +321,7 @@ void RouteGraph::restore(State state) {
   attached_ = state.attached;
   last_clear_ = state.last_clear;
   pending_repair_ = std::move(state.pending_repairs);
+  cut_links_ = std::move(state.cut_links);
 }
 
 std::vector<RouteEdge> RouteGraph::edges() const {
@@ -308,8 +337,22 @@ std::vector<RouteEdge> RouteGraph::edges() const {
 
 RouteGraph::ShortestPaths RouteGraph::shortest_paths(std::span<const int> sources,
                                                      std::span<const double> source_cost) const {
+  return shortest_paths_with_cut_links(sources, source_cost, 0.0, 0);
+}
+
+RouteGraph::ShortestPaths RouteGraph::shortest_paths_with_cut_links(
+    std::span<const int> sources, std::span<const double> source_cost, double penalty_m,
+    int max_cuts) const {
   if (sources.size() != source_cost.size()) {
     throw std::invalid_argument("RouteGraph::shortest_paths: one cost per source");
+  }
+  // The cut links still allowed, as extra adjacency (there are few: one per blocked spot).
+  std::unordered_map<int, std::vector<std::pair<int, double>>> extra;
+  for (const CutRecord& c : cut_links_) {
+    if (c.times >= max_cuts || linked(c.a, c.b)) continue;
+    const double w = distance(nodes_[c.a].position, nodes_[c.b].position) + penalty_m * c.times;
+    extra[c.a].push_back({c.b, w});
+    extra[c.b].push_back({c.a, w});
   }
   ShortestPaths sp;
   sp.dist.assign(nodes_.size(), std::numeric_limits<double>::infinity());
@@ -328,13 +371,18 @@ RouteGraph::ShortestPaths RouteGraph::shortest_paths(std::span<const int> source
     const auto [d, n] = open.top();
     open.pop();
     if (d > sp.dist[n]) continue;
-    for (const int m : nodes_[n].links) {
-      const double nd = d + distance(nodes_[n].position, nodes_[m].position);
+    auto relax = [&](int m, double w) {
+      const double nd = d + w;
       if (nd < sp.dist[m]) {
         sp.dist[m] = nd;
         sp.predecessor[m] = n;
         open.push({nd, m});
       }
+    };
+    for (const int m : nodes_[n].links) relax(m, distance(nodes_[n].position, nodes_[m].position));
+    if (extra.empty()) continue;
+    if (const auto it = extra.find(n); it != extra.end()) {
+      for (const auto& [m, w] : it->second) relax(m, w);
     }
   }
   return sp;

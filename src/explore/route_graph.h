@@ -74,6 +74,16 @@ class RouteGraph {
   };
   ShortestPaths shortest_paths(std::span<const int> sources,
                                std::span<const double> source_cost) const;
+  // The same over the links and, as a last resort, the links cut at blocked spots: a cut link
+  // cut fewer than `max_cuts` times is relaxed with its length plus `penalty_m` per cut. A cut
+  // may have been the drift of a moment, not the way (the robot drove that link once), and
+  // without it a graph split at one spot ends the mission with every frontier beyond the spot
+  // unreachable (edgar_mine.dae seed 1: 360 frontiers left, none reachable, after 579 s).
+  ShortestPaths shortest_paths_with_cut_links(std::span<const int> sources,
+                                              std::span<const double> source_cost, double penalty_m,
+                                              int max_cuts) const;
+  // Whether the link a-b is one of the graph's links (not cut, or linked again since).
+  bool linked(int a, int b) const;
 
   // Node ids from a source to `target` along the predecessors (empty when unreached).
   static std::vector<int> route_to(const ShortestPaths& sp, int target);
@@ -85,7 +95,9 @@ class RouteGraph {
   int nearest_within(map::Point2 p, double radius) const;
 
   // Removes every link whose segment passes within `radius` of p (the robot found the way there
-  // blocked). Returns how many. The nodes that lost a link wait for repair_links.
+  // blocked). Returns how many. The nodes that lost a link wait for repair_links. Every link cut
+  // is recorded with how many times it was cut (cut_links()), counting a cut link passing
+  // within `radius` of a later blocked spot again.
   std::size_t cut_links_near(map::Point2 p, double radius);
   // Joins each link cut by cut_links_near again beside the blocked spot, once both its ends lie
   // in `layers` (which then show the spot untraversable): through a new node at the spot's side,
@@ -95,6 +107,14 @@ class RouteGraph {
   // the spot; where there is none the graph stays split. Returns how many links were added.
   std::size_t repair_links(const terrain::TerrainLayers& layers, const map::MapGeometry& geometry);
   std::size_t pending_repairs() const { return pending_repair_.size(); }
+
+  // A link cut at blocked spots, and how many times.
+  struct CutRecord {
+    int a = 0, b = 0;  // a < b
+    int times = 1;
+    friend bool operator==(const CutRecord&, const CutRecord&) = default;
+  };
+  const std::vector<CutRecord>& cut_links() const { return cut_links_; }
 
   // A link cut at a blocked spot, waiting for repair_links.
   struct CutLink {
@@ -109,13 +129,14 @@ class RouteGraph {
     int attached = -1;
     map::Point2 last_clear;
     std::vector<CutLink> pending_repairs;
+    std::vector<CutRecord> cut_links;
     friend bool operator==(const State&, const State&) = default;
   };
   State state() const;
   // Replaces the graph by `state` (the configuration stays). Throws std::invalid_argument, and
   // leaves the graph as it was, unless the state is one a graph can be in: finite positions;
   // links in range, ascending, without self-links and symmetric; attached a node (-1 only for
-  // no nodes); cut links between nodes.
+  // no nodes); cut links between nodes (records: a < b, cut at least once, each pair once).
   void restore(State state);
 
  private:
@@ -129,6 +150,7 @@ class RouteGraph {
 
   RouteGraphConfig config_;
   std::vector<CutLink> pending_repair_;  // in the order they were cut
+  std::vector<CutRecord> cut_links_;     // in the order first cut
   std::vector<RouteNode> nodes_;
   std::vector<map::Point2> positions_;
   double bucket_size_m_ = 1.0;

@@ -66,6 +66,10 @@ json explorer_memory_to_json(const explore::ExplorerMemory& m) {
   for (const explore::RouteGraph::CutLink& c : m.route.pending_repairs) {
     cut.push_back({{"a", c.a}, {"b", c.b}, {"spot", point(c.spot)}, {"radius", c.radius}});
   }
+  json cut_links = json::array();
+  for (const explore::RouteGraph::CutRecord& c : m.route.cut_links) {
+    cut_links.push_back({{"a", c.a}, {"b", c.b}, {"times", c.times}});
+  }
   json goals = json::array();
   for (const explore::Decision& d : m.goals) {
     goals.push_back({{"kind", std::string(explore::decision_name(d.kind))},
@@ -76,7 +80,9 @@ json explorer_memory_to_json(const explore::ExplorerMemory& m) {
                      {"cost", d.cost},
                      {"cluster", d.cluster},
                      {"frontier_id", d.frontier_id},
-                     {"extended_budget", d.extended_budget}});
+                     {"extended_budget", d.extended_budget},
+                     {"kept_path", d.kept_path},
+                     {"via_cut_links", d.via_cut_links}});
   }
   return {
       {"frontiers", std::move(frontiers)},
@@ -85,7 +91,8 @@ json explorer_memory_to_json(const explore::ExplorerMemory& m) {
        {{"nodes", std::move(nodes)},
         {"attached", m.route.attached},
         {"last_clear", point(m.route.last_clear)},
-        {"pending_repairs", std::move(cut)}}},
+        {"pending_repairs", std::move(cut)},
+        {"cut_links", std::move(cut_links)}}},
       {"goal_visits", {{"spots", points(m.goal_visit_spots)}, {"counts", m.goal_visit_counts}}},
       {"unreachable", {{"spots", points(m.unreachable_spots)}, {"counts", m.unreachable_counts}}},
       {"blocked_marks", points(m.blocked_marks)},
@@ -127,6 +134,13 @@ explore::ExplorerMemory explorer_memory_from_json(const json& j) {
       m.route.pending_repairs.push_back({c.at("a").get<int>(), c.at("b").get<int>(),
                                          read_point(c.at("spot")), c.at("radius").get<double>()});
     }
+    // Written since cut links are tried again as a last resort; none before.
+    if (route.contains("cut_links")) {
+      for (const json& c : route.at("cut_links")) {
+        m.route.cut_links.push_back(
+            {c.at("a").get<int>(), c.at("b").get<int>(), c.at("times").get<int>()});
+      }
+    }
     field = "goal_visits";
     m.goal_visit_spots = read_points(j.at("goal_visits").at("spots"));
     m.goal_visit_counts = j.at("goal_visits").at("counts").get<std::vector<int>>();
@@ -155,6 +169,9 @@ explore::ExplorerMemory explorer_memory_from_json(const json& j) {
       d.cluster = g.at("cluster").get<int>();
       d.frontier_id = g.at("frontier_id").get<int>();
       d.extended_budget = g.at("extended_budget").get<bool>();
+      // Written since the travel rule that keeps a path being driven; false before it.
+      d.kept_path = g.contains("kept_path") ? g.at("kept_path").get<bool>() : false;
+      d.via_cut_links = g.contains("via_cut_links") ? g.at("via_cut_links").get<bool>() : false;
       m.goals.push_back(d);
     }
     field = "counters";

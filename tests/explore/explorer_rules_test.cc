@@ -105,13 +105,29 @@ TEST(DecisionRules, BlockedRobotMarksTheSpotAheadAndReplansAroundIt) {
   }
   EXPECT_GT(marked, 10);
   EXPECT_EQ(L.grown[L.offset(g.index_of(robot.x, robot.y))], terrain::kTraversable);
+  // Blocked driving forward, it first backs straight up blocked_backup_m; decide() waits.
   const std::int64_t before = core.decision_count();
-  ASSERT_EQ(core.decide(robot, 0.5).kind, DecisionKind::kLocalGoal);
+  ASSERT_TRUE(core.backing_up());
+  EXPECT_EQ(core.decide(robot, 0.5).kind, DecisionKind::kKeep);
+  EXPECT_EQ(core.decision_count(), before);
+  const control::Twist back = core.command(robot);
+  EXPECT_EQ(back.linear, -config.blocked_backup_speed_mps);
+  EXPECT_EQ(back.angular, 0.0);
+  const control::Pose2 almost{robot.x - 0.99 * config.blocked_backup_m, robot.y, robot.yaw};
+  EXPECT_LT(core.command(almost).linear, 0.0);
+  const control::Pose2 backed{robot.x - config.blocked_backup_m, robot.y, robot.yaw};
+  EXPECT_EQ(core.command(backed).linear, 0.0);  // no path yet: it stands
+  EXPECT_FALSE(core.backing_up());
+  ASSERT_EQ(core.decide(backed, 0.5).kind, DecisionKind::kLocalGoal);
   EXPECT_EQ(core.decision_count(), before + 1);
   EXPECT_EQ(core.goal_visits().count_near(first_goal), 1);
   for (const map::Point2 w : core.path()) {
     EXPECT_GT(std::hypot(w.x - mark.x, w.y - mark.y), config.blocked_mark_radius_m);
   }
+  // Blocked backing up: no backing up, it plans from where it stands.
+  core.report_blocked(backed, false);
+  EXPECT_FALSE(core.backing_up());
+  EXPECT_EQ(core.decide(backed, 0.6).kind, DecisionKind::kLocalGoal);
 }
 
 // A robot blocked again and again on the way to goals (where drift has shifted the map, every
@@ -363,6 +379,81 @@ TEST(DecisionRules, PlanningStartsOnlyFromCellsAtTheRobotsHeight) {
     EXPECT_GT(geo.centre_of(d.start).x, 1.0);
     EXPECT_GT(d.goal.x, 1.0);  // the goal lies on the floor's side too
   }
+}
+
+}  // namespace
+}  // namespace burrow::explore::testing
+
+namespace burrow::explore::testing {
+namespace {
+
+// A closed corridor 20 m long and 1.2 m wide (walls all round), with one opening into unknown
+// ground in its side wall near the west end: the only frontier.
+map::DenseGrid corridor_with_side_opening(const ExplorerConfig& config) {
+  map::DenseGrid grid(map::MapGeometry(config.terrain.resolution), config.window);
+  for (int i = -1; i <= 200; ++i) {
+    for (int j = -1; j <= 12; ++j) {
+      const bool wall = i == -1 || i == 200 || j == -1 || j == 12;
+      if (j == 12 && i >= 3 && i < 13) continue;  // the opening: x in [0.3, 1.3)
+      grid.set({i, j}, {wall ? 1.0f : 0.0f, 1e-4f});
+    }
+  }
+  return grid;
+}
+
+TEST(DecisionRules, TravelGoesOnAlongItsPathWhenTExpChoosesTheSameTarget) {
+  const ExplorerConfig config = test_config();
+  map::DenseGrid grid = corridor_with_side_opening(config);
+  ExplorationCore core(config, grid.geometry());
+  // Drive east from the opening without deciding: the route graph is laid, the opening's
+  // frontier remembered; at x = 15 it is far outside the window.
+  double t = 0.0;
+  for (double x = 1.0; x <= 15.0; x += 0.5, t += 0.1) run_once(core, grid, {x, 0.6, 0.0}, t);
+  control::Pose2 robot{15.0, 0.6, 0.0};
+  const Decision first = core.decide(robot, t);
+  ASSERT_EQ(first.kind, DecisionKind::kTravel);
+  EXPECT_FALSE(first.kept_path);
+  const std::vector<map::Point2> path = core.path();
+  ASSERT_GE(path.size(), 3u);
+  // Drive the path's first legs, then T_exp: the same target, so the path goes on as it was.
+  for (int leg = 0; leg < 2; ++leg) {
+    const map::Point2 w = core.path()[core.follower().current_waypoint()];
+    robot = {w.x, w.y, robot.yaw};
+    core.command(robot);
+  }
+  const std::size_t waypoint = core.follower().current_waypoint();
+  ASSERT_GT(waypoint, 0u);
+  run_once(core, grid, robot, t + 1.0);
+  const Decision again = core.decide(robot, t + config.exploration_period_s);
+  EXPECT_EQ(again.kind, DecisionKind::kTravel);
+  EXPECT_EQ(again.frontier_id, first.frontier_id);
+  EXPECT_TRUE(again.kept_path);
+  EXPECT_EQ(core.path(), path);
+  EXPECT_EQ(core.follower().current_waypoint(), waypoint);
+  // Blocked on the way: the path is dropped and planned afresh once the robot has backed up.
+  core.report_blocked(robot);
+  robot = {robot.x - config.blocked_backup_m * std::cos(robot.yaw),
+           robot.y - config.blocked_backup_m * std::sin(robot.yaw), robot.yaw};
+  core.command(robot);
+  ASSERT_FALSE(core.backing_up());
+  const Decision replanned = core.decide(robot, t + config.exploration_period_s + 0.1);
+  EXPECT_EQ(replanned.kind, DecisionKind::kTravel);
+  EXPECT_FALSE(replanned.kept_path);
+  EXPECT_NE(core.path(), path);
+  EXPECT_EQ(core.follower().current_waypoint(), 0u);
+  // Blocked on the way to the same frontier max_goal_visits times in all (count_blocked_as_visit):
+  // it is given up, and as it was the only one, the mission ends.
+  double now = t + config.exploration_period_s + 0.2;
+  for (int k = 1; k < config.max_goal_visits; ++k, now += 0.1) {
+    core.report_blocked(robot);
+    robot = {robot.x - config.blocked_backup_m, robot.y, robot.yaw};
+    core.command(robot);
+    ASSERT_EQ(core.decide(robot, now).kind, k + 1 < config.max_goal_visits
+                                                ? DecisionKind::kTravel
+                                                : DecisionKind::kNoReachableGoal)
+        << k;
+  }
+  EXPECT_TRUE(core.finished());
 }
 
 }  // namespace

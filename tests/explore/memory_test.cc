@@ -489,3 +489,72 @@ TEST(Stats, PercentilesPastTheExactSamplesAreWithinOneBinAbove) {
 
 }  // namespace
 }  // namespace burrow::explore
+
+namespace burrow::explore {
+namespace {
+
+TEST(RouteGraph, CutLinksAreALastResortWithAPenaltyUntilCutMaxTimes) {
+  // A straight chain of nodes; a blocked spot in its middle splits it in two.
+  const map::MapGeometry g(0.1);
+  const auto L = floor_layers(CellBox{{-50, -50}, {300, 300}}, [](CellIndex) { return false; });
+  RouteGraph graph(RouteGraphConfig{1.5, 0.0});  // no junction links: a chain
+  drive(graph, L, g, {1.0, 1.0}, {13.0, 1.0});
+  const int last = static_cast<int>(graph.nodes().size()) - 1;
+  const std::vector<int> source{0};
+  const std::vector<double> zero{0.0};
+  double length = 0.0;  // along the chain
+  for (int k = 1; k <= last; ++k) {
+    length += dist(graph.nodes()[k - 1].position, graph.nodes()[k].position);
+  }
+  ASSERT_NEAR(graph.shortest_paths(source, zero).dist[last], length, 1e-9);
+  // The middle of a link halfway along, and of one near the start: each cuts that link alone.
+  auto middle = [&](int k) {
+    const Point2 a = graph.nodes()[k].position, b = graph.nodes()[k + 1].position;
+    return Point2{(a.x + b.x) / 2, (a.y + b.y) / 2};
+  };
+  const Point2 spot = middle(last / 2);
+  ASSERT_EQ(graph.cut_links_near(spot, 0.25), 1u);
+  ASSERT_EQ(graph.cut_links().size(), 1u);
+  const RouteGraph::CutRecord cut = graph.cut_links()[0];
+  EXPECT_LT(cut.a, cut.b);
+  EXPECT_EQ(cut.times, 1);
+  EXPECT_FALSE(graph.linked(cut.a, cut.b));
+  // Over the links alone the far end is cut off; with the cut links it is reached through the
+  // cut one, at its length plus the penalty per cut.
+  EXPECT_FALSE(std::isfinite(graph.shortest_paths(source, zero).dist[last]));
+  const RouteGraph::ShortestPaths with = graph.shortest_paths_with_cut_links(source, zero, 50.0, 3);
+  EXPECT_NEAR(with.dist[last], length + 50.0, 1e-9);
+  const std::vector<int> route = RouteGraph::route_to(with, last);
+  EXPECT_EQ(route.size(), static_cast<std::size_t>(last) + 1);  // node after node, as laid
+  // Blocked there again: the cut link is cut once more; at max_cuts it is no longer tried.
+  EXPECT_EQ(graph.cut_links_near(spot, 0.25), 0u);  // no link left there to remove
+  EXPECT_EQ(graph.cut_links()[0].times, 2);
+  EXPECT_NEAR(graph.shortest_paths_with_cut_links(source, zero, 50.0, 3).dist[last], length + 100.0,
+              1e-9);
+  EXPECT_FALSE(
+      std::isfinite(graph.shortest_paths_with_cut_links(source, zero, 50.0, 2).dist[last]));
+  // A blocked spot elsewhere does not count against it.
+  ASSERT_EQ(graph.cut_links_near(middle(1), 0.25), 1u);
+  EXPECT_EQ(graph.cut_links()[0].times, 2);
+  EXPECT_EQ(graph.cut_links().size(), 2u);
+  // With both cut links allowed, the route takes both penalties.
+  EXPECT_NEAR(graph.shortest_paths_with_cut_links(source, zero, 50.0, 3).dist[last], length + 150.0,
+              1e-9);
+  // The records survive a save and restore; an invalid record is refused.
+  RouteGraph copy(RouteGraphConfig{1.5, 0.0});
+  copy.restore(graph.state());
+  EXPECT_EQ(copy.cut_links(), graph.cut_links());
+  RouteGraph::State bad = graph.state();
+  bad.cut_links.push_back(bad.cut_links[0]);
+  EXPECT_THROW(copy.restore(bad), std::invalid_argument);
+  bad = graph.state();
+  bad.cut_links[0].times = 0;
+  EXPECT_THROW(copy.restore(bad), std::invalid_argument);
+  bad = graph.state();
+  std::swap(bad.cut_links[0].a, bad.cut_links[0].b);
+  EXPECT_THROW(copy.restore(bad), std::invalid_argument);
+  EXPECT_EQ(copy.cut_links(), graph.cut_links());  // a refused state changes nothing
+}
+
+}  // namespace
+}  // namespace burrow::explore

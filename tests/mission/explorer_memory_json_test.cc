@@ -36,6 +36,7 @@ ExplorerMemory varied_memory() {
   m.route.attached = 17;
   m.route.last_clear = {u(rng), u(rng)};
   m.route.pending_repairs.push_back({4, 5, {u(rng), u(rng)}, 0.25});
+  m.route.cut_links = {{4, 5, 2}, {8, 20, 1}};
   for (int id = 2; id < 40; id += 3) {
     explore::RememberedFrontier f;
     f.id = id;
@@ -68,6 +69,8 @@ ExplorerMemory varied_memory() {
     d.cluster = k;
     d.frontier_id = k % 4 == 2 ? 5 : -1;
     d.extended_budget = k % 3 == 0;
+    d.kept_path = k == 2;
+    d.via_cut_links = k == 6;
     m.goals.push_back(d);
   }
   m.terrain_runs = 1234;
@@ -98,6 +101,26 @@ TEST(ExplorerMemoryJson, RoundTripsExactlyThroughTextAndTheCore) {
   // The restored graph answers queries over its buckets as one built by driving would.
   const map::Point2 p = m.route.nodes[9].position;
   EXPECT_EQ(core.route_graph().nearest_within(p, 0.01), 9);
+}
+
+TEST(ExplorerMemoryJson, MemoryWrittenBeforeCutLinkRecordsReadsWithoutThem) {
+  // resume.json files written before the cut link records and the travel flags have neither.
+  nlohmann::json j = explorer_memory_to_json(varied_memory());
+  j["route"].erase("cut_links");
+  for (nlohmann::json& g : j["goals"]) {
+    g.erase("kept_path");
+    g.erase("via_cut_links");
+  }
+  const ExplorerMemory back = explorer_memory_from_json(j);
+  EXPECT_TRUE(back.route.cut_links.empty());
+  for (const explore::Decision& d : back.goals) {
+    EXPECT_FALSE(d.kept_path);
+    EXPECT_FALSE(d.via_cut_links);
+  }
+  ExplorerMemory expected = varied_memory();
+  expected.route.cut_links.clear();
+  for (explore::Decision& d : expected.goals) d.kept_path = d.via_cut_links = false;
+  EXPECT_TRUE(back == expected);
 }
 
 TEST(ExplorerMemoryJson, MalformedFieldsAreNamed) {
@@ -161,6 +184,9 @@ TEST(ExplorerMemoryJson, UnreachableStatesAreRefusedAndChangeNothing) {
   m = good;
   m.route.pending_repairs[0].b = 99;
   refused(m, "cut link");
+  m = good;
+  m.route.cut_links[1].times = 0;
+  refused(m, "cut link record");
   m = good;
   m.decisions = -1;
   refused(m, "counter");
