@@ -221,6 +221,8 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   runs_at_decision_ = runs_;
 
   // What the path that has just ended says about its goal.
+  const DecisionKind previous_mode = mode_;
+  const map::Point2 previous_goal = goal_position_;
   int arrived_at_target = -1;
   const bool had_goal = mode_ == DecisionKind::kLocalGoal || mode_ == DecisionKind::kApproach;
   if (path_done && !blocked) {
@@ -268,6 +270,14 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     d.kind = DecisionKind::kNoReachableGoal;
     finished_ = true;
     follower_.clear();
+  }
+  // An approach cut short by T_exp that is not chosen again brought the robot as close as the
+  // approach rule lets it come (the next one would gain less than approach_min_gain_m): it
+  // counts as a visit. Without this the robot alternated between approaching a representative
+  // and travelling away from it for ever (entrance seed 1: 4 800 s at 0.996).
+  if (previous_mode == DecisionKind::kApproach && !path_done && !blocked &&
+      !(d.kind == DecisionKind::kApproach && d.goal == previous_goal)) {
+    visits_.add(previous_goal);
   }
   mode_ = d.kind;
   goals_.push_back(d);

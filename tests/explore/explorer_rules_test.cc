@@ -245,6 +245,34 @@ TEST(DecisionRules, UnreachableFrontiersAreApproachedThenGivenUp) {
   EXPECT_LE(approaches, 2);
 }
 
+TEST(DecisionRules, AnApproachCutShortByTExpAndNotChosenAgainCountsAsAVisit) {
+  const ExplorerConfig config = test_config();
+  map::DenseGrid grid = corridor_wall_gap_island(config);
+  ExplorationCore core(config, grid.geometry());
+  control::Pose2 robot{-1.45, 0.05, 0.0};
+  run_once(core, grid, robot, 0.0);
+  const Decision d = core.decide(robot, 0.0);
+  ASSERT_EQ(d.kind, DecisionKind::kApproach);
+  EXPECT_EQ(core.goal_visits().count_near(d.goal), 0);
+  // T_exp comes with the robot at the approach's end but its path not finished (the follower
+  // was not told): from there no approach gains a metre, so it is not chosen again.
+  const map::Point2 end = core.path().back();
+  robot = {end.x, end.y, 0.0};
+  ASSERT_FALSE(core.follower().finished());
+  run_once(core, grid, robot, 1.0);
+  const Decision next = core.decide(robot, config.exploration_period_s);
+  ASSERT_EQ(next.kind, DecisionKind::kApproach);
+  ASSERT_NE(next.goal, d.goal);  // another representative, nearer now
+  EXPECT_EQ(core.goal_visits().count_near(d.goal), 1);
+  EXPECT_EQ(core.goal_visits().count_near(next.goal), 0);
+  // The same approach chosen again at T_exp goes on and counts nothing.
+  run_once(core, grid, robot, 9.0);
+  const Decision same = core.decide(robot, 2.0 * config.exploration_period_s);
+  ASSERT_EQ(same.kind, DecisionKind::kApproach);
+  ASSERT_EQ(same.goal, next.goal);
+  EXPECT_EQ(core.goal_visits().count_near(next.goal), 0);
+}
+
 TEST(DecisionRules, FrontierThatCannotBeClearedIsGivenUpAfterMaxVisits) {
   // The map never changes (no sensor): reaching a frontier does not clear it. The explorer must
   // not chase the same frontiers for ever.
