@@ -246,7 +246,9 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   d.start = start ? *start : robot_cell.value_or(map::CellIndex{});
 
   unreachable_live_.clear();
-  bool chosen = start && choose_local(*start, robot_cell, robot, d);
+  // A travel whose path is still being driven (T_exp elapsed, not blocked).
+  const bool continuing = mode_ == DecisionKind::kTravel && !path_done && !blocked;
+  bool chosen = start && choose_local(*start, robot_cell, robot, continuing, d);
   if (!chosen && start && config_.memory.enabled) {
     chosen = choose_approach(*start, robot_cell, robot, d);
   }
@@ -259,11 +261,10 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
       for (const map::Point2 p : unreachable_live_) unreachable_.add(p);
       memory_.remove(arrived_at_target);
     }
-    // A travel whose path is still being driven (T_exp elapsed) goes on along that path when
-    // the target stays the same: planned afresh from where the robot now stands, the route may
-    // begin at an entry node behind it again, and the robot shuttled between that node and the
-    // point T_exp had brought it to (edgar_mine.dae seed 1: 0.9 m to and fro for 700 s).
-    const bool continuing = mode_ == DecisionKind::kTravel && !path_done && !blocked;
+    // A travel whose path is still being driven goes on along that path when the target stays
+    // the same: planned afresh from where the robot now stands, the route may begin at an entry
+    // node behind it again, and the robot shuttled between that node and the point T_exp had
+    // brought it to (edgar_mine.dae seed 1: 0.9 m to and fro for 700 s).
     chosen = choose_travel(start, robot, robot_cell, continuing, d);
   }
   if (!chosen) {
@@ -285,8 +286,23 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   return d;
 }
 
+bool ExplorationCore::keep_travel(map::Point2 target, double cost, Decision& d) const {
+  // The same frontier: within the merge distance of the one travelled to (its id may have
+  // changed, when it left the window's interior and came back as a new cluster).
+  if (distance(target, travel_target_position_) > config_.memory.frontier_merge_distance_m) {
+    return false;
+  }
+  d.kind = DecisionKind::kTravel;
+  d.goal = travel_target_position_;
+  d.goal_cell = geometry_.index_of(travel_target_position_.x, travel_target_position_.y);
+  d.cost = cost;
+  d.frontier_id = travel_target_;
+  d.kept_path = true;
+  return true;
+}
+
 bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::CellIndex> robot_cell,
-                                   const control::Pose2& robot, Decision& d) {
+                                   const control::Pose2& robot, bool continuing, Decision& d) {
   const std::int64_t budget = config_.terrain.max_expansions;
   std::vector<double> costs(clusters_.size(), kInf);
   std::vector<std::vector<map::CellIndex>> paths(clusters_.size());
@@ -322,6 +338,14 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
       if (!excluded_as_goal(p)) unreachable_live_.push_back(p);
     }
     return false;
+  }
+  // The frontier being travelled to, now in the window: the travel goes on to its anchor rather
+  // than switch to the window's path, which may leave the other way (the route is often the
+  // shorter way, partly outside the window) and flip back once the frontier leaves the window's
+  // interior again (pittsburgh_mine.dae seed 2: 9 000 s to and fro at 0.342).
+  if (continuing &&
+      keep_travel(geometry_.centre_of(clusters_[best].representative), costs[best], d)) {
+    return true;
   }
   const terrain::FrontierCluster& cluster = clusters_[best];
   d.kind = DecisionKind::kLocalGoal;
@@ -483,13 +507,9 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
     d.via_cut_links = best != nullptr;
   }
   if (best == nullptr) return false;
-  if (continuing && best->id == travel_target_) {
-    d.kind = DecisionKind::kTravel;
-    d.goal = best->position;
-    d.goal_cell = best->cell;
-    d.cost = best_score;
+  if (continuing && keep_travel(best->position, best_score, d)) {
+    travel_target_ = best->id;
     d.frontier_id = best->id;
-    d.kept_path = true;
     return true;
   }
 

@@ -212,8 +212,12 @@ class ExplorationCore {
   // Makes the known cells within blocked_mark_radius_m of blocked_marks_ untraversable in the
   // grown layer (the robot centre's free space), before the cost map and frontiers.
   void apply_blocked_marks();
+  // `continuing`: a travel path is being driven; a best goal at its target keeps that path.
   bool choose_local(map::CellIndex start, std::optional<map::CellIndex> robot_cell,
-                    const control::Pose2& robot, Decision& d);
+                    const control::Pose2& robot, bool continuing, Decision& d);
+  // Fills `d` as the travel going on (kept_path) when `target` is the frontier being travelled
+  // to (within the merge distance); false otherwise.
+  bool keep_travel(map::Point2 target, double cost, Decision& d) const;
   // The waypoints from where the robot joins them (join_path).
   std::vector<map::Point2> join(std::vector<map::Point2> waypoints, map::Point2 robot) const;
   bool choose_approach(map::CellIndex start, std::optional<map::CellIndex> robot_cell,

@@ -77,6 +77,11 @@ struct DecisionChecker {
                                 config.terrain.robot_radius, d.start, config.start_search_radius_m);
       if (mf.reachable > 0) ++decisions_with_reachable_frontier;
     }
+    if (d.kind == DecisionKind::kTravel && d.kept_path) {
+      // A travel going on: its path was planned when its target was chosen (checked then).
+      EXPECT_NE(d.frontier_id, -1);
+      return;
+    }
     if (d.kind == DecisionKind::kTravel) {
       if (!ex.layers().box.contains(d.goal_cell)) ++travels_beyond_window;
       const RememberedFrontier* f = ex.memory().find(d.frontier_id);

@@ -486,3 +486,49 @@ TEST(DecisionRules, TravelGoesOnAlongItsPathWhenTExpChoosesTheSameTarget) {
 
 }  // namespace
 }  // namespace burrow::explore::testing
+
+namespace burrow::explore::testing {
+namespace {
+
+TEST(DecisionRules, TravelGoesOnWhenItsTargetComesIntoTheWindow) {
+  const ExplorerConfig config = test_config();
+  map::DenseGrid grid = corridor_with_side_opening(config);
+  ExplorationCore core(config, grid.geometry());
+  ExplorationCore fresh(config, grid.geometry());  // the same runs, no travel under way
+  double t = 0.0;
+  for (double x = 1.0; x <= 15.0; x += 0.5, t += 0.1) {
+    run_once(core, grid, {x, 0.6, 0.0}, t);
+    run_once(fresh, grid, {x, 0.6, 0.0}, t);
+  }
+  control::Pose2 robot{15.0, 0.6, 0.0};
+  const Decision first = core.decide(robot, t);
+  ASSERT_EQ(first.kind, DecisionKind::kTravel);
+  // Along the path (it ends at the opening's anchor, x = 3) until the opening is inside the
+  // window's interior.
+  for (int guard = 0; guard < 1000 && !core.follower().finished() && robot.x > 4.0; ++guard) {
+    const map::Point2 w = core.path()[core.follower().current_waypoint()];
+    const double dx = w.x - robot.x, dy = w.y - robot.y;
+    const double step = std::min(0.1, std::hypot(dx, dy));
+    const double len = std::max(1e-12, std::hypot(dx, dy));
+    robot = {robot.x + step * dx / len, robot.y + step * dy / len, robot.yaw};
+    core.command(robot);
+  }
+  ASSERT_FALSE(core.follower().finished());
+  ASSERT_LE(robot.x, 4.0);
+  const std::vector<map::Point2> path = core.path();
+  run_once(core, grid, robot, t + 1.0);
+  run_once(fresh, grid, robot, t + 1.0);
+  // Without a travel under way, the opening is a local goal from here ...
+  const Decision local = fresh.decide(robot, t + config.exploration_period_s);
+  ASSERT_EQ(local.kind, DecisionKind::kLocalGoal);
+  ASSERT_LE(distance(local.goal, first.goal), config.memory.frontier_merge_distance_m);
+  // ... but the travel to it goes on along its path.
+  const Decision again = core.decide(robot, t + config.exploration_period_s);
+  EXPECT_EQ(again.kind, DecisionKind::kTravel);
+  EXPECT_TRUE(again.kept_path);
+  EXPECT_EQ(again.goal, first.goal);
+  EXPECT_EQ(core.path(), path);
+}
+
+}  // namespace
+}  // namespace burrow::explore::testing
