@@ -272,12 +272,16 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     finished_ = true;
     follower_.clear();
   }
-  // An approach cut short by T_exp that is not chosen again brought the robot as close as the
-  // approach rule lets it come (the next one would gain less than approach_min_gain_m): it
-  // counts as a visit. Without this the robot alternated between approaching a representative
-  // and travelling away from it for ever (entrance seed 1: 4 800 s at 0.996).
-  if (previous_mode == DecisionKind::kApproach && !path_done && !blocked &&
-      !(d.kind == DecisionKind::kApproach && d.goal == previous_goal)) {
+  // A local goal or an approach cut short by T_exp and not chosen again (no goal of the same
+  // kind within the merge distance) counts as a visit. An approach brought the robot as close as
+  // the approach rule lets it come; without this the robot alternated between approaching a
+  // representative and travelling away from it for ever (entrance seed 1: 4 800 s at 0.996). A
+  // local goal whose path leads along the window's border flipped with a travel to a frontier
+  // a few metres from it every T_exp (pittsburgh_mine.dae seed 2: 3 500 s at 0.849).
+  const bool same_again = d.kind == previous_mode && distance(d.goal, previous_goal) <=
+                                                         config_.memory.frontier_merge_distance_m;
+  if ((previous_mode == DecisionKind::kApproach || previous_mode == DecisionKind::kLocalGoal) &&
+      !path_done && !blocked && !same_again) {
     visits_.add(previous_goal);
   }
   mode_ = d.kind;

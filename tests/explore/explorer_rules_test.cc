@@ -273,6 +273,31 @@ TEST(DecisionRules, AnApproachCutShortByTExpAndNotChosenAgainCountsAsAVisit) {
   EXPECT_EQ(core.goal_visits().count_near(next.goal), 0);
 }
 
+TEST(DecisionRules, ALocalGoalCutShortByTExpAndNotChosenAgainCountsAsAVisit) {
+  const ExplorerConfig config = test_config();
+  map::DenseGrid grid = square_floor(config);
+  ExplorationCore core(config, grid.geometry());
+  control::Pose2 robot{0.05, 0.05, 0.0};
+  run_once(core, grid, robot, 0.0);
+  const Decision first = core.decide(robot, 0.0);
+  ASSERT_EQ(first.kind, DecisionKind::kLocalGoal);
+  // T_exp with the robot where the same goal is chosen again: nothing is counted.
+  run_once(core, grid, robot, 1.0);
+  const Decision same = core.decide(robot, config.exploration_period_s);
+  ASSERT_EQ(same.kind, DecisionKind::kLocalGoal);
+  ASSERT_LE(distance(same.goal, first.goal), config.memory.frontier_merge_distance_m);
+  EXPECT_EQ(core.goal_visits().count_near(first.goal), 0);
+  // T_exp with the robot on the far side of the square, its path not finished: another goal,
+  // and the one cut short counts as a visit.
+  robot = {-0.9 * first.goal.x, -0.9 * first.goal.y, 0.0};
+  ASSERT_FALSE(core.follower().finished());
+  run_once(core, grid, robot, 9.0);
+  const Decision other = core.decide(robot, 2.0 * config.exploration_period_s);
+  ASSERT_EQ(other.kind, DecisionKind::kLocalGoal);
+  ASSERT_GT(distance(other.goal, first.goal), config.memory.frontier_merge_distance_m);
+  EXPECT_EQ(core.goal_visits().count_near(first.goal), 1);
+}
+
 TEST(DecisionRules, FrontierThatCannotBeClearedIsGivenUpAfterMaxVisits) {
   // The map never changes (no sensor): reaching a frontier does not clear it. The explorer must
   // not chase the same frontiers for ever.
