@@ -4,11 +4,14 @@
 // (kWalkClouds clouds mapped), so the map and the frontier layer look as they do mid-mission.
 //   BM_BuildMeasurements  cloud -> one height measurement per cell (the surface filter), the
 //                         part of `insert` before the storage's fuse_all
+//   BM_BuildMeasurementsLidar/0,1  the same for the wheeled robot's 16 x 1024 lidar at the
+//                         start of `network`, without (0) and with (1) test (d), free space
+//                         below a point, which the wheeled robot runs: its cost is the ratio
 //   BM_ClusterFrontiers   frontier clustering over the window's frontier layer
 //   BM_Integrate<S>       the explorer's whole integrate (window, insert, terrain processes,
 //                         frontiers, clusters, memory) per storage: Table 1's total
 // build/release/bin/burrow_microbench
-// --benchmark_filter='BM_(BuildMeasurements|ClusterFrontiers|Integrate)'
+// --benchmark_filter='BM_(BuildMeasurements|BuildMeasurementsLidar|ClusterFrontiers|Integrate)'
 
 #include <benchmark/benchmark.h>
 
@@ -114,6 +117,37 @@ void BM_BuildMeasurements(benchmark::State& state) {
   state.counters["above_map"] = static_cast<double>(st.above_map_surface);
 }
 BENCHMARK(BM_BuildMeasurements)->Unit(benchmark::kMicrosecond);
+
+void BM_BuildMeasurementsLidar(benchmark::State& state) {
+  mission::MissionConfig mc;
+  mc.world = "network";
+  mc.robot = "wheeled";
+  const sim::RobotProfile profile = sim::robot_profile(mc.robot);
+  explore::ExplorerConfig config = mission::explorer_config(mc);
+  if (state.range(0) == 0) config.surface_filter.free_space_below.reset();
+  const sim::World world = sim::make_builtin_world(mc.world, mc.seed);
+  const sim::StartPose& start = world.start();
+  sim::RobotState s;
+  s.x = start.x;
+  s.y = start.y;
+  s.yaw = start.yaw;
+  const Eigen::Vector3d above(s.x, s.y, start.z.value_or(0.0) + 2.0);
+  const auto hit = world.raycast(above, Eigen::Vector3d(0, 0, -1), 10.0);
+  s.z = hit ? above.z() - hit->distance : start.z.value_or(0.0);
+  const sensor::Pose pose = sim::sensor_pose(s, profile);
+  const sensor::PointCloud cloud = sim::Scanner(profile.sensor).scan(world, pose, 1000);
+  sensor::HeightMeasurementBuilder builder(map::MapGeometry(config.terrain.resolution),
+                                           config.noise, config.surface_filter);
+  for (auto _ : state) {
+    const auto& batch = builder.build(cloud, pose);
+    benchmark::DoNotOptimize(batch.measurements.data());
+  }
+  const sensor::MeasurementStats& st = builder.build(cloud, pose).stats;
+  state.counters["points"] = static_cast<double>(cloud.size());
+  state.counters["cells"] = static_cast<double>(st.cells_measured);
+  state.counters["over_free_space"] = static_cast<double>(st.over_free_space);
+}
+BENCHMARK(BM_BuildMeasurementsLidar)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_ClusterFrontiers(benchmark::State& state) {
   const Workload& w = workload();

@@ -32,6 +32,11 @@ explore::ExplorerConfig explorer_config(const OfflineMapConfig& c, const sim::Ro
       c.window_half_extent_m.value_or(std::min(e.noise.max_range_m(), 10.0) + 2.0);
   e.surface_filter.sensor_height_m = c.sensor_height_m.value_or(p.sensor_height_m);
   e.surface_filter.clearance_m = c.clearance_m.value_or(p.clearance_m);
+  // As a mission (mission.cc), so that `burrow map --bag` gives the node's map.
+  if (const auto* lidar = std::get_if<sim::LidarSpec>(&p.sensor)) {
+    e.surface_filter.free_space_below =
+        sensor::FreeSpaceBelowTest{.azimuth_columns = lidar->azimuth_steps};
+  }
   if (!(c.resolution > 0.0) || !std::isfinite(c.resolution)) {
     throw std::invalid_argument("resolution must be a positive number of metres");
   }
@@ -85,6 +90,7 @@ nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapCo
       totals.out_of_range += s.out_of_range;
       totals.above_clearance += s.above_clearance;
       totals.outside_map += s.outside_map;
+      totals.over_free_space += s.over_free_space;
       totals.above_cell_floor += s.above_cell_floor;
       totals.above_map_surface += s.above_map_surface;
       totals.points_used += s.points_used;
@@ -114,6 +120,7 @@ nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapCo
                      {"out_of_range", totals.out_of_range},
                      {"above_clearance", totals.above_clearance},
                      {"outside_map", totals.outside_map},
+                     {"over_free_space", totals.over_free_space},
                      {"above_cell_floor", totals.above_cell_floor},
                      {"above_map_surface", totals.above_map_surface},
                      {"used", totals.points_used},

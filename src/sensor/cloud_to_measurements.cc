@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <sstream>
 
 #include "map/cpu_dispatch.h"
@@ -45,6 +46,24 @@ std::optional<std::string> SurfaceFilterConfig::validation_error() const {
       << effective_map_gap_m();
     return s.str();
   }
+  if (free_space_below) {
+    // A column index and a point index each fit 32 bits; more columns than that mean nothing.
+    if (!(free_space_below->azimuth_columns >= 1 &&
+          free_space_below->azimuth_columns <= (1 << 24))) {
+      s << "surface filter: free_space_below.azimuth_columns must lie in [1, 2^24], got "
+        << free_space_below->azimuth_columns;
+      return s.str();
+    }
+    if (!is_gap(free_space_below->gap_m)) {
+      s << "surface filter: free_space_below.gap_m must be >= 0, got " << free_space_below->gap_m;
+      return s.str();
+    }
+    if (!is_gap(free_space_below->reach_margin_m)) {
+      s << "surface filter: free_space_below.reach_margin_m must be >= 0, got "
+        << free_space_below->reach_margin_m;
+      return s.str();
+    }
+  }
   return std::nullopt;
 }
 
@@ -78,6 +97,15 @@ const MeasurementBatch& HeightMeasurementBuilder::build(const PointCloud& cloud,
   batch_.stats.points_in = cloud.size();
   // Without a finite map gap, test (c) can never drop a point: skip the lookups.
   if (!(map_gap_m_ < kInf)) map_height = {};
+  if (filter_.free_space_below) {
+    if (cloud.size() > std::numeric_limits<std::uint32_t>::max()) {
+      throw std::invalid_argument(
+          "HeightMeasurementBuilder: free_space_below takes at most 2^32 - 1 points a cloud");
+    }
+    mark_over_free_space(cloud);
+  } else {
+    over_free_space_.clear();
+  }
 
   if (cloud.size() > streaming_points_ && measure_streaming(cloud, pose, map_height)) {
     batch_.stats.cells_measured = batch_.measurements.size();
@@ -178,6 +206,76 @@ void HeightMeasurementBuilder::test_points(const Eigen::Vector3f* points, std::s
                    cell_j_.data(), z_.data(), range_sq_.data(), x_.data(), y_.data(), pz_.data());
 }
 
+// Test (d). Per column, the rays sorted by reach, farthest first: a point is over free space
+// when a ray that reaches farther than it by more than the margin has a slope low enough to pass
+// more than the gap below it at its distance, reach * (slope - min_slope) > gap, with min_slope
+// the lowest slope among those rays. In the sensor frame, so the pose plays no part.
+void HeightMeasurementBuilder::mark_over_free_space(const PointCloud& cloud) {
+  const FreeSpaceBelowTest& test = *filter_.free_space_below;
+  const std::size_t n = cloud.size();
+  over_free_space_.assign(n, 0);
+  const double min_range = noise_.min_range_m();
+  const double max_range = noise_.max_range_m();
+  const auto columns = static_cast<std::int64_t>(test.azimuth_columns);
+  const double per_rad = static_cast<double>(columns) / (2.0 * std::numbers::pi);
+  column_rays_.clear();
+  column_of_.clear();
+  column_start_.assign(static_cast<std::size_t>(columns) + 1, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3f& p = cloud.points[k];
+    if (!p.allFinite()) continue;
+    const double x = p.x();
+    const double y = p.y();
+    const double z = p.z();
+    const double h = std::sqrt(x * x + y * y);
+    const double r = std::sqrt(h * h + z * z);
+    if (!(r >= min_range) || !(h > 0.0)) continue;
+    const bool candidate = r <= max_range;
+    const double reach = candidate ? h : h * (max_range / r);
+    std::int64_t c = static_cast<std::int64_t>(std::floor(std::atan2(y, x) * per_rad + 0.5));
+    c %= columns;
+    if (c < 0) c += columns;
+    column_rays_.push_back({static_cast<float>(reach), static_cast<float>(z / h),
+                            static_cast<std::uint32_t>(k), candidate ? 1u : 0u});
+    column_of_.push_back(static_cast<std::int32_t>(c));
+    ++column_start_[static_cast<std::size_t>(c) + 1];
+  }
+  for (std::size_t c = 0; c < static_cast<std::size_t>(columns); ++c) {
+    column_start_[c + 1] += column_start_[c];
+  }
+  column_cursor_.assign(column_start_.begin(), column_start_.end() - 1);
+  column_sorted_.resize(column_rays_.size());
+  for (std::size_t e = 0; e < column_rays_.size(); ++e) {
+    column_sorted_[column_cursor_[static_cast<std::size_t>(column_of_[e])]++] = column_rays_[e];
+  }
+  const double gap = test.gap_m;
+  const double margin = test.reach_margin_m;
+  for (std::size_t c = 0; c < static_cast<std::size_t>(columns); ++c) {
+    const auto first = column_sorted_.begin() + column_start_[c];
+    const auto last = column_sorted_.begin() + column_start_[c + 1];
+    if (last - first < 2) continue;
+    std::sort(first, last, [](const ColumnRay& a, const ColumnRay& b) {
+      return a.reach != b.reach ? a.reach > b.reach : a.point < b.point;
+    });
+    // Points in falling reach, so the rays that reach farther than the point by the margin only
+    // grow in number: `next` is the first ray not (yet) among them.
+    double min_slope = kInf;
+    auto next = first;
+    for (auto e = first; e != last; ++e) {
+      const double limit = static_cast<double>(e->reach) + margin;
+      while (next != last && static_cast<double>(next->reach) > limit) {
+        min_slope = std::min(min_slope, static_cast<double>(next->slope));
+        ++next;
+      }
+      if (e->candidate != 0 && min_slope<kInf&& static_cast<double>(e->reach) *
+                                         (static_cast<double>(e->slope) - min_slope)>
+                                   gap) {
+        over_free_space_[e->point] = 1;
+      }
+    }
+  }
+}
+
 template <class F>
 void HeightMeasurementBuilder::for_each_point(const PointCloud& cloud, const Pose& pose, bool count,
                                               F&& f) {
@@ -208,6 +306,10 @@ void HeightMeasurementBuilder::for_each_point(const PointCloud& cloud, const Pos
     for (std::size_t k = 0; k < n; ++k) {
       switch (static_cast<PointVerdict>(verdict_[k])) {
         case PointVerdict::kPass:
+          if (!over_free_space_.empty() && over_free_space_[b + k] != 0) {
+            if (count) ++st.over_free_space;
+            break;
+          }
           f(cell_i_[k], cell_j_[k], z_[k], range_sq_[k]);
           break;
         case PointVerdict::kOutOfRange:
@@ -327,8 +429,8 @@ bool HeightMeasurementBuilder::measure_around_sensor(const PointCloud& cloud, co
   }
   MeasurementStats& st = batch_.stats;
   // Every point that passed the per-point tests was offered to its cell.
-  std::size_t offered =
-      st.points_in - st.non_finite - st.out_of_range - st.above_clearance - st.outside_map;
+  std::size_t offered = st.points_in - st.non_finite - st.out_of_range - st.above_clearance -
+                        st.outside_map - st.over_free_space;
   bool again = false;
   std::int64_t min_i = i0 + rows, max_i = i0 - 1, min_j = j0 + cols, max_j = j0 - 1;
   for (CellScratch& c : cells_) {

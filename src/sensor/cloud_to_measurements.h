@@ -24,6 +24,34 @@ namespace burrow::sensor {
 // What counts as the top modelled surface. In a tunnel the sensor also sees the ceiling and
 // overhangs; those points would pull the cell heights up to the roof, so they are dropped.
 // A gap or clearance of +infinity switches its test off.
+//
+// (d) Free space below a point, for a spinning lidar: its azimuth (about the sensor's z axis) is
+// split into columns, each taken as one vertical plane through the sensor. A point is dropped
+// when a ray of its column that reaches farther passes more than gap_m below it at its
+// horizontal distance: there is free space under the point, so it is a ceiling or an overhang,
+// not the top of the ground. Tests (a)-(c) miss the ceiling of a tunnel that falls away beyond a
+// crest: there it lies below the robot's clearance, the floor under it is out of the sensor's
+// sight, and the ceiling alone was mapped as a surface that closed the tunnel. The rays that
+// prove the space free are the shallow downward beams that pass under it and return nothing
+// within the sensor's range; a point beyond the noise model's maximum range is taken as such a
+// ray (free up to the maximum range), as a driver that keeps its no-return beams can deliver
+// them. Every point with finite coordinates at least the minimum range from the sensor is a ray.
+struct FreeSpaceBelowTest {
+  // Columns over 360 degrees: the lidar's azimuth steps, so each firing is one column. Points
+  // are put in the nearest column.
+  int azimuth_columns = 1024;
+  // How far below the point (metres, in the sensor frame) a farther ray must pass.
+  double gap_m = 0.5;
+  // How much farther (horizontally) than the point the ray must reach. Range noise moves points
+  // along their rays by centimetres: on a vertical wall, whose points all lie at one distance in
+  // a column, a lower beam measured a centimetre long "passes under" the beams more than gap_m
+  // above it, and 0 lets the test drop those. It cannot drop the wall's points within gap_m of
+  // its lowest point seen (a ray passing under them would have to pass through the wall), so a
+  // wall stays an obstacle at least that high. With 0.1 m (beyond the noise) `network` seed 1
+  // ended at 506 s with 0.081, with 0 it went on to 0.999 (docs/exploration.md).
+  double reach_margin_m = 0.0;
+};
+
 struct SurfaceFilterConfig {
   // Height of the sensor above the robot's base (its ground contact), metres. The robot base
   // height in the map frame is taken as pose.translation().z() - sensor_height_m.
@@ -38,6 +66,9 @@ struct SurfaceFilterConfig {
   // overhang above a floor seen before (now perhaps occluded). Unset: clearance_m.
   std::optional<double> map_gap_m;
 
+  // (d) Unset: off (a camera's columns are not vertical planes through it).
+  std::optional<FreeSpaceBelowTest> free_space_below;
+
   double effective_cell_gap_m() const { return cell_gap_m.value_or(clearance_m); }
   double effective_map_gap_m() const { return map_gap_m.value_or(clearance_m); }
   // Why the values are unusable (NaN, infinite mounting height, negative gap), or nothing.
@@ -46,14 +77,15 @@ struct SurfaceFilterConfig {
 
 // What happened to the points of one cloud. Each dropped point is counted once, by the first
 // test it fails, in the order the fields are listed; so
-//   points_in = non_finite + out_of_range + above_clearance + outside_map + above_cell_floor
-//               + above_map_surface + points_used.
+//   points_in = non_finite + out_of_range + above_clearance + outside_map + over_free_space
+//               + above_cell_floor + above_map_surface + points_used.
 struct MeasurementStats {
   std::size_t points_in = 0;
   std::size_t non_finite = 0;         // a NaN or infinite coordinate (no return)
   std::size_t out_of_range = 0;       // range outside the noise model's [min, max]
   std::size_t above_clearance = 0;    // (a) above the robot's clearance height
   std::size_t outside_map = 0;        // beyond the 32-bit index range (or float heights)
+  std::size_t over_free_space = 0;    // (d) a farther ray of its column passes below it
   std::size_t above_cell_floor = 0;   // (b) too far above the lowest point of its cell
   std::size_t above_map_surface = 0;  // (c) too far above the map's height of its cell
   std::size_t points_used = 0;        // passed every test (the highest per cell is measured)
@@ -98,11 +130,11 @@ class MapHeightLookup {
 // sensor stream. Not thread-safe; one instance per thread.
 //
 // Per cloud: each point is transformed into the map frame (SE(3), in double), dropped when it is
-// not finite, outside the sensor's range, above the robot's clearance (a) or outside the index
-// range; the rest are binned by MapGeometry::try_index_of. Within a cell, points more than the
-// cell gap above the cell's lowest point (b) or more than the map gap above the map's height
-// (c) are dropped, and the highest remaining point becomes the measurement, its variance the
-// noise model's at that point's range (on equal heights, the shorter range wins).
+// not finite, outside the sensor's range, above the robot's clearance (a), outside the index
+// range or over free space (d, when on); the rest are binned by MapGeometry::try_index_of. Within a
+// cell, points more than the cell gap above the cell's lowest point (b) or more than the map gap
+// above the map's height (c) are dropped, and the highest remaining point becomes the measurement,
+// its variance the noise model's at that point's range (on equal heights, the shorter range wins).
 class HeightMeasurementBuilder {
  public:
   // Above this many cells in the bounding box of a cloud's cells, the dense scratch grid (4 bytes
@@ -195,6 +227,8 @@ class HeightMeasurementBuilder {
   // pass. The same operations, in the same order, as the one-point-at-a-time definition above
   // test_point_batch (cloud_to_measurements.cc), so the same bits.
   void test_points(const Eigen::Vector3f* points, std::size_t n, const PointTests& tests);
+  // Test (d) over the cloud: over_free_space_[k] = 1 for every point it drops.
+  void mark_over_free_space(const PointCloud& cloud);
   // Calls f(i, j, z, range_sq) for every point (in cell (i, j)) that passes the per-point tests,
   // counting the others in batch_.stats when `count` is set.
   template <class F>
@@ -236,6 +270,20 @@ class HeightMeasurementBuilder {
   std::vector<double> z_;
   std::vector<float> range_sq_;
   std::vector<float> x_, y_, pz_;  // the batch's sensor-frame coordinates
+
+  // Test (d): one entry per ray, sorted by column; the verdict per point.
+  struct ColumnRay {
+    float reach;  // horizontal distance in the sensor frame up to which the ray is free
+    float slope;  // z over horizontal distance
+    std::uint32_t point;
+    std::uint32_t candidate;  // 1: a point within range, which the test may drop
+  };
+  std::vector<ColumnRay> column_rays_;
+  std::vector<ColumnRay> column_sorted_;
+  std::vector<std::uint32_t> column_start_;
+  std::vector<std::uint32_t> column_cursor_;
+  std::vector<std::int32_t> column_of_;
+  std::vector<std::uint8_t> over_free_space_;
 
   std::vector<BinnedPoint> binned_;
   std::vector<PendingPoint> pending_;  // kBatch entries

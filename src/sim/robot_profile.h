@@ -31,6 +31,12 @@ struct LidarSpec {
   double max_range_m = 30.0;
   double rate_hz = 10.0;
   double sigma_m = 0.015;
+  // A beam with no return within max_range (or whose noisy range falls beyond it) is delivered as
+  // a point 1000 km out along the beam (kNoReturnRangeM in sim_sensors.h), as drivers that keep
+  // every beam can: the measurement builder takes a point beyond the maximum range as a ray free
+  // up to it (test (d) of sensor::SurfaceFilterConfig), and no map, whatever range it is given,
+  // takes one 1000 km out for a hit. false: such beams are left out of the cloud.
+  bool report_no_returns = true;
 };
 
 using SensorSpec = std::variant<RgbdCameraSpec, LidarSpec>;

@@ -140,10 +140,20 @@ sensor::PointCloud Scanner::scan(const World& world, const sensor::Pose& true_se
   cloud.points.reserve(directions_.size());
   GaussianPairs gauss(seed);
   const auto n = std::min(distances.size(), directions_.size());
+  const auto* lidar = std::get_if<LidarSpec>(&spec_);
+  const bool no_returns = lidar != nullptr && lidar->report_no_returns;
+  const auto no_return_range = static_cast<float>(kNoReturnRangeM);
   for (std::size_t k = 0; k < n; ++k) {
     const double r = distances[k];
-    if (!(r >= 0.0)) continue;  // no hit (negative), or NaN
+    if (!(r >= 0.0)) {  // no hit (negative), or NaN
+      if (no_returns) cloud.points.push_back(directions_[k] * no_return_range);
+      continue;
+    }
     const double measured = r + noise.sigma(r) * gauss.next();
+    if (no_returns && measured > max_range) {
+      cloud.points.push_back(directions_[k] * no_return_range);
+      continue;
+    }
     if (!(measured >= min_range && measured <= max_range)) continue;
     cloud.points.push_back(directions_[k] * static_cast<float>(measured));
   }

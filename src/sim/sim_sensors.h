@@ -25,7 +25,11 @@ namespace burrow::sim {
 //    included), each sampled at `azimuth_steps` azimuths spread evenly over 360 degrees, starting
 //    straight ahead and turning left. Constant noise sigma.
 // A ray returns a point when it hits a surface and its measured (noisy) range lies within
-// [min_range, max_range]; other rays return nothing.
+// [min_range, max_range]. The other rays return nothing, except that a lidar with
+// report_no_returns delivers each ray with no hit or a range beyond max_range as a point
+// kNoReturnRangeM out along it.
+inline constexpr double kNoReturnRangeM = 1.0e6;
+
 class Scanner {
  public:
   // Throws std::invalid_argument for a spec that cannot be sampled (counts < 1, a field of view

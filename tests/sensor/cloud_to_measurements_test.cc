@@ -70,8 +70,8 @@ bool sorted_strictly(const std::vector<CellMeasurement>& ms) {
 }
 
 std::size_t accounted(const MeasurementStats& s) {
-  return s.non_finite + s.out_of_range + s.above_clearance + s.outside_map + s.above_cell_floor +
-         s.above_map_surface + s.points_used;
+  return s.non_finite + s.out_of_range + s.above_clearance + s.outside_map + s.over_free_space +
+         s.above_cell_floor + s.above_map_surface + s.points_used;
 }
 
 void expect_same_bits(const MeasurementBatch& a, const MeasurementBatch& b) {
@@ -434,6 +434,47 @@ MeasurementBatch brute_force(const PointCloud& cloud, const Pose& pose, const Ma
   };
   std::map<CellIndex, std::vector<P>> cells;
   const double clearance_z = pose.translation().z() - f.sensor_height_m + f.clearance_m;
+  // (d), pair by pair: the column is the one whose centre angle lies within half a column of
+  // the point's azimuth; every ray at least the minimum range out counts, beyond the maximum
+  // range cut back to it.
+  const auto column_of = [&](const Eigen::Vector3f& p) {
+    const int n = f.free_space_below->azimuth_columns;
+    const double az = std::atan2(static_cast<double>(p.y()), static_cast<double>(p.x()));
+    const double width = 2.0 * std::numbers::pi / n;
+    for (int c = 0; c < n; ++c) {
+      const double d = std::remainder(az - c * width, 2.0 * std::numbers::pi);
+      if (std::abs(d) <= 0.5 * width) return c;
+    }
+    return -1;
+  };
+  const auto over_free_space = [&](const Eigen::Vector3f& pf) {
+    if (!f.free_space_below) return false;
+    const Eigen::Vector3d p = pf.cast<double>();
+    const double h = std::sqrt(p.x() * p.x() + p.y() * p.y());
+    if (!(h > 0.0)) return false;
+    const int column = column_of(pf);
+    for (const auto& qf : cloud.points) {
+      if (!qf.allFinite()) continue;
+      const Eigen::Vector3d q = qf.cast<double>();
+      const double hq = std::sqrt(q.x() * q.x() + q.y() * q.y());
+      const double rq = std::sqrt(hq * hq + q.z() * q.z());
+      if (!(hq > 0.0) || !(rq >= noise.min_range_m()) || column_of(qf) != column) continue;
+      const double reach = rq <= noise.max_range_m() ? hq : hq * (noise.max_range_m() / rq);
+      // Rounded as the builder stores them, so that ties come out alike.
+      const auto reach_f = static_cast<float>(reach);
+      const auto h_f = static_cast<float>(h);
+      if (!(static_cast<double>(reach_f) >
+            static_cast<double>(h_f) + f.free_space_below->reach_margin_m)) {
+        continue;
+      }
+      const double slope_q = static_cast<float>(q.z() / hq);
+      const double slope_p = static_cast<float>(p.z() / h);
+      if (static_cast<double>(h_f) * (slope_p - slope_q) > f.free_space_below->gap_m) {
+        return true;
+      }
+    }
+    return false;
+  };
   for (const auto& pf : cloud.points) {
     if (!std::isfinite(pf.x()) || !std::isfinite(pf.y()) || !std::isfinite(pf.z())) {
       ++st.non_finite;
@@ -453,6 +494,10 @@ MeasurementBatch brute_force(const PointCloud& cloud, const Pose& pose, const Ma
     const auto c = geo.try_index_of(q.x(), q.y());
     if (!c) {
       ++st.outside_map;
+      continue;
+    }
+    if (over_free_space(pf)) {
+      ++st.over_free_space;
       continue;
     }
     cells[*c].push_back({q.z(), r});
@@ -546,6 +591,157 @@ TEST(HeightMeasurementBuilder, MatchesBruteForceOnRandomClouds) {
       EXPECT_GT(total.above_map_surface, 0u);
     }
   }
+}
+
+TEST(HeightMeasurementBuilder, FreeSpaceTestMatchesBruteForceOnRandomClouds) {
+  // Few, wide columns hold many points each, so rays pass under points often; the lidar's range
+  // leaves points beyond it (rays free to 6.5 m) and closer than 1 m (no rays).
+  std::mt19937_64 rng(20261218);
+  SurfaceFilterConfig f;
+  f.sensor_height_m = 0.4;
+  f.clearance_m = 1.5;
+  f.cell_gap_m = 0.8;
+  f.map_gap_m = 0.6;
+  f.free_space_below = FreeSpaceBelowTest{16, 0.3, 0.05};
+  LidarNoiseModel lidar;
+  lidar.min_range_m = 1.0;
+  lidar.max_range_m = 6.5;
+  for (const double res : {0.5, 0.05}) {
+    const MapGeometry geo(res);
+    HeightMeasurementBuilder dense(geo, lidar, f);
+    HeightMeasurementBuilder sorting(geo, lidar, f, 0);
+    // Streaming from the first point: the three-pass path takes test (d) too.
+    HeightMeasurementBuilder streaming(geo, lidar, f,
+                                       HeightMeasurementBuilder::kDefaultMaxScratchCells, 0);
+    MeasurementStats total;
+    for (int trial = 0; trial < 8; ++trial) {
+      const RandomCase c = random_case(rng, 300 + 200 * trial);
+      const double z0 = c.pose.translation().z();
+      const auto map_height = [z0](CellIndex i) { return hashed_map_height(i, z0); };
+      const MeasurementBatch want = brute_force(c.cloud, c.pose, geo, lidar, f, map_height);
+      SCOPED_TRACE(testing::Message() << "res " << res << " trial " << trial);
+      expect_matches_brute_force(dense.build(c.cloud, c.pose, map_height), want);
+      expect_matches_brute_force(sorting.build(c.cloud, c.pose, map_height), want);
+      expect_matches_brute_force(streaming.build(c.cloud, c.pose, map_height), want);
+      total.over_free_space += want.stats.over_free_space;
+      total.points_used += want.stats.points_used;
+    }
+    EXPECT_GT(total.over_free_space, 0u);
+    EXPECT_GT(total.points_used, 0u);
+  }
+}
+
+TEST(HeightMeasurementBuilder, CeilingBeyondACrestIsDroppedByTheRayBelowIt) {
+  // One firing of a lidar 0.6 m above a floor that falls away at 8 degrees from x = 0, under a
+  // ceiling 3.6 m above the floor. The beam 15 degrees down meets the floor at
+  // d = 0.6 / (tan 15 - tan 8) = 4.69 m; the beam 1 degree up meets the ceiling at
+  // d = 3.0 / (tan 8 + tan 1) = 19.04 m, 0.33 m above the sensor: below the clearance (base + 1.5
+  // m), and the floor under it is 2.68 m below the base, so tests (a)-(c) keep it. The beam
+  // 9 degrees down would meet the floor at 33 m, beyond the 30 m range: no return, delivered
+  // at 60 m. It passes 3.3 m below the ceiling point, which test (d) drops.
+  const double deg = std::numbers::pi / 180.0;
+  const double t8 = std::tan(8 * deg);
+  const auto beam = [deg](double elevation_deg, double range) {
+    const double e = elevation_deg * deg;
+    return Eigen::Vector3f(static_cast<float>(range * std::cos(e)), 0.0f,
+                           static_cast<float>(range * std::sin(e)));
+  };
+  const double d_floor = 0.6 / (std::tan(15 * deg) - t8);
+  const double d_ceiling = 3.0 / (t8 + std::tan(1 * deg));
+  PointCloud cloud;
+  cloud.points.push_back(beam(-15, d_floor / std::cos(15 * deg)));
+  cloud.points.push_back(beam(1, d_ceiling / std::cos(1 * deg)));
+  const Eigen::Vector3f no_return = beam(-9, 60.0);
+  SurfaceFilterConfig f;
+  f.sensor_height_m = 0.6;
+  f.free_space_below = FreeSpaceBelowTest{1024, 0.5};
+  LidarNoiseModel lidar;
+  lidar.max_range_m = 30.0;
+  const Pose pose = make_pose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 0.6});
+  HeightMeasurementBuilder builder(MapGeometry(0.1), lidar, f);
+  {
+    // Without the no-return beam the ceiling is kept: nothing shows the space under it free.
+    const MeasurementBatch& out = builder.build(cloud, pose);
+    EXPECT_EQ(out.stats.over_free_space, 0u);
+    ASSERT_EQ(out.measurements.size(), 2u);
+    EXPECT_NEAR(out.measurements.back().measurement.height, 0.6 + d_ceiling * std::tan(1 * deg),
+                1e-4);
+  }
+  cloud.points.push_back(no_return);
+  const MeasurementBatch& out = builder.build(cloud, pose);
+  EXPECT_EQ(out.stats.over_free_space, 1u);
+  EXPECT_EQ(out.stats.out_of_range, 1u);
+  EXPECT_EQ(out.stats.points_used, 1u);
+  ASSERT_EQ(out.measurements.size(), 1u);
+  EXPECT_NEAR(out.measurements[0].measurement.height, -d_floor * t8, 1e-4);
+  // In another column the same beam shows nothing about the ceiling.
+  cloud.points.back() = Eigen::AngleAxisf(0.01f, Eigen::Vector3f::UnitZ()) * no_return;
+  EXPECT_EQ(builder.build(cloud, pose).stats.over_free_space, 0u);
+  // Nor when it passes less than the gap below it.
+  f.free_space_below->gap_m = 3.5;
+  HeightMeasurementBuilder wide_gap(MapGeometry(0.1), lidar, f);
+  cloud.points.back() = no_return;
+  EXPECT_EQ(wide_gap.build(cloud, pose).stats.over_free_space, 0u);
+}
+
+TEST(HeightMeasurementBuilder, FreeSpaceTestKeepsWallsAndFloor) {
+  // A flat floor 0.6 m below the sensor and a round wall 5 m away, seen by a 16-beam firing in
+  // each of 64 columns: every beam ends on the floor or on the wall, so no ray passes under a
+  // point and test (d) drops nothing. With range noise (up to 4 cm either way) a lower beam on
+  // the wall can reach a little farther than the beams above it: a reach margin beyond the
+  // noise (0.1 m) still drops nothing; without one (the default) points more than the gap
+  // above such a beam go, but never a point within the gap of the wall's lowest one, so in
+  // every column the wall stays at least 0.5 m high (its lowest beam, -5 degrees, meets it
+  // 0.16 m above the floor, and the beams 2 and 4 degrees above that are kept).
+  const double deg = std::numbers::pi / 180.0;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> noise(-0.04, 0.04);
+  const auto firing = [&](bool noisy) {
+    PointCloud cloud;
+    for (int a = 0; a < 64; ++a) {
+      const double az = 2.0 * std::numbers::pi * a / 64;
+      for (int b = 0; b < 16; ++b) {
+        const double e = (-15.0 + 2.0 * b) * deg;
+        const Eigen::Vector3d dir(std::cos(e) * std::cos(az), std::cos(e) * std::sin(az),
+                                  std::sin(e));
+        const double to_floor = dir.z() < 0 ? -0.6 / dir.z() : kInf;
+        const double to_wall = 5.0 / std::cos(e);
+        const double r = std::min(to_floor, to_wall) + (noisy ? noise(rng) : 0.0);
+        cloud.points.push_back((dir * r).cast<float>());
+      }
+    }
+    return cloud;
+  };
+  SurfaceFilterConfig f;
+  f.sensor_height_m = 0.6;
+  f.free_space_below = FreeSpaceBelowTest{64, 0.5};
+  HeightMeasurementBuilder exact(MapGeometry(0.1), LidarNoiseModel{}, f);
+  const PointCloud clean = firing(false);
+  const MeasurementBatch& out = exact.build(clean, Pose::Identity());
+  EXPECT_EQ(out.stats.over_free_space, 0u);
+  // The wall above the clearance (base + 1.5 m) goes to test (a); everything else is used.
+  EXPECT_GT(out.stats.above_clearance, 0u);
+  EXPECT_EQ(out.stats.points_used + out.stats.above_clearance, clean.size());
+
+  const PointCloud noisy = firing(true);
+  f.free_space_below->reach_margin_m = 0.1;
+  HeightMeasurementBuilder with_margin(MapGeometry(0.1), LidarNoiseModel{}, f);
+  EXPECT_EQ(with_margin.build(noisy, Pose::Identity()).stats.over_free_space, 0u);
+
+  // Column by column, in one cell 100 m wide, whose measurement is the highest point kept.
+  f.free_space_below->reach_margin_m = 0.0;
+  HeightMeasurementBuilder no_margin(MapGeometry(100.0), LidarNoiseModel{}, f);
+  std::size_t dropped = 0;
+  for (std::size_t a = 0; a < 64; ++a) {
+    PointCloud column;
+    column.points.assign(noisy.points.begin() + static_cast<std::ptrdiff_t>(16 * a),
+                         noisy.points.begin() + static_cast<std::ptrdiff_t>(16 * a + 16));
+    const MeasurementBatch& out_a = no_margin.build(column, Pose::Identity());
+    dropped += out_a.stats.over_free_space;
+    ASSERT_FALSE(out_a.measurements.empty());
+    EXPECT_GE(out_a.measurements.front().measurement.height, -0.6 + 0.5) << a;
+  }
+  EXPECT_GT(dropped, 0u);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -783,6 +979,15 @@ TEST(HeightMeasurementBuilder, RejectsBadConfig) {
   f.sensor_height_m = kInf;
   EXPECT_THROW(HeightMeasurementBuilder(geo, {}, f), std::invalid_argument);
   EXPECT_THROW(HeightMeasurementBuilder(geo, {}, {}, -1), std::invalid_argument);
+  f = {};
+  f.free_space_below = FreeSpaceBelowTest{0, 0.5};
+  EXPECT_THROW(HeightMeasurementBuilder(geo, {}, f), std::invalid_argument);
+  f.free_space_below = FreeSpaceBelowTest{1024, std::numeric_limits<double>::quiet_NaN()};
+  EXPECT_THROW(HeightMeasurementBuilder(geo, {}, f), std::invalid_argument);
+  f.free_space_below = FreeSpaceBelowTest{1024, -0.5};
+  EXPECT_THROW(HeightMeasurementBuilder(geo, {}, f), std::invalid_argument);
+  f.free_space_below = FreeSpaceBelowTest{1024, 0.5, -0.1};
+  EXPECT_THROW(HeightMeasurementBuilder(geo, {}, f), std::invalid_argument);
   // The gaps default to the clearance.
   f = {};
   f.clearance_m = 1.1;

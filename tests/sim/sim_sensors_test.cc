@@ -188,6 +188,22 @@ TEST(Scanner, CloudIsInTheSensorFrameOfThePose) {
   }
 }
 
+TEST(Scanner, LidarDeliversBeamsWithoutReturnAtTwiceItsRange) {
+  // Inside a box 40 m to every face, no beam returns within the 30 m range: each comes as a
+  // point 1000 km out along its beam (the builder's rays free up to the maximum range), or not
+  // at all when report_no_returns is off.
+  LidarSpec spec;
+  const World world = box(40.0);
+  const sensor::PointCloud cloud = Scanner(spec).scan(world, sensor::Pose::Identity(), 3);
+  ASSERT_EQ(cloud.size(), static_cast<std::size_t>(spec.beams * spec.azimuth_steps));
+  for (const auto& p : cloud.points) {
+    ASSERT_NEAR(p.cast<double>().norm(), kNoReturnRangeM, 1e-6 * kNoReturnRangeM);
+    ASSERT_LE(std::abs(elevation(p)), 0.5 * spec.vertical_fov_deg * kDeg + 1e-6);
+  }
+  spec.report_no_returns = false;
+  EXPECT_TRUE(Scanner(spec).scan(world, sensor::Pose::Identity(), 3).empty());
+}
+
 TEST(Scanner, LidarRingsAndFullCircle) {
   const LidarSpec spec;
   const Scanner scanner(spec);
