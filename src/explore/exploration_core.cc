@@ -491,6 +491,32 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
   }
   RouteGraph::ShortestPaths sp = route_.shortest_paths(sources, source_cost);
 
+  // A travel under way keeps its target while that is still a candidate reachable over the
+  // graph, though another may now be cheaper: each route begins where the robot stood when it
+  // was planned, and from the point T_exp had brought it to along one route the other target's
+  // was the cheaper, and back again (pittsburgh_mine.dae seed 2: two frontiers 28 m apart, the
+  // robot turned back every 8 s from 2 370 s on, 0.283 when stopped at 6 236 s).
+  if (continuing) {
+    const RememberedFrontier* kept = nullptr;
+    double kept_gap = kInf;
+    for (const RememberedFrontier* f : candidates) {
+      const double gap = distance(f->position, travel_target_position_);
+      if (gap <= config_.memory.frontier_merge_distance_m && gap < kept_gap &&
+          std::isfinite(sp.dist[f->anchor])) {
+        kept = f;
+        kept_gap = gap;
+      }
+    }
+    if (kept != nullptr &&
+        keep_travel(kept->position,
+                    sp.dist[kept->anchor] + distance(nodes[kept->anchor].position, kept->position),
+                    d)) {
+      travel_target_ = kept->id;
+      d.frontier_id = kept->id;
+      return true;
+    }
+  }
+
   const RememberedFrontier* best = nullptr;
   double best_score = kInf;
   auto choose = [&] {
@@ -511,7 +537,7 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
     d.via_cut_links = best != nullptr;
   }
   if (best == nullptr) return false;
-  if (continuing && keep_travel(best->position, best_score, d)) {
+  if (continuing && keep_travel(best->position, best_score, d)) {  // over the cut links
     travel_target_ = best->id;
     d.frontier_id = best->id;
     return true;

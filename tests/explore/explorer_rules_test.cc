@@ -441,13 +441,15 @@ namespace burrow::explore::testing {
 namespace {
 
 // A closed corridor 20 m long and 1.2 m wide (walls all round), with one opening into unknown
-// ground in its side wall near the west end: the only frontier.
-map::DenseGrid corridor_with_side_opening(const ExplorerConfig& config) {
+// ground in its side wall near the west end: the only frontier. With `east_opening`, a second
+// one in the same wall near the east end, x in [18.7, 19.7).
+map::DenseGrid corridor_with_side_opening(const ExplorerConfig& config, bool east_opening = false) {
   map::DenseGrid grid(map::MapGeometry(config.terrain.resolution), config.window);
   for (int i = -1; i <= 200; ++i) {
     for (int j = -1; j <= 12; ++j) {
       const bool wall = i == -1 || i == 200 || j == -1 || j == 12;
       if (j == 12 && i >= 3 && i < 13) continue;  // the opening: x in [0.3, 1.3)
+      if (east_opening && j == 12 && i >= 187 && i < 197) continue;
       grid.set({i, j}, {wall ? 1.0f : 0.0f, 1e-4f});
     }
   }
@@ -552,6 +554,50 @@ TEST(DecisionRules, TravelGoesOnWhenItsTargetComesIntoTheWindow) {
   EXPECT_EQ(again.kind, DecisionKind::kTravel);
   EXPECT_TRUE(again.kept_path);
   EXPECT_EQ(again.goal, first.goal);
+  EXPECT_EQ(core.path(), path);
+}
+
+}  // namespace
+}  // namespace burrow::explore::testing
+
+namespace burrow::explore::testing {
+namespace {
+
+TEST(DecisionRules, TravelUnderWayKeepsItsTargetWhenAnotherBecomesCheaper) {
+  const ExplorerConfig config = test_config();
+  map::DenseGrid grid = corridor_with_side_opening(config, true);
+  ExplorationCore core(config, grid.geometry());
+  ExplorationCore fresh(config, grid.geometry());  // the same runs, no travel under way
+  // East past both openings and back to the middle: both are remembered, both outside the
+  // 4 m window.
+  double t = 0.0;
+  const auto drive = [&](double x) {
+    run_once(core, grid, {x, 0.6, 0.0}, t);
+    run_once(fresh, grid, {x, 0.6, 0.0}, t);
+    t += 0.1;
+  };
+  for (double x = 1.0; x <= 19.0; x += 0.5) drive(x);
+  for (double x = 19.0; x >= 12.0; x -= 0.5) drive(x);
+  // Nearer the east opening: the travel goes there.
+  control::Pose2 robot{12.0, 0.6, 0.0};
+  const Decision first = core.decide(robot, t);
+  ASSERT_EQ(first.kind, DecisionKind::kTravel);
+  ASSERT_GT(first.goal.x, 15.0);
+  const std::vector<map::Point2> path = core.path();
+  // The robot ends up nearer the west opening before T_exp (the path not yet driven): from
+  // there, without a travel under way, the west opening is the cheaper ...
+  robot = {8.0, 0.6, 0.0};
+  run_once(core, grid, robot, t + 1.0);
+  run_once(fresh, grid, robot, t + 1.0);
+  const Decision other = fresh.decide(robot, t + config.exploration_period_s);
+  ASSERT_EQ(other.kind, DecisionKind::kTravel);
+  ASSERT_LT(other.goal.x, 5.0);
+  // ... but the travel under way keeps its target and its path.
+  const Decision again = core.decide(robot, t + config.exploration_period_s);
+  EXPECT_EQ(again.kind, DecisionKind::kTravel);
+  EXPECT_TRUE(again.kept_path);
+  EXPECT_EQ(again.goal, first.goal);
+  EXPECT_EQ(again.frontier_id, first.frontier_id);
   EXPECT_EQ(core.path(), path);
 }
 
