@@ -37,6 +37,15 @@ using namespace burrow;
 
 constexpr int kWalkClouds = 40;
 
+// The floor under (x, y): the first surface below a point 2 m above the world's start height
+// (the start height when there is none within 10 m).
+double floor_height(const sim::World& world, double x, double y) {
+  const double z0 = world.start().z.value_or(0.0);
+  const Eigen::Vector3d above(x, y, z0 + 2.0);
+  const auto hit = world.raycast(above, Eigen::Vector3d(0, 0, -1), 10.0);
+  return hit ? above.z() - hit->distance : z0;
+}
+
 struct Scan {
   sensor::PointCloud cloud;
   sensor::Pose sensor_pose;
@@ -66,10 +75,7 @@ struct Workload {
     s.y = start.y;
     s.yaw = start.yaw;
     for (int k = 0; k < kWalkClouds; ++k) {
-      // The floor under the robot: the first surface below a point well above it.
-      const Eigen::Vector3d above(s.x, s.y, start.z.value_or(0.0) + 2.0);
-      const auto hit = world.raycast(above, Eigen::Vector3d(0, 0, -1), 10.0);
-      s.z = hit ? above.z() - hit->distance : start.z.value_or(0.0);
+      s.z = floor_height(world, s.x, s.y);
       const sensor::Pose pose = sim::sensor_pose(s, profile);
       scans.push_back({scanner.scan(world, pose, 1000 + static_cast<std::uint64_t>(k)), pose,
                        control::Pose2{s.x, s.y, s.yaw}});
@@ -131,9 +137,7 @@ void BM_BuildMeasurementsLidar(benchmark::State& state) {
   s.x = start.x;
   s.y = start.y;
   s.yaw = start.yaw;
-  const Eigen::Vector3d above(s.x, s.y, start.z.value_or(0.0) + 2.0);
-  const auto hit = world.raycast(above, Eigen::Vector3d(0, 0, -1), 10.0);
-  s.z = hit ? above.z() - hit->distance : start.z.value_or(0.0);
+  s.z = floor_height(world, s.x, s.y);
   const sensor::Pose pose = sim::sensor_pose(s, profile);
   const sensor::PointCloud cloud = sim::Scanner(profile.sensor).scan(world, pose, 1000);
   sensor::HeightMeasurementBuilder builder(map::MapGeometry(config.terrain.resolution),

@@ -490,6 +490,10 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
     source_cost.push_back(distance(nodes[n].position, {robot.x, robot.y}));
   }
   RouteGraph::ShortestPaths sp = route_.shortest_paths(sources, source_cost);
+  // Over the graph to the frontier's anchor, then the straight line to the frontier.
+  const auto score_of = [&](const RememberedFrontier& f) {
+    return sp.dist[f.anchor] + distance(nodes[f.anchor].position, f.position);
+  };
 
   // A travel under way keeps its target while that is still a candidate reachable over the
   // graph, though another may now be cheaper: each route begins where the robot stood when it
@@ -507,10 +511,7 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
         kept_gap = gap;
       }
     }
-    if (kept != nullptr &&
-        keep_travel(kept->position,
-                    sp.dist[kept->anchor] + distance(nodes[kept->anchor].position, kept->position),
-                    d)) {
+    if (kept != nullptr && keep_travel(kept->position, score_of(*kept), d)) {
       travel_target_ = kept->id;
       d.frontier_id = kept->id;
       return true;
@@ -521,7 +522,7 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
   double best_score = kInf;
   auto choose = [&] {
     for (const RememberedFrontier* f : candidates) {
-      const double score = sp.dist[f->anchor] + distance(nodes[f->anchor].position, f->position);
+      const double score = score_of(*f);
       if (score < best_score) {  // candidates are in id order: ties to the lower id
         best_score = score;
         best = f;

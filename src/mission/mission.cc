@@ -50,12 +50,7 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   e.noise = sim::noise_model(p.sensor);
   e.surface_filter.sensor_height_m = p.sensor_height_m;
   e.surface_filter.clearance_m = p.clearance_m;
-  // A spinning lidar's firings are vertical planes through it: test (d) drops the ceiling
-  // points the shallow beams pass under (see sensor::FreeSpaceBelowTest).
-  if (const auto* lidar = std::get_if<sim::LidarSpec>(&p.sensor)) {
-    e.surface_filter.free_space_below =
-        sensor::FreeSpaceBelowTest{.azimuth_columns = lidar->azimuth_steps};
-  }
+  e.surface_filter.free_space_below = sim::free_space_test(p.sensor);
   e.follower.max_speed_mps = p.max_speed_mps;
   e.follower.max_angular_radps = p.max_angular_radps;
   e.follower.control_period_s = c.control_period_s;

@@ -33,10 +33,7 @@ explore::ExplorerConfig explorer_config(const OfflineMapConfig& c, const sim::Ro
   e.surface_filter.sensor_height_m = c.sensor_height_m.value_or(p.sensor_height_m);
   e.surface_filter.clearance_m = c.clearance_m.value_or(p.clearance_m);
   // As a mission (mission.cc), so that `burrow map --bag` gives the node's map.
-  if (const auto* lidar = std::get_if<sim::LidarSpec>(&p.sensor)) {
-    e.surface_filter.free_space_below =
-        sensor::FreeSpaceBelowTest{.azimuth_columns = lidar->azimuth_steps};
-  }
+  e.surface_filter.free_space_below = sim::free_space_test(p.sensor);
   if (!(c.resolution > 0.0) || !std::isfinite(c.resolution)) {
     throw std::invalid_argument("resolution must be a positive number of metres");
   }

@@ -267,11 +267,11 @@ void HeightMeasurementBuilder::mark_over_free_space(const PointCloud& cloud) {
         min_slope = std::min(min_slope, static_cast<double>(next->slope));
         ++next;
       }
-      if (e->candidate != 0 && min_slope<kInf&& static_cast<double>(e->reach) *
-                                         (static_cast<double>(e->slope) - min_slope)>
-                                   gap) {
-        over_free_space_[e->point] = 1;
-      }
+      if (e->candidate == 0 || !(min_slope < kInf)) continue;
+      // How far below the point the lowest of those rays passes, at the point's distance.
+      const double below =
+          static_cast<double>(e->reach) * (static_cast<double>(e->slope) - min_slope);
+      if (below > gap) over_free_space_[e->point] = 1;
     }
   }
 }

@@ -107,6 +107,13 @@ sensor::NoiseModel noise_model(const SensorSpec& spec) {
   return m;
 }
 
+std::optional<sensor::FreeSpaceBelowTest> free_space_test(const SensorSpec& spec) {
+  if (const auto* lidar = std::get_if<LidarSpec>(&spec)) {
+    return sensor::FreeSpaceBelowTest{.azimuth_columns = lidar->azimuth_steps};
+  }
+  return std::nullopt;
+}
+
 Scanner::Scanner(const SensorSpec& spec) : spec_(spec) {
   if (const auto error = noise_model(spec).validation_error()) throw std::invalid_argument(*error);
   directions_ = std::visit(

@@ -8,8 +8,10 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
+#include "sensor/cloud_to_measurements.h"
 #include "sensor/noise_model.h"
 #include "sensor/point_cloud.h"
 #include "sim/robot_profile.h"
@@ -60,5 +62,11 @@ sensor::PointCloud scan(const World& world, const SensorSpec& spec,
 // The noise model the mapping should use for clouds of this sensor: the same sigma as the
 // simulator adds, and the same range limits.
 sensor::NoiseModel noise_model(const SensorSpec& spec);
+
+// Test (d) of the surface filter for clouds of this sensor: a spinning lidar's firings are
+// vertical planes through it, one column per azimuth step, so the test drops the ceiling points
+// its shallow beams pass under (see sensor::FreeSpaceBelowTest). A camera's columns are not
+// such planes: nothing.
+std::optional<sensor::FreeSpaceBelowTest> free_space_test(const SensorSpec& spec);
 
 }  // namespace burrow::sim

@@ -542,13 +542,19 @@ void expect_matches_brute_force(const MeasurementBatch& got, const MeasurementBa
   }
 }
 
-TEST(HeightMeasurementBuilder, MatchesBruteForceOnRandomClouds) {
-  std::mt19937_64 rng(20240611);
+// The filter the random clouds are measured with: every test within reach of their points.
+SurfaceFilterConfig random_case_filter() {
   SurfaceFilterConfig f;
   f.sensor_height_m = 0.4;
   f.clearance_m = 1.5;
   f.cell_gap_m = 0.8;
   f.map_gap_m = 0.6;
+  return f;
+}
+
+TEST(HeightMeasurementBuilder, MatchesBruteForceOnRandomClouds) {
+  std::mt19937_64 rng(20240611);
+  const SurfaceFilterConfig f = random_case_filter();
   RgbdNoiseModel rgbd;
   rgbd.max_range_m = 6.0;  // the random box reaches ~9 m: some points out of range
   LidarNoiseModel lidar;
@@ -597,11 +603,7 @@ TEST(HeightMeasurementBuilder, FreeSpaceTestMatchesBruteForceOnRandomClouds) {
   // Few, wide columns hold many points each, so rays pass under points often; the lidar's range
   // leaves points beyond it (rays free to 6.5 m) and closer than 1 m (no rays).
   std::mt19937_64 rng(20261218);
-  SurfaceFilterConfig f;
-  f.sensor_height_m = 0.4;
-  f.clearance_m = 1.5;
-  f.cell_gap_m = 0.8;
-  f.map_gap_m = 0.6;
+  SurfaceFilterConfig f = random_case_filter();
   f.free_space_below = FreeSpaceBelowTest{16, 0.3, 0.05};
   LidarNoiseModel lidar;
   lidar.min_range_m = 1.0;
