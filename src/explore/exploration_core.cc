@@ -254,11 +254,18 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   }
   if (!chosen && config_.memory.enabled) {
     // The robot came back to the anchor of a remembered frontier and still cannot reach it, nor
-    // any frontier in its window: they are proved unreachable (the target may since have merged
-    // into one of this run's clusters, so its last position and those clusters all count).
+    // any frontier in its window: the target is proved unreachable (it may since have merged into
+    // one of this run's clusters, so its last position and the clusters within the merge
+    // distance of it count). The window's other clusters are not: each was seen from its own
+    // anchor, and only from there does "not reachable" prove anything. Marking them all gave up
+    // up to 85 clusters at one arrival (edgar_mine.dae seed 1, network seed 2).
     if (arrived_at_target >= 0) {
       unreachable_.add(travel_target_position_);
-      for (const map::Point2 p : unreachable_live_) unreachable_.add(p);
+      for (const map::Point2 p : unreachable_live_) {
+        if (distance(p, travel_target_position_) <= config_.memory.frontier_merge_distance_m) {
+          unreachable_.add(p);
+        }
+      }
       memory_.remove(arrived_at_target);
     }
     // A travel whose path is still being driven goes on along that path when the target stays

@@ -361,6 +361,43 @@ TEST(DecisionRules, UnreachableFrontierIsTriedOnceThenTheMissionEnds) {
   }
 }
 
+TEST(DecisionRules, ArrivalProvesOnlyItsOwnTargetUnreachable) {
+  // The corridor of the test above with two side rooms behind low walls, 2.5 m apart (both in
+  // the window from either): coming back to the first room's anchor proves that room's frontier
+  // unreachable, not the other's, which is travelled to and proved on its own.
+  GridWorld world(0.1, CellBox{{-20, -20}, {140, 80}});
+  world.add_floor(0.0, 0.0, 12.0, 1.2);
+  world.add_low_wall(3.0, 1.2, 4.5, 1.4);
+  world.add_floor(3.0, 1.4, 4.5, 6.0);
+  world.add_low_wall(6.5, 1.2, 8.0, 1.4);
+  world.add_floor(6.5, 1.4, 8.0, 6.0);
+  const ExplorerConfig config = test_config();
+  Explorer<map::DenseGrid> ex(config);
+  std::vector<Decision> travels;
+  const MissionLog log = run_mission(ex, world, {1.0, 0.6, 0.0}, MissionOptions{},
+                                     [&](const auto&, const Decision& d) {
+                                       if (d.kind == DecisionKind::kTravel) travels.push_back(d);
+                                     });
+  ASSERT_TRUE(log.finished);
+  EXPECT_EQ(log.decisions.back().kind, DecisionKind::kNoReachableGoal);
+  // Travels went to each room (targets by x: the rooms span 3-4.5 and 6.5-8).
+  bool first_room = false, second_room = false;
+  for (const Decision& d : travels) {
+    first_room = first_room || (d.goal.x > 2.5 && d.goal.x < 5.0 && d.goal.y > 1.4);
+    second_room = second_room || (d.goal.x > 6.0 && d.goal.x < 8.5 && d.goal.y > 1.4);
+  }
+  EXPECT_TRUE(first_room);
+  EXPECT_TRUE(second_room);
+  // Both rooms' frontiers ended proved unreachable.
+  int spots_first = 0, spots_second = 0;
+  for (const map::Point2 p : ex.core().unreachable_spots().spots()) {
+    spots_first += p.x > 2.5 && p.x < 5.0 ? 1 : 0;
+    spots_second += p.x > 6.0 && p.x < 8.5 ? 1 : 0;
+  }
+  EXPECT_GT(spots_first, 0);
+  EXPECT_GT(spots_second, 0);
+}
+
 }  // namespace
 }  // namespace burrow::explore::testing
 
