@@ -11,6 +11,7 @@
 #include "io/map_file.h"
 #include "map/checksum.h"
 #include "mission/explorer_memory_json.h"
+#include "mission/missed_regions.h"
 #include "mission/mission_loop.h"
 #include "mission/outputs.h"
 #include "mission/simulation.h"
@@ -330,6 +331,26 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["explored_area_m2"] = static_cast<double>(loop.explored_cells()) * cell_area;
   rep["reachable_area_m2"] = sim.truth().reachable_area_m2();
   rep["coverage"] = loop.coverage();
+  {
+    // Where the coverage was lost (see missed_regions.h): the largest regions the robot could
+    // have reached and the map never saw.
+    std::vector<map::CellIndex> missed;
+    sim.truth().for_each_reachable([&](map::CellIndex c) {
+      if (!storage.is_known(c)) missed.push_back(c);
+    });
+    rep["missed_area_m2"] = static_cast<double>(missed.size()) * cell_area;
+    nlohmann::json regions = nlohmann::json::array();
+    const map::MapGeometry& geometry = storage.geometry();
+    for (const MissedRegion& m : group_missed_cells(std::move(missed), geometry, 10)) {
+      const map::Point2 lo = geometry.centre_of(m.min), hi = geometry.centre_of(m.max);
+      regions.push_back(
+          {{"x", m.centroid.x},
+           {"y", m.centroid.y},
+           {"area_m2", m.area_m2},
+           {"bounds_m", {lo.x - 0.5 * r, lo.y - 0.5 * r, hi.x + 0.5 * r, hi.y + 0.5 * r}}});
+    }
+    rep["missed_regions"] = regions;
+  }
   rep["termination"] = end.termination;
   rep["perfect_localization"] = config.perfect_localization;
   rep["scans"] = loop.scans();

@@ -251,6 +251,28 @@ TEST(ReportHtml, EscapesEveryStringFromTheReport) {
   }
 }
 
+TEST(ReportHtml, MissedRegionsAreListedWhenTheReportHasThem) {
+  json r = sample_report();
+  EXPECT_EQ(render_report_html(r, {}).find("id=\"missed\""), std::string::npos);  // no truth
+  r["missed_area_m2"] = 22.5;
+  r["missed_regions"] = json::array();
+  EXPECT_NE(render_report_html(r, {}).find("every reachable cell was seen"), std::string::npos);
+  r["missed_regions"] = {
+      {{"x", 64.26}, {"y", -3.5}, {"area_m2", 20.0}, {"bounds_m", {60.0, -5.0, 68.0, -2.5}}},
+      {{"x", 1.0}, {"y", 2.0}, {"area_m2", 2.5}, {"bounds_m", "bad"}},
+      "bad"};
+  const std::string html = render_report_html(r, {});
+  EXPECT_EQ(count_of(html, "id=\"missed\""), 1u);
+  for (const char* s : {"22.5 m&#178; in all",
+                        "<td>64.3</td><td>-3.5</td><td>20.0 m&#178;</td>"
+                        "<td>8.0 &#215; 2.5 m</td>",
+                        "<td>1.0</td><td>2.0</td><td>2.5 m&#178;</td><td>&#8212;</td>"}) {
+    EXPECT_NE(html.find(s), std::string::npos) << s;
+  }
+  EXPECT_EQ(count_of(html, "<tr><td>"), 2u + count_of(render_report_html(sample_report(), {}),
+                                                      "<tr><td>"));  // "bad" gives no row
+}
+
 TEST(ReportHtml, AnIncompleteReportStillGivesAPage) {
   const std::string html = render_report_html(json::object(), {});
   for (const char* id : {"summary", "map", "coverage", "timing", "memory"}) {
