@@ -13,6 +13,9 @@ namespace {
 // (less than half a cell, so one sub-step crosses at most one cell boundary per axis).
 constexpr double kMaxSubstepS = 0.05;
 constexpr double kMaxSubstepCells = 0.45;
+// A refused move slides along an axis only when that axis holds at least this share of it
+// (the move is within about 45 degrees of the wall): a robot driving at a wall head-on stops.
+constexpr double kMinSlideFraction = 0.7;
 
 double wrap_angle(double a) {
   a = std::remainder(a, 2.0 * std::numbers::pi);
@@ -152,6 +155,26 @@ bool RobotMotion::can_enter(map::CellIndex from, map::CellIndex to, double x0, d
   return through_i || through_j;
 }
 
+std::optional<RobotMotion::Slide> RobotMotion::slide(double dx, double dy) const {
+  const double length = std::hypot(dx, dy);
+  if (!(length > 0.0)) return std::nullopt;
+  std::optional<Slide> best;
+  double best_part = kMinSlideFraction * length;
+  for (const bool along_x : {true, false}) {
+    const double sx = along_x ? dx : 0.0;
+    const double sy = along_x ? 0.0 : dy;
+    const double part = std::abs(along_x ? dx : dy);
+    if (part < best_part) continue;
+    const double nx = state_.x + sx;
+    const double ny = state_.y + sy;
+    const auto next = geometry_.try_index_of(nx, ny);
+    if (!next || !can_enter(cell_, *next, state_.x, state_.y, nx, ny)) continue;
+    best = Slide{nx, ny, *next};
+    best_part = part;
+  }
+  return best;
+}
+
 std::optional<double> RobotMotion::height_at(double x, double y) const {
   const auto own = geometry_.try_index_of(x, y);
   if (!own) return std::nullopt;
@@ -241,6 +264,18 @@ StepResult RobotMotion::step(double cmd_v, double cmd_w, double dt) {
     const double ny = state_.y + dy;
     const auto next = geometry_.try_index_of(nx, ny);
     if (!next || !can_enter(cell_, *next, state_.x, state_.y, nx, ny)) {
+      // Grazing a wall, the body slides along it: the move's part along the free axis is kept
+      // when it is most of the move. Without sliding a robot that drove into a one-cell pocket
+      // at a shallow angle could not drive out of it at a shallow angle either
+      // (edgar_mine.dae seed 1: 764 blocked reports in one cell, 100.05-100.125 m).
+      if (const auto slid = slide(dx, dy)) {
+        state_.v = lin.velocity;
+        result.distance += std::hypot(slid->x - state_.x, slid->y - state_.y);
+        state_.x = slid->x;
+        state_.y = slid->y;
+        cell_ = slid->cell;
+        continue;
+      }
       result.blocked = true;
       state_.v = 0.0;
       blocked_s += h;

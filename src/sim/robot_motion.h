@@ -70,9 +70,11 @@ class RobotMotion {
   // the unicycle arc. Large steps are cut into sub-steps shorter than half a cell, so the robot
   // never jumps over a thin wall. A sub-step whose centre would enter a cell that is not
   // traversable, has no floor, or lies more than max_step above or below the current one is
-  // refused: the robot stops at the last valid position, just short of the refused cell, with
-  // v = 0 (it may still turn on the spot), and the result reports `blocked`. dt <= 0 or NaN does
-  // nothing; a NaN command is 0.
+  // refused. When the sub-step's part along x alone or along y alone is at least 0.7 of it and
+  // that part is allowed, the body slides along the wall by that part (the robot grazed the
+  // wall). Otherwise the robot stops at the last valid position, just short of the refused
+  // cell, with v = 0 (it may still turn on the spot), and the result reports `blocked`. dt <= 0
+  // or NaN does nothing; a NaN command is 0.
   StepResult step(double cmd_v, double cmd_w, double dt);
 
   const RobotState& state() const { return state_; }
@@ -100,6 +102,15 @@ class RobotMotion {
   bool can_enter(map::CellIndex from, map::CellIndex to, double x0, double y0, double x1,
                  double y1) const;
   bool can_step(map::CellIndex from, map::CellIndex to) const;
+  // Where a refused move (dx, dy) from the current position slides to: its x part alone or its
+  // y part alone, whichever is allowed and larger, when that is at least 0.7 of
+  // the move; nothing otherwise.
+  struct Slide {
+    double x;
+    double y;
+    map::CellIndex cell;
+  };
+  std::optional<Slide> slide(double dx, double dy) const;
   // The floor height at (x, y), bilinear between cell centres where the four cells around have
   // a floor within max_step of each other, the cell's own height otherwise.
   std::optional<double> height_at(double x, double y) const;

@@ -198,6 +198,48 @@ TEST(RobotMotion, StopsAtAWallAtAnySpeedAndStep) {
   }
 }
 
+TEST(RobotMotion, SlidesAlongAWallItGrazesAndStopsAtOneItHits) {
+  // Rock for j >= 10 (y >= 0.75), floor below. Driving at the wall 0.3 rad off its line the body
+  // slides along it (x goes on, y stays below it, nothing is blocked); 1.0 rad off (x part
+  // cos 1.0 = 0.54 of the move) it stops against it.
+  const FunctionTerrain terrain(
+      [](map::CellIndex c) { return c.j >= 10 ? std::optional<float>() : 0.0f; },
+      [](map::CellIndex c) { return c.j < 10; });
+  const RobotProfile p = test_profile();
+  for (const double heading : {0.3, 1.0}) {
+    SCOPED_TRACE(heading);
+    RobotMotion m(p, terrain, 0.3, 0.6, heading);
+    bool blocked = false;
+    for (int k = 0; k < 100; ++k) blocked = m.step(0.5, 0.0, 0.1).blocked || blocked;
+    EXPECT_LT(m.state().y, 0.75);
+    EXPECT_GT(m.state().y, 0.75 - 0.5 * kResolution);
+    if (heading < 0.5) {
+      EXPECT_FALSE(blocked);
+      // 10 s at up to 0.5 m/s, x the cos(0.3) part before the wall and all of it along the wall.
+      EXPECT_GT(m.state().x, 0.3 + 0.5 * 9.0 * std::cos(0.3));
+      EXPECT_GT(m.distance_travelled(), 4.0);
+    } else {
+      EXPECT_TRUE(blocked);
+      EXPECT_LT(m.state().x, 0.3 + 0.15 / std::tan(1.0) + kResolution);
+      EXPECT_EQ(m.state().v, 0.0);
+    }
+  }
+}
+
+TEST(RobotMotion, DrivesOutOfAOneCellPocketAtAShallowAngle) {
+  // The cell (10, 10) has untraversable cells left of it and above it (and above-left); the robot
+  // stands in its upper-right corner heading 0.3 rad, into the cell above: it slides right, out.
+  const FunctionTerrain terrain(
+      [](map::CellIndex) { return std::optional<float>(0.0f); },
+      [](map::CellIndex c) { return !(c.i <= 10 && c.j >= 11) && !(c.i <= 9 && c.j >= 10); });
+  const RobotProfile p = test_profile();
+  RobotMotion m(p, terrain, 10.95 * kResolution, 10.99 * kResolution, 0.3);
+  bool blocked = false;
+  for (int k = 0; k < 20; ++k) blocked = m.step(0.2, 0.0, 0.1).blocked || blocked;
+  EXPECT_FALSE(blocked);
+  EXPECT_GT(m.state().x, 12.0 * kResolution);
+}
+
 TEST(RobotMotion, NeverSlipsThroughADiagonalWall) {
   // Cells with i == j are walls: a staircase of cells that touch only at their corners.
   const FunctionTerrain terrain(
