@@ -1,6 +1,7 @@
 // `burrow explore` as a user runs it: outputs, determinism, and the same map on every storage.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -56,6 +57,28 @@ TEST(ExploreCli, WritesEveryOutputWithTheReportFields) {
   EXPECT_GT(rep["distance_m"].get<double>(), 1.0);
   EXPECT_GT(rep["reachable_area_m2"].get<double>(), 50.0);
   EXPECT_GT(rep["coverage_curve"].size(), 5u);
+  // What was missed is what coverage lacks, and its regions lie inside it, largest first, each
+  // with its centre inside its bounds.
+  const double reachable = rep["reachable_area_m2"].get<double>();
+  const double missed = rep["missed_area_m2"].get<double>();
+  EXPECT_NEAR(missed, reachable * (1.0 - rep["coverage"].get<double>()), 1e-6 * reachable);
+  EXPECT_NEAR(missed + rep["explored_area_m2"].get<double>(), reachable, 1e-6 * reachable);
+  double listed = 0.0, previous = INFINITY;
+  for (const auto& m : rep["missed_regions"]) {
+    const double area = m["area_m2"].get<double>();
+    EXPECT_GT(area, 0.0);
+    EXPECT_LE(area, previous);
+    previous = area;
+    listed += area;
+    const auto& b = m["bounds_m"];
+    EXPECT_GE(m["x"].get<double>(), b[0].get<double>());
+    EXPECT_LE(m["x"].get<double>(), b[2].get<double>());
+    EXPECT_GE(m["y"].get<double>(), b[1].get<double>());
+    EXPECT_LE(m["y"].get<double>(), b[3].get<double>());
+  }
+  EXPECT_LE(rep["missed_regions"].size(), 10u);
+  EXPECT_LE(listed, missed + 1e-9);
+  EXPECT_EQ(rep["missed_regions"].empty(), missed == 0.0);
   const std::string kinds[] = {"no_reachable_goal", "time_limit", "stuck"};
   EXPECT_NE(std::find(std::begin(kinds), std::end(kinds), rep["termination"]), std::end(kinds));
   const std::string csv = slurp(dir / "trajectory.csv");
