@@ -103,8 +103,8 @@ class RobotMotion {
                  double y1) const;
   bool can_step(map::CellIndex from, map::CellIndex to) const;
   // Where a refused move (dx, dy) from the current position slides to: its x part alone or its
-  // y part alone, whichever is allowed and larger, when that is at least 0.7 of
-  // the move; nothing otherwise.
+  // y part alone, whichever is allowed and larger, when that is at least 0.7 of the move;
+  // nothing otherwise.
   struct Slide {
     double x;
     double y;
