@@ -48,7 +48,7 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   e.terrain.g_max = c.g_max.value_or(p.g_max_m);
   e.terrain.robot_radius = c.robot_radius.value_or(p.radius_m);
   e.window.half_extent_m = window_half_extent(p);
-  e.noise = sim::noise_model(p.sensor);
+  e.noise = sim::mapping_noise_model(p);
   e.surface_filter.sensor_height_m = p.sensor_height_m;
   e.surface_filter.clearance_m = p.clearance_m;
   e.surface_filter.free_space_below = sim::free_space_test(p.sensor);

@@ -26,7 +26,7 @@ explore::ExplorerConfig explorer_config(const OfflineMapConfig& c, const sim::Ro
   e.terrain.resolution = c.resolution;
   e.terrain.g_max = c.g_max.value_or(p.g_max_m);
   e.terrain.robot_radius = c.robot_radius.value_or(p.radius_m);
-  e.noise = c.noise.value_or(sim::noise_model(p.sensor));
+  e.noise = c.noise.value_or(sim::mapping_noise_model(p));
   // As a mission: what the sensor sees plus a margin, capped (see mission.cc).
   e.window.half_extent_m =
       c.window_half_extent_m.value_or(std::min(e.noise.max_range_m(), 10.0) + 2.0);

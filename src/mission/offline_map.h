@@ -25,7 +25,7 @@ struct OfflineMapConfig {
   std::string robot = "wheeled";       // a sim::robot_profile name: g_max, radius, mount, sensor
   std::optional<double> g_max;         // default: the robot's
   std::optional<double> robot_radius;  // default: the robot's
-  std::optional<sensor::NoiseModel> noise;     // default: the robot's sensor
+  std::optional<sensor::NoiseModel> noise;     // default: sim::mapping_noise_model of the robot
   std::optional<double> sensor_height_m;       // above the ground contact; default: the robot's
   std::optional<double> clearance_m;           // ceiling filter; default: the robot's
   std::optional<double> window_half_extent_m;  // default: as a mission (sensor range, <= 10, + 2)

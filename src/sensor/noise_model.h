@@ -46,8 +46,10 @@ struct RgbdNoiseModel {
 // Defaults: sigma_c = 1.5 cm (the precision class of common 16-64 beam spinning lidars) and
 // k = 1 mm per metre, so sigma goes from 1.5 cm at 0.5 m to 3.4 cm at the 30 m far limit.
 struct LidarNoiseModel {
-  double sigma_c_m = 0.015;   // constant standard deviation, metres; >= 0
-  double k = 0.001;           // standard deviation per metre of range (dimensionless); >= 0
+  double sigma_c_m = 0.015;  // constant standard deviation, metres; >= 0
+  // Standard deviation per metre of range (dimensionless); >= 0. A mapping that also weighs the
+  // pose's heading uncertainty folds it in here (sim::mapping_noise_model).
+  double k = 0.001;
   double min_range_m = 0.5;   // closer returns are the robot itself or the near-field blind zone
   double max_range_m = 30.0;  // farther returns are too sparse for 7.5 cm cells
 

@@ -85,6 +85,15 @@ struct RobotProfile {
   double sensor_pitch_deg = 20.0;
   SensorSpec sensor = RgbdCameraSpec{};
   LocalizationDrift drift;
+  // How far the mapping takes the heading of the pose it is given to be off the map already drawn
+  // (radians, one standard deviation). A point at range r then lies up to r times this to the
+  // side of where it is drawn, and beside a wall that is a wall's height on the floor, so its
+  // height measurement gets (r x this)^2 more variance (mapping_noise_model in sim_sensors.h):
+  // the returns of a passage seen from close by outweigh the smeared ones drawn into it from
+  // afar. The drift is a slowly varying bias, not noise, so without this the many far scans
+  // of a passage fused into a variance no near scan could move (docs/exploration.md).
+  // Lidar only: a camera's own depth noise, k r^2, already grows faster with the range.
+  double mapping_heading_sigma_rad = 0.0;
 };
 
 // The paper's small walking robot with the RGB-D camera.

@@ -62,6 +62,11 @@ sensor::PointCloud scan(const World& world, const SensorSpec& spec,
 // The noise model the mapping should use for clouds of this sensor: the same sigma as the
 // simulator adds, and the same range limits.
 sensor::NoiseModel noise_model(const SensorSpec& spec);
+// The noise model the mapping weighs a robot's points with: the sensor's (noise_model) plus the
+// pose's heading uncertainty (RobotProfile::mapping_heading_sigma_rad), which for the lidar
+// adds to its per-metre term: k = hypot(k, sigma_heading). Throws std::invalid_argument for a
+// camera profile with a heading sigma (see RobotProfile) or a negative or non-finite one.
+sensor::NoiseModel mapping_noise_model(const RobotProfile& profile);
 
 // Test (d) of the surface filter for clouds of this sensor: a spinning lidar's firings are
 // vertical planes through it, one column per azimuth step, so the test drops the ceiling points
