@@ -103,11 +103,12 @@ RobotProfile wheeled_profile() {
   p.drift.revisit_radius_m = 4.0;
   p.drift.anchor_spacing_m = 1.0;
   p.drift.realign_m = 2.0;
-  // The heading is seen 0.02-0.03 rad off the map drawn before in the mine meshes, so the map
-  // weighs a return at range r as if it could lie 0.02 r to the side: 0.6 m at the lidar's 30 m,
-  // 6 cm at 3 m. Without it the edgar_mine.dae missions (seeds 1-3) ended at 0.24-0.82 with
-  // passages closed by walls smeared into them from afar; with it at 0.988-0.997. 0.05 opened
-  // pittsburgh_mine.dae seed 1 too, but closed others (docs/exploration.md).
+  // In the mine meshes the estimate's heading is 0.01-0.05 rad off (mission medians, at most
+  // 0.07-0.1), so the map weighs a return at range r as if it could lie 0.02 r to the side:
+  // 0.6 m at the lidar's 30 m, 6 cm at 3 m. Without it the edgar_mine.dae missions (seeds 1-3)
+  // ended at 0.24-0.82, passages closed by walls smeared into them from afar; with it at
+  // 0.988-0.997. 0.05 opened pittsburgh_mine.dae seed 1 too, but closed others
+  // (docs/exploration.md).
   p.mapping_heading_sigma_rad = 0.02;
   return p;
 }
