@@ -86,7 +86,7 @@ struct RobotProfile {
   SensorSpec sensor = RgbdCameraSpec{};
   LocalizationDrift drift;
   // How far the mapping takes the heading of the pose it is given to be off the map already drawn
-  // (radians, one standard deviation). A point at range r then lies up to r times this to the
+  // (radians, one standard deviation). A point at range r then lies about r times this to the
   // side of where it is drawn, and beside a wall that is a wall's height on the floor, so its
   // height measurement gets (r x this)^2 more variance (mapping_noise_model in sim_sensors.h):
   // the returns of a passage seen from close by outweigh the smeared ones drawn into it from

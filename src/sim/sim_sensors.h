@@ -59,8 +59,8 @@ class Scanner {
 sensor::PointCloud scan(const World& world, const SensorSpec& spec,
                         const sensor::Pose& true_sensor_pose, std::uint64_t seed);
 
-// The noise model the mapping should use for clouds of this sensor: the same sigma as the
-// simulator adds, and the same range limits.
+// The sensor's own noise: the same sigma as the simulator adds, and the same range limits. The
+// mapping weighs a robot's points with mapping_noise_model, which adds the pose's part.
 sensor::NoiseModel noise_model(const SensorSpec& spec);
 // The noise model the mapping weighs a robot's points with: the sensor's (noise_model) plus the
 // pose's heading uncertainty (RobotProfile::mapping_heading_sigma_rad), which for the lidar
