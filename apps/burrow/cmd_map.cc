@@ -208,7 +208,8 @@ void add_map_command(CLI::App& app) {
                   "--clouds)")
       ->check(CLI::IsMember({"hexapod", "wheeled"}));
   cmd->add_option("--noise", o->noise,
-                  "Sensor noise model: rgbd or lidar (default: the robot's sensor)")
+                  "Sensor noise model: rgbd or lidar, with the model's defaults (default: the "
+                  "robot's, with its heading term)")
       ->check(CLI::IsMember({"rgbd", "lidar"}));
   cmd->add_option("--gmax", o->g_max, "Override the robot's g_max, metres")
       ->check(finite_number() & CLI::PositiveNumber);
