@@ -2,7 +2,8 @@
 // process alone over the robot's default window (24 m: the D435's 10 m plus a 2 m margin each
 // side) at a tunnel position of the 300 m scene, reading the map through the storage's view.
 // Compare the storages within one run: build/release/bin/burrow_microbench
-// --benchmark_filter='BM_(Traversability|Growing|CostMap|Frontiers)' --benchmark_repetitions=10
+// --benchmark_filter='BM_(Traversability|GapBridging|Growing|CostMap|Frontiers)'
+// --benchmark_repetitions=10
 // --benchmark_report_aggregates_only=true
 
 #include <benchmark/benchmark.h>
@@ -14,6 +15,7 @@
 #include "sim/tunnel_scene.h"
 #include "terrain/distance_transform.h"
 #include "terrain/frontiers.h"
+#include "terrain/gap_bridging.h"
 #include "terrain/obstacles.h"
 #include "terrain/traversability.h"
 
@@ -64,6 +66,23 @@ void BM_Traversability(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * f.cells());
 }
 
+// Beyond the paper: bridging as missions set it for this g_max (0.45 m at 7.5 cm, 2.5 g_max), run
+// again and again on the layer equation (3) gave (it only ever writes kBridged into unknown
+// cells, so each run does the same work).
+template <class S>
+void BM_GapBridging(benchmark::State& state) {
+  TerrainFixture<S> f;
+  f.config.bridge_max_gap_cells = 6;
+  f.config.bridge_max_rise = 0.25;
+  const auto view = f.storage.view(f.storage.window());
+  terrain::assess_traversability(view, f.config, f.layers);
+  for (auto _ : state) {
+    terrain::bridge_gaps(view, f.config, f.layers);
+    benchmark::DoNotOptimize(f.layers.traversable.data());
+  }
+  state.SetItemsProcessed(state.iterations() * f.cells());
+}
+
 template <class S>
 void BM_Growing(benchmark::State& state) {
   TerrainFixture<S> f;
@@ -106,6 +125,7 @@ void BM_Frontiers(benchmark::State& state) {
   BENCHMARK_TEMPLATE(fn, map::TiledTree)->Name(#fn "/tiled")->Unit(benchmark::kMicrosecond)
 
 BURROW_TERRAIN_BENCH(BM_Traversability);
+BURROW_TERRAIN_BENCH(BM_GapBridging);
 BURROW_TERRAIN_BENCH(BM_Growing);
 BURROW_TERRAIN_BENCH(BM_CostMap);
 BURROW_TERRAIN_BENCH(BM_Frontiers);

@@ -21,6 +21,9 @@
 namespace burrow::mission {
 namespace {
 
+// The widest strip of unknown cells the explorer's planning bridges (TerrainConfig).
+constexpr double kBridgeGapM = 0.45;
+
 double window_half_extent(const sim::RobotProfile& p) {
   // The window covers what the sensor sees plus a margin (capped: a 30 m lidar's full range
   // would make every scan's processes 9 times the work for cells seen at grazing angles).
@@ -47,6 +50,13 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   e.terrain.resolution = c.resolution;
   e.terrain.g_max = c.g_max.value_or(p.g_max_m);
   e.terrain.robot_radius = c.robot_radius.value_or(p.radius_m);
+  // The strip at the foot of a step down that the sensor cannot see from above: 3-5 cells at
+  // 7.5 cm below the built-in network's 0.08-0.14 m platforms, seen from the wheeled robot's
+  // lidar. Up to 0.45 m of it is bridged, and steps up to 2.5 g_max high (the map's heights
+  // around a step are a few centimetres off, so its rise there can exceed the truth's).
+  e.terrain.bridge_max_gap_cells =
+      std::max(1, static_cast<int>(std::floor(kBridgeGapM / c.resolution + 1e-6)));
+  e.terrain.bridge_max_rise = 2.5 * e.terrain.g_max;
   e.window.half_extent_m = window_half_extent(p);
   e.noise = sim::mapping_noise_model(p);
   e.surface_filter.sensor_height_m = p.sensor_height_m;

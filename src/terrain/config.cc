@@ -26,6 +26,7 @@ void validate(const TerrainConfig& config) {
   require_non_negative(config.robot_radius, "robot radius");
   require_non_negative(config.cost_weight, "cost weight");
   require_non_negative(config.influence_distance, "influence distance");
+  require_non_negative(config.bridge_max_rise, "bridge max rise");
   if (config.robot_radius / config.resolution > 1e6) {
     throw std::invalid_argument("robot radius is more than a million cells");
   }
@@ -36,6 +37,10 @@ void validate(const TerrainConfig& config) {
   if (config.max_expansions < 0) {
     throw std::invalid_argument("max expansions must be >= 0 (0 = unlimited), got " +
                                 std::to_string(config.max_expansions));
+  }
+  if (config.bridge_max_gap_cells < 0) {
+    throw std::invalid_argument("bridge max gap must be >= 0 cells (0 = no bridging), got " +
+                                std::to_string(config.bridge_max_gap_cells));
   }
 }
 

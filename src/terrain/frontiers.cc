@@ -15,7 +15,8 @@ void frontier_row(const std::uint8_t* up, const std::uint8_t* traversable, const
                   const std::uint8_t* grown, std::int32_t n, std::uint8_t* frontier) {
   const std::uint8_t* t = traversable;
   // Bitwise, without branches, so that the loops vectorise.
-  auto node = [&](std::int32_t j) { return (t[j] != kUnknown) & (grown[j] == kTraversable); };
+  // Known: what the map knows (codes below kUnknown); a bridged cell counts as unknown.
+  auto node = [&](std::int32_t j) { return (t[j] < kUnknown) & (grown[j] == kTraversable); };
   if (!(up && down) || n <= 2) {
     // The first or last row of the box, or a row of at most two cells: every node has an
     // unknown neighbour outside the box.
@@ -24,8 +25,8 @@ void frontier_row(const std::uint8_t* up, const std::uint8_t* traversable, const
   }
   frontier[0] = static_cast<std::uint8_t>(node(0));  // the left neighbour is outside
   for (std::int32_t j = 1; j + 1 < n; ++j) {
-    const int all_known = (up[j] != kUnknown) & (down[j] != kUnknown) & (t[j - 1] != kUnknown) &
-                          (t[j + 1] != kUnknown);
+    const int all_known =
+        (up[j] < kUnknown) & (down[j] < kUnknown) & (t[j - 1] < kUnknown) & (t[j + 1] < kUnknown);
     frontier[j] = static_cast<std::uint8_t>(node(j) & (all_known ^ 1));
   }
   frontier[n - 1] = static_cast<std::uint8_t>(node(n - 1));  // the right neighbour is outside

@@ -22,8 +22,9 @@ void frontier_row(const std::uint8_t* up, const std::uint8_t* traversable, const
 
 // Frontier detection: fills layers.frontier. Known cells, traversable after growing, with at
 // least one unknown 4-neighbour; cells outside the box count as unknown. Which cells are known
-// it takes from layers.traversable (kUnknown exactly where the view said unknown), so it reads
-// no map: the view only names the box. Needs grow_obstacles over the same box and map.
+// it takes from layers.traversable (kUnknown or kBridged exactly where the view said unknown:
+// a bridged cell is unknown here), so it reads no map: the view only names the box. Needs
+// grow_obstacles over the same box and map.
 template <map::MapView V>
 void detect_frontiers(const V& view, TerrainLayers& layers) {
   detail::require_same_box(layers, view.box());

@@ -14,6 +14,10 @@ namespace burrow::terrain {
 inline constexpr std::uint8_t kUntraversable = 0;
 inline constexpr std::uint8_t kTraversable = 1;
 inline constexpr std::uint8_t kUnknown = 2;
+// Unknown in the map but bridged for planning (bridge_gaps): growing, the cost map and the
+// planner take it as known and traversable; frontier detection as unknown. Codes below kUnknown
+// are the cells the map knows.
+inline constexpr std::uint8_t kBridged = 3;
 
 // The results of the terrain processes over one box of cells (the robot window, or a whole
 // input grid), each a dense row-major layer: element (i - box.min.i) * cols + (j - box.min.j)
@@ -21,8 +25,11 @@ inline constexpr std::uint8_t kUnknown = 2;
 // cover the same box.
 struct TerrainLayers {
   map::CellBox box;
-  std::vector<std::uint8_t> traversable;  // equation (3): kUntraversable / kTraversable / kUnknown
-  std::vector<std::uint8_t> grown;        // the same codes after growing by the robot radius
+  // Equation (3): kUntraversable / kTraversable / kUnknown, and kBridged after bridge_gaps.
+  std::vector<std::uint8_t> traversable;
+  // kUntraversable / kTraversable / kUnknown after growing by the robot radius (a bridged cell
+  // is grown as a known one).
+  std::vector<std::uint8_t> grown;
   std::vector<float> distance;  // metres to the nearest untraversable cell centre, +inf if none
   std::vector<float> cost;      // d(n) where grown is kTraversable, NaN elsewhere
   std::vector<std::uint8_t> frontier;  // 1 for frontier cells, else 0

@@ -7,6 +7,7 @@
 #include "terrain/config.h"
 #include "terrain/distance_transform.h"
 #include "terrain/frontiers.h"
+#include "terrain/gap_bridging.h"
 #include "terrain/layers.h"
 #include "terrain/obstacles.h"
 #include "terrain/planner.h"
@@ -16,6 +17,7 @@ namespace burrow::terrain {
 
 // Wall time of each step of the last run, milliseconds (std::chrono::steady_clock).
 struct StepTimes {
+  // Equation (3), then gap bridging when enabled.
   double traversability_ms = 0.0;
   double growing_ms = 0.0;  // distance transform + growing
   double cost_map_ms = 0.0;
@@ -49,6 +51,7 @@ class TerrainPipeline {
     times_ = {};
     auto t0 = Clock::now();
     assess_traversability(view, config_, layers_);
+    bridge_gaps(view, config_, layers_);
     auto t1 = Clock::now();
     times_.traversability_ms = ms(t0, t1);
     grow_obstacles(view, config_, layers_, edt_);
