@@ -38,7 +38,8 @@ class ColumnGaps {
   explicit ColumnGaps(std::int32_t n)
       : last_row_(static_cast<std::size_t>(n), -1),
         last_h_(static_cast<std::size_t>(n), 0.0f),
-        last_ok_(static_cast<std::size_t>(n), 0) {}
+        last_ok_(static_cast<std::size_t>(n), 0),
+        closes_(static_cast<std::size_t>(n), 0) {}
   void add_row(std::int32_t r, const float* h, const std::uint8_t* known, std::uint8_t* traversable,
                const TerrainConfig& config);
 
@@ -46,6 +47,7 @@ class ColumnGaps {
   std::vector<std::int32_t> last_row_;  // -1: no known cell yet
   std::vector<float> last_h_;
   std::vector<std::uint8_t> last_ok_;  // the last known cell is kTraversable
+  std::vector<std::uint8_t> closes_;   // scratch: the known cell ends a gap in its column
 };
 
 }  // namespace detail

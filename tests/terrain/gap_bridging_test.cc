@@ -63,14 +63,38 @@ std::vector<std::uint8_t> reference_bridged(const map::DenseGrid& g, const CellB
   return out;
 }
 
+// Rows of runs of known and unknown cells, 1 to 20 long (the bridging kernels take eight cells
+// at a time where a run allows), over a box up to 90 cells wide; heights as random_scene's.
+testing::RandomScene runs_scene(std::mt19937_64& rng) {
+  std::uniform_int_distribution<int> side(1, 90), run(1, 20), origin(-5, 5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int rows = side(rng), cols = side(rng);
+  const CellIndex o{origin(rng), origin(rng)};
+  testing::RandomScene s{map::DenseGrid{map::MapGeometry(0.075)}, {o, {o.i + rows, o.j + cols}}};
+  for (int i = o.i - 1; i <= o.i + rows; ++i) {
+    bool known = u(rng) < 0.5;
+    for (int j = o.j - 1; j <= o.j + cols;) {
+      const int len = run(rng);
+      for (int k = 0; k < len && j <= o.j + cols; ++k, ++j) {
+        if (!known) continue;
+        double h = 0.01 * i + 0.005 * j + 0.05 * std::floor(u(rng) * 3.0);
+        if (u(rng) < 0.05) h += 0.5;
+        s.grid.set({i, j}, {static_cast<float>(h), 1e-4f});
+      }
+      known = !known;
+    }
+  }
+  return s;
+}
+
 TEST(GapBridging, MatchesTheRuleOnRandomMaps) {
   std::mt19937_64 rng(11);
   const double gmax[] = {0.0, 0.05, 0.1, 0.3};
   const int gaps[] = {1, 2, 3, 6};
   const double rises[] = {0.0, 0.1, 0.25, 10.0};
   int bridged_cells = 0;
-  for (int trial = 0; trial < 400; ++trial) {
-    const auto s = random_scene(rng);
+  for (int trial = 0; trial < 600; ++trial) {
+    const auto s = trial % 3 == 2 ? runs_scene(rng) : random_scene(rng);
     TerrainConfig c;
     c.resolution = 0.075;
     c.g_max = gmax[rng() % 4];
