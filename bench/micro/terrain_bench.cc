@@ -15,7 +15,6 @@
 #include "sim/tunnel_scene.h"
 #include "terrain/distance_transform.h"
 #include "terrain/frontiers.h"
-#include "terrain/gap_bridging.h"
 #include "terrain/obstacles.h"
 #include "terrain/traversability.h"
 
@@ -66,18 +65,16 @@ void BM_Traversability(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * f.cells());
 }
 
-// Beyond the paper: bridging as missions set it for this g_max (0.45 m at 7.5 cm, 2.5 g_max), run
-// again and again on the layer equation (3) gave (it only ever writes kBridged into unknown
-// cells, so each run does the same work).
+// Beyond the paper: traversability with gap bridging as missions set it for this g_max (0.45 m
+// at 7.5 cm, 2.5 g_max); against BM_Traversability, what bridging adds.
 template <class S>
 void BM_GapBridging(benchmark::State& state) {
   TerrainFixture<S> f;
   f.config.bridge_max_gap_cells = 6;
   f.config.bridge_max_rise = 0.25;
   const auto view = f.storage.view(f.storage.window());
-  terrain::assess_traversability(view, f.config, f.layers);
   for (auto _ : state) {
-    terrain::bridge_gaps(view, f.config, f.layers);
+    terrain::assess_traversability(view, f.config, f.layers);
     benchmark::DoNotOptimize(f.layers.traversable.data());
   }
   state.SetItemsProcessed(state.iterations() * f.cells());

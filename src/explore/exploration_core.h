@@ -22,7 +22,6 @@
 #include "map/storage.h"
 #include "terrain/distance_transform.h"
 #include "terrain/frontiers.h"
-#include "terrain/gap_bridging.h"
 #include "terrain/layers.h"
 #include "terrain/obstacles.h"
 #include "terrain/planner.h"
@@ -312,7 +311,6 @@ void ExplorationCore::process(const V& view, const control::Pose2& robot, double
   const terrain::TerrainConfig& tc = config_.terrain;
   double t0 = stamp();
   terrain::assess_traversability(view, tc, layers_);
-  terrain::bridge_gaps(view, tc, layers_);
   double t1 = stamp();
   timings_.traversability.add(t1 - t0);
   terrain::grow_obstacles(view, tc, layers_, edt_);

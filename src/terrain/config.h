@@ -29,11 +29,11 @@ struct TerrainConfig {
   int cluster_max_size = 20;
   // A* expansion budget per search (the paper's 20 000); 0 means unlimited.
   int max_expansions = 20000;
-  // Beyond the paper (bridge_gaps): a run of at most this many unknown cells along a row or a
-  // column, between two known traversable cells whose heights differ by at most
-  // min(bridge_max_rise, g_max per cell step), is traversable. The foot of a step down lies in
-  // the step's shadow: seen from the upper side, a strip of 3-5 cells below the edge stays
-  // unknown, and a planner that crosses no unknown cell never goes down a step it could take.
+  // Beyond the paper (gap_bridging.h, applied by assess_traversability): a run of at most this
+  // many unknown cells along a row or a column, between two known traversable cells whose heights
+  // differ by at most min(bridge_max_rise, g_max per cell step), is traversable. The foot of a step
+  // down lies in the step's shadow: seen from the upper side, a strip of 3-5 cells below the edge
+  // stays unknown, and a planner that crosses no unknown cell never goes down a step it could take.
   // 0 (the default) leaves unknown cells unknown, as the paper does.
   int bridge_max_gap_cells = 0;
   double bridge_max_rise = 0.25;  // metres

@@ -6,14 +6,19 @@
 // the paper's planner crosses no unknown cell, so a robot that meets a step from above never
 // goes down it, however gentle it is. Bridging reads the heights on both sides of the strip and
 // lets it through only when they are close enough for the robot to drive from one to the other.
+//
+// assess_traversability runs these kernels on each row right after equation (3), from the rows
+// it has read anyway. Runs are found from the view's known flags, so a cell bridged along its
+// row is still part of the unknown run of its column; cells outside the box count as unknown.
+// Growing, the cost map and planning take bridged cells as known and traversable; frontier
+// detection takes them as unknown, so the frontier at a step's edge stays until the sensor has
+// seen the strip (a bridged region is still unexplored). The map is not changed.
 
 #include <cstdint>
 #include <vector>
 
-#include "map/storage.h"
 #include "terrain/config.h"
 #include "terrain/layers.h"
-#include "terrain/row_window.h"
 
 namespace burrow::terrain {
 
@@ -51,29 +56,5 @@ class ColumnGaps {
 };
 
 }  // namespace detail
-
-// Marks the cells of bridged gaps kBridged in layers.traversable (nothing when
-// config.bridge_max_gap_cells is 0). Needs assess_traversability over the same view first; runs
-// are found from the view's known flags, so a cell bridged along its row is still part of the
-// unknown run of its column. Cells outside the box count as unknown. Growing, the cost map and
-// planning take bridged cells as known and traversable; frontier detection takes them as
-// unknown, so the frontier at a step's edge stays until the sensor has seen the strip (a
-// bridged region is still unexplored). The map is not changed.
-template <map::MapView V>
-void bridge_gaps(const V& view, const TerrainConfig& config, TerrainLayers& layers) {
-  detail::require_same_box(layers, view.box());
-  detail::require_layer(layers, layers.traversable.size(), "traversability");
-  if (config.bridge_max_gap_cells <= 0 || layers.cells() == 0) return;
-  const std::int32_t rows = layers.rows();
-  const std::int32_t cols = layers.cols();
-  detail::PaddedRow<V> row(view);
-  detail::ColumnGaps columns(cols);
-  std::uint8_t* t = layers.traversable.data();
-  for (std::int32_t r = 0; r < rows; ++r) {
-    row.read(r);
-    detail::bridge_row(row.h(), row.known(), t + static_cast<std::size_t>(r) * cols, cols, config);
-    columns.add_row(r, row.h(), row.known(), t, config);
-  }
-}
 
 }  // namespace burrow::terrain

@@ -14,7 +14,7 @@ namespace burrow::terrain {
 inline constexpr std::uint8_t kUntraversable = 0;
 inline constexpr std::uint8_t kTraversable = 1;
 inline constexpr std::uint8_t kUnknown = 2;
-// Unknown in the map but bridged for planning (bridge_gaps): growing, the cost map and the
+// Unknown in the map but bridged for planning (gap_bridging.h): growing, the cost map and the
 // planner take it as known and traversable; frontier detection as unknown. Codes below kUnknown
 // are the cells the map knows.
 inline constexpr std::uint8_t kBridged = 3;
@@ -25,7 +25,7 @@ inline constexpr std::uint8_t kBridged = 3;
 // cover the same box.
 struct TerrainLayers {
   map::CellBox box;
-  // Equation (3): kUntraversable / kTraversable / kUnknown, and kBridged after bridge_gaps.
+  // Equation (3): kUntraversable / kTraversable / kUnknown, and kBridged where bridged.
   std::vector<std::uint8_t> traversable;
   // kUntraversable / kTraversable / kUnknown after growing by the robot radius (a bridged cell
   // is grown as a known one).

@@ -7,7 +7,6 @@
 #include "terrain/config.h"
 #include "terrain/distance_transform.h"
 #include "terrain/frontiers.h"
-#include "terrain/gap_bridging.h"
 #include "terrain/layers.h"
 #include "terrain/obstacles.h"
 #include "terrain/planner.h"
@@ -17,9 +16,8 @@ namespace burrow::terrain {
 
 // Wall time of each step of the last run, milliseconds (std::chrono::steady_clock).
 struct StepTimes {
-  // Equation (3), then gap bridging when enabled.
-  double traversability_ms = 0.0;
-  double growing_ms = 0.0;  // distance transform + growing
+  double traversability_ms = 0.0;  // equation (3), with gap bridging when enabled
+  double growing_ms = 0.0;         // distance transform + growing
   double cost_map_ms = 0.0;
   double frontiers_ms = 0.0;  // detection
   double clustering_ms = 0.0;
@@ -51,7 +49,6 @@ class TerrainPipeline {
     times_ = {};
     auto t0 = Clock::now();
     assess_traversability(view, config_, layers_);
-    bridge_gaps(view, config_, layers_);
     auto t1 = Clock::now();
     times_.traversability_ms = ms(t0, t1);
     grow_obstacles(view, config_, layers_, edt_);

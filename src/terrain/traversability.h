@@ -1,11 +1,13 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <utility>
 #include <vector>
 
 #include "map/storage.h"
 #include "terrain/config.h"
+#include "terrain/gap_bridging.h"
 #include "terrain/layers.h"
 #include "terrain/row_window.h"
 
@@ -30,6 +32,8 @@ void classify_row(const float* h, const std::uint8_t* known, const float* down_h
 
 // Traversability assessment over view.box(): fills layers.traversable (and sets layers.box).
 // Reads every row of the box once through the view; cells outside the box count as unknown.
+// With config.bridge_max_gap_cells > 0 it also marks bridged gaps kBridged (gap_bridging.h),
+// from the same rows.
 template <map::MapView V>
 void assess_traversability(const V& view, const TerrainConfig& config, TerrainLayers& layers) {
   const map::CellBox box = view.box();
@@ -46,12 +50,23 @@ void assess_traversability(const V& view, const TerrainConfig& config, TerrainLa
   std::uint8_t* steep_down = steep_up + n;
   std::uint8_t* steep_right = steep_down + n;
   detail::RollingRows<V> window(view);
+  const bool bridging = config.bridge_max_gap_cells > 0;
+  std::optional<detail::ColumnGaps> columns;
+  if (bridging) columns.emplace(cols);
+  std::uint8_t* t = layers.traversable.data();
   for (std::int32_t r = 0; r < rows; ++r) {
     window.advance(r);
+    std::uint8_t* out = t + static_cast<std::size_t>(r) * n;
     detail::classify_row(window.cur().h(), window.cur().known(), window.next().h(),
                          window.next().known(), cols, config.g_max, steep_up, steep_down,
-                         steep_right, layers.traversable.data() + static_cast<std::size_t>(r) * n);
+                         steep_right, out);
     std::swap(steep_up, steep_down);
+    // Row r's codes are final here (the next row's classification reads heights, not codes),
+    // so its gaps, and the column gaps it closes, can be marked at once.
+    if (bridging) {
+      detail::bridge_row(window.cur().h(), window.cur().known(), out, cols, config);
+      columns->add_row(r, window.cur().h(), window.cur().known(), t, config);
+    }
   }
 }
 

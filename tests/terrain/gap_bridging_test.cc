@@ -1,5 +1,6 @@
-// Gap bridging (bridge_gaps) against a brute-force reference on random maps, and the step
-// shadow it is for: bridged for planning, still unexplored for frontier detection.
+// Gap bridging (gap_bridging.h, inside assess_traversability) against a brute-force reference on
+// random maps, and the step shadow it is for: bridged for planning, still unexplored for frontier
+// detection.
 
 #include "terrain/gap_bridging.h"
 
@@ -103,7 +104,6 @@ TEST(GapBridging, MatchesTheRuleOnRandomMaps) {
     TerrainLayers L;
     const auto view = s.grid.view(s.box);
     assess_traversability(view, c, L);
-    bridge_gaps(view, c, L);
     const auto expect = reference_bridged(s.grid, s.box, c);
     ASSERT_EQ(L.traversable, expect) << "trial " << trial;
     for (const auto v : expect) bridged_cells += v == kBridged;
@@ -120,7 +120,6 @@ TEST(GapBridging, OffByDefaultAsInThePaper) {
     TerrainLayers L;
     const auto view = s.grid.view(s.box);
     assess_traversability(view, c, L);
-    bridge_gaps(view, c, L);
     ASSERT_EQ(L.traversable, testing::reference_traversable(s.grid, s.box, c.g_max));
   }
 }
@@ -180,7 +179,6 @@ TEST(GapBridging, LeavesDropsTooHighOrStripsTooWide) {
   auto bridged = [&](const map::DenseGrid& g, TerrainConfig cfg) {
     TerrainLayers L;
     assess_traversability(g.view(box), cfg, L);
-    bridge_gaps(g.view(box), cfg, L);
     return L.traversable[L.offset({2, 11})] == kBridged;
   };
   EXPECT_TRUE(bridged(step_down(-0.19), c));       // below the rise limit (0.2 m)
@@ -196,7 +194,6 @@ TEST(GapBridging, LeavesDropsTooHighOrStripsTooWide) {
   high.bridge_max_rise = 1.0;
   TerrainLayers L;
   assess_traversability(narrow.view(box), high, L);
-  bridge_gaps(narrow.view(box), high, L);
   EXPECT_EQ(L.traversable[L.offset({2, 10})], kUnknown);
 }
 
@@ -209,7 +206,6 @@ TEST(GapBridging, NeedsTraversableCellsOnBothSidesInsideTheBox) {
   TerrainLayers L;
   const CellBox box{{0, 0}, {5, 30}};
   assess_traversability(g.view(box), c, L);
-  bridge_gaps(g.view(box), c, L);
   for (int i = 1; i <= 3; ++i) EXPECT_EQ(L.traversable[L.offset({i, 13})], kUnknown) << i;
   EXPECT_EQ(L.traversable[L.offset({0, 13})], kBridged);
   EXPECT_EQ(L.traversable[L.offset({4, 13})], kBridged);
@@ -217,7 +213,6 @@ TEST(GapBridging, NeedsTraversableCellsOnBothSidesInsideTheBox) {
   TerrainLayers cut;
   const CellBox short_box{{0, 0}, {5, 12}};
   assess_traversability(g.view(short_box), c, cut);
-  bridge_gaps(g.view(short_box), c, cut);
   for (int i = 0; i < 5; ++i) EXPECT_EQ(cut.traversable[cut.offset({i, 11})], kUnknown);
 }
 
