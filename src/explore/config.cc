@@ -73,6 +73,7 @@ void validate(const ExplorerConfig& c) {
   require(non_negative(m.cut_link_penalty_m), "memory.cut_link_penalty_m", m.cut_link_penalty_m,
           "finite and >= 0");
   require(m.max_link_cuts >= 1, "memory.max_link_cuts", m.max_link_cuts, ">= 1");
+  require(m.given_up_retries >= 0, "memory.given_up_retries", m.given_up_retries, ">= 0");
 }
 
 }  // namespace burrow::explore

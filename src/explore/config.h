@@ -40,6 +40,15 @@ struct GlobalMemoryConfig {
   // max_link_cuts times is given up for good (1: cut links are never tried again).
   double cut_link_penalty_m = 50.0;
   int max_link_cuts = 3;
+  // When no frontier is reachable while some remain remembered, what the explorer gave up on is
+  // forgotten and it decides again: the spots proved unreachable, the goal visits, the blocked
+  // marks, and the cut links' counts (back to one cut each). Each was a judgement on the map of
+  // its moment, and drift moves the map under it: a blocked spot or an unreachable proof left
+  // where the map has since shifted closes a passage for good, and with it every frontier
+  // beyond. This many times per mission (0: the mission ends at the first such decision). The
+  // robot's earlier path is unchanged, so coverage can only grow; what it gave up is given up
+  // again the same way (max_goal_visits, max_link_cuts), so the mission still ends.
+  int given_up_retries = 1;
 };
 
 struct ExplorerConfig {

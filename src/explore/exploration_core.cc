@@ -76,6 +76,7 @@ ExplorerMemory ExplorationCore::memory_state() const {
   m.decisions = decisions_;
   m.local_budget_hits = local_budget_hits_;
   m.border_frontiers_dropped = border_dropped_;
+  m.given_up_retries = retries_used_;
   return m;
 }
 
@@ -93,7 +94,7 @@ void ExplorationCore::restore_memory(ExplorerMemory m) {
     }
   }
   if (m.terrain_runs < 0 || m.decisions < 0 || m.local_budget_hits < 0 ||
-      m.border_frontiers_dropped < 0) {
+      m.border_frontiers_dropped < 0 || m.given_up_retries < 0) {
     throw std::invalid_argument("ExplorationCore::restore_memory: negative counter");
   }
   // Each part validates before it changes anything; copies first, so that a part refusing
@@ -115,6 +116,7 @@ void ExplorationCore::restore_memory(ExplorerMemory m) {
   decisions_ = m.decisions;
   local_budget_hits_ = m.local_budget_hits;
   border_dropped_ = m.border_frontiers_dropped;
+  retries_used_ = m.given_up_retries;
   forget_checked_until_s_ = -std::numeric_limits<double>::infinity();  // check them all again
 }
 
@@ -274,6 +276,13 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     // brought it to (edgar_mine.dae seed 1: 0.9 m to and fro for 700 s).
     chosen = choose_travel(start, robot, robot_cell, continuing, d);
   }
+  if (!chosen && forget_given_up()) {
+    unreachable_live_.clear();
+    chosen = start && choose_local(*start, robot_cell, robot, false, d);
+    if (!chosen && start) chosen = choose_approach(*start, robot_cell, robot, d);
+    if (!chosen) chosen = choose_travel(start, robot, robot_cell, false, d);
+    d.after_retry = chosen;
+  }
   if (!chosen) {
     d.kind = DecisionKind::kNoReachableGoal;
     finished_ = true;
@@ -295,6 +304,21 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   goals_.push_back(d);
   timings_.planning.add(stamp() - t0);
   return d;
+}
+
+bool ExplorationCore::forget_given_up() {
+  if (!config_.memory.enabled || retries_used_ >= config_.memory.given_up_retries) return false;
+  // Only frontiers left to retry make a retry worth it (a map explored to the last frontier ends).
+  bool remaining = !clusters_.empty();
+  for (const RememberedFrontier& f : memory_.frontiers()) remaining = remaining || f.anchor >= 0;
+  if (!remaining) return false;
+  ++retries_used_;
+  unreachable_.clear();
+  visits_.clear();
+  // The layers of this decision keep the marks; the next terrain run no longer applies them.
+  blocked_marks_.clear();
+  route_.forgive_cuts();
+  return true;
 }
 
 bool ExplorationCore::keep_travel(map::Point2 target, double cost, Decision& d) const {

@@ -61,6 +61,9 @@ struct Decision {
   // Travel: no remembered frontier was reachable over the route graph's links; the route may
   // use links cut at blocked spots (GlobalMemoryConfig::max_link_cuts).
   bool via_cut_links = false;
+  // Chosen only after what the explorer had given up on was forgotten
+  // (GlobalMemoryConfig::given_up_retries).
+  bool after_retry = false;
 
   friend bool operator==(const Decision&, const Decision&) = default;
 };
@@ -84,6 +87,7 @@ struct ExplorerMemory {
   std::int64_t decisions = 0;
   std::int64_t local_budget_hits = 0;
   std::int64_t border_frontiers_dropped = 0;
+  int given_up_retries = 0;  // used so far
 
   friend bool operator==(const ExplorerMemory&, const ExplorerMemory&) = default;
 };
@@ -188,6 +192,8 @@ class ExplorationCore {
   const map::CellBox& interior() const { return interior_; }
   // Frontier cells dropped in the unreliable border ring, summed over runs.
   std::int64_t border_frontiers_dropped() const { return border_dropped_; }
+  // How many times what was given up has been forgotten (GlobalMemoryConfig::given_up_retries).
+  int given_up_retries() const { return retries_used_; }
   const FrontierMemory& memory() const { return memory_; }
   const RouteGraph& route_graph() const { return route_; }
   // Spots proved unreachable (remembered frontiers not reachable from their anchor).
@@ -225,6 +231,9 @@ class ExplorationCore {
   // `continuing`: a travel path is being driven; choosing its target again keeps that path.
   bool choose_travel(std::optional<map::CellIndex> start, const control::Pose2& robot,
                      std::optional<map::CellIndex> robot_cell, bool continuing, Decision& d);
+  // Forgets what was given up (GlobalMemoryConfig::given_up_retries) when there is a retry left
+  // and frontiers remain to retry; returns whether it did.
+  bool forget_given_up();
 
   ExplorerConfig config_;
   map::MapGeometry geometry_;
@@ -262,6 +271,7 @@ class ExplorationCore {
   std::vector<map::Point2> unreachable_live_;
   std::int64_t local_budget_hits_ = 0;
   std::int64_t border_dropped_ = 0;
+  int retries_used_ = 0;
   std::vector<Decision> goals_;
   StepTimings timings_;
   std::vector<map::Point2> blocked_marks_;

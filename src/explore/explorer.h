@@ -112,6 +112,7 @@ class Explorer {
   const std::vector<Decision>& goals() const { return core_.goals(); }
   std::int64_t decision_count() const { return core_.decision_count(); }
   std::int64_t local_budget_hits() const { return core_.local_budget_hits(); }
+  int given_up_retries() const { return core_.given_up_retries(); }
   const FrontierMemory& memory() const { return core_.memory(); }
   const RouteGraph& route_graph() const { return core_.route_graph(); }
   const StepTimings& timings() const { return core_.timings(); }

@@ -79,6 +79,10 @@ class SpotList {
   // Replaces the spots (a resumed mission). Throws std::invalid_argument, changing nothing,
   // unless there is one count of at least 1 per spot and positions are finite.
   void restore(std::vector<map::Point2> spots, std::vector<int> counts);
+  void clear() {
+    spots_.clear();
+    counts_.clear();
+  }
 
  private:
   double radius_m_;

@@ -115,6 +115,11 @@ class RouteGraph {
     friend bool operator==(const CutRecord&, const CutRecord&) = default;
   };
   const std::vector<CutRecord>& cut_links() const { return cut_links_; }
+  // Counts every cut link as cut once (its first cut), so that a link given up at max_cuts is
+  // tried again as a last resort.
+  void forgive_cuts() {
+    for (CutRecord& c : cut_links_) c.times = 1;
+  }
 
   // A link cut at a blocked spot, waiting for repair_links.
   struct CutLink {

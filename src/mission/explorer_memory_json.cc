@@ -82,7 +82,8 @@ json explorer_memory_to_json(const explore::ExplorerMemory& m) {
                      {"frontier_id", d.frontier_id},
                      {"extended_budget", d.extended_budget},
                      {"kept_path", d.kept_path},
-                     {"via_cut_links", d.via_cut_links}});
+                     {"via_cut_links", d.via_cut_links},
+                     {"after_retry", d.after_retry}});
   }
   return {
       {"frontiers", std::move(frontiers)},
@@ -100,7 +101,8 @@ json explorer_memory_to_json(const explore::ExplorerMemory& m) {
       {"terrain_runs", m.terrain_runs},
       {"decisions", m.decisions},
       {"local_budget_hits", m.local_budget_hits},
-      {"border_frontiers_dropped", m.border_frontiers_dropped}};
+      {"border_frontiers_dropped", m.border_frontiers_dropped},
+      {"given_up_retries", m.given_up_retries}};
 }
 
 explore::ExplorerMemory explorer_memory_from_json(const json& j) {
@@ -172,6 +174,8 @@ explore::ExplorerMemory explorer_memory_from_json(const json& j) {
       // Written since the travel rule that keeps a path being driven; false before it.
       d.kept_path = g.contains("kept_path") ? g.at("kept_path").get<bool>() : false;
       d.via_cut_links = g.contains("via_cut_links") ? g.at("via_cut_links").get<bool>() : false;
+      // Written since what was given up may be retried; false (none) before.
+      d.after_retry = g.contains("after_retry") ? g.at("after_retry").get<bool>() : false;
       m.goals.push_back(d);
     }
     field = "counters";
@@ -179,6 +183,7 @@ explore::ExplorerMemory explorer_memory_from_json(const json& j) {
     m.decisions = j.at("decisions").get<std::int64_t>();
     m.local_budget_hits = j.at("local_budget_hits").get<std::int64_t>();
     m.border_frontiers_dropped = j.at("border_frontiers_dropped").get<std::int64_t>();
+    m.given_up_retries = j.contains("given_up_retries") ? j.at("given_up_retries").get<int>() : 0;
   } catch (const json::exception& e) {
     throw std::invalid_argument("explorer memory, " + field + ": " + e.what());
   } catch (const std::invalid_argument& e) {

@@ -371,6 +371,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["steps"] = step_timings_json(explorer.timings());
   rep["local_budget_hits"] = explorer.local_budget_hits();
   rep["remembered_frontiers"] = explorer.memory().frontiers().size();
+  rep["given_up_retries"] = explorer.given_up_retries();
   nlohmann::json coverage_curve = nlohmann::json::array();
   for (const auto& [t, c] : loop.coverage_curve()) coverage_curve.push_back({t, c});
   rep["coverage_curve"] = coverage_curve;

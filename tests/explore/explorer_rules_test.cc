@@ -494,7 +494,8 @@ map::DenseGrid corridor_with_side_opening(const ExplorerConfig& config, bool eas
 }
 
 TEST(DecisionRules, TravelGoesOnAlongItsPathWhenTExpChoosesTheSameTarget) {
-  const ExplorerConfig config = test_config();
+  ExplorerConfig config = test_config();
+  config.memory.given_up_retries = 0;  // the test below has the retry
   map::DenseGrid grid = corridor_with_side_opening(config);
   ExplorationCore core(config, grid.geometry());
   // Drive east from the opening without deciding: the route graph is laid, the opening's
@@ -546,6 +547,66 @@ TEST(DecisionRules, TravelGoesOnAlongItsPathWhenTExpChoosesTheSameTarget) {
         << k;
   }
   EXPECT_TRUE(core.finished());
+}
+
+TEST(DecisionRules, WhatWasGivenUpIsForgottenOnceBeforeTheMissionEnds) {
+  for (const int retries : {0, 1, 2}) {
+    ExplorerConfig config = test_config();
+    config.memory.given_up_retries = retries;
+    map::DenseGrid grid = corridor_with_side_opening(config);
+    ExplorationCore core(config, grid.geometry());
+    double t = 0.0;
+    for (double x = 1.0; x <= 15.0; x += 0.5, t += 0.1) run_once(core, grid, {x, 0.6, 0.0}, t);
+    control::Pose2 robot{15.0, 0.6, 0.0};
+    ASSERT_EQ(core.decide(robot, t).kind, DecisionKind::kTravel);
+    // Blocked on the way to the only frontier, again and again: each round gives it up after
+    // max_goal_visits blocks (count_blocked_as_visit); a retry forgets the visits and the blocked
+    // marks, and the travel starts again.
+    int blocks = 0;
+    int after_retry = 0;
+    for (; blocks < 100 && !core.finished(); ++blocks) {
+      core.report_blocked(robot);
+      robot = {robot.x - config.blocked_backup_m, robot.y, robot.yaw};
+      core.command(robot);
+      ASSERT_FALSE(core.backing_up());
+      t += 0.1;
+      const Decision d = core.decide(robot, t);
+      if (d.after_retry) {
+        ++after_retry;
+        EXPECT_EQ(d.kind, DecisionKind::kTravel);
+        EXPECT_TRUE(core.blocked_marks().empty());
+        EXPECT_EQ(core.goal_visits().count_near(d.goal), 0);
+      }
+    }
+    ASSERT_TRUE(core.finished()) << retries;
+    EXPECT_EQ(core.goals().back().kind, DecisionKind::kNoReachableGoal);
+    EXPECT_FALSE(core.goals().back().after_retry);
+    EXPECT_EQ(after_retry, retries);
+    EXPECT_EQ(core.given_up_retries(), retries);
+    EXPECT_EQ(blocks, (retries + 1) * config.max_goal_visits) << retries;
+    // The retries used are part of what a resumed mission continues from.
+    EXPECT_EQ(core.memory_state().given_up_retries, retries);
+  }
+}
+
+TEST(DecisionRules, NoRetryWhenNoFrontierIsLeft) {
+  // A closed room, all known: no frontier, nothing to retry, even with a blocked mark given.
+  ExplorerConfig config = test_config();
+  map::DenseGrid grid(map::MapGeometry(config.terrain.resolution), config.window);
+  for (int i = -15; i < 15; ++i) {
+    for (int j = -15; j < 15; ++j) {
+      const bool wall = i == -15 || i == 14 || j == -15 || j == 14;
+      grid.set({i, j}, {wall ? 0.5f : 0.0f, 1e-4f});
+    }
+  }
+  ExplorationCore core(config, grid.geometry());
+  const control::Pose2 robot{0.05, 0.05, 0.0};
+  core.report_blocked(robot, false);
+  run_once(core, grid, robot, 0.0);
+  ASSERT_TRUE(core.clusters().empty());
+  EXPECT_EQ(core.decide(robot, 0.0).kind, DecisionKind::kNoReachableGoal);
+  EXPECT_EQ(core.given_up_retries(), 0);
+  EXPECT_EQ(core.blocked_marks().size(), 1u);
 }
 
 }  // namespace

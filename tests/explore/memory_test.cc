@@ -293,6 +293,11 @@ TEST(ExplorerConfig, ValidationNamesTheField) {
   c = {};
   c.max_goal_visits = 0;
   EXPECT_THROW(validate(c), std::invalid_argument);
+  c = {};
+  c.memory.given_up_retries = -1;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c.memory.given_up_retries = 0;
+  EXPECT_NO_THROW(validate(c));
 }
 
 }  // namespace
@@ -540,6 +545,14 @@ TEST(RouteGraph, CutLinksAreALastResortWithAPenaltyUntilCutMaxTimes) {
   // With both cut links allowed, the route takes both penalties.
   EXPECT_NEAR(graph.shortest_paths_with_cut_links(source, zero, 50.0, 3).dist[last], length + 150.0,
               1e-9);
+  // Forgiven, each counts as cut once: tried again at max_cuts 2, one penalty each, still cut.
+  RouteGraph forgiven = graph;
+  forgiven.forgive_cuts();
+  EXPECT_EQ(forgiven.cut_links()[0].times, 1);
+  EXPECT_EQ(forgiven.cut_links()[1].times, 1);
+  EXPECT_FALSE(forgiven.linked(cut.a, cut.b));
+  EXPECT_NEAR(forgiven.shortest_paths_with_cut_links(source, zero, 50.0, 2).dist[last],
+              length + 100.0, 1e-9);
   // The records survive a save and restore; an invalid record is refused.
   RouteGraph copy(RouteGraphConfig{1.5, 0.0});
   copy.restore(graph.state());

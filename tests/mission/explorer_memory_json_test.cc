@@ -71,12 +71,14 @@ ExplorerMemory varied_memory() {
     d.extended_budget = k % 3 == 0;
     d.kept_path = k == 2;
     d.via_cut_links = k == 6;
+    d.after_retry = k == 7;
     m.goals.push_back(d);
   }
   m.terrain_runs = 1234;
   m.decisions = 99;
   m.local_budget_hits = 7;
   m.border_frontiers_dropped = 3;
+  m.given_up_retries = 1;
   return m;
 }
 
@@ -98,28 +100,35 @@ TEST(ExplorerMemoryJson, RoundTripsExactlyThroughTextAndTheCore) {
   EXPECT_EQ(core.route_graph().attached(), 17);
   EXPECT_EQ(core.memory().next_id(), 41);
   EXPECT_EQ(core.local_budget_hits(), 7);
+  EXPECT_EQ(core.given_up_retries(), 1);
   // The restored graph answers queries over its buckets as one built by driving would.
   const map::Point2 p = m.route.nodes[9].position;
   EXPECT_EQ(core.route_graph().nearest_within(p, 0.01), 9);
 }
 
 TEST(ExplorerMemoryJson, MemoryWrittenBeforeCutLinkRecordsReadsWithoutThem) {
-  // resume.json files written before the cut link records and the travel flags have neither.
+  // resume.json files written before the cut link records, the travel flags and the retry of
+  // what was given up have none of them.
   nlohmann::json j = explorer_memory_to_json(varied_memory());
   j["route"].erase("cut_links");
+  j.erase("given_up_retries");
   for (nlohmann::json& g : j["goals"]) {
     g.erase("kept_path");
     g.erase("via_cut_links");
+    g.erase("after_retry");
   }
   const ExplorerMemory back = explorer_memory_from_json(j);
   EXPECT_TRUE(back.route.cut_links.empty());
   for (const explore::Decision& d : back.goals) {
     EXPECT_FALSE(d.kept_path);
     EXPECT_FALSE(d.via_cut_links);
+    EXPECT_FALSE(d.after_retry);
   }
+  EXPECT_EQ(back.given_up_retries, 0);
   ExplorerMemory expected = varied_memory();
   expected.route.cut_links.clear();
-  for (explore::Decision& d : expected.goals) d.kept_path = d.via_cut_links = false;
+  expected.given_up_retries = 0;
+  for (explore::Decision& d : expected.goals) d.kept_path = d.via_cut_links = d.after_retry = false;
   EXPECT_TRUE(back == expected);
 }
 
