@@ -247,40 +247,43 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   }
   d.start = start ? *start : robot_cell.value_or(map::CellIndex{});
 
-  unreachable_live_.clear();
   // A travel whose path is still being driven (T_exp elapsed, not blocked).
   const bool continuing = mode_ == DecisionKind::kTravel && !path_done && !blocked;
-  bool chosen = start && choose_local(*start, robot_cell, robot, continuing, d);
-  if (!chosen && start && config_.memory.enabled) {
-    chosen = choose_approach(*start, robot_cell, robot, d);
-  }
-  if (!chosen && config_.memory.enabled) {
-    // The robot came back to the anchor of a remembered frontier and still cannot reach it, nor
-    // any frontier in its window: the target is proved unreachable (it may since have merged into
-    // one of this run's clusters, so its last position and the clusters within the merge
-    // distance of it count). The window's other clusters are not: each was seen from its own
-    // anchor, and only from there does "not reachable" prove anything. Marking them all gave up
-    // up to 85 clusters at one arrival (edgar_mine.dae seed 1, network seed 2).
-    if (arrived_at_target >= 0) {
-      unreachable_.add(travel_target_position_);
-      for (const map::Point2 p : unreachable_live_) {
-        if (distance(p, travel_target_position_) <= config_.memory.frontier_merge_distance_m) {
-          unreachable_.add(p);
-        }
-      }
-      memory_.remove(arrived_at_target);
-    }
-    // A travel whose path is still being driven goes on along that path when the target stays
-    // the same: planned afresh from where the robot now stands, the route may begin at an entry
-    // node behind it again, and the robot shuttled between that node and the point T_exp had
-    // brought it to (edgar_mine.dae seed 1: 0.9 m to and fro for 700 s).
-    chosen = choose_travel(start, robot, robot_cell, continuing, d);
-  }
-  if (!chosen && forget_given_up()) {
+  // A local goal, else an approach, else a travel over the route graph.
+  const auto choose = [&](bool continuing_travel) {
     unreachable_live_.clear();
-    chosen = start && choose_local(*start, robot_cell, robot, false, d);
-    if (!chosen && start) chosen = choose_approach(*start, robot_cell, robot, d);
-    if (!chosen) chosen = choose_travel(start, robot, robot_cell, false, d);
+    bool chosen = start && choose_local(*start, robot_cell, robot, continuing_travel, d);
+    if (!chosen && start && config_.memory.enabled) {
+      chosen = choose_approach(*start, robot_cell, robot, d);
+    }
+    if (!chosen && config_.memory.enabled) {
+      // The robot came back to the anchor of a remembered frontier and still cannot reach it, nor
+      // any frontier in its window: the target is proved unreachable (it may since have merged into
+      // one of this run's clusters, so its last position and the clusters within the merge
+      // distance of it count). The window's other clusters are not: each was seen from its own
+      // anchor, and only from there does "not reachable" prove anything. Marking them all gave up
+      // up to 85 clusters at one arrival (edgar_mine.dae seed 1, network seed 2).
+      if (arrived_at_target >= 0) {
+        unreachable_.add(travel_target_position_);
+        for (const map::Point2 p : unreachable_live_) {
+          if (distance(p, travel_target_position_) <= config_.memory.frontier_merge_distance_m) {
+            unreachable_.add(p);
+          }
+        }
+        memory_.remove(arrived_at_target);
+        arrived_at_target = -1;  // proved once
+      }
+      // A travel whose path is still being driven goes on along that path when the target stays
+      // the same: planned afresh from where the robot now stands, the route may begin at an entry
+      // node behind it again, and the robot shuttled between that node and the point T_exp had
+      // brought it to (edgar_mine.dae seed 1: 0.9 m to and fro for 700 s).
+      chosen = choose_travel(start, robot, robot_cell, continuing_travel, d);
+    }
+    return chosen;
+  };
+  bool chosen = choose(continuing);
+  if (!chosen && forget_given_up()) {
+    chosen = choose(false);  // planned afresh
     d.after_retry = chosen;
   }
   if (!chosen) {
@@ -309,8 +312,9 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
 bool ExplorationCore::forget_given_up() {
   if (!config_.memory.enabled || retries_used_ >= config_.memory.given_up_retries) return false;
   // Only frontiers left to retry make a retry worth it (a map explored to the last frontier ends).
-  bool remaining = !clusters_.empty();
-  for (const RememberedFrontier& f : memory_.frontiers()) remaining = remaining || f.anchor >= 0;
+  const bool remaining =
+      !clusters_.empty() || std::any_of(memory_.frontiers().begin(), memory_.frontiers().end(),
+                                        [](const RememberedFrontier& f) { return f.anchor >= 0; });
   if (!remaining) return false;
   ++retries_used_;
   unreachable_.clear();

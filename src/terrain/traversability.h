@@ -50,9 +50,8 @@ void assess_traversability(const V& view, const TerrainConfig& config, TerrainLa
   std::uint8_t* steep_down = steep_up + n;
   std::uint8_t* steep_right = steep_down + n;
   detail::RollingRows<V> window(view);
-  const bool bridging = config.bridge_max_gap_cells > 0;
-  std::optional<detail::ColumnGaps> columns;
-  if (bridging) columns.emplace(cols);
+  std::optional<detail::ColumnGaps> columns;  // bridging on
+  if (config.bridge_max_gap_cells > 0) columns.emplace(cols);
   std::uint8_t* t = layers.traversable.data();
   for (std::int32_t r = 0; r < rows; ++r) {
     window.advance(r);
@@ -63,7 +62,7 @@ void assess_traversability(const V& view, const TerrainConfig& config, TerrainLa
     std::swap(steep_up, steep_down);
     // Row r's codes are final here (the next row's classification reads heights, not codes),
     // so its gaps, and the column gaps it closes, can be marked at once.
-    if (bridging) {
+    if (columns) {
       detail::bridge_row(window.cur().h(), window.cur().known(), out, cols, config);
       columns->add_row(r, window.cur().h(), window.cur().known(), t, config);
     }
