@@ -266,10 +266,11 @@ void replay(const PaperBenchConfig& c, const std::vector<RecordedScan>& scans,
             PaperBenchReport& report, const std::function<void(const std::string&)>& say) {
   const mission::MissionConfig mc = mission_config(c);
   explore::ExplorerConfig ecfg = mission::explorer_config(mc);
-  // The paper's mapping: no global frontier memory and no gap bridging (burrow's additions are
-  // not in its Table 1).
+  // The paper's mapping: no global frontier memory, no gap bridging and no conflict rule in the
+  // fusion (burrow's additions are not in its Table 1).
   ecfg.memory.enabled = false;
   ecfg.terrain.bridge_max_gap_cells = 0;
+  ecfg.fusion.conflict_sigmas = 0.0;
   // Table 1 counts the work of each step on one core: the mapping thread's CPU time, which
   // other jobs on a shared machine do not inflate as they do wall time.
   ecfg.timing_clock = explore::TimingClock::kThreadCpu;

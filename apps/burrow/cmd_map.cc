@@ -41,6 +41,7 @@ struct MapOptions {
   double resolution = map::kDefaultResolution;
   double g_max = 0.0;
   double robot_radius = -1.0;
+  double fusion_conflict_sigmas = 3.0;
   double sensor_height = std::numeric_limits<double>::quiet_NaN();
   double clearance = std::numeric_limits<double>::quiet_NaN();
   bool skip_bad = false;
@@ -145,6 +146,7 @@ void run_map(const MapOptions& o) {
   if (!std::isnan(o.sensor_height)) c.sensor_height_m = o.sensor_height;
   if (!std::isnan(o.clearance)) c.clearance_m = o.clearance;
   c.skip_bad_frames = o.skip_bad;
+  c.fusion_conflict_sigmas = o.fusion_conflict_sigmas;
   nlohmann::json rep;
   try {
     ProgressPrinter printer("map");
@@ -220,6 +222,12 @@ void add_map_command(CLI::App& app) {
   cmd->add_option("--clearance", o->clearance,
                   "Points higher than this above the ground are ceiling, metres (default: the "
                   "robot's; inf keeps all)");
+  cmd->add_option("--fusion-conflict-sigmas", o->fusion_conflict_sigmas,
+                  "A measurement this many sigmas off a cell's height, with the cell the more "
+                  "certain, resets the cell's variance to the measurement's before fusing (0: the "
+                  "paper's update alone)")
+      ->capture_default_str()
+      ->check(finite_number() & CLI::Range(0.0, 1e6));
   cmd->add_flag("--skip-bad", o->skip_bad,
                 "Skip and count frames whose files are missing or malformed (default: stop)");
   cmd->add_option("--out", o->out, "Output folder")->capture_default_str();

@@ -8,6 +8,7 @@
 
 #include "map/cached_quadtree.h"
 #include "map/dense_grid.h"
+#include "map/fusion.h"
 #include "map/quadtree.h"
 #include "map/tiled_tree.h"
 #include "sim/tunnel_scene.h"
@@ -88,6 +89,42 @@ void BM_WindowStencil(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * cells);
 }
 
+// One cloud's fusion (map::fuse_cloud) into the filled map, inside the window: the known cells
+// of a 16 m square around a point on a tunnel. Arg 0: the paper's update alone; 1: with the
+// conflict rule (3 sigmas) and measurements at the map's heights, so only the test is paid;
+// 2: with the rule and every measurement 0.5 m above or below (alternately, so it stays a
+// conflict), so each one also resets its cell.
+template <class S>
+void BM_FuseCloud(benchmark::State& state) {
+  S s = filled<S>();
+  const map::CellIndex centre = scene().geometry.index_of(scene().tunnels.front()[50]);
+  s.update_window(centre);
+  std::vector<map::CellMeasurement> cloud;
+  const int half = static_cast<int>(8.0 / scene().geometry.resolution());
+  for (int i = -half; i <= half; ++i) {
+    for (int j = -half; j <= half; ++j) {
+      const map::CellIndex c{centre.i + i, centre.j + j};
+      if (const auto v = s.find(c)) cloud.push_back({c, {v->height, 4e-4f}});
+    }
+  }
+  const map::FusionConfig rule{state.range(0) == 0 ? 0.0 : 3.0};
+  std::size_t conflicts = 0;
+  float offset = 0.5f;
+  for (auto _ : state) {
+    if (state.range(0) == 2) {
+      state.PauseTiming();
+      for (auto& m : cloud) m.measurement.height += offset;
+      offset = offset > 0.0f ? -1.0f : 1.0f;  // +0.5, -0.5, +0.5, ... around the start
+      state.ResumeTiming();
+    }
+    conflicts += map::fuse_cloud(s, cloud, rule);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(cloud.size()));
+  state.counters["conflicts_per_cloud"] =
+      static_cast<double>(conflicts) / static_cast<double>(state.iterations());
+}
+
 #define BURROW_STORAGE_BENCH(fn, unit)                                                   \
   BENCHMARK_TEMPLATE(fn, map::DenseGrid)->Name(#fn "/grid")->Unit(unit);                 \
   BENCHMARK_TEMPLATE(fn, map::Quadtree)->Name(#fn "/quadtree")->Unit(unit);              \
@@ -98,6 +135,22 @@ BURROW_STORAGE_BENCH(BM_Insert, benchmark::kMillisecond);
 BURROW_STORAGE_BENCH(BM_RandomRead, benchmark::kNanosecond);
 BURROW_STORAGE_BENCH(BM_WindowUpdate, benchmark::kMicrosecond);
 BURROW_STORAGE_BENCH(BM_WindowStencil, benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_FuseCloud, map::DenseGrid)
+    ->Name("BM_FuseCloud/grid")
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_FuseCloud, map::Quadtree)
+    ->Name("BM_FuseCloud/quadtree")
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_FuseCloud, map::CachedQuadtree)
+    ->Name("BM_FuseCloud/cached_quadtree")
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_FuseCloud, map::TiledTree)
+    ->Name("BM_FuseCloud/tiled")
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

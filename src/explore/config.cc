@@ -27,6 +27,7 @@ bool non_negative(double v) {
 void validate(const ExplorerConfig& c) {
   terrain::validate(c.terrain);
   control::validate(c.follower);
+  map::validate(c.fusion);
   if (auto e = c.noise.validation_error()) throw std::invalid_argument("ExplorerConfig: " + *e);
   if (auto e = c.surface_filter.validation_error()) {
     throw std::invalid_argument("ExplorerConfig: " + *e);

@@ -2,6 +2,7 @@
 
 #include "control/path_follower.h"
 #include "explore/stats.h"
+#include "map/fusion.h"
 #include "map/storage.h"
 #include "sensor/cloud_to_measurements.h"
 #include "sensor/noise_model.h"
@@ -59,6 +60,8 @@ struct ExplorerConfig {
   map::WindowConfig window;
   // Cloud -> per-cell measurements.
   sensor::NoiseModel noise;
+  // How they are fused: default the paper's update alone (missions turn the conflict rule on).
+  map::FusionConfig fusion;
   sensor::SurfaceFilterConfig surface_filter;
   // Poses the map refuses to integrate a cloud from (non-finite, not rigid, too far, jumping,
   // going back in time); see sensor::PoseGuard.

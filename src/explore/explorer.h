@@ -22,6 +22,7 @@
 #include "control/pose2.h"
 #include "explore/config.h"
 #include "explore/exploration_core.h"
+#include "map/fusion.h"
 #include "map/storage.h"
 #include "map/storage_kind.h"
 #include "sensor/cloud_to_measurements.h"
@@ -40,6 +41,7 @@ class Explorer {
         builder_(storage_.geometry(), config.noise, config.surface_filter),
         core_(config, storage_.geometry()),
         guard_(config.pose_guard),
+        fusion_(config.fusion),
         config_surface_height_m_(config.surface_filter.sensor_height_m) {}
   // A fresh storage with the config's resolution and window.
   explicit Explorer(const ExplorerConfig& config)
@@ -69,7 +71,7 @@ class Explorer {
     }
     const double t1 = timing_stamp_ms(clock);
     const sensor::MeasurementBatch& batch = builder_.build(cloud, sensor_pose, storage_);
-    storage_.fuse_all(batch.measurements);
+    fusion_conflicts_ += map::fuse_cloud(storage_, batch.measurements, fusion_);
     const double t2 = timing_stamp_ms(clock);
     last_stats_ = batch.stats;
     core_.record_map_update(t1 - t0, t2 - t1);
@@ -102,6 +104,8 @@ class Explorer {
   const Storage& map() const { return storage_; }
   const ExplorationCore& core() const { return core_; }
   const sensor::MeasurementStats& last_measurement_stats() const { return last_stats_; }
+  // Measurements fused under the conflict rule so far (map::FusionConfig).
+  std::int64_t fusion_conflicts() const { return fusion_conflicts_; }
   const sensor::PoseGuard& pose_guard() const { return guard_; }
   sensor::PoseGuard& pose_guard() { return guard_; }
 
@@ -123,6 +127,8 @@ class Explorer {
   ExplorationCore core_;
   sensor::MeasurementStats last_stats_;
   sensor::PoseGuard guard_;
+  map::FusionConfig fusion_;
+  std::int64_t fusion_conflicts_ = 0;
   double config_surface_height_m_;
 };
 

@@ -41,6 +41,8 @@ struct MissionConfig {
   // ahead untraversable and replans (again after each further period of being blocked).
   double report_blocked_after_s = 1.0;
   bool global_memory = true;  // false: the paper's local-only explorer
+  // The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
+  double fusion_conflict_sigmas = 3.0;
   // Waypoints passed at speed, or overshot, count as reached within this distance (see
   // control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two map
   // cells, or two control periods at top speed if that is more.
@@ -52,8 +54,9 @@ struct MissionConfig {
   // out_dir/resume.json (both written atomically). 0: no autosave.
   double autosave_period_s = 0.0;
   // Continue the mission an autosave described (out_dir/resume.json of the killed run): its
-  // world, robot, seed, storage, resolution, localization mode and time limit replace this
-  // config's; see docs/reliability.md for what is restored exactly and what starts afresh.
+  // world, robot, seed, storage, resolution, localization mode, time limit and fusion conflict
+  // rule replace this config's; see docs/reliability.md for what is restored exactly and what
+  // starts afresh.
   std::optional<std::filesystem::path> resume_from;
 };
 

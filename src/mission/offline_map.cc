@@ -34,6 +34,7 @@ explore::ExplorerConfig explorer_config(const OfflineMapConfig& c, const sim::Ro
   e.surface_filter.clearance_m = c.clearance_m.value_or(p.clearance_m);
   // As a mission (mission.cc), so that `burrow map --bag` gives the node's map.
   e.surface_filter.free_space_below = sim::free_space_test(p.sensor);
+  e.fusion.conflict_sigmas = c.fusion_conflict_sigmas;
   if (!(c.resolution > 0.0) || !std::isfinite(c.resolution)) {
     throw std::invalid_argument("resolution must be a positive number of metres");
   }
@@ -109,6 +110,8 @@ nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapCo
     rep["storage"] = std::string(map::storage_name(config.storage));
     rep["resolution_m"] = config.resolution;
     rep["noise"] = std::string(ecfg.noise.name());
+    rep["fusion"] = {{"conflict_sigmas", ecfg.fusion.conflict_sigmas},
+                     {"conflicts", explorer.fusion_conflicts()}};
     rep["clouds_read"] = read;
     rep["clouds_skipped"] = skipped;
     rep["skipped"] = skipped_frames;

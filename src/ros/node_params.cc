@@ -35,6 +35,9 @@ void validate(const NodeParams& p) {
     bad("control_rate", "must be >= 2 Hz (the follower's period is at most 0.5 s)");
   }
   if (p.elevation_every < 1) bad("elevation_every", "must be >= 1");
+  if (!(p.fusion_conflict_sigmas >= 0.0 && std::isfinite(p.fusion_conflict_sigmas))) {
+    bad("fusion_conflict_sigmas", "must be >= 0");
+  }
   try {
     (void)storage_kind(p);
     (void)sim::robot_profile(p.robot);
@@ -54,6 +57,7 @@ explore::ExplorerConfig explorer_config(const NodeParams& p) {
   m.g_max = p.gmax;
   m.robot_radius = p.robot_radius;
   m.global_memory = !p.local_only;
+  m.fusion_conflict_sigmas = p.fusion_conflict_sigmas;
   m.control_period_s = 1.0 / p.control_rate_hz;
   explore::ExplorerConfig e = mission::explorer_config(m, sim::robot_profile(p.robot));
   if (p.window) e.window.half_extent_m = *p.window;

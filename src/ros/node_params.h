@@ -27,7 +27,8 @@ struct NodeParams {
   std::optional<double> robot_radius;  // default: the robot profile's
   std::optional<double> window;        // window half extent, m; default: the mission's
   bool local_only = false;
-  double control_rate_hz = 20.0;  // cmd_vel rate in exploration mode (the mission's 0.05 s)
+  double fusion_conflict_sigmas = 3.0;  // map::FusionConfig::conflict_sigmas; 0: the paper's update
+  double control_rate_hz = 20.0;        // cmd_vel rate in exploration mode (the mission's 0.05 s)
   // Outputs.
   int elevation_every = 10;  // publish the elevation cloud after every n-th integrated cloud
   std::string save_path = "map.burrow";  // ~save_map writes here (read at each call)

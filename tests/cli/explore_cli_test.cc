@@ -107,6 +107,23 @@ TEST(ExploreCli, SameSeedSameReportAndEveryStorageTheSameMap) {
   }
 }
 
+TEST(ExploreCli, FusionConflictRuleIsOnByDefaultAndCanBeTurnedOff) {
+  const auto on = fresh_dir("explore_conflict_on");
+  const auto off = fresh_dir("explore_conflict_off");
+  auto r = run_burrow(std::string(kShortMission) + " --out " + on.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_burrow(std::string(kShortMission) + " --fusion-conflict-sigmas 0 --out " + off.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rep_on = read_json(on / "report.json");
+  const auto rep_off = read_json(off / "report.json");
+  EXPECT_EQ(rep_on["fusion"]["conflict_sigmas"].get<double>(), 3.0);
+  EXPECT_GT(rep_on["fusion"]["conflicts"].get<std::int64_t>(), 0);
+  EXPECT_EQ(rep_off["fusion"]["conflict_sigmas"].get<double>(), 0.0);
+  EXPECT_EQ(rep_off["fusion"]["conflicts"].get<std::int64_t>(), 0);
+  // The rule changes the map (the demo's ramps and walls give conflicts from the first scans).
+  EXPECT_NE(rep_on["map"]["checksum"], rep_off["map"]["checksum"]);
+}
+
 TEST(ExploreCli, BadOptionsAreUsageErrors) {
   auto r = run_burrow("explore --world no_such_world --max-sim-time 5 --out /tmp/x_burrow");
   EXPECT_EQ(r.exit_code, 2);

@@ -64,6 +64,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   const nlohmann::json saved = *try_read_json(out / "resume.json");
   const double saved_t = saved["state"]["sim_time_s"].get<double>();
   EXPECT_LT(saved_t, 12.0);
+  EXPECT_EQ(saved["mission"]["fusion_conflict_sigmas"].get<double>(), 3.0);
   map::TiledTree autosaved{map::MapGeometry(saved["mission"]["resolution"].get<double>())};
   ASSERT_NO_THROW(io::load_map_into(out / "map.burrow", autosaved));
   char hex[32];
@@ -87,6 +88,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json report = *try_read_json(resumed / "report.json");
   EXPECT_EQ(report["resumed_from_sim_time_s"].get<double>(), saved_t);
+  EXPECT_EQ(report["fusion"]["conflict_sigmas"].get<double>(), 3.0);
   EXPECT_GE(report["sim_time_s"].get<double>(), 12.0 - 1e-6);
   EXPECT_EQ(report["termination"].get<std::string>(), "time_limit");
   EXPECT_EQ(report["poses_rejected"].get<std::int64_t>(), 0);
@@ -125,6 +127,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     nlohmann::json v1 = saved;
     v1["version"] = 1;
     v1.erase("explorer");
+    v1["mission"].erase("fusion_conflict_sigmas");
     v1["map"]["file"] = (out / "map.burrow").string();
     std::ofstream(dir / "v1.json") << v1.dump();
     const auto old = run_burrow("explore --resume " + (dir / "v1.json").string() +
@@ -132,6 +135,8 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     ASSERT_EQ(old.exit_code, 0) << old.err;
     const nlohmann::json rep = *try_read_json(dir / "v1" / "report.json");
     EXPECT_EQ(rep["resumed_explorer_memory"]["route_nodes"].get<std::size_t>(), 0u);
+    // Written before the conflict rule: the mission continues without it.
+    EXPECT_EQ(rep["fusion"]["conflict_sigmas"].get<double>(), 0.0);
   }
   // An explorer memory no mission can reach (a one-way route link) is refused, naming the file.
   {

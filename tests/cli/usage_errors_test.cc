@@ -70,6 +70,8 @@ TEST(UsageErrors, UnknownOptionsMissingValuesAndBadNumbersInEverySubcommand) {
           {explore + " --robot-radius inf", "robot-radius"},
           {explore + " --start 1,nan", "start"},
           {explore + " --autosave-period nan", "autosave-period"},
+          {explore + " --fusion-conflict-sigmas -1", "fusion-conflict-sigmas"},
+          {explore + " --fusion-conflict-sigmas nan", "fusion-conflict-sigmas"},
           {explore + " --robot-radius -2", "robot-radius"},
           {explore + " --robot", "robot"},
           {soak_short + " --frobnicate", "frobnicate"},

@@ -298,6 +298,11 @@ TEST(ExplorerConfig, ValidationNamesTheField) {
   EXPECT_THROW(validate(c), std::invalid_argument);
   c.memory.given_up_retries = 0;
   EXPECT_NO_THROW(validate(c));
+  c = {};
+  c.fusion.conflict_sigmas = -0.5;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c.fusion.conflict_sigmas = 3.0;
+  EXPECT_NO_THROW(validate(c));
 }
 
 }  // namespace
