@@ -76,8 +76,19 @@ TEST(MapCli, CloudsGiveTheBruteForceCellsOnEveryStorage) {
     for (const char* step : {"read", "insert", "window_update", "traversability"}) {
       EXPECT_EQ(rep["steps"][step]["count"], 2) << step;
     }
+    // The fusion's conflict rule is on, as in a mission; a flat floor never conflicts.
+    EXPECT_EQ(rep["fusion"]["conflict_sigmas"].get<double>(), 3.0);
+    EXPECT_EQ(rep["fusion"]["conflicts"], 0);
     if (checksum.empty()) checksum = rep["map"]["checksum"];
     EXPECT_EQ(rep["map"]["checksum"], checksum) << storage;
+  }
+  {
+    const auto out = scene.dir / "out_plain";
+    const auto r = run_burrow(map_args(scene, out.string()) + " --fusion-conflict-sigmas 0");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto rep = read_json(out / "report.json");
+    EXPECT_EQ(rep["fusion"]["conflict_sigmas"].get<double>(), 0.0);
+    EXPECT_EQ(rep["map"]["checksum"], checksum);
   }
 
   // The saved map, as `info` sees it.
@@ -183,6 +194,8 @@ TEST(MapCli, UserMistakesExitWithCode2) {
        "bad_poses.txt: line 1: the quaternion"},
       {"map --clouds " + clouds + " --poses " + poses + " --up sideways", "--up must be"},
       {"map --clouds " + clouds + " --poses " + poses + " --storage octree", "unknown storage"},
+      {"map --clouds " + clouds + " --poses " + poses + " --fusion-conflict-sigmas -2",
+       "fusion-conflict-sigmas"},
       {"map --depth " + clouds, "no camera-intrinsics.txt"},
       {"map --depth " + (scene.dir / "nowhere").string(), "not a folder"},
       {"info " + (scene.dir / "none.burrow").string(), "no such file"},

@@ -29,6 +29,8 @@ TEST(NodeParams, DefaultsAreTheMissionDefaults) {
   EXPECT_EQ(a.follower.max_speed_mps, b.follower.max_speed_mps);
   EXPECT_EQ(a.start_search_radius_m, b.start_search_radius_m);
   EXPECT_EQ(a.memory.enabled, b.memory.enabled);
+  EXPECT_EQ(a.fusion.conflict_sigmas, b.fusion.conflict_sigmas);
+  EXPECT_EQ(a.fusion.conflict_sigmas, 3.0);
 }
 
 TEST(NodeParams, OverridesApply) {
@@ -39,7 +41,9 @@ TEST(NodeParams, OverridesApply) {
   p.window = 5.0;
   p.resolution = 0.1;
   p.local_only = true;
+  p.fusion_conflict_sigmas = 0.0;
   const explore::ExplorerConfig e = explorer_config(p);
+  EXPECT_EQ(e.fusion.conflict_sigmas, 0.0);
   EXPECT_EQ(e.terrain.g_max, 0.3);
   EXPECT_EQ(e.terrain.robot_radius, 0.7);
   EXPECT_EQ(e.window.half_extent_m, 5.0);
@@ -75,6 +79,9 @@ TEST(NodeParams, BadValuesNameTheParameter) {
   p = {};
   p.queue_size = 0;
   says(p, "~queue_size");
+  p = {};
+  p.fusion_conflict_sigmas = -1.0;
+  says(p, "~fusion_conflict_sigmas");
 }
 
 }  // namespace
