@@ -24,6 +24,7 @@ struct ExploreOptions {
   std::vector<double> start;  // x, y[, yaw]
   double g_max = 0.0;
   double robot_radius = -1.0;
+  double approach_radius = 0.0;
   bool local_only = false;
   std::string record;  // rosbag of the sensor stream, when set
   std::string resume;
@@ -45,6 +46,7 @@ void run_explore(ExploreOptions& o) {
   }
   if (o.g_max > 0.0) c.g_max = o.g_max;
   if (o.robot_radius >= 0.0) c.robot_radius = o.robot_radius;
+  if (o.approach_radius > 0.0) c.approach_radius_m = o.approach_radius;
   c.global_memory = !o.local_only;
   mission::ScanCallback on_scan;
 #ifdef BURROW_WITH_ROS
@@ -133,6 +135,10 @@ void add_explore_command(CLI::App& app) {
       ->check(finite_number() & CLI::PositiveNumber);
   cmd->add_option("--robot-radius", o->robot_radius, "Override the robot's radius, metres")
       ->check(finite_number() & CLI::NonNegativeNumber);
+  cmd->add_option("--approach-radius", o->approach_radius,
+                  "When no frontier in the window is reachable, drive to a reachable cell within "
+                  "this many metres of one (default: 2.5)")
+      ->check(finite_number() & CLI::Range(0.01, 1e3));
   cmd->add_flag("--local-only", o->local_only,
                 "The paper's explorer alone: no global frontier memory");
   cmd->add_option("--record", o->record,

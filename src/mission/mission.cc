@@ -78,6 +78,7 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   e.path_simplify_tolerance_m = std::max(e.path_simplify_tolerance_m, 2.0 * c.resolution);
   e.memory.enabled = c.global_memory;
   e.fusion.conflict_sigmas = c.fusion_conflict_sigmas;
+  if (c.approach_radius_m) e.approach_radius_m = *c.approach_radius_m;
   // The sensor does not see the floor right around the robot (a level lidar's lowest beam meets
   // it metres away); planning starts from the nearest known cell beyond that blind disc.
   e.start_search_radius_m = std::max(e.start_search_radius_m, blind_radius(p) + 0.5);
@@ -133,6 +134,11 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     c.control_period_s = m.at("control_period_s").get<double>();
     // Written since the fusion's conflict rule; older files come from missions without it.
     c.fusion_conflict_sigmas = m.value("fusion_conflict_sigmas", 0.0);
+    if (m.contains("approach_radius_m")) {
+      c.approach_radius_m = m.at("approach_radius_m").get<double>();
+    } else {
+      c.approach_radius_m.reset();
+    }
     const auto& st = j.at("state");
     r.t = st.at("sim_time_s").get<double>();
     r.scans = st.at("scans").get<std::int64_t>();
@@ -185,6 +191,9 @@ void validate(const MissionConfig& c) {
   if (!(c.autosave_period_s >= 0.0 && std::isfinite(c.autosave_period_s))) {
     throw std::invalid_argument("autosave period must be >= 0 s");
   }
+  if (c.approach_radius_m && !(std::isfinite(*c.approach_radius_m) && *c.approach_radius_m > 0.0)) {
+    throw std::invalid_argument("approach radius must be > 0");
+  }
   if (!(std::isfinite(c.fusion_conflict_sigmas) && c.fusion_conflict_sigmas >= 0.0)) {
     throw std::invalid_argument("fusion conflict sigmas must be a finite number >= 0");
   }
@@ -235,7 +244,8 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
                               {"perfect_localization", config.perfect_localization},
                               {"max_sim_time_s", config.max_sim_time_s},
                               {"control_period_s", config.control_period_s},
-                              {"fusion_conflict_sigmas", config.fusion_conflict_sigmas}}},
+                              {"fusion_conflict_sigmas", config.fusion_conflict_sigmas},
+                              {"approach_radius_m", sim.explorer_config().approach_radius_m}}},
                             {"state",
                              {{"sim_time_s", loop.t()},
                               {"scans", loop.scans()},
@@ -379,6 +389,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["local_budget_hits"] = explorer.local_budget_hits();
   rep["remembered_frontiers"] = explorer.memory().frontiers().size();
   rep["given_up_retries"] = explorer.given_up_retries();
+  rep["approach_radius_m"] = sim.explorer_config().approach_radius_m;
   // Counted over the scans this run integrated (a resumed mission counts from its resume).
   rep["fusion"] = {{"conflict_sigmas", config.fusion_conflict_sigmas},
                    {"conflicts", explorer.fusion_conflicts()}};

@@ -43,6 +43,9 @@ struct MissionConfig {
   bool global_memory = true;  // false: the paper's local-only explorer
   // The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
   double fusion_conflict_sigmas = 3.0;
+  // How far from an unreachable representative an approach may end (ExplorerConfig::
+  // approach_radius_m). Default: the explorer's.
+  std::optional<double> approach_radius_m;
   // Waypoints passed at speed, or overshot, count as reached within this distance (see
   // control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two map
   // cells, or two control periods at top speed if that is more.

@@ -117,11 +117,20 @@ TEST(ExploreCli, FusionConflictRuleIsOnByDefaultAndCanBeTurnedOff) {
   const auto rep_on = read_json(on / "report.json");
   const auto rep_off = read_json(off / "report.json");
   EXPECT_EQ(rep_on["fusion"]["conflict_sigmas"].get<double>(), 3.0);
+  EXPECT_EQ(rep_on["approach_radius_m"].get<double>(), 2.5);  // the explorer's default
   EXPECT_GT(rep_on["fusion"]["conflicts"].get<std::int64_t>(), 0);
   EXPECT_EQ(rep_off["fusion"]["conflict_sigmas"].get<double>(), 0.0);
   EXPECT_EQ(rep_off["fusion"]["conflicts"].get<std::int64_t>(), 0);
   // The rule changes the map (the demo's ramps and walls give conflicts from the first scans).
   EXPECT_NE(rep_on["map"]["checksum"], rep_off["map"]["checksum"]);
+}
+
+TEST(ExploreCli, ApproachRadiusIsTheExplorersUnlessGiven) {
+  const auto dir = fresh_dir("explore_approach_radius");
+  const auto r =
+      run_burrow(std::string(kShortMission) + " --approach-radius 7.5 --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_json(dir / "report.json")["approach_radius_m"].get<double>(), 7.5);
 }
 
 TEST(ExploreCli, BadOptionsAreUsageErrors) {

@@ -65,6 +65,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   const double saved_t = saved["state"]["sim_time_s"].get<double>();
   EXPECT_LT(saved_t, 12.0);
   EXPECT_EQ(saved["mission"]["fusion_conflict_sigmas"].get<double>(), 3.0);
+  EXPECT_EQ(saved["mission"]["approach_radius_m"].get<double>(), 2.5);
   map::TiledTree autosaved{map::MapGeometry(saved["mission"]["resolution"].get<double>())};
   ASSERT_NO_THROW(io::load_map_into(out / "map.burrow", autosaved));
   char hex[32];

@@ -72,6 +72,8 @@ TEST(UsageErrors, UnknownOptionsMissingValuesAndBadNumbersInEverySubcommand) {
           {explore + " --autosave-period nan", "autosave-period"},
           {explore + " --fusion-conflict-sigmas -1", "fusion-conflict-sigmas"},
           {explore + " --fusion-conflict-sigmas nan", "fusion-conflict-sigmas"},
+          {explore + " --approach-radius 0", "approach-radius"},
+          {explore + " --approach-radius inf", "approach-radius"},
           {explore + " --robot-radius -2", "robot-radius"},
           {explore + " --robot", "robot"},
           {soak_short + " --frobnicate", "frobnicate"},

@@ -245,6 +245,46 @@ TEST(DecisionRules, UnreachableFrontiersAreApproachedThenGivenUp) {
   EXPECT_LE(approaches, 2);
 }
 
+// corridor_wall_gap_island with the island 4 m beyond the wall: no cell of the corridor lies
+// within the default 2.5 m of the island's frontiers, its end within 6 m.
+TEST(DecisionRules, TheApproachRadiusBoundsHowFarFromAFrontierAnApproachMayEnd) {
+  for (const double radius : {2.5, 6.0}) {
+    ExplorerConfig config = test_config();
+    config.window.half_extent_m = 8.0;
+    config.approach_radius_m = radius;
+    map::DenseGrid grid(map::MapGeometry(config.terrain.resolution), config.window);
+    // Walls one cell thick and no corner cells: a thicker wall or a corner has a top whose
+    // known neighbours are all as high, which is traversable, and a frontier.
+    for (int i = -20; i <= 12; ++i) {
+      for (int j = -8; j < 8; ++j) {
+        const int sides = (i == 12 || i == -20) + (j == -8 || j == 7);
+        if (sides == 2) continue;
+        grid.set({i, j}, {sides == 1 ? 0.5f : 0.0f, 1e-4f});
+      }
+    }
+    for (int i = 52; i < 60; ++i) {
+      for (int j = -5; j < 5; ++j) grid.set({i, j}, {0.0f, 1e-4f});
+    }
+    ExplorationCore core(config, grid.geometry());
+    const control::Pose2 robot{-1.45, 0.05, 0.0};
+    run_once(core, grid, robot, 0.0);
+    const Decision d = core.decide(robot, 0.0);
+    if (radius < 3.0) {
+      EXPECT_NE(d.kind, DecisionKind::kApproach) << "radius " << radius;
+      continue;
+    }
+    ASSERT_EQ(d.kind, DecisionKind::kApproach);
+    const map::Point2 target = grid.geometry().centre_of(d.goal_cell);
+    const double reach = std::hypot(target.x - d.goal.x, target.y - d.goal.y);
+    EXPECT_LE(reach, radius);
+    EXPECT_GT(reach, 2.5);     // beyond what the default allows
+    EXPECT_LT(target.x, 1.2);  // on the corridor's side of the wall
+    EXPECT_GT(d.goal.x, 5.0);  // the island's frontier
+    EXPECT_LE(reach,
+              std::hypot(robot.x - d.goal.x, robot.y - d.goal.y) - config.approach_min_gain_m);
+  }
+}
+
 TEST(DecisionRules, AnApproachCutShortByTExpAndNotChosenAgainCountsAsAVisit) {
   const ExplorerConfig config = test_config();
   map::DenseGrid grid = corridor_wall_gap_island(config);
