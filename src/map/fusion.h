@@ -56,9 +56,9 @@ inline Cell conflict_prior(const Cell& prior, const HeightMeasurement& z, double
   return is_conflict(prior, z, k) ? Cell{prior.height, z.variance} : prior;
 }
 
-// Fuses one cloud's measurements (one per cell, as sensor::MeasurementBuilder makes them) into
-// `storage` under `config`; returns how many were conflicts. All priors are judged before any
-// measurement is fused, so the result does not depend on the batch's order.
+// Fuses one cloud's measurements (one per cell, as sensor::HeightMeasurementBuilder makes them)
+// into `storage` under `config`; returns how many were conflicts. Every prior is judged against
+// the map as it was before the cloud, then the batch is fused as storage.fuse_all() fuses it.
 template <ElevationStorage S>
 std::size_t fuse_cloud(S& storage, std::span<const CellMeasurement> batch,
                        const FusionConfig& config) {

@@ -57,9 +57,9 @@ struct MissionConfig {
   // out_dir/resume.json (both written atomically). 0: no autosave.
   double autosave_period_s = 0.0;
   // Continue the mission an autosave described (out_dir/resume.json of the killed run): its
-  // world, robot, seed, storage, resolution, localization mode, time limit and fusion conflict
-  // rule replace this config's; see docs/reliability.md for what is restored exactly and what
-  // starts afresh.
+  // world, robot, seed, storage, resolution, localization mode, time limit, fusion conflict
+  // rule and approach radius replace this config's; see docs/reliability.md for what is
+  // restored exactly and what starts afresh.
   std::optional<std::filesystem::path> resume_from;
 };
 
