@@ -120,12 +120,7 @@ void add_explore_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
   cmd->add_flag("--perfect-localization", o->config.perfect_localization,
                 "The mapping sees the true pose (no drift)");
-  cmd->add_option("--fusion-conflict-sigmas", o->config.fusion_conflict_sigmas,
-                  "A measurement this many sigmas off a cell's height, with the cell the more "
-                  "certain, resets the cell's variance to the measurement's before fusing (0: the "
-                  "paper's update alone)")
-      ->capture_default_str()
-      ->check(finite_number() & CLI::Range(0.0, 1e6));
+  add_fusion_conflict_option(cmd, o->config.fusion_conflict_sigmas);
   cmd->add_option("--up", o->up, "Up axis of a mesh file: auto, +x, -x, +y, -y, +z, -z")
       ->capture_default_str();
   cmd->add_option("--start", o->start, "Start position X,Y[,YAW] (default: the world's)")

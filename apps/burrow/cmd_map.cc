@@ -222,12 +222,7 @@ void add_map_command(CLI::App& app) {
   cmd->add_option("--clearance", o->clearance,
                   "Points higher than this above the ground are ceiling, metres (default: the "
                   "robot's; inf keeps all)");
-  cmd->add_option("--fusion-conflict-sigmas", o->fusion_conflict_sigmas,
-                  "A measurement this many sigmas off a cell's height, with the cell the more "
-                  "certain, resets the cell's variance to the measurement's before fusing (0: the "
-                  "paper's update alone)")
-      ->capture_default_str()
-      ->check(finite_number() & CLI::Range(0.0, 1e6));
+  add_fusion_conflict_option(cmd, o->fusion_conflict_sigmas);
   cmd->add_flag("--skip-bad", o->skip_bad,
                 "Skip and count frames whose files are missing or malformed (default: stop)");
   cmd->add_option("--out", o->out, "Output folder")->capture_default_str();

@@ -42,6 +42,17 @@ inline CLI::Validator unsigned_integer() {
       "UINT");
 }
 
+// `--fusion-conflict-sigmas` (map::FusionConfig::conflict_sigmas), shared by `explore` and `map`.
+inline CLI::Option* add_fusion_conflict_option(CLI::App* cmd, double& sigmas) {
+  return cmd
+      ->add_option("--fusion-conflict-sigmas", sigmas,
+                   "A measurement this many sigmas off a cell's height, with the cell the more "
+                   "certain, resets the cell's variance to the measurement's before fusing (0: "
+                   "the paper's update alone)")
+      ->capture_default_str()
+      ->check(finite_number() & CLI::Range(0.0, 1e6));
+}
+
 // Each subcommand lives in its own file and registers itself on the root app. The callback it
 // sets does the work; errors propagate as exceptions.
 void add_bench_command(CLI::App& app);

@@ -125,32 +125,21 @@ void BM_FuseCloud(benchmark::State& state) {
       static_cast<double>(conflicts) / static_cast<double>(state.iterations());
 }
 
-#define BURROW_STORAGE_BENCH(fn, unit)                                                   \
-  BENCHMARK_TEMPLATE(fn, map::DenseGrid)->Name(#fn "/grid")->Unit(unit);                 \
-  BENCHMARK_TEMPLATE(fn, map::Quadtree)->Name(#fn "/quadtree")->Unit(unit);              \
-  BENCHMARK_TEMPLATE(fn, map::CachedQuadtree)->Name(#fn "/cached_quadtree")->Unit(unit); \
-  BENCHMARK_TEMPLATE(fn, map::TiledTree)->Name(#fn "/tiled")->Unit(unit)
+// Registers fn for every storage; anything after the unit (e.g. ->DenseRange(0, 2)) is appended
+// to each registration.
+#define BURROW_STORAGE_BENCH(fn, unit, ...)                                             \
+  BENCHMARK_TEMPLATE(fn, map::DenseGrid)->Name(#fn "/grid")->Unit(unit) __VA_ARGS__;    \
+  BENCHMARK_TEMPLATE(fn, map::Quadtree)->Name(#fn "/quadtree")->Unit(unit) __VA_ARGS__; \
+  BENCHMARK_TEMPLATE(fn, map::CachedQuadtree)                                           \
+      ->Name(#fn "/cached_quadtree")                                                    \
+      ->Unit(unit) __VA_ARGS__;                                                         \
+  BENCHMARK_TEMPLATE(fn, map::TiledTree)->Name(#fn "/tiled")->Unit(unit) __VA_ARGS__
 
 BURROW_STORAGE_BENCH(BM_Insert, benchmark::kMillisecond);
 BURROW_STORAGE_BENCH(BM_RandomRead, benchmark::kNanosecond);
 BURROW_STORAGE_BENCH(BM_WindowUpdate, benchmark::kMicrosecond);
 BURROW_STORAGE_BENCH(BM_WindowStencil, benchmark::kMicrosecond);
-BENCHMARK_TEMPLATE(BM_FuseCloud, map::DenseGrid)
-    ->Name("BM_FuseCloud/grid")
-    ->DenseRange(0, 2)
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK_TEMPLATE(BM_FuseCloud, map::Quadtree)
-    ->Name("BM_FuseCloud/quadtree")
-    ->DenseRange(0, 2)
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK_TEMPLATE(BM_FuseCloud, map::CachedQuadtree)
-    ->Name("BM_FuseCloud/cached_quadtree")
-    ->DenseRange(0, 2)
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK_TEMPLATE(BM_FuseCloud, map::TiledTree)
-    ->Name("BM_FuseCloud/tiled")
-    ->DenseRange(0, 2)
-    ->Unit(benchmark::kMicrosecond);
+BURROW_STORAGE_BENCH(BM_FuseCloud, benchmark::kMicrosecond, ->DenseRange(0, 2));
 
 }  // namespace
 

@@ -41,7 +41,6 @@ class Explorer {
         builder_(storage_.geometry(), config.noise, config.surface_filter),
         core_(config, storage_.geometry()),
         guard_(config.pose_guard),
-        fusion_(config.fusion),
         config_surface_height_m_(config.surface_filter.sensor_height_m) {}
   // A fresh storage with the config's resolution and window.
   explicit Explorer(const ExplorerConfig& config)
@@ -71,7 +70,7 @@ class Explorer {
     }
     const double t1 = timing_stamp_ms(clock);
     const sensor::MeasurementBatch& batch = builder_.build(cloud, sensor_pose, storage_);
-    fusion_conflicts_ += map::fuse_cloud(storage_, batch.measurements, fusion_);
+    fusion_conflicts_ += map::fuse_cloud(storage_, batch.measurements, core_.config().fusion);
     const double t2 = timing_stamp_ms(clock);
     last_stats_ = batch.stats;
     core_.record_map_update(t1 - t0, t2 - t1);
@@ -127,7 +126,6 @@ class Explorer {
   ExplorationCore core_;
   sensor::MeasurementStats last_stats_;
   sensor::PoseGuard guard_;
-  map::FusionConfig fusion_;
   std::int64_t fusion_conflicts_ = 0;
   double config_surface_height_m_;
 };

@@ -50,10 +50,15 @@ inline bool is_conflict(const Cell& prior, const HeightMeasurement& z, double k)
   return k > 0.0 && vh < vz && d > k * std::sqrt(vh + vz);
 }
 
-// The prior the update starts from: `prior` itself, or, for a conflict, its height with the
-// measurement's variance (the update then lands halfway between the two heights).
+// What a conflict makes of the cell before the update: its height with the measurement's
+// variance (the update then lands halfway between the two heights).
+inline Cell conflict_reset(const Cell& prior, const HeightMeasurement& z) {
+  return {prior.height, z.variance};
+}
+
+// The prior the update starts from: `prior` itself, or conflict_reset() for a conflict.
 inline Cell conflict_prior(const Cell& prior, const HeightMeasurement& z, double k) {
-  return is_conflict(prior, z, k) ? Cell{prior.height, z.variance} : prior;
+  return is_conflict(prior, z, k) ? conflict_reset(prior, z) : prior;
 }
 
 // Fuses one cloud's measurements (one per cell, as sensor::HeightMeasurementBuilder makes them)
@@ -67,7 +72,7 @@ std::size_t fuse_cloud(S& storage, std::span<const CellMeasurement> batch,
     for (const CellMeasurement& m : batch) {
       const std::optional<Cell> prior = storage.find(m.index);
       if (prior && is_conflict(*prior, m.measurement, config.conflict_sigmas)) {
-        storage.set(m.index, Cell{prior->height, m.measurement.variance});
+        storage.set(m.index, conflict_reset(*prior, m.measurement));
         ++conflicts;
       }
     }
