@@ -25,6 +25,7 @@ struct ExploreOptions {
   double g_max = 0.0;
   double robot_radius = -1.0;
   double approach_radius = 0.0;
+  double approach_wide_radius = -1.0;
   bool local_only = false;
   std::string record;  // rosbag of the sensor stream, when set
   std::string resume;
@@ -47,6 +48,7 @@ void run_explore(ExploreOptions& o) {
   if (o.g_max > 0.0) c.g_max = o.g_max;
   if (o.robot_radius >= 0.0) c.robot_radius = o.robot_radius;
   if (o.approach_radius > 0.0) c.approach_radius_m = o.approach_radius;
+  if (o.approach_wide_radius >= 0.0) c.approach_wide_radius_m = o.approach_wide_radius;
   c.global_memory = !o.local_only;
   mission::ScanCallback on_scan;
 #ifdef BURROW_WITH_ROS
@@ -134,6 +136,10 @@ void add_explore_command(CLI::App& app) {
                   "When no frontier in the window is reachable, drive to a reachable cell within "
                   "this many metres of one (default: 2.5)")
       ->check(finite_number() & CLI::Range(0.01, 1e3));
+  cmd->add_option("--approach-wide-radius", o->approach_wide_radius,
+                  "A frontier that no cell within the approach radius gets the robot closer to is "
+                  "approached from cells within this many metres (0: none; default: 0)")
+      ->check(finite_number() & CLI::Range(0.0, 1e3));
   cmd->add_flag("--local-only", o->local_only,
                 "The paper's explorer alone: no global frontier memory");
   cmd->add_option("--record", o->record,

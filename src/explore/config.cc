@@ -48,6 +48,8 @@ void validate(const ExplorerConfig& c) {
           c.path_simplify_tolerance_m, "finite and >= 0");
   require(positive(c.approach_radius_m), "approach_radius_m", c.approach_radius_m,
           "finite and positive");
+  require(non_negative(c.approach_wide_radius_m), "approach_wide_radius_m",
+          c.approach_wide_radius_m, "finite and >= 0");
   require(positive(c.approach_min_gain_m), "approach_min_gain_m", c.approach_min_gain_m,
           "finite and positive");
   require(non_negative(c.blocked_mark_radius_m), "blocked_mark_radius_m", c.blocked_mark_radius_m,

@@ -110,8 +110,12 @@ struct ExplorerConfig {
   // Approach (with the global memory on): when no representative in the window is reachable,
   // drive to the reachable cell, within approach_radius_m of one, that gets the robot at least
   // approach_min_gain_m closer to it; a representative approached max_goal_visits times is no
-  // longer a goal.
+  // longer a goal. A representative no cell within approach_radius_m serves takes cells within
+  // approach_wide_radius_m (0, or not above approach_radius_m: none): a passage whose frontiers
+  // lie deep inside it, seen only from afar and closed in the map by far returns, is then driven
+  // up to and seen from near.
   double approach_radius_m = 2.5;
+  double approach_wide_radius_m = 0.0;
   double approach_min_gain_m = 1.0;
 };
 

@@ -404,6 +404,70 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
   return true;
 }
 
+ExplorationCore::ApproachChoice ExplorationCore::best_approach(
+    map::CellIndex start, const control::Pose2& robot, const std::vector<map::Point2>& reps) {
+  // Candidate cells: planning nodes on a two-cell lattice within the wide radius (or the
+  // radius, without one) of a representative, all priced by one Dijkstra over the window. The
+  // lattice is laid from the radius's edge outwards, so that the cells within the radius are
+  // the same with a wide radius as without.
+  const std::int32_t radius = std::max(1, geometry_.cells_for(config_.approach_radius_m));
+  const std::int32_t wide = std::max(radius, geometry_.cells_for(config_.approach_wide_radius_m));
+  const std::int32_t first = -radius - 2 * ((wide - radius) / 2);
+  struct Candidate {
+    map::CellIndex cell;
+    int rep;
+    bool near;  // within the radius
+  };
+  std::vector<Candidate> candidates;
+  std::vector<map::CellIndex> targets;
+  for (std::size_t r = 0; r < reps.size(); ++r) {
+    const map::CellIndex c = geometry_.index_of(reps[r].x, reps[r].y);
+    for (std::int32_t di = first; di <= wide; di += 2) {
+      for (std::int32_t dj = first; dj <= wide; dj += 2) {
+        const std::int32_t d2 = di * di + dj * dj;
+        if (d2 > wide * wide) continue;
+        const map::CellIndex n{c.i + di, c.j + dj};
+        if (!interior_.contains(n) || !is_planning_node(layers_, n)) continue;
+        candidates.push_back({n, static_cast<int>(r), d2 <= radius * radius});
+        targets.push_back(n);
+      }
+    }
+  }
+  ApproachChoice choice;
+  if (targets.empty()) return choice;
+  const terrain::PathPlanner::Pricing pricing = planner_.price_all(layers_, start, targets, 0);
+  // A candidate counts when it is reachable and brings the robot closer by the minimum gain.
+  const map::Point2 here{robot.x, robot.y};
+  std::vector<double> remaining(candidates.size(), kInf);
+  std::vector<char> served_near(reps.size(), 0);
+  for (std::size_t t = 0; t < candidates.size(); ++t) {
+    if (!std::isfinite(pricing.costs[t])) continue;
+    const map::Point2 rep = reps[static_cast<std::size_t>(candidates[t].rep)];
+    const double left = distance(geometry_.centre_of(candidates[t].cell), rep);
+    if (left > distance(here, rep) - config_.approach_min_gain_m) continue;
+    remaining[t] = left;
+    if (candidates[t].near) served_near[static_cast<std::size_t>(candidates[t].rep)] = 1;
+  }
+  // The best: the lowest estimate of the whole way (path cost to the cell, then the straight
+  // line to the representative). A representative with a cell within the radius is approached
+  // only from such cells: a far cell scores lower than a near one whenever its path is cheaper by
+  // more than the straight line it leaves, and a single wide radius changed approaches that
+  // worked (with 10 m alone, pittsburgh_mine.dae seed 3 fell from 0.9960 to 0.9833). Only a
+  // representative no near cell serves (a passage seen from afar, its frontiers deep inside)
+  // takes cells from the wide radius (pittsburgh_mine.dae seed 1).
+  for (std::size_t t = 0; t < candidates.size(); ++t) {
+    if (!std::isfinite(remaining[t])) continue;
+    if (!candidates[t].near && served_near[static_cast<std::size_t>(candidates[t].rep)]) continue;
+    const double score = pricing.costs[t] + remaining[t];
+    if (score < choice.score) {
+      choice.score = score;
+      choice.cell = candidates[t].cell;
+      choice.target = candidates[t].rep;
+    }
+  }
+  return choice;
+}
+
 bool ExplorationCore::choose_approach(map::CellIndex start,
                                       std::optional<map::CellIndex> robot_cell,
                                       const control::Pose2& robot, Decision& d) {
@@ -414,43 +478,9 @@ bool ExplorationCore::choose_approach(map::CellIndex start,
     if (!excluded_as_goal(p)) reps.push_back(p);
   }
   if (reps.empty()) return false;
-  // Candidate cells: planning nodes on a two-cell lattice within the radius of a representative,
-  // all priced by one Dijkstra over the window.
-  const std::int32_t radius = std::max(1, geometry_.cells_for(config_.approach_radius_m));
-  std::vector<map::CellIndex> targets;
-  std::vector<int> target_rep;
-  for (std::size_t r = 0; r < reps.size(); ++r) {
-    const map::CellIndex c = geometry_.index_of(reps[r].x, reps[r].y);
-    for (std::int32_t di = -radius; di <= radius; di += 2) {
-      for (std::int32_t dj = -radius; dj <= radius; dj += 2) {
-        if (di * di + dj * dj > radius * radius) continue;
-        const map::CellIndex n{c.i + di, c.j + dj};
-        if (!interior_.contains(n) || !is_planning_node(layers_, n)) continue;
-        targets.push_back(n);
-        target_rep.push_back(static_cast<int>(r));
-      }
-    }
-  }
-  if (targets.empty()) return false;
-  const terrain::PathPlanner::Pricing pricing = planner_.price_all(layers_, start, targets, 0);
-  // The best: the lowest estimate of the whole way (path cost to the cell, then the straight
-  // line to the representative), among cells that bring the robot closer by the minimum gain.
-  int best = -1;
-  double best_score = kInf;
-  const map::Point2 here{robot.x, robot.y};
-  for (std::size_t t = 0; t < targets.size(); ++t) {
-    if (!std::isfinite(pricing.costs[t])) continue;
-    const map::Point2 rep = reps[static_cast<std::size_t>(target_rep[t])];
-    const double remaining = distance(geometry_.centre_of(targets[t]), rep);
-    if (remaining > distance(here, rep) - config_.approach_min_gain_m) continue;
-    const double score = pricing.costs[t] + remaining;
-    if (score < best_score) {
-      best_score = score;
-      best = static_cast<int>(t);
-    }
-  }
-  if (best < 0) return false;
-  const map::CellIndex cell = targets[static_cast<std::size_t>(best)];
+  const ApproachChoice choice = best_approach(start, robot, reps);
+  if (choice.target < 0) return false;
+  const map::CellIndex cell = choice.cell;
   const std::vector<map::CellIndex> cells = planner_.path_to(layers_, cell);
   std::vector<map::Point2> waypoints =
       simplify_path(layers_, geometry_, cells, config_.path_simplify_tolerance_m);
@@ -460,9 +490,9 @@ bool ExplorationCore::choose_approach(map::CellIndex start,
   if (waypoints.empty()) return false;
   waypoints = join(std::move(waypoints), {robot.x, robot.y});
   d.kind = DecisionKind::kApproach;
-  d.goal = reps[static_cast<std::size_t>(target_rep[static_cast<std::size_t>(best)])];
+  d.goal = reps[static_cast<std::size_t>(choice.target)];
   d.goal_cell = cell;
-  d.cost = best_score;
+  d.cost = choice.score;
   follower_.set_path(std::move(waypoints));
   // Visits count at the representative: approaching it again and again ends after
   // max_goal_visits.

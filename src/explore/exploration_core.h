@@ -228,6 +228,15 @@ class ExplorationCore {
   std::vector<map::Point2> join(std::vector<map::Point2> waypoints, map::Point2 robot) const;
   bool choose_approach(map::CellIndex start, std::optional<map::CellIndex> robot_cell,
                        const control::Pose2& robot, Decision& d);
+  // The best approach cell for one of `reps` (target < 0: none); leaves the planner's search
+  // ready for path_to(cell).
+  struct ApproachChoice {
+    int target = -1;  // index into reps
+    map::CellIndex cell;
+    double score = std::numeric_limits<double>::infinity();
+  };
+  ApproachChoice best_approach(map::CellIndex start, const control::Pose2& robot,
+                               const std::vector<map::Point2>& reps);
   // `continuing`: a travel path is being driven; choosing its target again keeps that path.
   bool choose_travel(std::optional<map::CellIndex> start, const control::Pose2& robot,
                      std::optional<map::CellIndex> robot_cell, bool continuing, Decision& d);

@@ -79,6 +79,7 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   e.memory.enabled = c.global_memory;
   e.fusion.conflict_sigmas = c.fusion_conflict_sigmas;
   if (c.approach_radius_m) e.approach_radius_m = *c.approach_radius_m;
+  if (c.approach_wide_radius_m) e.approach_wide_radius_m = *c.approach_wide_radius_m;
   // The sensor does not see the floor right around the robot (a level lidar's lowest beam meets
   // it metres away); planning starts from the nearest known cell beyond that blind disc.
   e.start_search_radius_m = std::max(e.start_search_radius_m, blind_radius(p) + 0.5);
@@ -139,6 +140,8 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     } else {
       c.approach_radius_m.reset();
     }
+    // Written since the wide approach; older files come from missions without it.
+    c.approach_wide_radius_m = m.value("approach_wide_radius_m", 0.0);
     const auto& st = j.at("state");
     r.t = st.at("sim_time_s").get<double>();
     r.scans = st.at("scans").get<std::int64_t>();
@@ -194,6 +197,10 @@ void validate(const MissionConfig& c) {
   if (c.approach_radius_m && !(std::isfinite(*c.approach_radius_m) && *c.approach_radius_m > 0.0)) {
     throw std::invalid_argument("approach radius must be > 0");
   }
+  if (c.approach_wide_radius_m &&
+      !(std::isfinite(*c.approach_wide_radius_m) && *c.approach_wide_radius_m >= 0.0)) {
+    throw std::invalid_argument("approach wide radius must be >= 0");
+  }
   if (!(std::isfinite(c.fusion_conflict_sigmas) && c.fusion_conflict_sigmas >= 0.0)) {
     throw std::invalid_argument("fusion conflict sigmas must be a finite number >= 0");
   }
@@ -234,31 +241,33 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
   const auto& map_now = explorer.map();
   io::save_map(out_dir / "map.burrow", map_now);
   const auto& s = sim.motion().state();
-  const nlohmann::json j = {{"version", kResumeVersion},
-                            {"mission",
-                             {{"world", config.world},
-                              {"robot", config.robot},
-                              {"storage", std::string(map::storage_name(config.storage))},
-                              {"seed", config.seed},
-                              {"resolution", config.resolution},
-                              {"perfect_localization", config.perfect_localization},
-                              {"max_sim_time_s", config.max_sim_time_s},
-                              {"control_period_s", config.control_period_s},
-                              {"fusion_conflict_sigmas", config.fusion_conflict_sigmas},
-                              {"approach_radius_m", sim.explorer_config().approach_radius_m}}},
-                            {"state",
-                             {{"sim_time_s", loop.t()},
-                              {"scans", loop.scans()},
-                              {"next_scan_s", loop.next_scan_s()},
-                              {"next_coverage_s", loop.next_coverage_s()},
-                              {"robot", {s.x, s.y, s.yaw}},
-                              {"distance_m", loop.distance_m()},
-                              {"localization", sim.localization().save_state()}}},
-                            {"map",
-                             {{"file", "map.burrow"},
-                              {"known_cells", map_now.known_cells()},
-                              {"checksum", hex64(map::content_checksum(map_now))}}},
-                            {"explorer", explorer_memory_to_json(explorer.core().memory_state())}};
+  const nlohmann::json j = {
+      {"version", kResumeVersion},
+      {"mission",
+       {{"world", config.world},
+        {"robot", config.robot},
+        {"storage", std::string(map::storage_name(config.storage))},
+        {"seed", config.seed},
+        {"resolution", config.resolution},
+        {"perfect_localization", config.perfect_localization},
+        {"max_sim_time_s", config.max_sim_time_s},
+        {"control_period_s", config.control_period_s},
+        {"fusion_conflict_sigmas", config.fusion_conflict_sigmas},
+        {"approach_radius_m", sim.explorer_config().approach_radius_m},
+        {"approach_wide_radius_m", sim.explorer_config().approach_wide_radius_m}}},
+      {"state",
+       {{"sim_time_s", loop.t()},
+        {"scans", loop.scans()},
+        {"next_scan_s", loop.next_scan_s()},
+        {"next_coverage_s", loop.next_coverage_s()},
+        {"robot", {s.x, s.y, s.yaw}},
+        {"distance_m", loop.distance_m()},
+        {"localization", sim.localization().save_state()}}},
+      {"map",
+       {{"file", "map.burrow"},
+        {"known_cells", map_now.known_cells()},
+        {"checksum", hex64(map::content_checksum(map_now))}}},
+      {"explorer", explorer_memory_to_json(explorer.core().memory_state())}};
   const std::string text = j.dump(2) + "\n";
   io::write_file_atomically(out_dir / "resume.json", text.data(), text.size(), "autosave");
 }
@@ -390,6 +399,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["remembered_frontiers"] = explorer.memory().frontiers().size();
   rep["given_up_retries"] = explorer.given_up_retries();
   rep["approach_radius_m"] = sim.explorer_config().approach_radius_m;
+  rep["approach_wide_radius_m"] = sim.explorer_config().approach_wide_radius_m;
   // Counted over the scans this run integrated (a resumed mission counts from its resume).
   rep["fusion"] = {{"conflict_sigmas", config.fusion_conflict_sigmas},
                    {"conflicts", explorer.fusion_conflicts()}};

@@ -15,6 +15,9 @@ namespace {
 nlohmann::json without_wall_clock(nlohmann::json r) {
   r.erase("wall_time_s");
   r.erase("steps");
+  // Autosaves come every so many seconds of wall-clock time: a mission slowed by a loaded
+  // machine saves more often.
+  r.erase("autosaves");
   // The series' memory columns depend on the storage, its latency and RSS on the machine: keep
   // what the simulation decides (time, known cells, distance).
   for (auto& row : r["series"]) row = nlohmann::json::array({row[0], row[1], row[5]});
@@ -131,6 +134,19 @@ TEST(ExploreCli, ApproachRadiusIsTheExplorersUnlessGiven) {
       run_burrow(std::string(kShortMission) + " --approach-radius 7.5 --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_json(dir / "report.json")["approach_radius_m"].get<double>(), 7.5);
+}
+
+TEST(ExploreCli, ApproachWideRadiusIsTheExplorersUnlessGiven) {
+  const auto given = fresh_dir("explore_approach_wide_given");
+  const auto dflt = fresh_dir("explore_approach_wide_default");
+  auto r =
+      run_burrow(std::string(kShortMission) + " --approach-wide-radius 12 --out " + given.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_burrow(std::string(kShortMission) + " --out " + dflt.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_json(given / "report.json")["approach_wide_radius_m"].get<double>(), 12.0);
+  EXPECT_EQ(read_json(dflt / "report.json")["approach_wide_radius_m"].get<double>(),
+            0.0);  // the explorer's default
 }
 
 TEST(ExploreCli, BadOptionsAreUsageErrors) {

@@ -66,6 +66,8 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_LT(saved_t, 12.0);
   EXPECT_EQ(saved["mission"]["fusion_conflict_sigmas"].get<double>(), 3.0);
   EXPECT_EQ(saved["mission"]["approach_radius_m"].get<double>(), 2.5);
+  EXPECT_EQ(saved["mission"]["approach_wide_radius_m"].get<double>(),
+            0.0);  // the explorer's default
   map::TiledTree autosaved{map::MapGeometry(saved["mission"]["resolution"].get<double>())};
   ASSERT_NO_THROW(io::load_map_into(out / "map.burrow", autosaved));
   char hex[32];

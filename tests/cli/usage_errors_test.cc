@@ -74,6 +74,8 @@ TEST(UsageErrors, UnknownOptionsMissingValuesAndBadNumbersInEverySubcommand) {
           {explore + " --fusion-conflict-sigmas nan", "fusion-conflict-sigmas"},
           {explore + " --approach-radius 0", "approach-radius"},
           {explore + " --approach-radius inf", "approach-radius"},
+          {explore + " --approach-wide-radius -1", "approach-wide-radius"},
+          {explore + " --approach-wide-radius nan", "approach-wide-radius"},
           {explore + " --robot-radius -2", "robot-radius"},
           {explore + " --robot", "robot"},
           {soak_short + " --frobnicate", "frobnicate"},

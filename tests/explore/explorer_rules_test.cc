@@ -188,6 +188,48 @@ map::DenseGrid corridor_wall_gap_island(const ExplorerConfig& config) {
   return grid;
 }
 
+// The approach's score as the explorer documents it, from every candidate priced by its own A*:
+// cells on a two-cell lattice (from the radius's edge) within the radius of a representative,
+// or within the wide radius for a representative no cell within the radius serves; reachable,
+// and bringing the robot at least the minimum gain closer; the lowest path cost plus straight
+// line to the representative.
+double reference_approach_score(const ExplorationCore& core, const map::MapGeometry& g,
+                                const ExplorerConfig& config, const control::Pose2& robot) {
+  const terrain::TerrainLayers& L = core.layers();
+  terrain::PathPlanner planner(config.terrain);
+  const map::CellIndex start = core.goals().back().start;
+  const std::int32_t radius = g.cells_for(config.approach_radius_m);
+  const std::int32_t wide = std::max(radius, g.cells_for(config.approach_wide_radius_m));
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& c : core.clusters()) {
+    const map::Point2 rep = g.centre_of(c.representative);
+    double near_best = std::numeric_limits<double>::infinity();
+    double wide_best = std::numeric_limits<double>::infinity();
+    for (std::int32_t di = -wide; di <= wide; ++di) {
+      for (std::int32_t dj = -wide; dj <= wide; ++dj) {
+        if ((di + radius) % 2 != 0 || (dj + radius) % 2 != 0) continue;
+        if (di * di + dj * dj > wide * wide) continue;
+        const map::CellIndex n{c.representative.i + di, c.representative.j + dj};
+        if (!core.interior().contains(n) || !L.contains(n) ||
+            L.grown[L.offset(n)] != terrain::kTraversable) {
+          continue;
+        }
+        const map::Point2 p = g.centre_of(n);
+        const double remaining = std::hypot(p.x - rep.x, p.y - rep.y);
+        if (remaining > std::hypot(robot.x - rep.x, robot.y - rep.y) - config.approach_min_gain_m) {
+          continue;
+        }
+        const terrain::PathResult r = planner.plan(L, start, n, 0);
+        if (!r.found) continue;
+        double& slot = di * di + dj * dj <= radius * radius ? near_best : wide_best;
+        slot = std::min(slot, r.cost + remaining);
+      }
+    }
+    best = std::min(best, std::isfinite(near_best) ? near_best : wide_best);
+  }
+  return best;
+}
+
 TEST(DecisionRules, UnreachableFrontiersAreApproachedThenGivenUp) {
   const ExplorerConfig config = test_config();
   map::DenseGrid grid = corridor_wall_gap_island(config);
@@ -204,30 +246,7 @@ TEST(DecisionRules, UnreachableFrontiersAreApproachedThenGivenUp) {
   for (const auto& c : core.clusters()) {
     EXPECT_FALSE(planner.plan(L, start, c.representative, 0).found);
   }
-  // Reference: every candidate priced by its own A*, scored as the explorer documents it.
-  const std::int32_t radius = g.cells_for(config.approach_radius_m);
-  double best = std::numeric_limits<double>::infinity();
-  for (const auto& c : core.clusters()) {
-    const map::Point2 rep = g.centre_of(c.representative);
-    for (std::int32_t di = -radius; di <= radius; di += 2) {
-      for (std::int32_t dj = -radius; dj <= radius; dj += 2) {
-        if (di * di + dj * dj > radius * radius) continue;
-        const map::CellIndex n{c.representative.i + di, c.representative.j + dj};
-        if (!core.interior().contains(n) || !L.contains(n) ||
-            L.grown[L.offset(n)] != terrain::kTraversable) {
-          continue;
-        }
-        const map::Point2 p = g.centre_of(n);
-        const double remaining = std::hypot(p.x - rep.x, p.y - rep.y);
-        if (remaining > std::hypot(robot.x - rep.x, robot.y - rep.y) - config.approach_min_gain_m) {
-          continue;
-        }
-        const terrain::PathResult r = planner.plan(L, start, n, 0);
-        if (r.found) best = std::min(best, r.cost + remaining);
-      }
-    }
-  }
-  EXPECT_NEAR(d.cost, best, 1e-6);
+  EXPECT_NEAR(d.cost, reference_approach_score(core, g, config, robot), 1e-6);
   const map::Point2 target = g.centre_of(d.goal_cell);
   EXPECT_LE(std::hypot(target.x - d.goal.x, target.y - d.goal.y), config.approach_radius_m);
   EXPECT_LT(target.x, 1.2);  // on the corridor's side of the wall
@@ -247,42 +266,107 @@ TEST(DecisionRules, UnreachableFrontiersAreApproachedThenGivenUp) {
 
 // corridor_wall_gap_island with the island 4 m beyond the wall: no cell of the corridor lies
 // within the default 2.5 m of the island's frontiers, its end within 6 m.
+map::DenseGrid corridor_wall_far_island(const ExplorerConfig& config) {
+  map::DenseGrid grid(map::MapGeometry(config.terrain.resolution), config.window);
+  // Walls one cell thick and no corner cells: a thicker wall or a corner has a top whose
+  // known neighbours are all as high, which is traversable, and a frontier.
+  for (int i = -20; i <= 12; ++i) {
+    for (int j = -8; j < 8; ++j) {
+      const int sides = (i == 12 || i == -20) + (j == -8 || j == 7);
+      if (sides == 2) continue;
+      grid.set({i, j}, {sides == 1 ? 0.5f : 0.0f, 1e-4f});
+    }
+  }
+  for (int i = 52; i < 60; ++i) {
+    for (int j = -5; j < 5; ++j) grid.set({i, j}, {0.0f, 1e-4f});
+  }
+  return grid;
+}
+
 TEST(DecisionRules, TheApproachRadiusBoundsHowFarFromAFrontierAnApproachMayEnd) {
-  for (const double radius : {2.5, 6.0}) {
+  // {radius, wide radius}: no corridor cell lies within 2.5 m of the island, so the wide radius
+  // serves its representatives.
+  const std::pair<double, double> settings[] = {{2.5, 0.0}, {6.0, 0.0}, {2.5, 6.0}, {2.5, 2.0}};
+  for (const auto& [radius, wide] : settings) {
     ExplorerConfig config = test_config();
     config.window.half_extent_m = 8.0;
     config.approach_radius_m = radius;
-    map::DenseGrid grid(map::MapGeometry(config.terrain.resolution), config.window);
-    // Walls one cell thick and no corner cells: a thicker wall or a corner has a top whose
-    // known neighbours are all as high, which is traversable, and a frontier.
-    for (int i = -20; i <= 12; ++i) {
-      for (int j = -8; j < 8; ++j) {
-        const int sides = (i == 12 || i == -20) + (j == -8 || j == 7);
-        if (sides == 2) continue;
-        grid.set({i, j}, {sides == 1 ? 0.5f : 0.0f, 1e-4f});
-      }
-    }
-    for (int i = 52; i < 60; ++i) {
-      for (int j = -5; j < 5; ++j) grid.set({i, j}, {0.0f, 1e-4f});
-    }
+    config.approach_wide_radius_m = wide;
+    map::DenseGrid grid = corridor_wall_far_island(config);
     ExplorationCore core(config, grid.geometry());
     const control::Pose2 robot{-1.45, 0.05, 0.0};
     run_once(core, grid, robot, 0.0);
     const Decision d = core.decide(robot, 0.0);
-    if (radius < 3.0) {
-      EXPECT_NE(d.kind, DecisionKind::kApproach) << "radius " << radius;
+    const double reach_limit = std::max(radius, wide);
+    if (reach_limit < 3.0) {
+      EXPECT_NE(d.kind, DecisionKind::kApproach) << "radius " << radius << " wide " << wide;
       continue;
     }
-    ASSERT_EQ(d.kind, DecisionKind::kApproach);
+    ASSERT_EQ(d.kind, DecisionKind::kApproach) << "radius " << radius << " wide " << wide;
     const map::Point2 target = grid.geometry().centre_of(d.goal_cell);
     const double reach = std::hypot(target.x - d.goal.x, target.y - d.goal.y);
-    EXPECT_LE(reach, radius);
+    EXPECT_LE(reach, reach_limit);
     EXPECT_GT(reach, 2.5);     // beyond what the default allows
     EXPECT_LT(target.x, 1.2);  // on the corridor's side of the wall
     EXPECT_GT(d.goal.x, 5.0);  // the island's frontier
     EXPECT_LE(reach,
               std::hypot(robot.x - d.goal.x, robot.y - d.goal.y) - config.approach_min_gain_m);
   }
+}
+
+// corridor_wall_gap_island in a wider room, with an inner wall across it between the robot and
+// the wall, open at one side: the cells within 2.5 m of the frontiers (the wall's far edge and
+// the island) lie behind the inner wall, a detour away; cells on the robot's side, on the
+// straight line to a frontier, score lower.
+map::DenseGrid room_inner_wall_gap_island(const ExplorerConfig& config) {
+  map::DenseGrid grid(map::MapGeometry(config.terrain.resolution), config.window);
+  for (int i = -40; i < 15; ++i) {
+    for (int j = -15; j < 15; ++j) {
+      const bool wall = i >= 12 || i == -40 || j == -15 || j == 14 || (i == -12 && j <= 5);
+      grid.set({i, j}, {wall ? 0.5f : 0.0f, 1e-4f});
+    }
+  }
+  for (int i = 18; i < 26; ++i) {
+    for (int j = -5; j < 5; ++j) grid.set({i, j}, {0.0f, 1e-4f});
+  }
+  return grid;
+}
+
+// The wide radius serves only the representatives the radius does not: every representative
+// has cells within 2.5 m (behind the inner wall), so the approach with a wide
+// radius of 10 m is the one with 2.5 m, and the brute-force reference's; a single radius of 10 m
+// takes a cheaper cell on the robot's side of the inner wall instead.
+TEST(DecisionRules, TheWideApproachRadiusServesOnlyRepresentativesTheRadiusDoesNot) {
+  struct Run {
+    Decision d;
+    double reference;
+  };
+  const control::Pose2 robot{-2.45, -0.95, 0.0};
+  const auto decide = [&robot](double radius, double wide) {
+    ExplorerConfig config = test_config();
+    config.window.half_extent_m = 8.0;
+    config.approach_radius_m = radius;
+    config.approach_wide_radius_m = wide;
+    map::DenseGrid grid = room_inner_wall_gap_island(config);
+    ExplorationCore core(config, grid.geometry());
+    run_once(core, grid, robot, 0.0);
+    Run run{core.decide(robot, 0.0), 0.0};
+    run.reference = reference_approach_score(core, grid.geometry(), config, robot);
+    return run;
+  };
+  const Run near = decide(2.5, 0.0);
+  const Run wide = decide(2.5, 10.0);
+  const Run single = decide(10.0, 0.0);
+  ASSERT_EQ(near.d.kind, DecisionKind::kApproach);
+  ASSERT_EQ(wide.d.kind, DecisionKind::kApproach);
+  ASSERT_EQ(single.d.kind, DecisionKind::kApproach);
+  EXPECT_NEAR(near.d.cost, near.reference, 1e-6);
+  EXPECT_NEAR(wide.d.cost, wide.reference, 1e-6);
+  EXPECT_NEAR(single.d.cost, single.reference, 1e-6);
+  EXPECT_EQ(wide.d.goal_cell, near.d.goal_cell);
+  EXPECT_GT(near.d.goal_cell.i, -12);    // behind the inner wall
+  EXPECT_LT(single.d.goal_cell.i, -12);  // on the robot's side
+  EXPECT_LT(single.d.cost, near.d.cost);
 }
 
 TEST(DecisionRules, AnApproachCutShortByTExpAndNotChosenAgainCountsAsAVisit) {
