@@ -414,12 +414,11 @@ ExplorationCore::ApproachChoice ExplorationCore::best_approach(
   const std::int32_t wide = std::max(radius, geometry_.cells_for(config_.approach_wide_radius_m));
   const std::int32_t first = -radius - 2 * ((wide - radius) / 2);
   struct Candidate {
-    map::CellIndex cell;
     int rep;
     bool near;  // within the radius
   };
-  std::vector<Candidate> candidates;
   std::vector<map::CellIndex> targets;
+  std::vector<Candidate> candidates;  // one per target
   for (std::size_t r = 0; r < reps.size(); ++r) {
     const map::CellIndex c = geometry_.index_of(reps[r].x, reps[r].y);
     for (std::int32_t di = first; di <= wide; di += 2) {
@@ -428,8 +427,8 @@ ExplorationCore::ApproachChoice ExplorationCore::best_approach(
         if (d2 > wide * wide) continue;
         const map::CellIndex n{c.i + di, c.j + dj};
         if (!interior_.contains(n) || !is_planning_node(layers_, n)) continue;
-        candidates.push_back({n, static_cast<int>(r), d2 <= radius * radius});
         targets.push_back(n);
+        candidates.push_back({static_cast<int>(r), d2 <= radius * radius});
       }
     }
   }
@@ -443,7 +442,7 @@ ExplorationCore::ApproachChoice ExplorationCore::best_approach(
   for (std::size_t t = 0; t < candidates.size(); ++t) {
     if (!std::isfinite(pricing.costs[t])) continue;
     const map::Point2 rep = reps[static_cast<std::size_t>(candidates[t].rep)];
-    const double left = distance(geometry_.centre_of(candidates[t].cell), rep);
+    const double left = distance(geometry_.centre_of(targets[t]), rep);
     if (left > distance(here, rep) - config_.approach_min_gain_m) continue;
     remaining[t] = left;
     if (candidates[t].near) served_near[static_cast<std::size_t>(candidates[t].rep)] = 1;
@@ -461,7 +460,7 @@ ExplorationCore::ApproachChoice ExplorationCore::best_approach(
     const double score = pricing.costs[t] + remaining[t];
     if (score < choice.score) {
       choice.score = score;
-      choice.cell = candidates[t].cell;
+      choice.cell = targets[t];
       choice.target = candidates[t].rep;
     }
   }

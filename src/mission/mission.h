@@ -46,8 +46,8 @@ struct MissionConfig {
   // How far from an unreachable representative an approach may end (ExplorerConfig::
   // approach_radius_m). Default: the explorer's.
   std::optional<double> approach_radius_m;
-  // Where no cell within that radius qualifies, the approach tries this one (ExplorerConfig::
-  // approach_wide_radius_m; 0: none). Default: the explorer's.
+  // A representative that no cell within that radius serves is approached from cells within
+  // this one (ExplorerConfig::approach_wide_radius_m; 0: none). Default: the explorer's.
   std::optional<double> approach_wide_radius_m;
   // Waypoints passed at speed, or overshot, count as reached within this distance (see
   // control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two map

@@ -120,7 +120,8 @@ TEST(ExploreCli, FusionConflictRuleIsOnByDefaultAndCanBeTurnedOff) {
   const auto rep_on = read_json(on / "report.json");
   const auto rep_off = read_json(off / "report.json");
   EXPECT_EQ(rep_on["fusion"]["conflict_sigmas"].get<double>(), 3.0);
-  EXPECT_EQ(rep_on["approach_radius_m"].get<double>(), 2.5);  // the explorer's default
+  EXPECT_EQ(rep_on["approach_radius_m"].get<double>(), 2.5);       // the explorer's default
+  EXPECT_EQ(rep_on["approach_wide_radius_m"].get<double>(), 0.0);  // the explorer's default
   EXPECT_GT(rep_on["fusion"]["conflicts"].get<std::int64_t>(), 0);
   EXPECT_EQ(rep_off["fusion"]["conflict_sigmas"].get<double>(), 0.0);
   EXPECT_EQ(rep_off["fusion"]["conflicts"].get<std::int64_t>(), 0);
@@ -137,16 +138,12 @@ TEST(ExploreCli, ApproachRadiusIsTheExplorersUnlessGiven) {
 }
 
 TEST(ExploreCli, ApproachWideRadiusIsTheExplorersUnlessGiven) {
+  // The default is checked in FusionConflictRuleIsOnByDefaultAndCanBeTurnedOff's mission.
   const auto given = fresh_dir("explore_approach_wide_given");
-  const auto dflt = fresh_dir("explore_approach_wide_default");
-  auto r =
+  const auto r =
       run_burrow(std::string(kShortMission) + " --approach-wide-radius 12 --out " + given.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = run_burrow(std::string(kShortMission) + " --out " + dflt.string());
-  ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_json(given / "report.json")["approach_wide_radius_m"].get<double>(), 12.0);
-  EXPECT_EQ(read_json(dflt / "report.json")["approach_wide_radius_m"].get<double>(),
-            0.0);  // the explorer's default
 }
 
 TEST(ExploreCli, BadOptionsAreUsageErrors) {

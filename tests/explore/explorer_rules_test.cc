@@ -283,15 +283,21 @@ map::DenseGrid corridor_wall_far_island(const ExplorerConfig& config) {
   return grid;
 }
 
+// test_config with the window the far-island rooms need and the given approach radii.
+ExplorerConfig approach_config(double radius, double wide) {
+  ExplorerConfig config = test_config();
+  config.window.half_extent_m = 8.0;
+  config.approach_radius_m = radius;
+  config.approach_wide_radius_m = wide;
+  return config;
+}
+
 TEST(DecisionRules, TheApproachRadiusBoundsHowFarFromAFrontierAnApproachMayEnd) {
   // {radius, wide radius}: no corridor cell lies within 2.5 m of the island, so the wide radius
   // serves its representatives.
   const std::pair<double, double> settings[] = {{2.5, 0.0}, {6.0, 0.0}, {2.5, 6.0}, {2.5, 2.0}};
   for (const auto& [radius, wide] : settings) {
-    ExplorerConfig config = test_config();
-    config.window.half_extent_m = 8.0;
-    config.approach_radius_m = radius;
-    config.approach_wide_radius_m = wide;
+    const ExplorerConfig config = approach_config(radius, wide);
     map::DenseGrid grid = corridor_wall_far_island(config);
     ExplorationCore core(config, grid.geometry());
     const control::Pose2 robot{-1.45, 0.05, 0.0};
@@ -333,9 +339,9 @@ map::DenseGrid room_inner_wall_gap_island(const ExplorerConfig& config) {
 }
 
 // The wide radius serves only the representatives the radius does not: every representative
-// has cells within 2.5 m (behind the inner wall), so the approach with a wide
-// radius of 10 m is the one with 2.5 m, and the brute-force reference's; a single radius of 10 m
-// takes a cheaper cell on the robot's side of the inner wall instead.
+// has cells within 2.5 m (behind the inner wall), so the approach with a wide radius of 10 m is
+// the one with 2.5 m, and the brute-force reference's; a single radius of 10 m takes a cheaper
+// cell on the robot's side of the inner wall instead.
 TEST(DecisionRules, TheWideApproachRadiusServesOnlyRepresentativesTheRadiusDoesNot) {
   struct Run {
     Decision d;
@@ -343,10 +349,7 @@ TEST(DecisionRules, TheWideApproachRadiusServesOnlyRepresentativesTheRadiusDoesN
   };
   const control::Pose2 robot{-2.45, -0.95, 0.0};
   const auto decide = [&robot](double radius, double wide) {
-    ExplorerConfig config = test_config();
-    config.window.half_extent_m = 8.0;
-    config.approach_radius_m = radius;
-    config.approach_wide_radius_m = wide;
+    const ExplorerConfig config = approach_config(radius, wide);
     map::DenseGrid grid = room_inner_wall_gap_island(config);
     ExplorationCore core(config, grid.geometry());
     run_once(core, grid, robot, 0.0);
