@@ -138,7 +138,7 @@ void add_explore_command(CLI::App& app) {
       ->check(finite_number() & CLI::Range(0.01, 1e3));
   cmd->add_option("--approach-wide-radius", o->approach_wide_radius,
                   "A frontier that no cell within the approach radius gets the robot closer to is "
-                  "approached from cells within this many metres (0: none; default: 0)")
+                  "approached from cells within this many metres (0: none; default: 10)")
       ->check(finite_number() & CLI::Range(0.0, 1e3));
   cmd->add_flag("--local-only", o->local_only,
                 "The paper's explorer alone: no global frontier memory");

@@ -113,9 +113,11 @@ struct ExplorerConfig {
   // longer a goal. A representative no cell within approach_radius_m serves takes cells within
   // approach_wide_radius_m (0, or not above approach_radius_m: none): a passage whose frontiers
   // lie deep inside it, seen only from afar and closed in the map by far returns, is then driven
-  // up to and seen from near.
+  // up to and seen from near. 10 m: with it 16 of the 18 target missions meet coverage 0.99,
+  // against 14 without (docs/exploration.md, "A wide radius only where the approach radius finds
+  // nothing").
   double approach_radius_m = 2.5;
-  double approach_wide_radius_m = 0.0;
+  double approach_wide_radius_m = 10.0;
   double approach_min_gain_m = 1.0;
 };
 

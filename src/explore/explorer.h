@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <type_traits>
 #include <utility>
@@ -58,6 +59,7 @@ class Explorer {
       bad.translation().x() = std::numeric_limits<double>::quiet_NaN();
       return guard_.check(bad, time_s);
     }
+    last_measurements_ = {};
     sensor::PoseCheck check = guard_.check(sensor_pose, time_s);
     if (!check.accepted()) return check;
     const TimingClock clock = core_.config().timing_clock;
@@ -73,6 +75,7 @@ class Explorer {
     fusion_conflicts_ += map::fuse_cloud(storage_, batch.measurements, core_.config().fusion);
     const double t2 = timing_stamp_ms(clock);
     last_stats_ = batch.stats;
+    last_measurements_ = batch.measurements;
     core_.record_map_update(t1 - t0, t2 - t1);
     const auto view = storage_.view(storage_.window());
     // The base's height from the sensor's: what the surface filter takes it to be too.
@@ -103,6 +106,9 @@ class Explorer {
   const Storage& map() const { return storage_; }
   const ExplorationCore& core() const { return core_; }
   const sensor::MeasurementStats& last_measurement_stats() const { return last_stats_; }
+  // The measurements the last integrate() fused (none when it refused the pose), valid until
+  // the next integrate().
+  std::span<const map::CellMeasurement> last_measurements() const { return last_measurements_; }
   // Measurements fused under the conflict rule so far (map::FusionConfig).
   std::int64_t fusion_conflicts() const { return fusion_conflicts_; }
   const sensor::PoseGuard& pose_guard() const { return guard_; }
@@ -125,6 +131,7 @@ class Explorer {
   sensor::HeightMeasurementBuilder builder_;
   ExplorationCore core_;
   sensor::MeasurementStats last_stats_;
+  std::span<const map::CellMeasurement> last_measurements_;
   sensor::PoseGuard guard_;
   std::int64_t fusion_conflicts_ = 0;
   double config_surface_height_m_;

@@ -13,6 +13,7 @@
 #include "mission/explorer_memory_json.h"
 #include "mission/missed_regions.h"
 #include "mission/mission_loop.h"
+#include "mission/observed_area.h"
 #include "mission/outputs.h"
 #include "mission/simulation.h"
 #include "sim/robot_profile.h"
@@ -97,6 +98,9 @@ struct ResumeState {
   double x = 0.0, y = 0.0, yaw = 0.0;  // true robot pose
   double distance_m = 0.0;
   std::string localization;  // sim::DriftingLocalization::save_state()
+  // Written since observed_coverage; older files resume with an empty set and 0.
+  ObservedArea observed;
+  double max_position_error_m = 0.0;
   std::filesystem::path map_file;
   std::uint64_t map_checksum = 0;  // map::content_checksum of what the map file must hold
   std::size_t known_cells = 0;
@@ -152,6 +156,8 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     r.yaw = st.at("robot").at(2).get<double>();
     r.distance_m = st.at("distance_m").get<double>();
     r.localization = st.at("localization").get<std::string>();
+    if (st.contains("observed")) r.observed = ObservedArea::from_json(st.at("observed"));
+    r.max_position_error_m = st.value("max_position_error_m", 0.0);
     const auto& mp = j.at("map");
     r.map_file = path.parent_path() / mp.at("file").get<std::string>();
     r.map_checksum = std::stoull(mp.at("checksum").get<std::string>(), nullptr, 16);
@@ -262,7 +268,9 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
         {"next_coverage_s", loop.next_coverage_s()},
         {"robot", {s.x, s.y, s.yaw}},
         {"distance_m", loop.distance_m()},
-        {"localization", sim.localization().save_state()}}},
+        {"localization", sim.localization().save_state()},
+        {"max_position_error_m", loop.max_position_error_m()},
+        {"observed", loop.observed().to_json()}}},
       {"map",
        {{"file", "map.burrow"},
         {"known_cells", map_now.known_cells()},
@@ -367,6 +375,13 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["explored_area_m2"] = static_cast<double>(loop.explored_cells()) * cell_area;
   rep["reachable_area_m2"] = sim.truth().reachable_area_m2();
   rep["coverage"] = loop.coverage();
+  // The share of the reachable area the sensor measured, placed with the true pose: the
+  // coverage without the drift's displacement (observed_area.h). Where it is above `coverage`,
+  // the difference is what the drifted map holds in the wrong place.
+  rep["observed_coverage"] = loop.observed_coverage();
+  rep["localization"] = {{"position_error_m", sim.localization().position_error().head<2>().norm()},
+                         {"max_position_error_m", loop.max_position_error_m()},
+                         {"yaw_error_rad", sim.localization().yaw_error()}};
   {
     // Where the coverage was lost (see missed_regions.h): the largest regions the robot could
     // have reached and the map never saw.
@@ -478,8 +493,9 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
         }
         LoopStart start;
         if (resume) {
-          start = {resume->t,     resume->next_scan,  resume->next_coverage,
-                   resume->scans, resume->distance_m, true};
+          start = {resume->t,        resume->next_scan,           resume->next_coverage,
+                   resume->scans,    resume->distance_m,          true,
+                   resume->observed, resume->max_position_error_m};
         }
         MissionLoop<explore::Explorer<S>> loop(sim, explorer, start);
         const MissionEnd end =

@@ -6,7 +6,8 @@
 //   scan_if_due()    the sensor's cloud at the true pose, integrated with the estimated pose
 //                    (mapping, terrain processes, frontiers, clusters, memory) and the explorer's
 //                    decision step: the per-scan work, timed (wall and thread CPU time);
-//   sample_if_due()  every coverage period of sim time: coverage against the ground truth and
+//   sample_if_due()  every coverage period of sim time: coverage against the ground truth (of
+//                    the map, and of what the sensor measured placed with the true pose) and
 //                    one row of the time series (known cells, map and resident memory, the
 //                    latency of the scans since the previous row);
 //   move(cmd)        the robot's motion for one control period under the command;
@@ -30,6 +31,7 @@
 #include "control/pose2.h"
 #include "explore/replay.h"
 #include "mission/mission.h"
+#include "mission/observed_area.h"
 #include "mission/simulation.h"
 #include "sim/robot_motion.h"
 
@@ -88,8 +90,10 @@ struct LoopStart {
   double next_scan = 0.0;
   double next_coverage = 0.0;
   std::int64_t scans = 0;
-  double distance_m = 0.0;  // driven before this process started
-  bool resumed = false;     // the localization continues from its restored estimate
+  double distance_m = 0.0;            // driven before this process started
+  bool resumed = false;               // the localization continues from its restored estimate
+  ObservedArea observed;              // measured before this process started
+  double max_position_error_m = 0.0;  // the localization's, before this process started
 };
 
 template <class Explorer>
@@ -105,6 +109,8 @@ class MissionLoop {
         next_coverage_(start.next_coverage),
         scans_(start.scans),
         distance_before_(start.distance_m),
+        observed_(start.observed),
+        max_position_error_m_(start.max_position_error_m),
         // A resumed localization continues from its saved estimate (the robot stands where it
         // stood), without a drift increment.
         estimate_(start.resumed ? sim.localization().estimate()
@@ -131,6 +137,7 @@ class MissionLoop {
         thread_cpu_ms() - cpu0};
     window_wall_ms_.push_back(latency.wall_ms);
     window_cpu_ms_.push_back(latency.cpu_ms);
+    mark_observed(true_sensor * est_sensor.inverse());
     ++scans_;
     next_scan_ += scan_period_;
     return latency;
@@ -148,10 +155,14 @@ class MissionLoop {
   void sample() {
     const sim::GroundTruth& truth = sim_->truth();
     explored_cells_ = 0;
+    observed_cells_ = 0;
     truth.for_each_reachable([&](map::CellIndex c) {
       if (explorer_->map().is_known(c)) ++explored_cells_;
+      if (observed_.contains(c)) ++observed_cells_;
     });
     coverage_ = static_cast<double>(explored_cells_) / static_cast<double>(truth.reachable_cells());
+    observed_coverage_ =
+        static_cast<double>(observed_cells_) / static_cast<double>(truth.reachable_cells());
     coverage_curve_.push_back({t_, coverage_});
     SeriesRow row;
     row.sim_time_s = t_;
@@ -186,6 +197,8 @@ class MissionLoop {
   // The localization follows the motion; time advances by one control period.
   void end_tick() {
     estimate_ = sim_->localization().update(sim_->motion().body_pose());
+    max_position_error_m_ =
+        std::max(max_position_error_m_, sim_->localization().position_error().head<2>().norm());
     t_ += dt_;
   }
 
@@ -209,12 +222,32 @@ class MissionLoop {
   }
   double coverage() const { return coverage_; }
   std::int64_t explored_cells() const { return explored_cells_; }
+  // The reachable cells the sensor measured, each measurement placed with the true pose (see
+  // ObservedArea), at the last sample, and their share of the reachable area.
+  std::int64_t observed_cells() const { return observed_cells_; }
+  double observed_coverage() const { return observed_coverage_; }
+  const ObservedArea& observed() const { return observed_; }
+  // The largest horizontal error of the localization's estimate so far.
+  double max_position_error_m() const { return max_position_error_m_; }
   std::int64_t blocked_steps() const { return blocked_steps_; }
   const std::vector<SeriesRow>& series() const { return series_; }
   const std::vector<std::array<double, 2>>& coverage_curve() const { return coverage_curve_; }
 
  private:
   using Clock = std::chrono::steady_clock;
+
+  // The cells the map just measured, each moved by `to_true` (the true sensor pose times the
+  // inverse of the estimated one) to where its measurement lies in the world. Outside the timed
+  // work: the simulator's bookkeeping, not the robot's.
+  void mark_observed(const sensor::Pose& to_true) {
+    const map::MapGeometry& g = explorer_->map().geometry();
+    for (const map::CellMeasurement& m : explorer_->last_measurements()) {
+      const map::Point2 p = g.centre_of(m.index);
+      const Eigen::Vector3d w =
+          to_true * Eigen::Vector3d(p.x, p.y, static_cast<double>(m.measurement.height));
+      if (const auto c = g.try_index_of(w.x(), w.y())) observed_.mark(*c);
+    }
+  }
 
   Simulation* sim_;
   Explorer* explorer_;
@@ -225,9 +258,13 @@ class MissionLoop {
   double next_coverage_;
   std::int64_t scans_;
   double distance_before_;
+  ObservedArea observed_;
+  double max_position_error_m_;
   sensor::Pose estimate_;
   double coverage_ = 0.0;
   std::int64_t explored_cells_ = 0;
+  double observed_coverage_ = 0.0;
+  std::int64_t observed_cells_ = 0;
   std::int64_t blocked_steps_ = 0;
   std::vector<double> window_wall_ms_;
   std::vector<double> window_cpu_ms_;

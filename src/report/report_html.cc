@@ -672,6 +672,21 @@ std::string missed_part(const json& r) {
       "class=\"note\">Reachable ground the map never saw";
   if (missed) s += ": " + quantity(*missed) + " m&#178; in all";
   s += ", the largest regions (world frame)</div>";
+  // What the sensor measured placed with the true pose: the share of the reachable area the
+  // robot explored whatever the drift; the gap to the coverage is the map's displacement.
+  if (const auto observed = number_at(r, "observed_coverage")) {
+    s += "<div class=\"note\" id=\"observed\">Measured by the sensor, placed with the true pose: " +
+         fixed(*observed * 100.0, 1) + " % of the reachable area";
+    if (const json* loc = field(r, "localization")) {
+      const auto err = number_at(*loc, "position_error_m");
+      const auto max_err = number_at(*loc, "max_position_error_m");
+      if (err && max_err) {
+        s += ". The localization's estimate ended " + fixed(*err, 2) + " m off (at most " +
+             fixed(*max_err, 2) + " m)";
+      }
+    }
+    s += ".</div>";
+  }
   if (regions->empty()) {
     s += "<div class=\"empty\">none: every reachable cell was seen</div></section>";
     return s;

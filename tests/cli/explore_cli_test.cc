@@ -82,6 +82,14 @@ TEST(ExploreCli, WritesEveryOutputWithTheReportFields) {
   EXPECT_LE(rep["missed_regions"].size(), 10u);
   EXPECT_LE(listed, missed + 1e-9);
   EXPECT_EQ(rep["missed_regions"].empty(), missed == 0.0);
+  // What the sensor measured, placed with the true pose, and the drift that separates the two.
+  EXPECT_GT(rep["observed_coverage"].get<double>(), 0.05);
+  EXPECT_LE(rep["observed_coverage"].get<double>(), 1.0);
+  const auto& loc = rep["localization"];
+  EXPECT_GT(loc["position_error_m"].get<double>(), 0.0);
+  EXPECT_GE(loc["max_position_error_m"].get<double>(), loc["position_error_m"].get<double>());
+  EXPECT_TRUE(loc["yaw_error_rad"].is_number());
+  EXPECT_NE(slurp(dir / "report.html").find("id=\"observed\""), std::string::npos);
   const std::string kinds[] = {"no_reachable_goal", "time_limit", "stuck"};
   EXPECT_NE(std::find(std::begin(kinds), std::end(kinds), rep["termination"]), std::end(kinds));
   const std::string csv = slurp(dir / "trajectory.csv");
@@ -120,13 +128,27 @@ TEST(ExploreCli, FusionConflictRuleIsOnByDefaultAndCanBeTurnedOff) {
   const auto rep_on = read_json(on / "report.json");
   const auto rep_off = read_json(off / "report.json");
   EXPECT_EQ(rep_on["fusion"]["conflict_sigmas"].get<double>(), 3.0);
-  EXPECT_EQ(rep_on["approach_radius_m"].get<double>(), 2.5);       // the explorer's default
-  EXPECT_EQ(rep_on["approach_wide_radius_m"].get<double>(), 0.0);  // the explorer's default
+  EXPECT_EQ(rep_on["approach_radius_m"].get<double>(), 2.5);        // the explorer's default
+  EXPECT_EQ(rep_on["approach_wide_radius_m"].get<double>(), 10.0);  // the explorer's default
   EXPECT_GT(rep_on["fusion"]["conflicts"].get<std::int64_t>(), 0);
   EXPECT_EQ(rep_off["fusion"]["conflict_sigmas"].get<double>(), 0.0);
   EXPECT_EQ(rep_off["fusion"]["conflicts"].get<std::int64_t>(), 0);
   // The rule changes the map (the demo's ramps and walls give conflicts from the first scans).
   EXPECT_NE(rep_on["map"]["checksum"], rep_off["map"]["checksum"]);
+}
+
+TEST(ExploreCli, WithoutDriftTheObservedCoverageIsTheCoverage) {
+  // The map's cells are the measured ones; with the true pose they are placed where they are
+  // observed, so the two coverages count the same cells.
+  const auto dir = fresh_dir("explore_observed_perfect");
+  const auto r =
+      run_burrow(std::string(kShortMission) + " --perfect-localization --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rep = read_json(dir / "report.json");
+  EXPECT_GT(rep["coverage"].get<double>(), 0.05);
+  EXPECT_EQ(rep["observed_coverage"].get<double>(), rep["coverage"].get<double>());
+  EXPECT_EQ(rep["localization"]["max_position_error_m"].get<double>(), 0.0);
+  EXPECT_EQ(rep["localization"]["yaw_error_rad"].get<double>(), 0.0);
 }
 
 TEST(ExploreCli, ApproachRadiusIsTheExplorersUnlessGiven) {

@@ -9,9 +9,11 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "cli_helpers.h"
 #include "io/map_file.h"
@@ -67,7 +69,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_EQ(saved["mission"]["fusion_conflict_sigmas"].get<double>(), 3.0);
   EXPECT_EQ(saved["mission"]["approach_radius_m"].get<double>(), 2.5);
   EXPECT_EQ(saved["mission"]["approach_wide_radius_m"].get<double>(),
-            0.0);  // the explorer's default
+            10.0);  // the explorer's default
   map::TiledTree autosaved{map::MapGeometry(saved["mission"]["resolution"].get<double>())};
   ASSERT_NO_THROW(io::load_map_into(out / "map.burrow", autosaved));
   char hex[32];
@@ -115,6 +117,28 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_GE(later_memory["decisions"].get<std::int64_t>(), memory["decisions"].get<std::int64_t>());
   EXPECT_GE(report["explorer_memory"]["decisions"].get<std::int64_t>(),
             memory["decisions"].get<std::int64_t>());
+  // What the sensor had measured (observed_coverage) went on from the saved set: every saved
+  // tile's bits are in the later autosave's tile.
+  const nlohmann::json& seen = saved["state"]["observed"];
+  ASSERT_GE(seen["tiles"].size(), 1u);
+  std::map<std::pair<std::int64_t, std::int64_t>, std::string> later_tiles;
+  for (const auto& t : later["state"]["observed"]["tiles"]) {
+    later_tiles[{t[0].get<std::int64_t>(), t[1].get<std::int64_t>()}] = t[2].get<std::string>();
+  }
+  for (const auto& t : seen["tiles"]) {
+    const auto it = later_tiles.find({t[0].get<std::int64_t>(), t[1].get<std::int64_t>()});
+    ASSERT_NE(it, later_tiles.end());
+    const std::string before = t[2].get<std::string>();
+    ASSERT_EQ(before.size(), it->second.size());
+    for (std::size_t k = 0; k < before.size(); ++k) {
+      const unsigned long b = std::stoul(std::string(1, before[k]), nullptr, 16);
+      const unsigned long a = std::stoul(std::string(1, it->second[k]), nullptr, 16);
+      ASSERT_EQ(b & ~a, 0ul) << k;
+    }
+  }
+  EXPECT_GE(report["localization"]["max_position_error_m"].get<double>(),
+            saved["state"]["max_position_error_m"].get<double>());
+  EXPECT_GT(report["observed_coverage"].get<double>(), 0.0);
   // Nothing known before the crash is lost: every autosaved cell is in the final map.
   map::TiledTree final_map{map::MapGeometry(saved["mission"]["resolution"].get<double>())};
   io::load_map_into(resumed / "map.burrow", final_map);
@@ -131,6 +155,8 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     v1["version"] = 1;
     v1.erase("explorer");
     v1["mission"].erase("fusion_conflict_sigmas");
+    v1["state"].erase("observed");
+    v1["state"].erase("max_position_error_m");
     v1["map"]["file"] = (out / "map.burrow").string();
     std::ofstream(dir / "v1.json") << v1.dump();
     const auto old = run_burrow("explore --resume " + (dir / "v1.json").string() +
@@ -152,6 +178,19 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     EXPECT_EQ(bad.exit_code, 2) << bad.err;
     EXPECT_NE(bad.err.find("broken.json"), std::string::npos) << bad.err;
     EXPECT_NE(bad.err.find("link"), std::string::npos) << bad.err;
+  }
+
+  // A damaged observed set is refused, naming the file and the field.
+  {
+    nlohmann::json broken = saved;
+    broken["state"]["observed"]["tiles"][0][2] = "zz";
+    broken["map"]["file"] = (out / "map.burrow").string();
+    std::ofstream(dir / "broken_observed.json") << broken.dump();
+    const auto bad = run_burrow("explore --resume " + (dir / "broken_observed.json").string() +
+                                " --out " + (dir / "bad").string());
+    EXPECT_EQ(bad.exit_code, 2) << bad.err;
+    EXPECT_NE(bad.err.find("broken_observed.json"), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find("observed area"), std::string::npos) << bad.err;
   }
 
   // A damaged autosave is refused with a message naming the file, exit code 2.

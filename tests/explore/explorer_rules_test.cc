@@ -458,32 +458,47 @@ TEST(DecisionRules, FrontierThatCannotBeClearedIsGivenUpAfterMaxVisits) {
 
 TEST(DecisionRules, UnreachableFrontierIsTriedOnceThenTheMissionEnds) {
   // A corridor with a side room behind a low wall: the sensor sees into the room (and its
-  // unknown far end), the robot cannot get in. After the corridor, the explorer goes back to the
-  // room's frontier, finds it unreachable from there, and ends: no frontier reachable anywhere.
+  // unknown far end), the robot cannot get in. The explorer gives the room's frontier up and
+  // ends: no frontier reachable anywhere.
   GridWorld world(0.1, CellBox{{-20, -20}, {140, 80}});
   world.add_floor(0.0, 0.0, 10.0, 1.2);
   world.add_low_wall(4.0, 1.2, 6.0, 1.4);
   world.add_floor(4.0, 1.4, 6.0, 6.0);
-  const ExplorerConfig config = test_config();
-  Explorer<map::DenseGrid> ex(config);
-  const MissionLog log = run_mission(ex, world, {1.0, 0.6, 0.0}, MissionOptions{});
-  ASSERT_TRUE(log.finished);
-  EXPECT_EQ(log.decisions.back().kind, DecisionKind::kNoReachableGoal);
-  EXPECT_GT(ex.core().unreachable_spots().spots().size(), 0u);
-  bool travelled = false;
-  for (const Decision& d : log.decisions) travelled = travelled || d.kind == DecisionKind::kTravel;
-  EXPECT_TRUE(travelled);
-  // Frontiers remain (the room's far end), but none the robot can reach.
-  const control::Pose2 end = log.trajectory.back();
-  const MapFrontiers mf =
-      brute_force_frontiers(to_grid(ex.map()), config.terrain.g_max, config.terrain.robot_radius,
-                            ex.map().geometry().index_of(end.x, end.y), 1.0);
-  EXPECT_GT(mf.frontiers.size(), 0u);
-  EXPECT_EQ(mf.reachable, 0u);
-  // The whole corridor is mapped.
-  for (double x = 0.05; x < 10.0; x += 0.1) {
-    for (double y = 0.05; y < 1.2; y += 0.1) {
-      EXPECT_TRUE(ex.map().is_known(ex.map().geometry().index_of(x, y))) << x << " " << y;
+  // Without the wide approach the room's frontier is travelled to and proved unreachable there;
+  // with it (the default) the robot drives up to the low wall from the corridor instead, and
+  // the approach's visits give the frontier up. Either way the mission ends.
+  for (const double wide : {0.0, ExplorerConfig{}.approach_wide_radius_m}) {
+    SCOPED_TRACE(wide);
+    ExplorerConfig config = test_config();
+    config.approach_wide_radius_m = wide;
+    Explorer<map::DenseGrid> ex(config);
+    const MissionLog log = run_mission(ex, world, {1.0, 0.6, 0.0}, MissionOptions{});
+    ASSERT_TRUE(log.finished);
+    EXPECT_EQ(log.decisions.back().kind, DecisionKind::kNoReachableGoal);
+    bool travelled = false, approached_room = false;
+    for (const Decision& d : log.decisions) {
+      travelled = travelled || d.kind == DecisionKind::kTravel;
+      approached_room = approached_room || (d.kind == DecisionKind::kApproach && d.goal.x > 4.0 &&
+                                            d.goal.x < 6.0 && d.goal.y > 1.4);
+    }
+    if (wide == 0.0) {
+      EXPECT_GT(ex.core().unreachable_spots().spots().size(), 0u);
+      EXPECT_TRUE(travelled);
+    } else {
+      EXPECT_TRUE(approached_room);
+    }
+    // Frontiers remain (the room's far end), but none the robot can reach.
+    const control::Pose2 end = log.trajectory.back();
+    const MapFrontiers mf =
+        brute_force_frontiers(to_grid(ex.map()), config.terrain.g_max, config.terrain.robot_radius,
+                              ex.map().geometry().index_of(end.x, end.y), 1.0);
+    EXPECT_GT(mf.frontiers.size(), 0u);
+    EXPECT_EQ(mf.reachable, 0u);
+    // The whole corridor is mapped.
+    for (double x = 0.05; x < 10.0; x += 0.1) {
+      for (double y = 0.05; y < 1.2; y += 0.1) {
+        EXPECT_TRUE(ex.map().is_known(ex.map().geometry().index_of(x, y))) << x << " " << y;
+      }
     }
   }
 }
@@ -498,7 +513,10 @@ TEST(DecisionRules, ArrivalProvesOnlyItsOwnTargetUnreachable) {
   world.add_floor(3.0, 1.4, 4.5, 6.0);
   world.add_low_wall(6.5, 1.2, 8.0, 1.4);
   world.add_floor(6.5, 1.4, 8.0, 6.0);
-  const ExplorerConfig config = test_config();
+  ExplorerConfig config = test_config();
+  // The proof by travel only: the wide approach would give both rooms up from the corridor
+  // (test above).
+  config.approach_wide_radius_m = 0.0;
   Explorer<map::DenseGrid> ex(config);
   std::vector<Decision> travels;
   const MissionLog log = run_mission(ex, world, {1.0, 0.6, 0.0}, MissionOptions{},

@@ -273,6 +273,26 @@ TEST(ReportHtml, MissedRegionsAreListedWhenTheReportHasThem) {
                                                       "<tr><td>"));  // "bad" gives no row
 }
 
+TEST(ReportHtml, ObservedCoverageAndTheLocalizationErrorGoWithTheMissedRegions) {
+  json r = sample_report();
+  r["missed_area_m2"] = 22.5;
+  r["missed_regions"] = json::array();
+  EXPECT_EQ(render_report_html(r, {}).find("id=\"observed\""), std::string::npos);
+  r["observed_coverage"] = 0.99876;
+  std::string html = render_report_html(r, {});
+  EXPECT_NE(html.find("placed with the true pose: 99.9 % of the reachable area.</div>"),
+            std::string::npos);
+  r["localization"] = {{"position_error_m", 1.354}, {"max_position_error_m", 1.825}};
+  html = render_report_html(r, {});
+  EXPECT_EQ(count_of(html, "id=\"observed\""), 1u);
+  EXPECT_NE(html.find("99.9 % of the reachable area. The localization's estimate ended 1.35 m "
+                      "off (at most 1.82 m).</div>"),
+            std::string::npos);
+  r["localization"] = "bad";
+  EXPECT_NE(render_report_html(r, {}).find("99.9 % of the reachable area.</div>"),
+            std::string::npos);
+}
+
 TEST(ReportHtml, AnIncompleteReportStillGivesAPage) {
   const std::string html = render_report_html(json::object(), {});
   for (const char* id : {"summary", "map", "coverage", "timing", "memory"}) {
