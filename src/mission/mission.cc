@@ -421,6 +421,9 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   nlohmann::json coverage_curve = nlohmann::json::array();
   for (const auto& [t, c] : loop.coverage_curve()) coverage_curve.push_back({t, c});
   rep["coverage_curve"] = coverage_curve;
+  nlohmann::json observed_curve = nlohmann::json::array();
+  for (const auto& [t, c] : loop.observed_curve()) observed_curve.push_back({t, c});
+  rep["observed_coverage_curve"] = observed_curve;
   rep["autosaves"] = end.autosaves;
   // The soak series: memory against known area, and the per-scan latency of each window
   // (integrate + decide, wall ms), so growth and slow-down over a long mission show.

@@ -163,6 +163,7 @@ class MissionLoop {
     coverage_ = static_cast<double>(explored_cells_) / static_cast<double>(truth.reachable_cells());
     observed_coverage_ =
         static_cast<double>(observed_cells_) / static_cast<double>(truth.reachable_cells());
+    observed_curve_.push_back({t_, observed_coverage_});
     coverage_curve_.push_back({t_, coverage_});
     SeriesRow row;
     row.sim_time_s = t_;
@@ -232,6 +233,8 @@ class MissionLoop {
   std::int64_t blocked_steps() const { return blocked_steps_; }
   const std::vector<SeriesRow>& series() const { return series_; }
   const std::vector<std::array<double, 2>>& coverage_curve() const { return coverage_curve_; }
+  // observed_coverage() at the same samples.
+  const std::vector<std::array<double, 2>>& observed_curve() const { return observed_curve_; }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -270,6 +273,7 @@ class MissionLoop {
   std::vector<double> window_cpu_ms_;
   std::vector<SeriesRow> series_;
   std::vector<std::array<double, 2>> coverage_curve_;
+  std::vector<std::array<double, 2>> observed_curve_;
 };
 
 }  // namespace burrow::mission

@@ -400,15 +400,24 @@ std::string map_part(const std::vector<std::uint8_t>& png) {
   return s;
 }
 
-std::string coverage_part(const json& r) {
+// A [[t, value], ...] field's finite points; malformed entries are skipped.
+std::vector<std::pair<double, double>> curve_at(const json& r, const char* key) {
   std::vector<std::pair<double, double>> curve;
-  if (const json* c = field(r, "coverage_curve"); c != nullptr && c->is_array()) {
+  if (const json* c = field(r, key); c != nullptr && c->is_array()) {
     for (const json& p : *c) {
       if (!p.is_array() || p.size() < 2 || !p[0].is_number() || !p[1].is_number()) continue;
       const double t = p[0].get<double>(), v = p[1].get<double>();
       if (std::isfinite(t) && std::isfinite(v)) curve.emplace_back(t, v);
     }
   }
+  return curve;
+}
+
+std::string coverage_part(const json& r) {
+  const std::vector<std::pair<double, double>> curve = curve_at(r, "coverage_curve");
+  // What the sensor measured placed with the true pose (a simulated mission): drawn dashed, so
+  // that the gap to the map's curve shows when drift began to cost coverage.
+  const std::vector<std::pair<double, double>> observed = curve_at(r, "observed_coverage_curve");
   std::string s =
       "<section class=\"card\" id=\"coverage\"><h2>Coverage over time</h2><div "
       "class=\"note\">Explored share of the reachable area against simulated time</div>";
@@ -419,9 +428,11 @@ std::string coverage_part(const json& r) {
   constexpr double kW = 660, kH = 340, kLeft = 54, kRight = 18, kTop = 14, kBottom = 46;
   constexpr double kPw = kW - kLeft - kRight, kPh = kH - kTop - kBottom;
   double t_max = 0.0, v_max = 1.0;
-  for (const auto& [t, v] : curve) {
-    t_max = std::max(t_max, t);
-    v_max = std::max(v_max, v);
+  for (const auto& points : {&curve, &observed}) {
+    for (const auto& [t, v] : *points) {
+      t_max = std::max(t_max, t);
+      v_max = std::max(v_max, v);
+    }
   }
   if (const auto sim = number_at(r, "sim_time_s")) t_max = std::max(t_max, *sim);
   const bool minutes = t_max >= 600.0;
@@ -430,7 +441,8 @@ std::string coverage_part(const json& r) {
   // The plot ends where the mission did; ticks stop at the last step inside.
   const double x_max = t_max > 0.0 ? t_max : 1.0;
   const double y_max = v_max > 1.0 ? std::ceil(v_max * 10.0) / 10.0 : 1.0;
-  const double t_min = std::min(0.0, curve.front().first);
+  double t_min = std::min(0.0, curve.front().first);
+  if (!observed.empty()) t_min = std::min(t_min, observed.front().first);
   auto x_of = [&](double t) { return kLeft + (t - t_min) / (x_max - t_min) * kPw; };
   auto y_of = [&](double v) { return kTop + (1.0 - std::clamp(v, 0.0, y_max) / y_max) * kPh; };
 
@@ -470,14 +482,18 @@ std::string coverage_part(const json& r) {
   s += "<text transform=\"translate(13 " + coord(kTop + kPh / 2) +
        ") rotate(-90)\" font-size=\"12\" fill=\"#1b2230\" text-anchor=\"middle\">coverage</text>";
 
-  std::string points;
-  points.reserve(curve.size() * 12);
-  for (const auto& [t, v] : curve) {
-    if (!points.empty()) points += ' ';
-    points += coord(x_of(t));
-    points += ',';
-    points += coord(y_of(v));
-  }
+  auto points_of = [&](const std::vector<std::pair<double, double>>& c) {
+    std::string p;
+    p.reserve(c.size() * 12);
+    for (const auto& [t, v] : c) {
+      if (!p.empty()) p += ' ';
+      p += coord(x_of(t));
+      p += ',';
+      p += coord(y_of(v));
+    }
+    return p;
+  };
+  const std::string points = points_of(curve);
   const std::string base = coord(y_of(0.0));
   s += "<polygon fill=\"#2563eb\" fill-opacity=\"0.10\" points=\"" +
        coord(x_of(curve.front().first)) + "," + base + " " + points + " " +
@@ -485,6 +501,11 @@ std::string coverage_part(const json& r) {
   s += "<polyline id=\"coverage-curve\" fill=\"none\" stroke=\"#2563eb\" stroke-width=\"2.2\" "
        "stroke-linejoin=\"round\" stroke-linecap=\"round\" points=\"" +
        points + "\"/>";
+  if (!observed.empty()) {
+    s += "<polyline id=\"observed-curve\" fill=\"none\" stroke=\"#d97706\" stroke-width=\"1.6\" "
+         "stroke-dasharray=\"5 3\" stroke-linejoin=\"round\" points=\"" +
+         points_of(observed) + "\"/>";
+  }
   const auto& [t_last, v_last] = curve.back();
   const double xl = x_of(t_last), yl = y_of(v_last);
   s += "<circle cx=\"" + coord(xl) + "\" cy=\"" + coord(yl) +
@@ -492,7 +513,12 @@ std::string coverage_part(const json& r) {
   s += "<text x=\"" + coord(std::min(xl, kLeft + kPw - 4)) + "\" y=\"" + coord(yl + 20) +
        "\" font-size=\"12.5\" font-weight=\"600\" fill=\"#1b2230\" text-anchor=\"end\">" +
        fixed(v_last * 100.0, 1) + " %</text>";
-  s += "</svg><div class=\"note\">" + grouped(curve.size()) + " samples</div></section>";
+  s += "</svg><div class=\"note\">" + grouped(curve.size()) + " samples";
+  if (!observed.empty()) {
+    s += " &#183; solid: known in the map; dashed: measured by the sensor, placed with the true "
+         "pose";
+  }
+  s += "</div></section>";
   return s;
 }
 

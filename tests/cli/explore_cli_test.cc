@@ -90,6 +90,15 @@ TEST(ExploreCli, WritesEveryOutputWithTheReportFields) {
   EXPECT_GE(loc["max_position_error_m"].get<double>(), loc["position_error_m"].get<double>());
   EXPECT_TRUE(loc["yaw_error_rad"].is_number());
   EXPECT_NE(slurp(dir / "report.html").find("id=\"observed\""), std::string::npos);
+  const auto& seen_curve = rep["observed_coverage_curve"];
+  ASSERT_EQ(seen_curve.size(), rep["coverage_curve"].size());
+  for (std::size_t k = 0; k < seen_curve.size(); ++k) {
+    EXPECT_EQ(seen_curve[k][0], rep["coverage_curve"][k][0]) << k;
+    if (k > 0) {
+      EXPECT_GE(seen_curve[k][1].get<double>(), seen_curve[k - 1][1].get<double>()) << k;
+    }
+  }
+  EXPECT_EQ(seen_curve.back()[1].get<double>(), rep["observed_coverage"].get<double>());
   const std::string kinds[] = {"no_reachable_goal", "time_limit", "stuck"};
   EXPECT_NE(std::find(std::begin(kinds), std::end(kinds), rep["termination"]), std::end(kinds));
   const std::string csv = slurp(dir / "trajectory.csv");

@@ -172,6 +172,43 @@ TEST(ReportHtml, HasEveryPartAndTheNumbers) {
   }
 }
 
+TEST(ReportHtml, TheObservedCurveIsDrawnOnTheCoverageCurvesAxes) {
+  json r = sample_report(21);
+  EXPECT_EQ(render_report_html(r, {}).find("id=\"observed-curve\""), std::string::npos);
+  // The observed curve: the coverage's samples, 0.005 higher from the 5th on.
+  json observed = r["coverage_curve"];
+  for (std::size_t k = 4; k < observed.size(); ++k) {
+    observed[k][1] = observed[k][1].get<double>() + 0.005;
+  }
+  r["observed_coverage_curve"] = observed;
+  const std::string html = render_report_html(r, {});
+  EXPECT_EQ(count_of(html, "id=\"observed-curve\""), 1u);
+  EXPECT_NE(html.find("dashed: measured by the sensor"), std::string::npos);
+  auto points = [&](const char* id) {
+    std::istringstream in(attribute_of(html, id, "points"));
+    std::vector<std::pair<double, double>> pts;
+    std::string p;
+    while (in >> p) {
+      const std::size_t comma = p.find(',');
+      pts.emplace_back(std::stod(p.substr(0, comma)), std::stod(p.substr(comma + 1)));
+    }
+    return pts;
+  };
+  const auto map_pts = points("coverage-curve");
+  const auto seen_pts = points("observed-curve");
+  ASSERT_EQ(map_pts.size(), 21u);
+  ASSERT_EQ(seen_pts.size(), 21u);
+  // Same x for the same sample; the same y up to the 4th, higher (smaller y) after.
+  const double px_per_unit =
+      (map_pts[20].second - map_pts[0].second) /
+      (r["coverage_curve"][20][1].get<double>() - r["coverage_curve"][0][1].get<double>());
+  for (std::size_t k = 0; k < 21; ++k) {
+    EXPECT_NEAR(seen_pts[k].first, map_pts[k].first, 1e-9) << k;
+    EXPECT_NEAR(seen_pts[k].second - map_pts[k].second, k < 4 ? 0.0 : 0.005 * px_per_unit, 0.11)
+        << k;
+  }
+}
+
 TEST(ReportHtml, CoverageCurveHasOnePointPerSampleOnAffineAxes) {
   const json r = sample_report(37);
   const std::string html = render_report_html(r, {});
