@@ -53,13 +53,13 @@ class Explorer {
   // and the returned check says why; it is counted in pose_guard().stats().
   sensor::PoseCheck integrate(const sensor::PointCloud& cloud, const sensor::Pose& sensor_pose,
                               const control::Pose2& robot, double time_s) {
+    last_measurements_ = {};
     if (!(std::isfinite(robot.x) && std::isfinite(robot.y) && std::isfinite(robot.yaw))) {
       // The sensor pose may be fine while the robot's is not: judge the pair as one.
       sensor::Pose bad = sensor_pose;
       bad.translation().x() = std::numeric_limits<double>::quiet_NaN();
       return guard_.check(bad, time_s);
     }
-    last_measurements_ = {};
     sensor::PoseCheck check = guard_.check(sensor_pose, time_s);
     if (!check.accepted()) return check;
     const TimingClock clock = core_.config().timing_clock;

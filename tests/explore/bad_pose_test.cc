@@ -85,11 +85,17 @@ TEST(ExplorerPoseGuard, RejectedPosesLeaveTheMapUnchanged) {
     EXPECT_FALSE(r.reason.empty()) << c.name;
     EXPECT_EQ(map::content_checksum(ex.map()), good) << c.name;
     EXPECT_EQ(ex.map().known_cells(), known) << c.name;
+    // Nothing was measured (the mission's observed area reads this after every integrate).
+    EXPECT_TRUE(ex.last_measurements().empty()) << c.name;
   }
   EXPECT_EQ(ex.pose_guard().stats().rejected(), 8);
   // The stream recovers: a plausible pose after the outliers is integrated and adds cells.
   ASSERT_TRUE(ex.integrate(cloud, sensor_at(1.0, 0.0), {1.0, 0.0, 0.0}, 1.0).accepted());
   EXPECT_GT(ex.map().known_cells(), known);
+  EXPECT_FALSE(ex.last_measurements().empty());
+  // A robot pose that is not finite is refused before the guard: nothing measured either.
+  EXPECT_FALSE(ex.integrate(cloud, sensor_at(1.0, 0.0), {kNan, 0.0, 0.0}, 1.1).accepted());
+  EXPECT_TRUE(ex.last_measurements().empty());
 }
 
 TEST(ExplorerPoseGuard, EmptyAndAllNonFiniteCloudsChangeNothing) {
