@@ -155,14 +155,14 @@ class MissionLoop {
   void sample() {
     const sim::GroundTruth& truth = sim_->truth();
     explored_cells_ = 0;
-    observed_cells_ = 0;
+    std::int64_t observed_cells = 0;
     truth.for_each_reachable([&](map::CellIndex c) {
       if (explorer_->map().is_known(c)) ++explored_cells_;
-      if (observed_.contains(c)) ++observed_cells_;
+      if (observed_.contains(c)) ++observed_cells;
     });
     coverage_ = static_cast<double>(explored_cells_) / static_cast<double>(truth.reachable_cells());
     observed_coverage_ =
-        static_cast<double>(observed_cells_) / static_cast<double>(truth.reachable_cells());
+        static_cast<double>(observed_cells) / static_cast<double>(truth.reachable_cells());
     observed_curve_.push_back({t_, observed_coverage_});
     coverage_curve_.push_back({t_, coverage_});
     SeriesRow row;
@@ -223,9 +223,8 @@ class MissionLoop {
   }
   double coverage() const { return coverage_; }
   std::int64_t explored_cells() const { return explored_cells_; }
-  // The reachable cells the sensor measured, each measurement placed with the true pose (see
-  // ObservedArea), at the last sample, and their share of the reachable area.
-  std::int64_t observed_cells() const { return observed_cells_; }
+  // The share of the reachable area the sensor measured, each measurement placed with the true
+  // pose (see ObservedArea), at the last sample.
   double observed_coverage() const { return observed_coverage_; }
   const ObservedArea& observed() const { return observed_; }
   // The largest horizontal error of the localization's estimate so far.
@@ -267,7 +266,6 @@ class MissionLoop {
   double coverage_ = 0.0;
   std::int64_t explored_cells_ = 0;
   double observed_coverage_ = 0.0;
-  std::int64_t observed_cells_ = 0;
   std::int64_t blocked_steps_ = 0;
   std::vector<double> window_wall_ms_;
   std::vector<double> window_cpu_ms_;

@@ -7,6 +7,8 @@
 #include <tuple>
 #include <vector>
 
+#include "mission/outputs.h"
+
 namespace burrow::mission {
 
 namespace {
@@ -53,14 +55,11 @@ nlohmann::json ObservedArea::to_json() const {
   std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) {
     return std::tie(std::get<0>(a), std::get<1>(a)) < std::tie(std::get<0>(b), std::get<1>(b));
   });
-  static constexpr char kHex[] = "0123456789abcdef";
   nlohmann::json tiles = nlohmann::json::array();
   for (const auto& [ti, tj, tile] : sorted) {
     std::string hex;
     hex.reserve(kTileCells * 16);
-    for (const std::uint64_t row : *tile) {
-      for (int shift = 60; shift >= 0; shift -= 4) hex.push_back(kHex[(row >> shift) & 0xF]);
-    }
+    for (const std::uint64_t row : *tile) hex += hex64(row);
     tiles.push_back({ti, tj, std::move(hex)});
   }
   return {{"tile_cells", kTileCells}, {"tiles", std::move(tiles)}};

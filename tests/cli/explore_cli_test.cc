@@ -160,21 +160,16 @@ TEST(ExploreCli, WithoutDriftTheObservedCoverageIsTheCoverage) {
   EXPECT_EQ(rep["localization"]["yaw_error_rad"].get<double>(), 0.0);
 }
 
-TEST(ExploreCli, ApproachRadiusIsTheExplorersUnlessGiven) {
-  const auto dir = fresh_dir("explore_approach_radius");
+TEST(ExploreCli, ApproachRadiiAreTheExplorersUnlessGiven) {
+  // The defaults are checked in FusionConflictRuleIsOnByDefaultAndCanBeTurnedOff's mission.
+  const auto dir = fresh_dir("explore_approach_radii");
   const auto r =
-      run_burrow(std::string(kShortMission) + " --approach-radius 7.5 --out " + dir.string());
+      run_burrow(std::string(kShortMission) +
+                 " --approach-radius 7.5 --approach-wide-radius 12 --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(read_json(dir / "report.json")["approach_radius_m"].get<double>(), 7.5);
-}
-
-TEST(ExploreCli, ApproachWideRadiusIsTheExplorersUnlessGiven) {
-  // The default is checked in FusionConflictRuleIsOnByDefaultAndCanBeTurnedOff's mission.
-  const auto given = fresh_dir("explore_approach_wide_given");
-  const auto r =
-      run_burrow(std::string(kShortMission) + " --approach-wide-radius 12 --out " + given.string());
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(read_json(given / "report.json")["approach_wide_radius_m"].get<double>(), 12.0);
+  const auto rep = read_json(dir / "report.json");
+  EXPECT_EQ(rep["approach_radius_m"].get<double>(), 7.5);
+  EXPECT_EQ(rep["approach_wide_radius_m"].get<double>(), 12.0);
 }
 
 TEST(ExploreCli, BadOptionsAreUsageErrors) {
