@@ -379,9 +379,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   // coverage without the drift's displacement (observed_area.h). Where it is above `coverage`,
   // the difference is what the drifted map holds in the wrong place.
   rep["observed_coverage"] = loop.observed_coverage();
-  rep["localization"] = {{"position_error_m", sim.localization().position_error().head<2>().norm()},
-                         {"max_position_error_m", loop.max_position_error_m()},
-                         {"yaw_error_rad", sim.localization().yaw_error()}};
+  rep["localization"] = loop.localization_json();
   {
     // Where the coverage was lost (see missed_regions.h): the largest regions the robot could
     // have reached and the map never saw.

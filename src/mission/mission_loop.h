@@ -25,6 +25,7 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <vector>
 
@@ -229,6 +230,14 @@ class MissionLoop {
   const ObservedArea& observed() const { return observed_; }
   // The largest horizontal error of the localization's estimate so far.
   double max_position_error_m() const { return max_position_error_m_; }
+  // The report's "localization" object: the estimate's horizontal error now and its largest so
+  // far (metres), and its yaw error now (radians).
+  nlohmann::json localization_json() const {
+    const sim::DriftingLocalization& loc = sim_->localization();
+    return {{"position_error_m", loc.position_error().head<2>().norm()},
+            {"max_position_error_m", max_position_error_m_},
+            {"yaw_error_rad", loc.yaw_error()}};
+  }
   std::int64_t blocked_steps() const { return blocked_steps_; }
   const std::vector<SeriesRow>& series() const { return series_; }
   const std::vector<std::array<double, 2>>& coverage_curve() const { return coverage_curve_; }

@@ -535,6 +535,10 @@ SoakResult run_soak(const SoakConfig& requested, const std::filesystem::path& ou
         {"planned_m", end.planned_m},
         {"blocked_steps", loop.blocked_steps()},
         {"coverage", loop.coverage()},
+        // As in a mission's report.json: what the sensor measured, placed with the true pose,
+        // and how far the estimate the map was drawn with had drifted.
+        {"observed_coverage", loop.observed_coverage()},
+        {"localization", loop.localization_json()},
         {"reachable_area_m2", sim.truth().reachable_area_m2()},
         {"reachable_cells", sim.truth().reachable_cells()},
         {"map", map_summary_json(map)},

@@ -148,6 +148,13 @@ TEST(SoakCli, ShortTourSeriesIsCompleteAndConsistent) {
     return tenths[k][field(tf, "known_cells")].get<double>();
   };
   EXPECT_GT(totals["coverage"].get<double>(), 0.9);
+  // What the sensor measured, placed with the true pose, and the drift the map was drawn with.
+  EXPECT_GT(totals["observed_coverage"].get<double>(), 0.9);
+  EXPECT_LE(totals["observed_coverage"].get<double>(), 1.0);
+  const auto& loc = totals["localization"];
+  EXPECT_GT(loc["position_error_m"].get<double>(), 0.0);
+  EXPECT_GE(loc["max_position_error_m"].get<double>(), loc["position_error_m"].get<double>());
+  EXPECT_TRUE(std::isfinite(loc["yaw_error_rad"].get<double>()));
   EXPECT_LT(known_at(9) - known_at(8), 0.1 * known_at(9));
 
   // The verdict: every criterion judged (whether it holds depends on the machine's load).
@@ -195,6 +202,19 @@ TEST(SoakCli, SameSeedSameRun) {
   EXPECT_EQ(a["distance_m"], b["distance_m"]);
   EXPECT_EQ(a["scans"], b["scans"]);
   EXPECT_EQ(a["planned_m"], b["planned_m"]);
+}
+
+// Without drift the map is drawn where the sensor measured: both coverages are one number.
+TEST(SoakCli, PerfectLocalizationObservesWhatTheMapKnows) {
+  const auto dir = fresh_dir("soak_perfect");
+  const auto r = run_burrow(
+      "soak --world demo_tunnel --distance-km 0.04 --perfect-localization --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto totals = read_json(dir / "soak.json")["totals"];
+  EXPECT_GT(totals["coverage"].get<double>(), 0.0);
+  EXPECT_EQ(totals["observed_coverage"].get<double>(), totals["coverage"].get<double>());
+  EXPECT_EQ(totals["localization"]["max_position_error_m"].get<double>(), 0.0);
+  EXPECT_EQ(totals["localization"]["yaw_error_rad"].get<double>(), 0.0);
 }
 
 }  // namespace
