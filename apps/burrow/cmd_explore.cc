@@ -122,6 +122,7 @@ void add_explore_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
   cmd->add_flag("--perfect-localization", o->config.perfect_localization,
                 "The mapping sees the true pose (no drift)");
+  add_drift_options(cmd, o->config.drift_seed, o->config.drift_scale);
   add_fusion_conflict_option(cmd, o->config.fusion_conflict_sigmas);
   cmd->add_option("--up", o->up, "Up axis of a mesh file: auto, +x, -x, +y, -y, +z, -z")
       ->capture_default_str();

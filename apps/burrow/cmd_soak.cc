@@ -131,6 +131,7 @@ void add_soak_command(CLI::App& app) {
       ->check(finite_number() & CLI::Range(1.0, 1e8));
   cmd->add_flag("--perfect-localization", o->config.mission.perfect_localization,
                 "The mapping sees the true pose (no drift)");
+  add_drift_options(cmd, o->config.mission.drift_seed, o->config.mission.drift_scale);
   cmd->add_option("--out", o->out, "Output folder (soak.json, soak.csv)")->capture_default_str();
   cmd->callback([o] { run_soak(*o); });
 }

@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -51,6 +53,20 @@ inline CLI::Option* add_fusion_conflict_option(CLI::App* cmd, double& sigmas) {
                    "the paper's update alone)")
       ->capture_default_str()
       ->check(finite_number() & CLI::Range(0.0, 1e6));
+}
+
+// `--drift-seed` and `--drift-scale` (mission::MissionConfig::drift_seed, drift_scale), shared by
+// `explore` and `soak`.
+inline void add_drift_options(CLI::App* cmd, std::optional<std::uint64_t>& seed, double& scale) {
+  cmd->add_option("--drift-seed", seed,
+                  "Seed of the localization drift alone (default: --seed): the same world and "
+                  "sensor noise with another drift")
+      ->check(unsigned_integer());
+  cmd->add_option("--drift-scale", scale,
+                  "Factor on the robot's localization drift (0: none; 2: twice the random walks "
+                  "and heading scale error)")
+      ->capture_default_str()
+      ->check(finite_number() & CLI::Range(0.0, 1e3));
 }
 
 // Each subcommand lives in its own file and registers itself on the root app. The callback it

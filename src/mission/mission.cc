@@ -135,6 +135,10 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     c.seed = m.at("seed").get<std::uint64_t>();
     c.resolution = m.at("resolution").get<double>();
     c.perfect_localization = m.at("perfect_localization").get<bool>();
+    // Written since the drift's own seed and scale; older files come from missions with the
+    // mission's seed and the profile's drift.
+    c.drift_seed = m.value("drift_seed", c.seed);
+    c.drift_scale = m.value("drift_scale", 1.0);
     c.max_sim_time_s = m.at("max_sim_time_s").get<double>();
     c.control_period_s = m.at("control_period_s").get<double>();
     // Written since the fusion's conflict rule; older files come from missions without it.
@@ -207,6 +211,9 @@ void validate(const MissionConfig& c) {
       !(std::isfinite(*c.approach_wide_radius_m) && *c.approach_wide_radius_m >= 0.0)) {
     throw std::invalid_argument("approach wide radius must be >= 0");
   }
+  if (!(std::isfinite(c.drift_scale) && c.drift_scale >= 0.0)) {
+    throw std::invalid_argument("drift scale must be a finite number >= 0");
+  }
   if (!(std::isfinite(c.fusion_conflict_sigmas) && c.fusion_conflict_sigmas >= 0.0)) {
     throw std::invalid_argument("fusion conflict sigmas must be a finite number >= 0");
   }
@@ -256,6 +263,8 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
         {"seed", config.seed},
         {"resolution", config.resolution},
         {"perfect_localization", config.perfect_localization},
+        {"drift_seed", config.drift_seed.value_or(config.seed)},
+        {"drift_scale", config.drift_scale},
         {"max_sim_time_s", config.max_sim_time_s},
         {"control_period_s", config.control_period_s},
         {"fusion_conflict_sigmas", config.fusion_conflict_sigmas},
@@ -402,6 +411,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   }
   rep["termination"] = end.termination;
   rep["perfect_localization"] = config.perfect_localization;
+  rep["drift"] = {{"seed", config.drift_seed.value_or(config.seed)}, {"scale", config.drift_scale}};
   rep["scans"] = loop.scans();
   rep["decisions"] = explorer.decision_count();
   rep["blocked_steps"] = loop.blocked_steps();

@@ -29,6 +29,11 @@ struct MissionConfig {
   std::uint64_t seed = 1;
   double max_sim_time_s = 3600.0;
   bool perfect_localization = false;
+  // The localization drift's own seed (default: `seed`), so that one world and sensor noise can
+  // be run with other drifts, and a factor on its coefficients (sim::LocalizationDrift: the
+  // random walks and the heading scale error; 0 gives no drift, 2 a tracker twice as bad).
+  std::optional<std::uint64_t> drift_seed;
+  double drift_scale = 1.0;
   double resolution = map::kDefaultResolution;
   std::optional<double> g_max;          // default: the robot profile's
   std::optional<double> robot_radius;   // default: the robot profile's
@@ -60,8 +65,8 @@ struct MissionConfig {
   // out_dir/resume.json (both written atomically). 0: no autosave.
   double autosave_period_s = 0.0;
   // Continue the mission an autosave described (out_dir/resume.json of the killed run): its
-  // world, robot, seed, storage, resolution, localization mode, time limit, fusion conflict
-  // rule and approach radius replace this config's; see docs/reliability.md for what is
+  // world, robot, seed, storage, resolution, localization mode and drift, time limit, fusion
+  // conflict rule and approach radius replace this config's; see docs/reliability.md for what is
   // restored exactly and what starts afresh.
   std::optional<std::filesystem::path> resume_from;
 };

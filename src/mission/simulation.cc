@@ -55,7 +55,18 @@ control::Pose2 start_place(const MissionConfig& c, const sim::World& world) {
 sim::RobotProfile mission_profile(const MissionConfig& config) {
   sim::RobotProfile p = sim::robot_profile(config.robot);
   if (config.sensor) p.sensor = *config.sensor;
+  // What the tracker does, not what the mapping assumes of it: mapping_heading_sigma_rad stays.
+  sim::LocalizationDrift& d = p.drift;
+  d.position_per_m *= config.drift_scale;
+  d.yaw_per_rad *= config.drift_scale;
+  d.yaw_per_m *= config.drift_scale;
+  d.height_per_m *= config.drift_scale;
+  d.yaw_scale_sd *= config.drift_scale;
   return p;
+}
+
+std::uint64_t localization_seed(const MissionConfig& config) {
+  return config.drift_seed.value_or(config.seed) ^ 0x10ca112a7e0ULL;
 }
 
 Simulation::Simulation(const MissionConfig& config, std::optional<control::Pose2> place)
@@ -66,7 +77,7 @@ Simulation::Simulation(const MissionConfig& config, std::optional<control::Pose2
       oracle_(truth_),
       place_(place.value_or(start_place(config_, world_))),
       motion_(profile_, oracle_, place_.x, place_.y, place_.yaw),
-      localization_(profile_.drift, config_.seed ^ 0x10ca112a7e0ULL, config_.perfect_localization),
+      localization_(profile_.drift, localization_seed(config_), config_.perfect_localization),
       scanner_(profile_.sensor),
       explorer_(mission::explorer_config(config_, profile_)) {}
 

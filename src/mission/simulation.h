@@ -4,6 +4,7 @@
 // drifting localization and the sensor, plus the explorer configuration burrow runs with. A
 // mission and a soak build the same simulation and differ only in who steers.
 
+#include <cstdint>
 #include <optional>
 
 #include "control/pose2.h"
@@ -32,8 +33,12 @@ class GroundTruthOracle final : public sim::TerrainOracle {
   const sim::GroundTruth* gt_;
 };
 
-// The robot's profile with the config's sensor when it sets one.
+// The robot's profile with the config's sensor when it sets one, and its drift scaled by the
+// config's drift_scale.
 sim::RobotProfile mission_profile(const MissionConfig& config);
+
+// The seed of the mission's localization drift: the config's drift seed, else its seed.
+std::uint64_t localization_seed(const MissionConfig& config);
 
 class Simulation {
  public:

@@ -160,6 +160,35 @@ TEST(ExploreCli, WithoutDriftTheObservedCoverageIsTheCoverage) {
   EXPECT_EQ(rep["localization"]["yaw_error_rad"].get<double>(), 0.0);
 }
 
+TEST(ExploreCli, DriftSeedAndScaleChangeTheDriftAlone) {
+  auto mission = [](const std::string& name, const std::string& options) {
+    const auto dir = fresh_dir(name);
+    const auto r =
+        run_burrow(std::string(kShortMission) + " " + options + " --out " + dir.string());
+    EXPECT_EQ(r.exit_code, 0) << options << ": " << r.err;
+    return without_wall_clock(read_json(dir / "report.json"));
+  };
+  const auto plain = mission("explore_drift_plain", "");
+  EXPECT_EQ(plain["drift"]["seed"].get<std::uint64_t>(), 3u);  // the mission's seed
+  EXPECT_EQ(plain["drift"]["scale"].get<double>(), 1.0);
+  // The mission's own seed given as the drift seed is the same mission.
+  EXPECT_EQ(mission("explore_drift_same", "--drift-seed 3"), plain);
+  // Another drift seed: the same world, another drift.
+  const auto other = mission("explore_drift_other", "--drift-seed 8");
+  EXPECT_EQ(other["drift"]["seed"].get<std::uint64_t>(), 8u);
+  EXPECT_EQ(other["reachable_area_m2"], plain["reachable_area_m2"]);
+  EXPECT_GT(plain["localization"]["max_position_error_m"].get<double>(), 0.0);
+  EXPECT_NE(other["localization"]["max_position_error_m"],
+            plain["localization"]["max_position_error_m"]);
+  // No drift at all is the true pose: the map of --perfect-localization.
+  const auto none = mission("explore_drift_none", "--drift-scale 0");
+  const auto perfect = mission("explore_drift_perfect", "--perfect-localization");
+  EXPECT_EQ(none["drift"]["scale"].get<double>(), 0.0);
+  EXPECT_EQ(none["localization"]["max_position_error_m"].get<double>(), 0.0);
+  EXPECT_EQ(none["map"]["checksum"], perfect["map"]["checksum"]);
+  EXPECT_NE(none["map"]["checksum"], plain["map"]["checksum"]);
+}
+
 TEST(ExploreCli, ApproachRadiiAreTheExplorersUnlessGiven) {
   // The defaults are checked in FusionConflictRuleIsOnByDefaultAndCanBeTurnedOff's mission.
   const auto dir = fresh_dir("explore_approach_radii");
@@ -185,6 +214,11 @@ TEST(ExploreCli, BadOptionsAreUsageErrors) {
   EXPECT_EQ(r.exit_code, 2);
   r = run_burrow("explore --up sideways --max-sim-time 5");
   EXPECT_EQ(r.exit_code, 2);
+  for (const char* bad : {"--drift-scale -1", "--drift-scale nan", "--drift-seed -1"}) {
+    r = run_burrow(std::string("explore --max-sim-time 5 ") + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.err.find("drift"), std::string::npos) << bad << ": " << r.err;
+  }
 }
 
 }  // namespace

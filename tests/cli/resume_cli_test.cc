@@ -45,7 +45,8 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     ::dup2(null, STDOUT_FILENO);
     ::dup2(null, STDERR_FILENO);
     ::execl(BURROW_CLI, BURROW_CLI, "explore", "--max-sim-time", "12", "--autosave-period", "0.2",
-            "--out", out.c_str(), static_cast<char*>(nullptr));
+            "--drift-seed", "5", "--drift-scale", "1.5", "--out", out.c_str(),
+            static_cast<char*>(nullptr));
     ::_exit(127);
   }
   // Wait for an autosave from at least 1 s into the mission, then kill without warning.
@@ -70,6 +71,8 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_EQ(saved["mission"]["approach_radius_m"].get<double>(), 2.5);
   EXPECT_EQ(saved["mission"]["approach_wide_radius_m"].get<double>(),
             10.0);  // the explorer's default
+  EXPECT_EQ(saved["mission"]["drift_seed"].get<std::uint64_t>(), 5u);
+  EXPECT_EQ(saved["mission"]["drift_scale"].get<double>(), 1.5);
   map::TiledTree autosaved{map::MapGeometry(saved["mission"]["resolution"].get<double>())};
   ASSERT_NO_THROW(io::load_map_into(out / "map.burrow", autosaved));
   char hex[32];
@@ -94,6 +97,8 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   const nlohmann::json report = *try_read_json(resumed / "report.json");
   EXPECT_EQ(report["resumed_from_sim_time_s"].get<double>(), saved_t);
   EXPECT_EQ(report["fusion"]["conflict_sigmas"].get<double>(), 3.0);
+  EXPECT_EQ(report["drift"]["seed"].get<std::uint64_t>(), 5u);
+  EXPECT_EQ(report["drift"]["scale"].get<double>(), 1.5);
   EXPECT_GE(report["sim_time_s"].get<double>(), 12.0 - 1e-6);
   EXPECT_EQ(report["termination"].get<std::string>(), "time_limit");
   EXPECT_EQ(report["poses_rejected"].get<std::int64_t>(), 0);
@@ -155,6 +160,8 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     v1["version"] = 1;
     v1.erase("explorer");
     v1["mission"].erase("fusion_conflict_sigmas");
+    v1["mission"].erase("drift_seed");
+    v1["mission"].erase("drift_scale");
     v1["state"].erase("observed");
     v1["state"].erase("max_position_error_m");
     v1["map"]["file"] = (out / "map.burrow").string();
@@ -166,6 +173,9 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     EXPECT_EQ(rep["resumed_explorer_memory"]["route_nodes"].get<std::size_t>(), 0u);
     // Written before the conflict rule: the mission continues without it.
     EXPECT_EQ(rep["fusion"]["conflict_sigmas"].get<double>(), 0.0);
+    // Written before the drift's own seed and scale: the mission's seed and the profile's drift.
+    EXPECT_EQ(rep["drift"]["seed"], saved["mission"]["seed"]);
+    EXPECT_EQ(rep["drift"]["scale"].get<double>(), 1.0);
   }
   // An explorer memory no mission can reach (a one-way route link) is refused, naming the file.
   {
