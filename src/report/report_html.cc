@@ -324,6 +324,23 @@ std::string or_dash(const std::optional<double>& v, std::string (*format)(double
   return v ? format(*v) : std::string(kDash);
 }
 
+// How the pose the map was drawn with came about: the true pose, the robot's drift from the
+// mission's seed, or another drift (explore --drift-seed, --drift-scale). Nothing for a report
+// that says neither.
+std::optional<std::string> localization_text(const json& r) {
+  const json* perfect = field(r, "perfect_localization");
+  if (perfect != nullptr && perfect->is_boolean() && perfect->get<bool>()) return "perfect";
+  const json* drift = field(r, "drift");
+  if (drift == nullptr || !drift->is_object()) return std::nullopt;
+  const auto seed = text_at(*drift, "seed");
+  const auto scale = number_at(*drift, "scale");
+  if (!seed || !scale) return std::nullopt;
+  if (seed == text_at(r, "seed") && *scale == 1.0) return "drifting";
+  std::string s = "drift seed " + *seed;
+  if (*scale != 1.0) s += ", scale " + quantity(*scale);
+  return s;
+}
+
 std::string header_part(const json& r) {
   const auto world = text_at(r, "world");
   const auto robot = text_at(r, "robot");
@@ -339,6 +356,7 @@ std::string header_part(const json& r) {
   s += chip("robot", robot);
   s += chip("storage", text_at(r, "storage"));
   s += chip("seed", text_at(r, "seed"));
+  s += chip("localization", localization_text(r));
   s += std::string("<span class=\"badge ") + term.css + "\" id=\"termination\">" + term.label +
        "</span>";
   s += "</div></div></header>";

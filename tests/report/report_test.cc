@@ -172,6 +172,32 @@ TEST(ReportHtml, HasEveryPartAndTheNumbers) {
   }
 }
 
+// The header says how the map's pose came about: the true pose, the seed's drift or another.
+TEST(ReportHtml, TheHeaderNamesTheLocalization) {
+  auto chip_of = [](const json& r) {
+    const std::string html = render_report_html(r, {});
+    const std::string start = "localization<b>";
+    const auto at = html.find(start);
+    if (at == std::string::npos) return std::string("(no chip)");
+    return html.substr(at + start.size(), html.find("</b>", at) - at - start.size());
+  };
+  json r = sample_report();  // seed 42
+  r.erase("drift");
+  r.erase("perfect_localization");
+  EXPECT_EQ(chip_of(r), "&#8212;");  // a report from before either field
+  r["perfect_localization"] = false;
+  r["drift"] = {{"seed", 42}, {"scale", 1.0}};
+  EXPECT_EQ(chip_of(r), "drifting");
+  r["drift"]["seed"] = 7;
+  EXPECT_EQ(chip_of(r), "drift seed 7");
+  r["drift"]["scale"] = 2.0;
+  EXPECT_EQ(chip_of(r), "drift seed 7, scale 2.00");
+  r["drift"]["seed"] = 42;
+  EXPECT_EQ(chip_of(r), "drift seed 42, scale 2.00");
+  r["perfect_localization"] = true;
+  EXPECT_EQ(chip_of(r), "perfect");
+}
+
 TEST(ReportHtml, TheObservedCurveIsDrawnOnTheCoverageCurvesAxes) {
   json r = sample_report(21);
   EXPECT_EQ(render_report_html(r, {}).find("id=\"observed-curve\""), std::string::npos);
