@@ -26,6 +26,7 @@ struct ExploreOptions {
   double robot_radius = -1.0;
   double approach_radius = 0.0;
   double approach_wide_radius = -1.0;
+  int frontier_min_cells = 0;
   bool local_only = false;
   std::string record;  // rosbag of the sensor stream, when set
   std::string resume;
@@ -49,6 +50,7 @@ void run_explore(ExploreOptions& o) {
   if (o.robot_radius >= 0.0) c.robot_radius = o.robot_radius;
   if (o.approach_radius > 0.0) c.approach_radius_m = o.approach_radius;
   if (o.approach_wide_radius >= 0.0) c.approach_wide_radius_m = o.approach_wide_radius;
+  if (o.frontier_min_cells > 0) c.frontier_min_cells = o.frontier_min_cells;
   c.global_memory = !o.local_only;
   mission::ScanCallback on_scan;
 #ifdef BURROW_WITH_ROS
@@ -141,6 +143,10 @@ void add_explore_command(CLI::App& app) {
                   "A frontier that no cell within the approach radius gets the robot closer to is "
                   "approached from cells within this many metres (0: none; default: 10)")
       ->check(finite_number() & CLI::Range(0.0, 1e3));
+  cmd->add_option("--frontier-min-cells", o->frontier_min_cells,
+                  "Groups of fewer frontier cells (8-connected) are no goals (default: 1, every "
+                  "group)")
+      ->check(CLI::Range(1, 1000000));
   cmd->add_flag("--local-only", o->local_only,
                 "The paper's explorer alone: no global frontier memory");
   cmd->add_option("--record", o->record,

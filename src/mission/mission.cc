@@ -81,6 +81,7 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   e.fusion.conflict_sigmas = c.fusion_conflict_sigmas;
   if (c.approach_radius_m) e.approach_radius_m = *c.approach_radius_m;
   if (c.approach_wide_radius_m) e.approach_wide_radius_m = *c.approach_wide_radius_m;
+  if (c.frontier_min_cells) e.terrain.frontier_min_cells = *c.frontier_min_cells;
   // The sensor does not see the floor right around the robot (a level lidar's lowest beam meets
   // it metres away); planning starts from the nearest known cell beyond that blind disc.
   e.start_search_radius_m = std::max(e.start_search_radius_m, blind_radius(p) + 0.5);
@@ -150,6 +151,8 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     }
     // Written since the wide approach; older files come from missions without it.
     c.approach_wide_radius_m = m.value("approach_wide_radius_m", 0.0);
+    // Written since the frontier minimum; older files come from missions that kept every group.
+    c.frontier_min_cells = m.value("frontier_min_cells", 1);
     const auto& st = j.at("state");
     r.t = st.at("sim_time_s").get<double>();
     r.scans = st.at("scans").get<std::int64_t>();
@@ -211,6 +214,9 @@ void validate(const MissionConfig& c) {
       !(std::isfinite(*c.approach_wide_radius_m) && *c.approach_wide_radius_m >= 0.0)) {
     throw std::invalid_argument("approach wide radius must be >= 0");
   }
+  if (c.frontier_min_cells && *c.frontier_min_cells < 1) {
+    throw std::invalid_argument("frontier min cells must be at least 1");
+  }
   if (!(std::isfinite(c.drift_scale) && c.drift_scale >= 0.0)) {
     throw std::invalid_argument("drift scale must be a finite number >= 0");
   }
@@ -269,7 +275,8 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
         {"control_period_s", config.control_period_s},
         {"fusion_conflict_sigmas", config.fusion_conflict_sigmas},
         {"approach_radius_m", sim.explorer_config().approach_radius_m},
-        {"approach_wide_radius_m", sim.explorer_config().approach_wide_radius_m}}},
+        {"approach_wide_radius_m", sim.explorer_config().approach_wide_radius_m},
+        {"frontier_min_cells", sim.explorer_config().terrain.frontier_min_cells}}},
       {"state",
        {{"sim_time_s", loop.t()},
         {"scans", loop.scans()},
@@ -423,6 +430,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["given_up_retries"] = explorer.given_up_retries();
   rep["approach_radius_m"] = sim.explorer_config().approach_radius_m;
   rep["approach_wide_radius_m"] = sim.explorer_config().approach_wide_radius_m;
+  rep["frontier_min_cells"] = sim.explorer_config().terrain.frontier_min_cells;
   // Counted over the scans this run integrated (a resumed mission counts from its resume).
   rep["fusion"] = {{"conflict_sigmas", config.fusion_conflict_sigmas},
                    {"conflicts", explorer.fusion_conflicts()}};

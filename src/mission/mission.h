@@ -54,6 +54,9 @@ struct MissionConfig {
   // A representative that no cell within that radius serves is approached from cells within
   // this one (ExplorerConfig::approach_wide_radius_m; 0: none). Default: the explorer's.
   std::optional<double> approach_wide_radius_m;
+  // Frontier groups of fewer cells are no goals (terrain::TerrainConfig::frontier_min_cells).
+  // Default: the explorer's.
+  std::optional<int> frontier_min_cells;
   // Waypoints passed at speed, or overshot, count as reached within this distance (see
   // control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two map
   // cells, or two control periods at top speed if that is more.
@@ -66,8 +69,8 @@ struct MissionConfig {
   double autosave_period_s = 0.0;
   // Continue the mission an autosave described (out_dir/resume.json of the killed run): its
   // world, robot, seed, storage, resolution, localization mode and drift, time limit, fusion
-  // conflict rule and approach radius replace this config's; see docs/reliability.md for what is
-  // restored exactly and what starts afresh.
+  // conflict rule, approach radii and frontier minimum replace this config's; see
+  // docs/reliability.md for what is restored exactly and what starts afresh.
   std::optional<std::filesystem::path> resume_from;
 };
 

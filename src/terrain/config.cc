@@ -34,6 +34,10 @@ void validate(const TerrainConfig& config) {
     throw std::invalid_argument("cluster max size must be at least 1, got " +
                                 std::to_string(config.cluster_max_size));
   }
+  if (config.frontier_min_cells < 1) {
+    throw std::invalid_argument("frontier min cells must be at least 1, got " +
+                                std::to_string(config.frontier_min_cells));
+  }
   if (config.max_expansions < 0) {
     throw std::invalid_argument("max expansions must be >= 0 (0 = unlimited), got " +
                                 std::to_string(config.max_expansions));

@@ -27,6 +27,11 @@ struct TerrainConfig {
   double influence_distance = 1.0;  // metres; d(n) = 0 from this distance on
   // Frontier clusters are split until none has more cells than this (>= 1).
   int cluster_max_size = 20;
+  // 8-connected groups of frontier cells smaller than this are no frontier clusters (>= 1; 1
+  // keeps every group, as the paper does). A gap of a cell or two beside known floor (between a
+  // lidar's rings, at a seam the drift left where a tunnel was mapped twice) is no opening to
+  // explore; explore_lite's min_frontier_size is the same rule in metres.
+  int frontier_min_cells = 1;
   // A* expansion budget per search (the paper's 20 000); 0 means unlimited.
   int max_expansions = 20000;
   // Beyond the paper (gap_bridging.h, applied by assess_traversability): a run of at most this
@@ -41,7 +46,8 @@ struct TerrainConfig {
 
 // Throws std::invalid_argument naming the offending field when a value is out of range
 // (resolution not finite and positive, negative or non-finite g_max, radius, weight or
-// influence distance or bridge rise, cluster size < 1, negative budget or bridge gap).
+// influence distance or bridge rise, cluster size or frontier min cells < 1, negative budget or
+// bridge gap).
 void validate(const TerrainConfig& config);
 
 // The cost of standing in a cell at `distance_m` metres from the nearest untraversable cell

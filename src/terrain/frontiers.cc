@@ -41,10 +41,13 @@ void frontier_row(const std::uint8_t* up, const std::uint8_t* traversable, const
 std::vector<FrontierCluster> FrontierClusterer::cluster(const TerrainLayers& layers,
                                                         const TerrainConfig& config) {
   detail::require_layer(layers, layers.frontier.size(), "frontier");
-  if (config.cluster_max_size < 1) validate(config);  // throws with the reason
+  if (config.cluster_max_size < 1 || config.frontier_min_cells < 1) {
+    validate(config);  // throws with the reason
+  }
   rows_ = layers.rows();
   cols_ = layers.cols();
   max_size_ = static_cast<std::size_t>(config.cluster_max_size);
+  min_size_ = static_cast<std::size_t>(config.frontier_min_cells);
   if (mark_.size() < layers.cells()) mark_.resize(layers.cells(), 0);
   cells_.clear();
   groups_.clear();
@@ -66,7 +69,7 @@ std::vector<FrontierCluster> FrontierClusterer::cluster(const TerrainLayers& lay
     }
   }
   if (scratch_.size() < cells_.size()) scratch_.resize(cells_.size());
-  split(0, cells_.size());
+  split(0, cells_.size(), true);
   // Groups are disjoint: ordered by their first (smallest) cell.
   std::sort(groups_.begin(), groups_.end(),
             [this](const auto& a, const auto& b) { return cells_[a.first] < cells_[b.first]; });
@@ -106,13 +109,14 @@ std::vector<FrontierCluster> FrontierClusterer::cluster(const TerrainLayers& lay
   return clusters;
 }
 
-void FrontierClusterer::split(std::size_t begin, std::size_t end) {
+void FrontierClusterer::split(std::size_t begin, std::size_t end, bool whole) {
   const std::size_t base = bounds_.size();
   const std::size_t parts = components(begin, end);
   for (std::size_t p = 0; p < parts; ++p) {
     // bounds_ may grow (and move) in the recursive calls: read by index.
     const std::size_t b = bounds_[base + p];
     const std::size_t e = bounds_[base + p + 1];
+    if (whole && e - b < min_size_) continue;
     if (e - b <= max_size_) {
       groups_.emplace_back(b, e);
     } else {

@@ -50,8 +50,9 @@ struct FrontierCluster {
   std::vector<map::CellIndex> cells;  // row-major order
 };
 
-// Frontier clustering over layers.frontier: the 8-connected components of frontier cells, each
-// split until no cluster has more than config.cluster_max_size cells. A cluster that is too
+// Frontier clustering over layers.frontier: the 8-connected components of frontier cells with at
+// least config.frontier_min_cells cells, each split until no cluster has more than
+// config.cluster_max_size cells. A cluster that is too
 // large is cut in two equal halves across the longer side of its bounding box (at the median
 // cell along that axis) and each half is split again into its own connected components, so
 // clusters are connected and of similar size. The representative is the member nearest to the
@@ -72,13 +73,16 @@ class FrontierClusterer {
   // Cells are keys (row << 32) | column within the layers' box, so that key order is row-major
   // order and no division recovers a row or a column.
   using Key = std::uint64_t;
-  void split(std::size_t begin, std::size_t end);
+  // `whole`: the range is the whole frontier, whose components below min_size_ are dropped
+  // (the parts of a larger component are kept whatever their size).
+  void split(std::size_t begin, std::size_t end, bool whole = false);
   std::size_t components(std::size_t begin, std::size_t end);
   void halve(std::size_t begin, std::size_t end);
 
   std::int64_t rows_ = 0;
   std::int64_t cols_ = 0;
   std::size_t max_size_ = 0;
+  std::size_t min_size_ = 1;
   // Per layer cell: values below generation_ are stale; components() uses generation_ + 1 for
   // the cells of its range and the values after that as their component labels.
   std::vector<std::uint32_t> mark_;

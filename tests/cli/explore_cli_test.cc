@@ -139,6 +139,7 @@ TEST(ExploreCli, FusionConflictRuleIsOnByDefaultAndCanBeTurnedOff) {
   EXPECT_EQ(rep_on["fusion"]["conflict_sigmas"].get<double>(), 3.0);
   EXPECT_EQ(rep_on["approach_radius_m"].get<double>(), 2.5);        // the explorer's default
   EXPECT_EQ(rep_on["approach_wide_radius_m"].get<double>(), 10.0);  // the explorer's default
+  EXPECT_EQ(rep_on["frontier_min_cells"].get<int>(), 1);            // every frontier group
   EXPECT_GT(rep_on["fusion"]["conflicts"].get<std::int64_t>(), 0);
   EXPECT_EQ(rep_off["fusion"]["conflict_sigmas"].get<double>(), 0.0);
   EXPECT_EQ(rep_off["fusion"]["conflicts"].get<std::int64_t>(), 0);
@@ -194,11 +195,13 @@ TEST(ExploreCli, ApproachRadiiAreTheExplorersUnlessGiven) {
   const auto dir = fresh_dir("explore_approach_radii");
   const auto r =
       run_burrow(std::string(kShortMission) +
-                 " --approach-radius 7.5 --approach-wide-radius 12 --out " + dir.string());
+                 " --approach-radius 7.5 --approach-wide-radius 12 --frontier-min-cells 4 --out " +
+                 dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto rep = read_json(dir / "report.json");
   EXPECT_EQ(rep["approach_radius_m"].get<double>(), 7.5);
   EXPECT_EQ(rep["approach_wide_radius_m"].get<double>(), 12.0);
+  EXPECT_EQ(rep["frontier_min_cells"].get<int>(), 4);
 }
 
 TEST(ExploreCli, BadOptionsAreUsageErrors) {
@@ -214,10 +217,12 @@ TEST(ExploreCli, BadOptionsAreUsageErrors) {
   EXPECT_EQ(r.exit_code, 2);
   r = run_burrow("explore --up sideways --max-sim-time 5");
   EXPECT_EQ(r.exit_code, 2);
-  for (const char* bad : {"--drift-scale -1", "--drift-scale nan", "--drift-seed -1"}) {
+  for (const char* bad :
+       {"--drift-scale -1", "--drift-scale nan", "--drift-seed -1", "--frontier-min-cells 0"}) {
     r = run_burrow(std::string("explore --max-sim-time 5 ") + bad);
     EXPECT_EQ(r.exit_code, 2) << bad;
-    EXPECT_NE(r.err.find("drift"), std::string::npos) << bad << ": " << r.err;
+    const std::string name = std::string(bad).substr(2, std::string(bad).find(' ') - 2);
+    EXPECT_NE(r.err.find(name), std::string::npos) << bad << ": " << r.err;
   }
 }
 

@@ -71,6 +71,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_EQ(saved["mission"]["approach_radius_m"].get<double>(), 2.5);
   EXPECT_EQ(saved["mission"]["approach_wide_radius_m"].get<double>(),
             10.0);  // the explorer's default
+  EXPECT_EQ(saved["mission"]["frontier_min_cells"].get<int>(), 1);
   EXPECT_EQ(saved["mission"]["drift_seed"].get<std::uint64_t>(), 5u);
   EXPECT_EQ(saved["mission"]["drift_scale"].get<double>(), 1.5);
   map::TiledTree autosaved{map::MapGeometry(saved["mission"]["resolution"].get<double>())};

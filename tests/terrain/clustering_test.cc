@@ -171,6 +171,64 @@ TEST(Clustering, MatchesThePlainRuleWithScratchReusedAcrossLayers) {
   }
 }
 
+// The size of each frontier cell's 8-connected component, by brute force.
+std::map<CellIndex, std::size_t> component_sizes(const TerrainLayers& L) {
+  std::set<CellIndex> left;
+  for (std::size_t k = 0; k < L.cells(); ++k) {
+    if (L.frontier[k]) left.insert(L.cell_at(k));
+  }
+  std::map<CellIndex, std::size_t> size;
+  while (!left.empty()) {
+    std::vector<CellIndex> component{*left.begin()};
+    left.erase(left.begin());
+    for (std::size_t q = 0; q < component.size(); ++q) {
+      for (int di = -1; di <= 1; ++di) {
+        for (int dj = -1; dj <= 1; ++dj) {
+          const auto it = left.find({component[q].i + di, component[q].j + dj});
+          if (it == left.end()) continue;
+          component.push_back(*it);
+          left.erase(it);
+        }
+      }
+    }
+    for (const CellIndex c : component) size[c] = component.size();
+  }
+  return size;
+}
+
+TEST(Clustering, ComponentsBelowTheMinimumAreDroppedAndPartsOfLargerOnesKept) {
+  std::mt19937_64 rng(17);
+  FrontierClusterer clusterer;
+  std::size_t dropped = 0, small_parts_kept = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    const int rows = 1 + static_cast<int>(rng() % 60), cols = 1 + static_cast<int>(rng() % 60);
+    const TerrainLayers L =
+        random_frontiers(rng, rows, cols, 0.02 + 0.4 * static_cast<double>(rng() % 100) / 100.0);
+    TerrainConfig c;
+    c.cluster_max_size = 1 + static_cast<int>(rng() % 12);
+    const auto all = cluster_frontiers(L, c);
+    const auto size = component_sizes(L);
+    c.frontier_min_cells = 1 + static_cast<int>(rng() % 8);
+    std::vector<std::vector<CellIndex>> want;
+    for (const auto& cl : all) {
+      if (size.at(cl.cells.front()) >= static_cast<std::size_t>(c.frontier_min_cells)) {
+        want.push_back(cl.cells);
+        if (cl.cells.size() < static_cast<std::size_t>(c.frontier_min_cells)) ++small_parts_kept;
+      } else {
+        ++dropped;
+      }
+    }
+    const auto got = clusterer.cluster(L, c);
+    ASSERT_EQ(got.size(), want.size()) << trial;
+    for (std::size_t k = 0; k < got.size(); ++k) {
+      EXPECT_EQ(got[k].id, static_cast<int>(k)) << trial;
+      ASSERT_EQ(got[k].cells, want[k]) << trial;
+    }
+  }
+  EXPECT_GT(dropped, 100u);           // the trials had small components to drop
+  EXPECT_GT(small_parts_kept, 100u);  // and large ones cut into parts below the minimum
+}
+
 TEST(Clustering, SmallComponentsAreKeptWhole) {
   std::mt19937_64 rng(12);
   const TerrainLayers L = random_frontiers(rng, 30, 30, 0.15);
@@ -227,6 +285,9 @@ TEST(Clustering, RejectsNonPositiveMaxSize) {
   L.frontier.assign(1, 1);
   TerrainConfig c;
   c.cluster_max_size = 0;
+  EXPECT_THROW(cluster_frontiers(L, c), std::invalid_argument);
+  c.cluster_max_size = 20;
+  c.frontier_min_cells = 0;
   EXPECT_THROW(cluster_frontiers(L, c), std::invalid_argument);
 }
 
