@@ -225,6 +225,10 @@ void validate(const MissionConfig& c) {
   }
 }
 
+nlohmann::json drift_json(const MissionConfig& config) {
+  return {{"seed", drift_seed_of(config)}, {"scale", config.drift_scale}};
+}
+
 explore::ExplorerConfig explorer_config(const MissionConfig& config) {
   return explorer_config(config, mission_profile(config));
 }
@@ -269,7 +273,7 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
         {"seed", config.seed},
         {"resolution", config.resolution},
         {"perfect_localization", config.perfect_localization},
-        {"drift_seed", config.drift_seed.value_or(config.seed)},
+        {"drift_seed", drift_seed_of(config)},
         {"drift_scale", config.drift_scale},
         {"max_sim_time_s", config.max_sim_time_s},
         {"control_period_s", config.control_period_s},
@@ -418,7 +422,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   }
   rep["termination"] = end.termination;
   rep["perfect_localization"] = config.perfect_localization;
-  rep["drift"] = {{"seed", config.drift_seed.value_or(config.seed)}, {"scale", config.drift_scale}};
+  rep["drift"] = drift_json(config);
   rep["scans"] = loop.scans();
   rep["decisions"] = explorer.decision_count();
   rep["blocked_steps"] = loop.blocked_steps();

@@ -113,6 +113,14 @@ using ScanCallback = std::function<void(const ScanRecord&)>;
 // coverage and blocked periods, g_max, radii, autosave period).
 void validate(const MissionConfig& config);
 
+// The seed the localization drift is drawn from: the config's drift seed, else its seed.
+inline std::uint64_t drift_seed_of(const MissionConfig& config) {
+  return config.drift_seed.value_or(config.seed);
+}
+
+// The "drift" object of report.json and soak.json: that seed and the drift scale.
+nlohmann::json drift_json(const MissionConfig& config);
+
 // The explorer configuration a mission runs with (the robot profile's terrain limits, sensor
 // noise, window and follower), so a replay of a recorded mission maps exactly as the mission did.
 // Throws std::invalid_argument for an unknown robot.

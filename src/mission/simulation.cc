@@ -66,7 +66,7 @@ sim::RobotProfile mission_profile(const MissionConfig& config) {
 }
 
 std::uint64_t localization_seed(const MissionConfig& config) {
-  return config.drift_seed.value_or(config.seed) ^ 0x10ca112a7e0ULL;
+  return drift_seed_of(config) ^ 0x10ca112a7e0ULL;
 }
 
 Simulation::Simulation(const MissionConfig& config, std::optional<control::Pose2> place)
