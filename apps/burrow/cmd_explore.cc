@@ -27,6 +27,7 @@ struct ExploreOptions {
   double approach_radius = 0.0;
   double approach_wide_radius = -1.0;
   int frontier_min_cells = 0;
+  int travel_min_cells = 0;
   bool local_only = false;
   std::string record;  // rosbag of the sensor stream, when set
   std::string resume;
@@ -51,6 +52,7 @@ void run_explore(ExploreOptions& o) {
   if (o.approach_radius > 0.0) c.approach_radius_m = o.approach_radius;
   if (o.approach_wide_radius >= 0.0) c.approach_wide_radius_m = o.approach_wide_radius;
   if (o.frontier_min_cells > 0) c.frontier_min_cells = o.frontier_min_cells;
+  if (o.travel_min_cells > 0) c.travel_min_cells = o.travel_min_cells;
   c.global_memory = !o.local_only;
   mission::ScanCallback on_scan;
 #ifdef BURROW_WITH_ROS
@@ -146,6 +148,10 @@ void add_explore_command(CLI::App& app) {
   cmd->add_option("--frontier-min-cells", o->frontier_min_cells,
                   "Groups of fewer frontier cells (8-connected) are no goals (default: 1, every "
                   "group)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--travel-min-cells", o->travel_min_cells,
+                  "Remembered frontiers of fewer cells are not travelled back to; in the window "
+                  "they are still goals (default: 1, every frontier)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_flag("--local-only", o->local_only,
                 "The paper's explorer alone: no global frontier memory");

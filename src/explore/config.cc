@@ -77,6 +77,7 @@ void validate(const ExplorerConfig& c) {
           "finite and >= 0");
   require(m.max_link_cuts >= 1, "memory.max_link_cuts", m.max_link_cuts, ">= 1");
   require(m.given_up_retries >= 0, "memory.given_up_retries", m.given_up_retries, ">= 0");
+  require(m.travel_min_cells >= 1, "memory.travel_min_cells", m.travel_min_cells, ">= 1");
 }
 
 }  // namespace burrow::explore

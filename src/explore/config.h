@@ -50,6 +50,14 @@ struct GlobalMemoryConfig {
   // robot's earlier path is unchanged, so coverage can only grow; what it gave up is given up
   // again the same way (max_goal_visits, max_link_cuts), so the mission still ends.
   int given_up_retries = 1;
+  // Remembered frontiers of fewer cells than this are not travelled to over the route graph,
+  // and do not keep the mission going (1: every one is). In the window every cluster is still a
+  // local goal or an approach; the rule only keeps the robot from crossing the map for a gap
+  // of a cell or two. A lidar sprinkles single returns over floor it sees from afar, and on a
+  // drifting map each drive through mapped tunnels leaves new such specks: network seed 7
+  // remembered 731 frontiers at its time limit, 547 of them a single cell, and travelled from
+  // one to the next for its last 5 000 s (docs/exploration.md).
+  int travel_min_cells = 1;
 };
 
 struct ExplorerConfig {

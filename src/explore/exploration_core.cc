@@ -313,8 +313,9 @@ bool ExplorationCore::forget_given_up() {
   if (!config_.memory.enabled || retries_used_ >= config_.memory.given_up_retries) return false;
   // Only frontiers left to retry make a retry worth it (a map explored to the last frontier ends).
   const bool remaining =
-      !clusters_.empty() || std::any_of(memory_.frontiers().begin(), memory_.frontiers().end(),
-                                        [](const RememberedFrontier& f) { return f.anchor >= 0; });
+      !clusters_.empty() ||
+      std::any_of(memory_.frontiers().begin(), memory_.frontiers().end(),
+                  [this](const RememberedFrontier& f) { return travel_candidate(f); });
   if (!remaining) return false;
   ++retries_used_;
   unreachable_.clear();
@@ -323,6 +324,11 @@ bool ExplorationCore::forget_given_up() {
   blocked_marks_.clear();
   route_.forgive_cuts();
   return true;
+}
+
+bool ExplorationCore::travel_candidate(const RememberedFrontier& f) const {
+  return f.anchor >= 0 &&
+         f.cells.size() >= static_cast<std::size_t>(config_.memory.travel_min_cells);
 }
 
 bool ExplorationCore::keep_travel(map::Point2 target, double cost, Decision& d) const {
@@ -513,7 +519,7 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
   // between may be too sparse to plan over, e.g. lidar rings seen from far away).
   std::vector<const RememberedFrontier*> candidates;
   for (const RememberedFrontier& f : memory_.frontiers()) {
-    if (f.anchor < 0) continue;
+    if (!travel_candidate(f)) continue;
     if (unreachable_.count_near(f.position) > 0 || excluded_as_goal(f.position)) continue;
     candidates.push_back(&f);
   }

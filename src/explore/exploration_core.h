@@ -202,6 +202,9 @@ class ExplorationCore {
   // are no longer goals.
   const SpotList& goal_visits() const { return visits_; }
   bool excluded_as_goal(map::Point2 p) const;
+  // Whether a remembered frontier may be travelled to: it has a route anchor and at least
+  // memory.travel_min_cells cells.
+  bool travel_candidate(const RememberedFrontier& f) const;
   // Whether planning may start from cell c (see ExplorerConfig::start_max_slope): false for a
   // known cell near the robot of the last process() whose height is too far from its base.
   bool start_allowed(map::CellIndex c) const;

@@ -82,6 +82,7 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   if (c.approach_radius_m) e.approach_radius_m = *c.approach_radius_m;
   if (c.approach_wide_radius_m) e.approach_wide_radius_m = *c.approach_wide_radius_m;
   if (c.frontier_min_cells) e.terrain.frontier_min_cells = *c.frontier_min_cells;
+  if (c.travel_min_cells) e.memory.travel_min_cells = *c.travel_min_cells;
   // The sensor does not see the floor right around the robot (a level lidar's lowest beam meets
   // it metres away); planning starts from the nearest known cell beyond that blind disc.
   e.start_search_radius_m = std::max(e.start_search_radius_m, blind_radius(p) + 0.5);
@@ -153,6 +154,8 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     c.approach_wide_radius_m = m.value("approach_wide_radius_m", 0.0);
     // Written since the frontier minimum; older files come from missions that kept every group.
     c.frontier_min_cells = m.value("frontier_min_cells", 1);
+    // Written since the travel minimum; older files come from missions that travelled to all.
+    c.travel_min_cells = m.value("travel_min_cells", 1);
     const auto& st = j.at("state");
     r.t = st.at("sim_time_s").get<double>();
     r.scans = st.at("scans").get<std::int64_t>();
@@ -217,6 +220,9 @@ void validate(const MissionConfig& c) {
   if (c.frontier_min_cells && *c.frontier_min_cells < 1) {
     throw std::invalid_argument("frontier min cells must be at least 1");
   }
+  if (c.travel_min_cells && *c.travel_min_cells < 1) {
+    throw std::invalid_argument("travel min cells must be at least 1");
+  }
   if (!(std::isfinite(c.drift_scale) && c.drift_scale >= 0.0)) {
     throw std::invalid_argument("drift scale must be a finite number >= 0");
   }
@@ -280,7 +286,8 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
         {"fusion_conflict_sigmas", config.fusion_conflict_sigmas},
         {"approach_radius_m", sim.explorer_config().approach_radius_m},
         {"approach_wide_radius_m", sim.explorer_config().approach_wide_radius_m},
-        {"frontier_min_cells", sim.explorer_config().terrain.frontier_min_cells}}},
+        {"frontier_min_cells", sim.explorer_config().terrain.frontier_min_cells},
+        {"travel_min_cells", sim.explorer_config().memory.travel_min_cells}}},
       {"state",
        {{"sim_time_s", loop.t()},
         {"scans", loop.scans()},
@@ -435,6 +442,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["approach_radius_m"] = sim.explorer_config().approach_radius_m;
   rep["approach_wide_radius_m"] = sim.explorer_config().approach_wide_radius_m;
   rep["frontier_min_cells"] = sim.explorer_config().terrain.frontier_min_cells;
+  rep["travel_min_cells"] = sim.explorer_config().memory.travel_min_cells;
   // Counted over the scans this run integrated (a resumed mission counts from its resume).
   rep["fusion"] = {{"conflict_sigmas", config.fusion_conflict_sigmas},
                    {"conflicts", explorer.fusion_conflicts()}};

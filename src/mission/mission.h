@@ -57,6 +57,9 @@ struct MissionConfig {
   // Frontier groups of fewer cells are no goals (terrain::TerrainConfig::frontier_min_cells).
   // Default: the explorer's.
   std::optional<int> frontier_min_cells;
+  // Remembered frontiers of fewer cells are not travelled to (explore::GlobalMemoryConfig::
+  // travel_min_cells). Default: the explorer's.
+  std::optional<int> travel_min_cells;
   // Waypoints passed at speed, or overshot, count as reached within this distance (see
   // control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two map
   // cells, or two control periods at top speed if that is more.

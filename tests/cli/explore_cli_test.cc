@@ -140,6 +140,7 @@ TEST(ExploreCli, FusionConflictRuleIsOnByDefaultAndCanBeTurnedOff) {
   EXPECT_EQ(rep_on["approach_radius_m"].get<double>(), 2.5);        // the explorer's default
   EXPECT_EQ(rep_on["approach_wide_radius_m"].get<double>(), 10.0);  // the explorer's default
   EXPECT_EQ(rep_on["frontier_min_cells"].get<int>(), 1);            // every frontier group
+  EXPECT_EQ(rep_on["travel_min_cells"].get<int>(), 1);              // travels to every one
   EXPECT_GT(rep_on["fusion"]["conflicts"].get<std::int64_t>(), 0);
   EXPECT_EQ(rep_off["fusion"]["conflict_sigmas"].get<double>(), 0.0);
   EXPECT_EQ(rep_off["fusion"]["conflicts"].get<std::int64_t>(), 0);
@@ -193,15 +194,16 @@ TEST(ExploreCli, DriftSeedAndScaleChangeTheDriftAlone) {
 TEST(ExploreCli, ApproachRadiiAreTheExplorersUnlessGiven) {
   // The defaults are checked in FusionConflictRuleIsOnByDefaultAndCanBeTurnedOff's mission.
   const auto dir = fresh_dir("explore_approach_radii");
-  const auto r =
-      run_burrow(std::string(kShortMission) +
-                 " --approach-radius 7.5 --approach-wide-radius 12 --frontier-min-cells 4 --out " +
-                 dir.string());
+  const auto r = run_burrow(std::string(kShortMission) +
+                            " --approach-radius 7.5 --approach-wide-radius 12 --frontier-min-cells "
+                            "4 --travel-min-cells 6 --out " +
+                            dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto rep = read_json(dir / "report.json");
   EXPECT_EQ(rep["approach_radius_m"].get<double>(), 7.5);
   EXPECT_EQ(rep["approach_wide_radius_m"].get<double>(), 12.0);
   EXPECT_EQ(rep["frontier_min_cells"].get<int>(), 4);
+  EXPECT_EQ(rep["travel_min_cells"].get<int>(), 6);
 }
 
 TEST(ExploreCli, BadOptionsAreUsageErrors) {
@@ -217,8 +219,8 @@ TEST(ExploreCli, BadOptionsAreUsageErrors) {
   EXPECT_EQ(r.exit_code, 2);
   r = run_burrow("explore --up sideways --max-sim-time 5");
   EXPECT_EQ(r.exit_code, 2);
-  for (const char* bad :
-       {"--drift-scale -1", "--drift-scale nan", "--drift-seed -1", "--frontier-min-cells 0"}) {
+  for (const char* bad : {"--drift-scale -1", "--drift-scale nan", "--drift-seed -1",
+                          "--frontier-min-cells 0", "--travel-min-cells 0"}) {
     r = run_burrow(std::string("explore --max-sim-time 5 ") + bad);
     EXPECT_EQ(r.exit_code, 2) << bad;
     const std::string name = std::string(bad).substr(2, std::string(bad).find(' ') - 2);

@@ -45,8 +45,8 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     ::dup2(null, STDOUT_FILENO);
     ::dup2(null, STDERR_FILENO);
     ::execl(BURROW_CLI, BURROW_CLI, "explore", "--max-sim-time", "12", "--autosave-period", "0.2",
-            "--drift-seed", "5", "--drift-scale", "1.5", "--out", out.c_str(),
-            static_cast<char*>(nullptr));
+            "--drift-seed", "5", "--drift-scale", "1.5", "--travel-min-cells", "3", "--out",
+            out.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
   // Wait for an autosave from at least 1 s into the mission, then kill without warning.
@@ -72,6 +72,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_EQ(saved["mission"]["approach_wide_radius_m"].get<double>(),
             10.0);  // the explorer's default
   EXPECT_EQ(saved["mission"]["frontier_min_cells"].get<int>(), 1);
+  EXPECT_EQ(saved["mission"]["travel_min_cells"].get<int>(), 3);
   EXPECT_EQ(saved["mission"]["drift_seed"].get<std::uint64_t>(), 5u);
   EXPECT_EQ(saved["mission"]["drift_scale"].get<double>(), 1.5);
   map::TiledTree autosaved{map::MapGeometry(saved["mission"]["resolution"].get<double>())};
@@ -100,6 +101,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_EQ(report["fusion"]["conflict_sigmas"].get<double>(), 3.0);
   EXPECT_EQ(report["drift"]["seed"].get<std::uint64_t>(), 5u);
   EXPECT_EQ(report["drift"]["scale"].get<double>(), 1.5);
+  EXPECT_EQ(report["travel_min_cells"].get<int>(), 3);
   EXPECT_GE(report["sim_time_s"].get<double>(), 12.0 - 1e-6);
   EXPECT_EQ(report["termination"].get<std::string>(), "time_limit");
   EXPECT_EQ(report["poses_rejected"].get<std::int64_t>(), 0);
@@ -163,6 +165,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     v1["mission"].erase("fusion_conflict_sigmas");
     v1["mission"].erase("drift_seed");
     v1["mission"].erase("drift_scale");
+    v1["mission"].erase("travel_min_cells");
     v1["state"].erase("observed");
     v1["state"].erase("max_position_error_m");
     v1["map"]["file"] = (out / "map.burrow").string();
@@ -177,6 +180,8 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     // Written before the drift's own seed and scale: the mission's seed and the profile's drift.
     EXPECT_EQ(rep["drift"]["seed"], saved["mission"]["seed"]);
     EXPECT_EQ(rep["drift"]["scale"].get<double>(), 1.0);
+    // Written before the travel minimum: every remembered frontier is travelled to.
+    EXPECT_EQ(rep["travel_min_cells"].get<int>(), 1);
   }
   // An explorer memory no mission can reach (a one-way route link) is refused, naming the file.
   {

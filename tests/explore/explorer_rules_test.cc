@@ -846,3 +846,59 @@ TEST(DecisionRules, TravelUnderWayKeepsItsTargetWhenAnotherBecomesCheaper) {
 
 }  // namespace
 }  // namespace burrow::explore::testing
+
+namespace burrow::explore::testing {
+namespace {
+
+TEST(DecisionRules, RememberedFrontiersBelowTheTravelMinimumAreNotTravelledTo) {
+  // The opening's frontier, remembered from 14 m away: its largest cluster has n cells. With
+  // the travel minimum at n the robot travels back to it; at n + 1 it does not, and as there is
+  // no other frontier the mission ends, retries or not. Near it, in the window, it stays a local
+  // goal whatever the minimum.
+  std::size_t n = 0;
+  {
+    const ExplorerConfig config = test_config();
+    map::DenseGrid grid = corridor_with_side_opening(config);
+    ExplorationCore core(config, grid.geometry());
+    double t = 0.0;
+    for (double x = 1.0; x <= 15.0; x += 0.5, t += 0.1) run_once(core, grid, {x, 0.6, 0.0}, t);
+    ASSERT_FALSE(core.memory().frontiers().empty());
+    for (const RememberedFrontier& f : core.memory().frontiers()) {
+      EXPECT_LT(f.position.x, 1.5);  // the opening's (it may be split into clusters)
+      n = std::max(n, f.cells.size());
+    }
+    ASSERT_GE(n, 2u);
+  }
+  for (const int retries : {0, 1}) {
+    for (const std::size_t minimum : {std::size_t{1}, n, n + 1}) {
+      ExplorerConfig config = test_config();
+      config.memory.given_up_retries = retries;
+      config.memory.travel_min_cells = static_cast<int>(minimum);
+      map::DenseGrid grid = corridor_with_side_opening(config);
+      ExplorationCore core(config, grid.geometry());
+      double t = 0.0;
+      for (double x = 1.0; x <= 15.0; x += 0.5, t += 0.1) run_once(core, grid, {x, 0.6, 0.0}, t);
+      const Decision d = core.decide({15.0, 0.6, 0.0}, t);
+      if (minimum <= n) {
+        EXPECT_EQ(d.kind, DecisionKind::kTravel) << minimum;
+        EXPECT_FALSE(core.finished());
+      } else {
+        EXPECT_EQ(d.kind, DecisionKind::kNoReachableGoal) << minimum;
+        EXPECT_TRUE(core.finished());
+        EXPECT_EQ(core.given_up_retries(), 0);  // nothing worth a retry was left
+      }
+      ExplorationCore near(config, grid.geometry());
+      run_once(near, grid, {0.8, 0.6, 0.0}, 0.0);
+      EXPECT_EQ(near.decide({0.8, 0.6, 0.0}, 0.0).kind, DecisionKind::kLocalGoal) << minimum;
+    }
+  }
+}
+
+TEST(DecisionRules, ATravelMinimumBelowOneIsRefused) {
+  ExplorerConfig config = test_config();
+  config.memory.travel_min_cells = 0;
+  EXPECT_THROW(validate(config), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace burrow::explore::testing
