@@ -52,11 +52,11 @@ struct GlobalMemoryConfig {
   int given_up_retries = 1;
   // Remembered frontiers of fewer cells than this are not travelled to over the route graph,
   // and do not keep the mission going (1: every one is). In the window every cluster is still a
-  // local goal or an approach; the rule only keeps the robot from crossing the map for a gap
-  // of a cell or two. A lidar sprinkles single returns over floor it sees from afar, and on a
-  // drifting map each drive through mapped tunnels leaves new such specks: network seed 7
-  // remembered 731 frontiers at its time limit, 547 of them a single cell, and travelled from
-  // one to the next for its last 5 000 s (docs/exploration.md).
+  // local goal or an approach. A lidar sprinkles single returns over floor it sees from afar,
+  // and a mission can spend its last hours crossing the map for them (network seed 1 with 3:
+  // done at 8 528 s instead of 16 771 s). But a gap of a cell or two can be all the map shows
+  // of a tunnel's far end (edgar_mine.dae seed 3 with 3 never entered 614 m²; docs/exploration.md,
+  // "A travel minimum"), hence the default.
   int travel_min_cells = 1;
 };
 
