@@ -11,6 +11,7 @@
 #include "io/map_file.h"
 #include "map/checksum.h"
 #include "mission/explorer_memory_json.h"
+#include "mission/goal_counts.h"
 #include "mission/missed_regions.h"
 #include "mission/mission_loop.h"
 #include "mission/observed_area.h"
@@ -432,6 +433,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["drift"] = drift_json(config);
   rep["scans"] = loop.scans();
   rep["decisions"] = explorer.decision_count();
+  rep["goals_by_kind"] = goal_counts_json(explorer.goals());
   rep["blocked_steps"] = loop.blocked_steps();
   rep["blocked_reports"] = end.blocked_reports;
   rep["map"] = map_summary_json(storage);

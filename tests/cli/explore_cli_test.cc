@@ -99,6 +99,14 @@ TEST(ExploreCli, WritesEveryOutputWithTheReportFields) {
     }
   }
   EXPECT_EQ(seen_curve.back()[1].get<double>(), rep["observed_coverage"].get<double>());
+  // The goals by kind: at most one per decision, a local goal first of all (the map starts
+  // around the robot), and the last one within the mission.
+  const auto& goals = rep["goals_by_kind"];
+  const auto chosen = goals["local_goal"].get<std::int64_t>() +
+                      goals["approach"].get<std::int64_t>() + goals["travel"].get<std::int64_t>();
+  EXPECT_GE(goals["local_goal"].get<std::int64_t>(), 1);
+  EXPECT_LE(chosen, rep["decisions"].get<std::int64_t>());
+  EXPECT_LE(goals["last_local_goal_s"].get<double>(), rep["sim_time_s"].get<double>());
   const std::string kinds[] = {"no_reachable_goal", "time_limit", "stuck"};
   EXPECT_NE(std::find(std::begin(kinds), std::end(kinds), rep["termination"]), std::end(kinds));
   const std::string csv = slurp(dir / "trajectory.csv");
