@@ -72,7 +72,7 @@ struct MissionConfig {
   double autosave_period_s = 0.0;
   // Continue the mission an autosave described (out_dir/resume.json of the killed run): its
   // world, robot, seed, storage, resolution, localization mode and drift, time limit, fusion
-  // conflict rule, approach radii and frontier minimum replace this config's; see
+  // conflict rule, approach radii and frontier and travel minimums replace this config's; see
   // docs/reliability.md for what is restored exactly and what starts afresh.
   std::optional<std::filesystem::path> resume_from;
 };

@@ -28,9 +28,10 @@ struct TerrainConfig {
   // Frontier clusters are split until none has more cells than this (>= 1).
   int cluster_max_size = 20;
   // 8-connected groups of frontier cells smaller than this are no frontier clusters (>= 1; 1
-  // keeps every group, as the paper does). A gap of a cell or two beside known floor (between a
-  // lidar's rings, at a seam the drift left where a tunnel was mapped twice) is no opening to
-  // explore; explore_lite's min_frontier_size is the same rule in metres.
+  // keeps every group, as the paper does); explore_lite's min_frontier_size is the same rule in
+  // metres. It drops the gaps of a cell or two a lidar leaves between its rings, but the far end
+  // of a tunnel seen from afar can be such groups alone (network seed 7 with 7 lost 1 445 m²;
+  // docs/exploration.md, "Ten seeds"), hence the default.
   int frontier_min_cells = 1;
   // A* expansion budget per search (the paper's 20 000); 0 means unlimited.
   int max_expansions = 20000;
