@@ -14,6 +14,7 @@ function(burrow_module_tests module)
   target_link_libraries(${module}_tests PRIVATE ${ARGN} burrow_warnings GTest::gtest_main GTest::gmock)
   target_compile_definitions(${module}_tests PRIVATE
     BURROW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    BURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BURROW_CLI="$<TARGET_FILE:burrow>")
   gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${module})
 endfunction()
