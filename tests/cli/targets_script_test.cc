@@ -61,6 +61,9 @@ TEST(TargetsScript, TableJudgesEveryMissionByCoverageAndTermination) {
   fake_mission(dir / "runs", "network", 3, 0.9999, "time_limit");
   fake_mission(dir / "runs", "network", 4, 0.999, "stuck");
   fake_mission(dir / "runs", "outdoor", 1, 0.99, "no_reachable_goal");  // exactly the target
+  // A mission burrow failed on leaves its stamp and no report: named, not judged.
+  write_json(dir / "runs" / "network-wheeled-s9" / "targets.json",
+             {{"world", "network"}, {"robot", "wheeled"}, {"seed", 9}, {"exit_code", 3}});
   const auto doc = dir / "targets.md";
   const auto r =
       run_targets("--table-only --runs " + (dir / "runs").string() + " --doc " + doc.string());
@@ -85,6 +88,8 @@ TEST(TargetsScript, TableJudgesEveryMissionByCoverageAndTermination) {
       << t;
   EXPECT_NE(t.find("| outdoor | wheeled | 1 | 1 | - |"), std::string::npos) << t;
   EXPECT_NE(t.find("Missions ended `stuck`: 1 of 5."), std::string::npos) << t;
+  EXPECT_NE(t.find("Failed (no report): network-wheeled-s9 (exit code 3"), std::string::npos) << t;
+  EXPECT_EQ(t.find("| network | wheeled | 9 |"), std::string::npos) << t;
 }
 
 TEST(TargetsScript, RunsMissionsKeepsFinishedOnesAndSaysWhatItSkipped) {
