@@ -124,6 +124,16 @@ TEST(TargetsScript, RunsMissionsKeepsFinishedOnesAndSaysWhatItSkipped) {
   EXPECT_NE(r.out.find("done before, kept"), std::string::npos) << r.out;
   EXPECT_EQ(fs::last_write_time(mission / "report.json"), written);
 
+  // Another binary is another build: run again (an ELF with a byte appended still runs).
+  fs::copy_file(BURROW_CLI, dir / "burrow-other");
+  std::ofstream(dir / "burrow-other", std::ios::app) << '\0';
+  fs::permissions(dir / "burrow-other", fs::perms::owner_all);
+  const std::string other = std::string(" --burrow ") + (dir / "burrow-other").string();
+  r = run_targets("--set demo_tunnel:wheeled:3 --max-sim-time 40" + common + other);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(r.out.find("done before, kept"), std::string::npos) << r.out;
+  EXPECT_NE(fs::last_write_time(mission / "report.json"), written);
+
   // Another time limit is another mission: run again.
   r = run_targets("--set demo_tunnel:wheeled:3 --max-sim-time 41" + common);
   ASSERT_EQ(r.exit_code, 0) << r.out;
