@@ -7,7 +7,8 @@ namespace burrow::mission {
 
 std::vector<MissedRegion> group_missed_cells(std::vector<map::CellIndex> cells,
                                              const map::MapGeometry& geometry,
-                                             std::size_t max_regions) {
+                                             std::size_t max_regions,
+                                             const std::function<bool(map::CellIndex)>& observed) {
   std::sort(cells.begin(), cells.end());
   cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
   // Flood fill over the sorted cells: a neighbour is found by binary search, so no dense
@@ -35,6 +36,7 @@ std::vector<MissedRegion> group_missed_cells(std::vector<map::CellIndex> cells,
       const map::CellIndex c = cells[stack.back()];
       stack.pop_back();
       ++r.cells;
+      if (observed && observed(c)) ++r.observed_cells;
       const map::Point2 p = geometry.centre_of(c);
       sx += p.x;
       sy += p.y;
@@ -51,6 +53,7 @@ std::vector<MissedRegion> group_missed_cells(std::vector<map::CellIndex> cells,
       }
     }
     r.area_m2 = static_cast<double>(r.cells) * cell_area;
+    r.observed_area_m2 = static_cast<double>(r.observed_cells) * cell_area;
     r.centroid = {sx / static_cast<double>(r.cells), sy / static_cast<double>(r.cells)};
     found.push_back({r, cells[s]});  // cells[s] is the region's smallest cell (sorted order)
   }

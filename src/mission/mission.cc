@@ -410,20 +410,27 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["localization"] = loop.localization_json();
   {
     // Where the coverage was lost (see missed_regions.h): the largest regions the robot could
-    // have reached and the map never saw.
+    // have reached and the map never saw, and of each what the sensor measured there (explored,
+    // but drawn elsewhere by the drift) apart from what it never measured (not explored).
     std::vector<map::CellIndex> missed;
+    std::size_t missed_observed = 0;
     sim.truth().for_each_reachable([&](map::CellIndex c) {
-      if (!storage.is_known(c)) missed.push_back(c);
+      if (storage.is_known(c)) return;
+      missed.push_back(c);
+      if (loop.observed().contains(c)) ++missed_observed;
     });
     rep["missed_area_m2"] = static_cast<double>(missed.size()) * cell_area;
+    rep["missed_observed_area_m2"] = static_cast<double>(missed_observed) * cell_area;
     nlohmann::json regions = nlohmann::json::array();
     const map::MapGeometry& geometry = storage.geometry();
-    for (const MissedRegion& m : group_missed_cells(std::move(missed), geometry, 10)) {
+    const auto observed = [&](map::CellIndex c) { return loop.observed().contains(c); };
+    for (const MissedRegion& m : group_missed_cells(std::move(missed), geometry, 10, observed)) {
       const map::Point2 lo = geometry.centre_of(m.min), hi = geometry.centre_of(m.max);
       regions.push_back(
           {{"x", m.centroid.x},
            {"y", m.centroid.y},
            {"area_m2", m.area_m2},
+           {"observed_area_m2", m.observed_area_m2},
            {"bounds_m", {lo.x - 0.5 * r, lo.y - 0.5 * r, hi.x + 0.5 * r, hi.y + 0.5 * r}}});
     }
     rep["missed_regions"] = regions;

@@ -716,6 +716,14 @@ std::string missed_part(const json& r) {
       "class=\"note\">Reachable ground the map never saw";
   if (missed) s += ": " + quantity(*missed) + " m&#178; in all";
   s += ", the largest regions (world frame)</div>";
+  // The missed ground the sensor did measure was explored: the drifting estimate drew it
+  // elsewhere. What it never measured is what exploration left.
+  const auto missed_observed = number_at(r, "missed_observed_area_m2");
+  if (missed && missed_observed && *missed > 0.0) {
+    s += "<div class=\"note\" id=\"missed-split\">Of that, " + quantity(*missed_observed) +
+         " m&#178; the sensor measured (explored, but the drifting pose drew it elsewhere) and " +
+         quantity(std::max(0.0, *missed - *missed_observed)) + " m&#178; it never measured.</div>";
+  }
   // What the sensor measured placed with the true pose: the share of the reachable area the
   // robot explored whatever the drift; the gap to the coverage is the map's displacement.
   if (const auto observed = number_at(r, "observed_coverage")) {
@@ -735,11 +743,12 @@ std::string missed_part(const json& r) {
     s += "<div class=\"empty\">none: every reachable cell was seen</div></section>";
     return s;
   }
-  s += "<table><thead><tr><th>Centre x</th><th>Centre y</th><th>Area</th><th>Extent</th></tr>"
-       "</thead><tbody>";
+  s += "<table><thead><tr><th>Centre x</th><th>Centre y</th><th>Area</th><th>Measured by the "
+       "sensor</th><th>Extent</th></tr></thead><tbody>";
   for (const json& g : *regions) {
     if (!g.is_object()) continue;
     const auto x = number_at(g, "x"), y = number_at(g, "y"), area = number_at(g, "area_m2");
+    const auto seen = number_at(g, "observed_area_m2");
     std::string extent = kDash;
     const json* b = field(g, "bounds_m");
     if (b != nullptr && b->is_array() && b->size() == 4 &&
@@ -749,7 +758,8 @@ std::string missed_part(const json& r) {
     }
     s += "<tr><td>" + (x ? fixed(*x, 1) : std::string(kDash)) + "</td><td>" +
          (y ? fixed(*y, 1) : std::string(kDash)) + "</td><td>" +
-         (area ? fixed(*area, 1) + " m&#178;" : std::string(kDash)) + "</td><td>" + extent +
+         (area ? fixed(*area, 1) + " m&#178;" : std::string(kDash)) + "</td><td>" +
+         (seen ? fixed(*seen, 1) + " m&#178;" : std::string(kDash)) + "</td><td>" + extent +
          "</td></tr>";
   }
   s += "</tbody></table></section>";

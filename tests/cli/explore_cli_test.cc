@@ -81,6 +81,20 @@ TEST(ExploreCli, WritesEveryOutputWithTheReportFields) {
   }
   EXPECT_LE(rep["missed_regions"].size(), 10u);
   EXPECT_LE(listed, missed + 1e-9);
+  // Of the missed ground, what the sensor measured: within the missed area, at least the
+  // observed ground the map lacks (observed coverage above coverage), and what the sensor never
+  // measured is within the unobserved share.
+  const double missed_observed = rep["missed_observed_area_m2"].get<double>();
+  const double observed_coverage = rep["observed_coverage"].get<double>();
+  EXPECT_GE(missed_observed, 0.0);
+  EXPECT_LE(missed_observed, missed + 1e-9);
+  EXPECT_GE(missed_observed,
+            reachable * (observed_coverage - rep["coverage"].get<double>()) - 1e-6 * reachable);
+  EXPECT_LE(missed - missed_observed, reachable * (1.0 - observed_coverage) + 1e-6 * reachable);
+  for (const auto& m : rep["missed_regions"]) {
+    EXPECT_GE(m["observed_area_m2"].get<double>(), 0.0);
+    EXPECT_LE(m["observed_area_m2"].get<double>(), m["area_m2"].get<double>());
+  }
   EXPECT_EQ(rep["missed_regions"].empty(), missed == 0.0);
   // What the sensor measured, placed with the true pose, and the drift that separates the two.
   EXPECT_GT(rep["observed_coverage"].get<double>(), 0.05);
@@ -166,6 +180,9 @@ TEST(ExploreCli, WithoutDriftTheObservedCoverageIsTheCoverage) {
   const auto rep = read_json(dir / "report.json");
   EXPECT_GT(rep["coverage"].get<double>(), 0.05);
   EXPECT_EQ(rep["observed_coverage"].get<double>(), rep["coverage"].get<double>());
+  // The same cells, not only as many: nothing the map lacks was measured.
+  EXPECT_GT(rep["missed_area_m2"].get<double>(), 0.0);
+  EXPECT_EQ(rep["missed_observed_area_m2"].get<double>(), 0.0);
   EXPECT_EQ(rep["localization"]["max_position_error_m"].get<double>(), 0.0);
   EXPECT_EQ(rep["localization"]["yaw_error_rad"].get<double>(), 0.0);
 }

@@ -34,7 +34,7 @@ void write_json(const fs::path& p, const nlohmann::json& j) {
 
 // A finished mission's folder as the script leaves it, with the report fields the table reads.
 void fake_mission(const fs::path& runs, const std::string& world, int seed, double coverage,
-                  const std::string& termination) {
+                  const std::string& termination, double missed_observed = -1.0) {
   const auto d = runs / (world + "-wheeled-s" + std::to_string(seed));
   write_json(d / "targets.json", {{"world", world},
                                   {"robot", "wheeled"},
@@ -52,11 +52,16 @@ void fake_mission(const fs::path& runs, const std::string& world, int seed, doub
                                  {"missed_area_m2", 1.5},
                                  {"localization", {{"max_position_error_m", 0.5}}},
                                  {"map", {{"checksum", "00000000000000aa"}}}});
+  if (missed_observed >= 0.0) {
+    auto rep = read_json(d / "report.json");
+    rep["missed_observed_area_m2"] = missed_observed;
+    write_json(d / "report.json", rep);
+  }
 }
 
 TEST(TargetsScript, TableJudgesEveryMissionByCoverageAndTermination) {
   const auto dir = fresh_dir("targets_table");
-  fake_mission(dir / "runs", "network", 1, 0.995, "no_reachable_goal");
+  fake_mission(dir / "runs", "network", 1, 0.995, "no_reachable_goal", 1.0);
   fake_mission(dir / "runs", "network", 2, 0.98999, "no_reachable_goal");  // just below
   fake_mission(dir / "runs", "network", 3, 0.9999, "time_limit");
   fake_mission(dir / "runs", "network", 4, 0.999, "stuck");
@@ -79,6 +84,9 @@ TEST(TargetsScript, TableJudgesEveryMissionByCoverageAndTermination) {
   EXPECT_NE(t.find("| network | wheeled | 3 | time_limit | 0.9999 | 1.0000 | **no** |"),
             std::string::npos)
       << t;
+  // The missed ground the sensor measured, where the report has it.
+  EXPECT_NE(t.find("| 1.5 | 1.0 | 00000000000000aa | abc1234 |"), std::string::npos) << t;
+  EXPECT_NE(t.find("| 1.5 | - | 00000000000000aa | abc1234 |"), std::string::npos) << t;
   EXPECT_NE(t.find("| network | wheeled | 4 | stuck | 0.9990 | 1.0000 | **no** |"),
             std::string::npos)
       << t;
@@ -110,6 +118,8 @@ TEST(TargetsScript, RunsMissionsKeepsFinishedOnesAndSaysWhatItSkipped) {
   const auto stamp = read_json(mission / "targets.json");
   EXPECT_EQ(stamp["exit_code"], 0);
   EXPECT_EQ(stamp["seed"], 3);
+  // The mission ran a private copy of the binary, named by its hash.
+  EXPECT_TRUE(fs::exists(runs / ".bin" / stamp["binary"].get<std::string>() / "burrow"));
   std::string t = slurp(doc);
   EXPECT_NE(t.find("| demo_tunnel | wheeled | 3 | time_limit |"), std::string::npos) << t;
   EXPECT_NE(t.find(rep["map"]["checksum"].get<std::string>()), std::string::npos) << t;

@@ -83,6 +83,18 @@ TEST(MissedRegions, MatchesBruteForceOnRandomCells) {
     const auto top = group_missed_cells(cells, geometry, 3);
     ASSERT_EQ(top.size(), std::min<std::size_t>(3, expected.size()));
     for (std::size_t g = 0; g < top.size(); ++g) EXPECT_EQ(top[g].cells, got[g].cells);
+
+    // The cells the sensor measured, counted per region: a checkerboard of rows.
+    auto observed = [](map::CellIndex c) { return ((c.i + 100) / 2 + c.j) % 3 == 0; };
+    const auto split = group_missed_cells(cells, geometry, 0, observed);
+    ASSERT_EQ(split.size(), expected.size());
+    for (std::size_t g = 0; g < split.size(); ++g) {
+      const auto n = std::count_if(expected[g].begin(), expected[g].end(), observed);
+      EXPECT_EQ(split[g].cells, got[g].cells);
+      EXPECT_EQ(split[g].observed_cells, n) << "trial " << trial << " region " << g;
+      EXPECT_DOUBLE_EQ(split[g].observed_area_m2, 0.01 * static_cast<double>(n));
+      EXPECT_EQ(got[g].observed_cells, 0);  // no predicate: nothing counts as observed
+    }
   }
 }
 

@@ -320,16 +320,24 @@ TEST(ReportHtml, MissedRegionsAreListedWhenTheReportHasThem) {
   r["missed_area_m2"] = 22.5;
   r["missed_regions"] = json::array();
   EXPECT_NE(render_report_html(r, {}).find("every reachable cell was seen"), std::string::npos);
-  r["missed_regions"] = {
-      {{"x", 64.26}, {"y", -3.5}, {"area_m2", 20.0}, {"bounds_m", {60.0, -5.0, 68.0, -2.5}}},
-      {{"x", 1.0}, {"y", 2.0}, {"area_m2", 2.5}, {"bounds_m", "bad"}},
-      "bad"};
+  r["missed_regions"] = {{{"x", 64.26},
+                          {"y", -3.5},
+                          {"area_m2", 20.0},
+                          {"observed_area_m2", 19.5},
+                          {"bounds_m", {60.0, -5.0, 68.0, -2.5}}},
+                         {{"x", 1.0}, {"y", 2.0}, {"area_m2", 2.5}, {"bounds_m", "bad"}},
+                         "bad"};
+  EXPECT_EQ(render_report_html(r, {}).find("id=\"missed-split\""), std::string::npos);
+  r["missed_observed_area_m2"] = 20.0;
   const std::string html = render_report_html(r, {});
   EXPECT_EQ(count_of(html, "id=\"missed\""), 1u);
   for (const char* s : {"22.5 m&#178; in all",
-                        "<td>64.3</td><td>-3.5</td><td>20.0 m&#178;</td>"
+                        "Of that, 20.0 m&#178; the sensor measured (explored, but the drifting "
+                        "pose drew it elsewhere) and 2.50 m&#178; it never measured.",
+                        "<td>64.3</td><td>-3.5</td><td>20.0 m&#178;</td><td>19.5 m&#178;</td>"
                         "<td>8.0 &#215; 2.5 m</td>",
-                        "<td>1.0</td><td>2.0</td><td>2.5 m&#178;</td><td>&#8212;</td>"}) {
+                        "<td>1.0</td><td>2.0</td><td>2.5 m&#178;</td><td>&#8212;</td><td>&#8212;"
+                        "</td>"}) {
     EXPECT_NE(html.find(s), std::string::npos) << s;
   }
   EXPECT_EQ(count_of(html, "<tr><td>"), 2u + count_of(render_report_html(sample_report(), {}),
