@@ -86,41 +86,27 @@ TEST(TargetsScript, TableJudgesEveryMissionByCoverageAndTermination) {
   const auto r = run_targets("--table-only --runs " + runs.string() + " --doc " + doc.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const std::string t = slurp(doc);
-  // Cut, not rounded: neither 0.98999 nor 0.9899996 may read as 0.9900.
-  EXPECT_TRUE(has(t,
-                  "| network | wheeled | 2 | 20000 | no_reachable_goal | 0.9899 | 1.0000 | "
-                  "**no** |"))
-      << t;
-  EXPECT_TRUE(has(t,
-                  "| network | wheeled | 5 | 20000 | no_reachable_goal | 0.9899 | 1.0000 | "
-                  "**no** |"))
-      << t;
-  EXPECT_TRUE(has(t,
-                  "| network | wheeled | 1 | 20000 | no_reachable_goal | 0.9950 | 1.0000 | "
-                  "yes |"))
-      << t;
-  EXPECT_TRUE(has(t,
-                  "| outdoor | wheeled | 1 | 20000 | no_reachable_goal | 0.9900 | 1.0000 | "
-                  "yes |"))
-      << t;
-  EXPECT_TRUE(has(t, "| network | wheeled | 3 | 20000 | time_limit | 0.9999 | 1.0000 | **no** |"))
-      << t;
-  EXPECT_TRUE(has(t, "| network | wheeled | 4 | 20000 | stuck | 0.9990 | 1.0000 | **no** |")) << t;
-  // The missed ground the sensor measured, where the report has it.
-  EXPECT_TRUE(has(t, "| 1.5 | 1.0 | 00000000000000aa | abc1234 |")) << t;
-  EXPECT_TRUE(has(t, "| 1.5 | - | 00000000000000aa | abc1234 |")) << t;
-  EXPECT_TRUE(has(t,
-                  "| network | wheeled | 20000 | 5 | 1 | 2 (0.9899, no_reachable_goal), 3 "
-                  "(0.9999, time_limit), 4 (0.9990, stuck), 5 (0.9899, no_reachable_goal) |"))
-      << t;
-  EXPECT_TRUE(has(t, "| outdoor | wheeled | 20000 | 1 | 1 | - |")) << t;
-  EXPECT_TRUE(has(t, "| entrance | hexapod | 1 | 20000 | - | - | - | **no** |")) << t;
-  EXPECT_TRUE(has(t, "Missions ended `stuck`: 1 of 7.")) << t;
-  EXPECT_TRUE(has(t,
-                  "network-wheeled-s7-t20000 (its targets.json or report.json cannot be "
-                  "read)"))
-      << t;
-  EXPECT_TRUE(has(t, "network-wheeled-s9-t20000 (exit code 3")) << t;
+  for (const char* part : {
+           // Cut, not rounded: neither 0.98999 nor 0.9899996 may read as 0.9900.
+           "| network | wheeled | 2 | 20000 | no_reachable_goal | 0.9899 | 1.0000 | **no** |",
+           "| network | wheeled | 5 | 20000 | no_reachable_goal | 0.9899 | 1.0000 | **no** |",
+           "| network | wheeled | 1 | 20000 | no_reachable_goal | 0.9950 | 1.0000 | yes |",
+           "| outdoor | wheeled | 1 | 20000 | no_reachable_goal | 0.9900 | 1.0000 | yes |",
+           "| network | wheeled | 3 | 20000 | time_limit | 0.9999 | 1.0000 | **no** |",
+           "| network | wheeled | 4 | 20000 | stuck | 0.9990 | 1.0000 | **no** |",
+           // The missed ground the sensor measured, where the report has it.
+           "| 1.5 | 1.0 | 00000000000000aa | abc1234 |",
+           "| 1.5 | - | 00000000000000aa | abc1234 |",
+           "| network | wheeled | 20000 | 5 | 1 | 2 (0.9899, no_reachable_goal), 3 (0.9999, "
+           "time_limit), 4 (0.9990, stuck), 5 (0.9899, no_reachable_goal) |",
+           "| outdoor | wheeled | 20000 | 1 | 1 | - |",
+           "| entrance | hexapod | 1 | 20000 | - | - | - | **no** |",
+           "Missions ended `stuck`: 1 of 7.",
+           "network-wheeled-s7-t20000 (its targets.json or report.json cannot be read)",
+           "network-wheeled-s9-t20000 (exit code 3",
+       }) {
+    EXPECT_TRUE(has(t, part)) << part << "\n" << t;
+  }
   EXPECT_FALSE(has(t, "| network | wheeled | 9 |")) << t;
 }
 
