@@ -413,18 +413,21 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
     // have reached and the map never saw, and of each what the sensor measured there (explored,
     // but drawn elsewhere by the drift) apart from what it never measured (not explored).
     std::vector<map::CellIndex> missed;
-    std::size_t missed_observed = 0;
     sim.truth().for_each_reachable([&](map::CellIndex c) {
-      if (storage.is_known(c)) return;
-      missed.push_back(c);
-      if (loop.observed().contains(c)) ++missed_observed;
+      if (!storage.is_known(c)) missed.push_back(c);
     });
     rep["missed_area_m2"] = static_cast<double>(missed.size()) * cell_area;
-    rep["missed_observed_area_m2"] = static_cast<double>(missed_observed) * cell_area;
-    nlohmann::json regions = nlohmann::json::array();
     const map::MapGeometry& geometry = storage.geometry();
     const auto observed = [&](map::CellIndex c) { return loop.observed().contains(c); };
-    for (const MissedRegion& m : group_missed_cells(std::move(missed), geometry, 10, observed)) {
+    // Every region (they partition the missed cells), for the total; the report lists ten.
+    const std::vector<MissedRegion> all =
+        group_missed_cells(std::move(missed), geometry, 0, observed);
+    std::int64_t missed_observed = 0;
+    for (const MissedRegion& m : all) missed_observed += m.observed_cells;
+    rep["missed_observed_area_m2"] = static_cast<double>(missed_observed) * cell_area;
+    nlohmann::json regions = nlohmann::json::array();
+    for (std::size_t k = 0; k < all.size() && k < 10; ++k) {
+      const MissedRegion& m = all[k];
       const map::Point2 lo = geometry.centre_of(m.min), hi = geometry.centre_of(m.max);
       regions.push_back(
           {{"x", m.centroid.x},

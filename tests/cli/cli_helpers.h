@@ -30,13 +30,12 @@ inline std::string slurp(const std::filesystem::path& p) {
   return s;
 }
 
-// `args` is appended to the binary's path as shell words (tests pass simple arguments).
-inline CommandResult run_burrow(const std::string& args) {
+// Runs a shell command line with no input, capturing its stdout and stderr.
+inline CommandResult run_command(const std::string& command_line) {
   const auto dir = std::filesystem::temp_directory_path();
   const auto out = dir / ("burrow_out_" + std::to_string(::getpid()));
   const auto err = dir / ("burrow_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(BURROW_CLI) + " " + args + " >" + out.string() + " 2>" +
-                          err.string() + " </dev/null";
+  const std::string cmd = command_line + " >" + out.string() + " 2>" + err.string() + " </dev/null";
   const int status = std::system(cmd.c_str());
   CommandResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -45,6 +44,11 @@ inline CommandResult run_burrow(const std::string& args) {
   std::filesystem::remove(out);
   std::filesystem::remove(err);
   return r;
+}
+
+// `args` is appended to the binary's path as shell words (tests pass simple arguments).
+inline CommandResult run_burrow(const std::string& args) {
+  return run_command(std::string(BURROW_CLI) + " " + args);
 }
 
 // A fresh empty folder under the temporary directory.

@@ -13,17 +13,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The script's progress lines (stdout) and its messages (stderr) are read as one text in `out`.
 CommandResult run_targets(const std::string& args) {
-  const auto dir = fs::temp_directory_path();
-  const auto out = dir / ("targets_out_" + std::to_string(::getpid()));
-  const std::string cmd = std::string("python3 ") + BURROW_SOURCE_DIR +
-                          "/scripts/targets --burrow " + BURROW_CLI + " " + args + " >" +
-                          out.string() + " 2>&1 </dev/null";
-  const int status = std::system(cmd.c_str());
-  CommandResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  fs::remove(out);
+  CommandResult r = run_command(std::string("python3 ") + BURROW_SOURCE_DIR +
+                                "/scripts/targets --burrow " + BURROW_CLI + " " + args);
+  r.out += r.err;
   return r;
 }
 
