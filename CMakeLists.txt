@@ -48,6 +48,7 @@ find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+find_package(lemon CONFIG REQUIRED)  # LEMON's TSP heuristics (header-only use)
 
 # Modules, lowest first: each depends only on those above it.
 add_subdirectory(src/map)      # the elevation map and its storages (no I/O, no simulator)

@@ -19,6 +19,7 @@ namespace {
 struct ExploreOptions {
   mission::MissionConfig config;
   std::string storage = "tiled";
+  std::string strategy = "paper";
   std::string up = "auto";
   std::string out = "out/explore";
   std::vector<double> start;  // x, y[, yaw]
@@ -36,6 +37,7 @@ struct ExploreOptions {
 void run_explore(ExploreOptions& o) {
   auto& c = o.config;
   c.storage = map::parse_storage_kind(o.storage);
+  c.strategy = explore::parse_strategy(o.strategy).value();  // CLI11 checked the name
   const auto up = sim::parse_up_axis(o.up);
   if (!up) throw UserError("--up must be auto, +x, -x, +y, -y, +z or -z, got '" + o.up + "'");
   c.up = *up;
@@ -91,13 +93,19 @@ void run_explore(ExploreOptions& o) {
   }
 #endif
   const auto& r = result.report;
+  // When the observed coverage (what the sensor measured) first reached 90 and 99 %.
+  const auto crossing = [&](const char* key) {
+    const auto& v = r["efficiency"]["observed_coverage"][key];
+    return v.is_null() ? std::string("-") : std::to_string(std::lround(v.get<double>())) + " s";
+  };
   std::printf(
-      "explore: %s, %s, %s: %s after %.0f s sim (%.1f s wall), coverage %.3f, %.1f m, "
-      "%s known cells, checksum %s -> %s/report.html\n",
+      "explore: %s, %s, %s, %s: %s after %.0f s sim (%.1f s wall), coverage %.3f, %.1f m, "
+      "T90 %s, T99 %s (observed), end %.0f s, %s known cells, checksum %s -> %s/report.html\n",
       r["world"].get<std::string>().c_str(), r["robot"].get<std::string>().c_str(),
-      r["storage"].get<std::string>().c_str(), r["termination"].get<std::string>().c_str(),
-      r["sim_time_s"].get<double>(), r["wall_time_s"].get<double>(), r["coverage"].get<double>(),
-      r["distance_m"].get<double>(),
+      r["storage"].get<std::string>().c_str(), r["strategy"].get<std::string>().c_str(),
+      r["termination"].get<std::string>().c_str(), r["sim_time_s"].get<double>(),
+      r["wall_time_s"].get<double>(), r["coverage"].get<double>(), r["distance_m"].get<double>(),
+      crossing("t90_s").c_str(), crossing("t99_s").c_str(), r["sim_time_s"].get<double>(),
       std::to_string(r["map"]["known_cells"].get<std::size_t>()).c_str(),
       r["map"]["checksum"].get<std::string>().c_str(), o.out.c_str());
 }
@@ -117,6 +125,13 @@ void add_explore_command(CLI::App& app) {
   cmd->add_option("--storage", o->storage,
                   "grid, quadtree, cached_quadtree, tiled, tiled_quantised")
       ->capture_default_str();
+  cmd->add_option("--strategy", o->strategy,
+                  "How goals are chosen: paper (the paper's cheapest goal in the window, then "
+                  "the nearest remembered frontier), nearest (explore_lite-style score), tour "
+                  "(an open travelling-salesman tour over every open frontier, frontiers closed "
+                  "once looked at)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"paper", "nearest", "tour"}));
   cmd->add_option("--seed", o->config.seed, "World, sensor noise and drift seed")
       ->capture_default_str()
       ->check(unsigned_integer());

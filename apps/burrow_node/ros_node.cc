@@ -89,6 +89,7 @@ NodeParams read_node_params(const ::ros::NodeHandle& nh) {
   read(nh, "robot_radius", p.robot_radius);
   read(nh, "window", p.window);
   read(nh, "local_only", p.local_only);
+  read(nh, "strategy", p.strategy);
   read(nh, "fusion_conflict_sigmas", p.fusion_conflict_sigmas);
   read(nh, "control_rate", p.control_rate_hz);
   read(nh, "elevation_every", p.elevation_every);

@@ -24,7 +24,51 @@ bool non_negative(double v) {
 
 }  // namespace
 
+std::string_view strategy_name(Strategy s) {
+  switch (s) {
+    case Strategy::kPaper:
+      return "paper";
+    case Strategy::kNearest:
+      return "nearest";
+    case Strategy::kTour:
+      return "tour";
+  }
+  throw std::invalid_argument("strategy_name: not a Strategy (" +
+                              std::to_string(static_cast<int>(s)) + ")");
+}
+
+std::optional<Strategy> parse_strategy(std::string_view name) {
+  for (const Strategy s : {Strategy::kPaper, Strategy::kNearest, Strategy::kTour}) {
+    if (strategy_name(s) == name) return s;
+  }
+  return std::nullopt;
+}
+
 void validate(const ExplorerConfig& c) {
+  (void)strategy_name(c.strategy);  // throws for a value outside the enum
+  if (c.strategy != Strategy::kPaper && !c.memory.enabled) {
+    throw std::invalid_argument(
+        "ExplorerConfig: the nearest and tour strategies need the global memory (memory.enabled)");
+  }
+  require(non_negative(c.nearest.potential_scale), "nearest.potential_scale",
+          c.nearest.potential_scale, "finite and >= 0");
+  require(non_negative(c.nearest.gain_scale), "nearest.gain_scale", c.nearest.gain_scale,
+          "finite and >= 0");
+  require(positive(c.nearest.progress_timeout_s), "nearest.progress_timeout_s",
+          c.nearest.progress_timeout_s, "finite and positive");
+  require(non_negative(c.nearest.progress_min_m), "nearest.progress_min_m",
+          c.nearest.progress_min_m, "finite and >= 0");
+  require(c.tour.max_stops >= 1, "tour.max_stops", c.tour.max_stops, "at least 1");
+  require(non_negative(c.tour.min_range_m), "tour.min_range_m", c.tour.min_range_m,
+          "finite and >= 0");
+  require(std::isfinite(c.tour.max_range_m) && c.tour.max_range_m >= c.tour.min_range_m,
+          "tour.max_range_m", c.tour.max_range_m, "finite and >= tour.min_range_m");
+  require(positive(c.tour.field_of_view_rad), "tour.field_of_view_rad", c.tour.field_of_view_rad,
+          "finite and positive");
+  require(non_negative(c.tour.look_spacing_m), "tour.look_spacing_m", c.tour.look_spacing_m,
+          "finite and >= 0");
+  require(c.tour.close_after_looks >= 0, "tour.close_after_looks", c.tour.close_after_looks,
+          ">= 0");
   terrain::validate(c.terrain);
   control::validate(c.follower);
   map::validate(c.fusion);

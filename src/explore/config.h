@@ -1,5 +1,8 @@
 #pragma once
 
+#include <optional>
+#include <string_view>
+
 #include "control/path_follower.h"
 #include "explore/stats.h"
 #include "map/fusion.h"
@@ -60,7 +63,61 @@ struct GlobalMemoryConfig {
   int travel_min_cells = 1;
 };
 
+// How the explorer chooses its next goal (docs/exploration-strategies.md). Every strategy runs
+// on the same terrain layers, frontier memory, route graph and path follower.
+enum class Strategy {
+  // The paper's rule, kept for reproduction: the cheapest A* goal in the window; beyond the
+  // paper, an approach to an unreachable one, else the nearest remembered frontier over the
+  // route graph.
+  kPaper,
+  // An explore_lite-style baseline: the frontier (in the window or remembered) with the best
+  // score potential_scale x distance - gain_scale x size; a goal the robot makes no progress
+  // towards for progress_timeout_s is blacklisted.
+  kNearest,
+  // Every open frontier is a stop of an open travelling-salesman tour from the robot over the
+  // route distances; the robot drives to the tour's first stop. A frontier the sensor has
+  // looked at from within range often enough without it becoming known is closed.
+  kTour,
+};
+
+std::string_view strategy_name(Strategy s);
+// The strategy named `name` (paper, nearest, tour), or none.
+std::optional<Strategy> parse_strategy(std::string_view name);
+
+// The `nearest` strategy's score and blacklist (explore_lite's parameters and defaults).
+struct NearestConfig {
+  double potential_scale = 3.0;  // per metre of route distance
+  double gain_scale = 1.0;       // per metre of frontier (cells x resolution)
+  // A goal whose route distance has not shrunk by progress_min_m for this long is blacklisted.
+  double progress_timeout_s = 30.0;
+  double progress_min_m = 0.5;
+};
+
+// The `tour` strategy.
+struct TourConfig {
+  // The tour is laid over at most this many frontiers, the nearest by route distance (each
+  // costs one Dijkstra over the route graph per decision); the others wait for a later tour.
+  int max_stops = 24;
+  // Frontier closing: a scan taken with a frontier's representative between min_range_m and
+  // max_range_m of the robot, within half the field of view of its heading and in clear sight
+  // (every cell between beyond min_range_m known traversable ground) is a look at it,
+  // counted once per look_spacing_m the robot drives. After close_after_looks looks with the
+  // frontier still open, it is closed: no goal, no reason to go on. The range starts beyond the
+  // disc the sensor never sees (the floor right around a lidar), and ends well inside the
+  // sensor's range: a frontier at the edge of what the sensor reaches moves on as the robot
+  // comes nearer, but would be closed by looks from where it is out of reach. 0 looks: no
+  // closing.
+  double min_range_m = 1.0;
+  double max_range_m = 4.0;
+  double field_of_view_rad = 6.2831853071795862;
+  double look_spacing_m = 0.25;
+  int close_after_looks = 8;
+};
+
 struct ExplorerConfig {
+  Strategy strategy = Strategy::kPaper;
+  NearestConfig nearest;
+  TourConfig tour;
   // The terrain processes and the planner: resolution (must be the map's), g_max, robot radius,
   // cost map, cluster size and the A* budget per representative (the paper's 20 000).
   terrain::TerrainConfig terrain;

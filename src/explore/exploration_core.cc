@@ -52,7 +52,8 @@ ExplorationCore::ExplorationCore(const ExplorerConfig& config, const map::MapGeo
       route_(RouteGraphConfig{config.memory.route_node_spacing_m, config.memory.route_link_radius_m,
                               config.memory.route_min_node_separation_m}),
       visits_(config.goal_visit_radius_m),
-      unreachable_(config.memory.unreachable_radius_m) {
+      unreachable_(config.memory.unreachable_radius_m),
+      closed_(config.goal_visit_radius_m) {
   if (std::fabs(geometry.resolution() - config.terrain.resolution) >
       1e-12 * config.terrain.resolution) {
     throw std::invalid_argument(
@@ -71,6 +72,8 @@ ExplorerMemory ExplorationCore::memory_state() const {
   m.unreachable_spots.assign(unreachable_.spots().begin(), unreachable_.spots().end());
   m.unreachable_counts.assign(unreachable_.counts().begin(), unreachable_.counts().end());
   m.blocked_marks = blocked_marks_;
+  m.closed_spots.assign(closed_.spots().begin(), closed_.spots().end());
+  m.closed_counts.assign(closed_.counts().begin(), closed_.counts().end());
   m.goals = goals_;
   m.terrain_runs = runs_;
   m.decisions = decisions_;
@@ -101,15 +104,17 @@ void ExplorationCore::restore_memory(ExplorerMemory m) {
   // its state leaves every part as it was.
   FrontierMemory memory = memory_;
   RouteGraph route = route_;
-  SpotList visits = visits_, unreachable = unreachable_;
+  SpotList visits = visits_, unreachable = unreachable_, closed = closed_;
   memory.restore(std::move(m.frontiers), m.next_frontier_id);
   route.restore(std::move(m.route));
   visits.restore(std::move(m.goal_visit_spots), std::move(m.goal_visit_counts));
   unreachable.restore(std::move(m.unreachable_spots), std::move(m.unreachable_counts));
+  closed.restore(std::move(m.closed_spots), std::move(m.closed_counts));
   memory_ = std::move(memory);
   route_ = std::move(route);
   visits_ = std::move(visits);
   unreachable_ = std::move(unreachable);
+  closed_ = std::move(closed);
   blocked_marks_ = std::move(m.blocked_marks);
   goals_ = std::move(m.goals);
   runs_ = m.terrain_runs;
@@ -127,6 +132,7 @@ void ExplorationCore::after_run(const control::Pose2& robot, double time_s) {
   if (route_.pending_repairs() > 0) route_.repair_links(layers_, geometry_);
   route_.update({robot.x, robot.y}, layers_, geometry_);
   memory_.update(interior_, clusters_, geometry_, route_.attached(), route_.positions(), time_s);
+  if (config_.strategy == Strategy::kTour) count_looks(robot);
 }
 
 std::vector<map::Point2> ExplorationCore::join(std::vector<map::Point2> waypoints,
@@ -281,9 +287,20 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     }
     return chosen;
   };
-  bool chosen = choose(continuing);
+  // The other strategies keep the goal of a path under way (local goal or travel) unless
+  // another is clearly better.
+  const bool under_way = !path_done && !blocked &&
+                         (mode_ == DecisionKind::kLocalGoal || mode_ == DecisionKind::kTravel);
+  const auto choose_by_strategy = [&](bool first_try) {
+    if (config_.strategy == Strategy::kPaper) return choose(first_try && continuing);
+    const bool chosen_here =
+        choose_strategy(start, robot, robot_cell, first_try && under_way, arrived_at_target, d);
+    arrived_at_target = -1;  // proved once
+    return chosen_here;
+  };
+  bool chosen = choose_by_strategy(true);
   if (!chosen && forget_given_up()) {
-    chosen = choose(false);  // planned afresh
+    chosen = choose_by_strategy(false);  // planned afresh
     d.after_retry = chosen;
   }
   if (!chosen) {
@@ -525,41 +542,10 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
   }
   if (candidates.empty()) return false;
 
-  // Entry points: route nodes in the window that the robot can reach, priced by one Dijkstra
-  // over the window (no budget: it is bounded by the window).
-  std::vector<int> entry_nodes;
-  std::vector<map::CellIndex> entry_cells;
-  for (std::size_t n = 0; n < nodes.size(); ++n) {
-    const std::optional<map::CellIndex> cell = geometry_.try_index_of(nodes[n].position);
-    if (!cell || !layers_.contains(*cell)) continue;
-    if (auto snapped = nearest_planning_node(layers_, *cell, snap_radius_cells_)) {
-      entry_nodes.push_back(static_cast<int>(n));
-      entry_cells.push_back(*snapped);
-    }
-  }
-  std::vector<int> sources;
-  std::vector<double> source_cost;
-  std::vector<double> local_cost(nodes.size(), kInf);
-  std::vector<map::CellIndex> local_cell(nodes.size());
-  if (start && !entry_cells.empty()) {
-    const terrain::PathPlanner::Pricing pricing =
-        planner_.price_all(layers_, *start, entry_cells, 0);
-    for (std::size_t k = 0; k < entry_nodes.size(); ++k) {
-      if (!std::isfinite(pricing.costs[k])) continue;
-      sources.push_back(entry_nodes[k]);
-      source_cost.push_back(pricing.costs[k]);
-      local_cost[entry_nodes[k]] = pricing.costs[k];
-      local_cell[entry_nodes[k]] = entry_cells[k];
-    }
-  }
-  if (sources.empty()) {
-    // No node reachable through the window (the robot is off the known map): the nearest node,
-    // in a straight line.
-    const int n = route_.nearest({robot.x, robot.y});
-    sources.push_back(n);
-    source_cost.push_back(distance(nodes[n].position, {robot.x, robot.y}));
-  }
-  RouteGraph::ShortestPaths sp = route_.shortest_paths(sources, source_cost);
+  RoutePricing pricing = price_route(start, robot, {});
+  RouteGraph::ShortestPaths& sp = pricing.route;
+  const std::vector<int>& sources = pricing.sources;
+  const std::vector<double>& source_cost = pricing.source_cost;
   // Over the graph to the frontier's anchor, then the straight line to the frontier.
   const auto score_of = [&](const RememberedFrontier& f) {
     return sp.dist[f.anchor] + distance(nodes[f.anchor].position, f.position);
@@ -614,29 +600,7 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
     return true;
   }
 
-  // The route starts at an entry node; drive the window part on the planner's path to the last
-  // route node the robot can reach through the window, then node to node.
-  const std::vector<int> route = RouteGraph::route_to(sp, best->anchor);
-  std::size_t last_local = route.size();
-  for (std::size_t k = 0; k < route.size(); ++k) {
-    if (std::isfinite(local_cost[route[k]])) last_local = k;
-  }
-  std::vector<map::Point2> waypoints;
-  std::size_t next_node = 0;
-  if (last_local < route.size()) {
-    const std::vector<map::CellIndex> cells =
-        planner_.path_to(layers_, local_cell[route[last_local]]);
-    waypoints = simplify_path(layers_, geometry_, cells, config_.path_simplify_tolerance_m);
-    if (waypoints.size() > 1 && robot_cell && cells.front() == *robot_cell) {
-      waypoints.erase(waypoints.begin());
-    }
-    next_node = last_local + 1;
-  }
-  for (std::size_t k = next_node; k < route.size(); ++k) {
-    waypoints.push_back(nodes[route[k]].position);
-  }
-  if (waypoints.empty()) waypoints.push_back(nodes[best->anchor].position);
-  waypoints = join(std::move(waypoints), {robot.x, robot.y});
+  std::vector<map::Point2> waypoints = route_waypoints(*best, pricing, robot, robot_cell);
 
   d.kind = DecisionKind::kTravel;
   d.goal = best->position;
@@ -647,6 +611,76 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
   travel_target_ = best->id;
   travel_target_position_ = best->position;
   return true;
+}
+
+ExplorationCore::RoutePricing ExplorationCore::price_route(
+    std::optional<map::CellIndex> start, const control::Pose2& robot,
+    std::span<const map::CellIndex> targets) {
+  const std::vector<RouteNode>& nodes = route_.nodes();
+  RoutePricing r;
+  r.local_cost.assign(nodes.size(), kInf);
+  r.local_cell.resize(nodes.size());
+  r.target_costs.assign(targets.size(), kInf);
+  // Entry points: route nodes in the window that the robot can reach, priced by one Dijkstra
+  // over the window (no budget: it is bounded by the window), together with the targets.
+  std::vector<int> entry_nodes;
+  std::vector<map::CellIndex> cells(targets.begin(), targets.end());
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    const std::optional<map::CellIndex> cell = geometry_.try_index_of(nodes[n].position);
+    if (!cell || !layers_.contains(*cell)) continue;
+    if (auto snapped = nearest_planning_node(layers_, *cell, snap_radius_cells_)) {
+      entry_nodes.push_back(static_cast<int>(n));
+      cells.push_back(*snapped);
+    }
+  }
+  if (start && !cells.empty()) {
+    const terrain::PathPlanner::Pricing pricing = planner_.price_all(layers_, *start, cells, 0);
+    std::copy_n(pricing.costs.begin(), targets.size(), r.target_costs.begin());
+    for (std::size_t k = 0; k < entry_nodes.size(); ++k) {
+      const double c = pricing.costs[targets.size() + k];
+      if (!std::isfinite(c)) continue;
+      r.sources.push_back(entry_nodes[k]);
+      r.source_cost.push_back(c);
+      r.local_cost[entry_nodes[k]] = c;
+      r.local_cell[entry_nodes[k]] = cells[targets.size() + k];
+    }
+  }
+  if (r.sources.empty() && !nodes.empty()) {
+    // No node reachable through the window (the robot is off the known map): the nearest node,
+    // in a straight line.
+    const int n = route_.nearest({robot.x, robot.y});
+    r.sources.push_back(n);
+    r.source_cost.push_back(distance(nodes[n].position, {robot.x, robot.y}));
+  }
+  if (!nodes.empty()) r.route = route_.shortest_paths(r.sources, r.source_cost);
+  return r;
+}
+
+std::vector<map::Point2> ExplorationCore::route_waypoints(
+    const RememberedFrontier& f, const RoutePricing& pricing, const control::Pose2& robot,
+    std::optional<map::CellIndex> robot_cell) {
+  const std::vector<RouteNode>& nodes = route_.nodes();
+  const std::vector<int> route = RouteGraph::route_to(pricing.route, f.anchor);
+  std::size_t last_local = route.size();
+  for (std::size_t k = 0; k < route.size(); ++k) {
+    if (std::isfinite(pricing.local_cost[route[k]])) last_local = k;
+  }
+  std::vector<map::Point2> waypoints;
+  std::size_t next_node = 0;
+  if (last_local < route.size()) {
+    const std::vector<map::CellIndex> cells =
+        planner_.path_to(layers_, pricing.local_cell[route[last_local]]);
+    waypoints = simplify_path(layers_, geometry_, cells, config_.path_simplify_tolerance_m);
+    if (waypoints.size() > 1 && robot_cell && cells.front() == *robot_cell) {
+      waypoints.erase(waypoints.begin());
+    }
+    next_node = last_local + 1;
+  }
+  for (std::size_t k = next_node; k < route.size(); ++k) {
+    waypoints.push_back(nodes[route[k]].position);
+  }
+  if (waypoints.empty()) waypoints.push_back(nodes[f.anchor].position);
+  return join(std::move(waypoints), {robot.x, robot.y});
 }
 
 }  // namespace burrow::explore

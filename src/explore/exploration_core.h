@@ -8,7 +8,9 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "control/path_follower.h"
@@ -82,6 +84,9 @@ struct ExplorerMemory {
   std::vector<map::Point2> unreachable_spots;
   std::vector<int> unreachable_counts;
   std::vector<map::Point2> blocked_marks;
+  // Frontiers closed by the tour strategy (looked at often enough and still open).
+  std::vector<map::Point2> closed_spots;
+  std::vector<int> closed_counts;
   std::vector<Decision> goals;
   std::int64_t terrain_runs = 0;
   std::int64_t decisions = 0;
@@ -202,6 +207,11 @@ class ExplorationCore {
   // are no longer goals.
   const SpotList& goal_visits() const { return visits_; }
   bool excluded_as_goal(map::Point2 p) const;
+  // Frontiers the tour strategy closed: the sensor looked at them from within range often
+  // enough (TourConfig) and they stayed open.
+  const SpotList& closed_spots() const { return closed_; }
+  // The stops of the last tour, in the order of visit (frontier positions; tour strategy).
+  const std::vector<map::Point2>& tour_stops() const { return tour_stops_; }
   // Whether a remembered frontier may be travelled to: it has a route anchor and at least
   // memory.travel_min_cells cells.
   bool travel_candidate(const RememberedFrontier& f) const;
@@ -247,6 +257,57 @@ class ExplorationCore {
   // and frontiers remain to retry; returns whether it did.
   bool forget_given_up();
 
+  // The nearest and tour strategies (exploration_strategies.cc). A candidate is an open
+  // remembered frontier (in the window or not) with its cost from the robot: through the window
+  // when a window search reaches it, else over the route graph.
+  struct PricedFrontier {
+    const RememberedFrontier* frontier = nullptr;
+    double cost = std::numeric_limits<double>::infinity();
+    bool through_window = false;  // cost is the window search's: drive the planner's path
+  };
+  // Costs from the robot: one search over the window to the route graph's entry nodes (and to
+  // `targets`), then one over the route graph from those nodes.
+  struct RoutePricing {
+    std::vector<int> sources;  // entry nodes
+    std::vector<double> source_cost;
+    RouteGraph::ShortestPaths route;
+    std::vector<double> local_cost;  // per route node: window cost to its entry cell
+    std::vector<map::CellIndex> local_cell;
+    std::vector<double> target_costs;  // window cost per target (+inf: not reached)
+  };
+  RoutePricing price_route(std::optional<map::CellIndex> start, const control::Pose2& robot,
+                           std::span<const map::CellIndex> targets);
+  struct Pricing {
+    std::vector<PricedFrontier> candidates;  // finite cost only, in frontier id order
+    RoutePricing route;
+  };
+  // Prices every open frontier with one search over the window and one over the route graph;
+  // the live frontiers no window search reaches go to unreachable_live_.
+  Pricing price_frontiers(std::optional<map::CellIndex> start, const control::Pose2& robot);
+  bool open_frontier(const RememberedFrontier& f) const;
+  // Drives to `c`: the planner's path (a local goal) or the route (a travel).
+  void drive_to(const PricedFrontier& c, const Pricing& pricing, const control::Pose2& robot,
+                std::optional<map::CellIndex> robot_cell, Decision& d);
+  // The waypoints to frontier `f`'s anchor: the window part on the planner's path (the last
+  // price_route search) to the last route node the robot can reach through the window, then
+  // node to node.
+  std::vector<map::Point2> route_waypoints(const RememberedFrontier& f, const RoutePricing& pricing,
+                                           const control::Pose2& robot,
+                                           std::optional<map::CellIndex> robot_cell);
+  bool choose_nearest(std::optional<map::CellIndex> start, const control::Pose2& robot,
+                      std::optional<map::CellIndex> robot_cell, bool continuing, Decision& d);
+  bool choose_tour(std::optional<map::CellIndex> start, const control::Pose2& robot,
+                   std::optional<map::CellIndex> robot_cell, bool continuing, Decision& d);
+  // The strategies' common end: the target arrived at and still unreachable is given up; the
+  // chosen candidate (or, without one, an approach) is driven to.
+  bool choose_strategy(std::optional<map::CellIndex> start, const control::Pose2& robot,
+                       std::optional<map::CellIndex> robot_cell, bool continuing,
+                       int arrived_at_target, Decision& d);
+  // Tour: counts this run's looks at the live frontiers and closes those looked at enough.
+  void count_looks(const control::Pose2& robot);
+  // Whether the sensor at `from` had a clear view of `to` over the map (see count_looks).
+  bool in_sight(map::Point2 from, map::Point2 to) const;
+
   ExplorerConfig config_;
   map::MapGeometry geometry_;
   std::int32_t start_radius_cells_;
@@ -265,6 +326,19 @@ class ExplorationCore {
   RouteGraph route_;
   SpotList visits_;
   SpotList unreachable_;
+  SpotList closed_;
+  // Tour: per live frontier id, the looks at it and its size when they began.
+  struct Looks {
+    int count = 0;
+    std::size_t size = 0;
+  };
+  std::vector<std::pair<int, Looks>> looks_;  // by frontier id, ascending
+  std::optional<map::Point2> last_look_at_;   // where the robot stood at the last counted look
+  std::vector<map::Point2> tour_stops_;
+  // Nearest: the goal being driven to, its best cost so far and when that last improved.
+  int nearest_goal_ = -1;
+  double nearest_best_cost_ = 0.0;
+  double nearest_progress_s_ = 0.0;
 
   // forget_closed_frontiers: the time of the run before its previous call (every frontier seen
   // live since then has not been checked), and the time of the latest run.

@@ -97,6 +97,7 @@ json explorer_memory_to_json(const explore::ExplorerMemory& m) {
       {"goal_visits", {{"spots", points(m.goal_visit_spots)}, {"counts", m.goal_visit_counts}}},
       {"unreachable", {{"spots", points(m.unreachable_spots)}, {"counts", m.unreachable_counts}}},
       {"blocked_marks", points(m.blocked_marks)},
+      {"closed", {{"spots", points(m.closed_spots)}, {"counts", m.closed_counts}}},
       {"goals", std::move(goals)},
       {"terrain_runs", m.terrain_runs},
       {"decisions", m.decisions},
@@ -151,6 +152,12 @@ explore::ExplorerMemory explorer_memory_from_json(const json& j) {
     m.unreachable_counts = j.at("unreachable").at("counts").get<std::vector<int>>();
     field = "blocked_marks";
     m.blocked_marks = read_points(j.at("blocked_marks"));
+    // Written since the tour strategy closes frontiers; none before.
+    field = "closed";
+    if (j.contains("closed")) {
+      m.closed_spots = read_points(j.at("closed").at("spots"));
+      m.closed_counts = j.at("closed").at("counts").get<std::vector<int>>();
+    }
     field = "goals";
     for (const json& g : j.at("goals")) {
       explore::Decision d;

@@ -10,6 +10,7 @@
 #include "io/atomic_file.h"
 #include "io/map_file.h"
 #include "map/checksum.h"
+#include "mission/efficiency.h"
 #include "mission/explorer_memory_json.h"
 #include "mission/goal_counts.h"
 #include "mission/missed_regions.h"
@@ -79,6 +80,21 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   // Two cells still keep the path within a cell of what the planner found.
   e.path_simplify_tolerance_m = std::max(e.path_simplify_tolerance_m, 2.0 * c.resolution);
   e.memory.enabled = c.global_memory;
+  e.strategy = c.strategy;
+  // Frontier closing (tour): looks count from beyond the disc the sensor never sees, over the
+  // next 3 m, within the sensor's horizontal field of view.
+  e.tour.min_range_m = blind_radius(p) + 0.5;
+  e.tour.max_range_m = e.tour.min_range_m + 3.0;
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  e.tour.field_of_view_rad = std::visit(
+      [&](const auto& s) {
+        if constexpr (requires { s.horizontal_fov_deg; }) {
+          return s.horizontal_fov_deg * kDegToRad;
+        } else {
+          return 2.0 * 3.14159265358979323846;
+        }
+      },
+      p.sensor);
   e.fusion.conflict_sigmas = c.fusion_conflict_sigmas;
   if (c.approach_radius_m) e.approach_radius_m = *c.approach_radius_m;
   if (c.approach_wide_radius_m) e.approach_wide_radius_m = *c.approach_wide_radius_m;
@@ -104,6 +120,8 @@ struct ResumeState {
   // Written since observed_coverage; older files resume with an empty set and 0.
   ObservedArea observed;
   double max_position_error_m = 0.0;
+  // Written since the efficiency measures; older files resume without the crossings before.
+  EfficiencyTracker efficiency;
   std::filesystem::path map_file;
   std::uint64_t map_checksum = 0;  // map::content_checksum of what the map file must hold
   std::size_t known_cells = 0;
@@ -157,6 +175,11 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     c.frontier_min_cells = m.value("frontier_min_cells", 1);
     // Written since the travel minimum; older files come from missions that travelled to all.
     c.travel_min_cells = m.value("travel_min_cells", 1);
+    // Written since the strategies; older files come from missions of the paper's rule.
+    const std::string strategy = m.value("strategy", std::string("paper"));
+    const std::optional<explore::Strategy> parsed = explore::parse_strategy(strategy);
+    if (!parsed) throw fail("unknown strategy '" + strategy + "'");
+    c.strategy = *parsed;
     const auto& st = j.at("state");
     r.t = st.at("sim_time_s").get<double>();
     r.scans = st.at("scans").get<std::int64_t>();
@@ -169,6 +192,7 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     r.localization = st.at("localization").get<std::string>();
     if (st.contains("observed")) r.observed = ObservedArea::from_json(st.at("observed"));
     r.max_position_error_m = st.value("max_position_error_m", 0.0);
+    if (st.contains("efficiency")) r.efficiency = EfficiencyTracker::from_json(st.at("efficiency"));
     const auto& mp = j.at("map");
     r.map_file = path.parent_path() / mp.at("file").get<std::string>();
     r.map_checksum = std::stoull(mp.at("checksum").get<std::string>(), nullptr, 16);
@@ -288,7 +312,8 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
         {"approach_radius_m", sim.explorer_config().approach_radius_m},
         {"approach_wide_radius_m", sim.explorer_config().approach_wide_radius_m},
         {"frontier_min_cells", sim.explorer_config().terrain.frontier_min_cells},
-        {"travel_min_cells", sim.explorer_config().memory.travel_min_cells}}},
+        {"travel_min_cells", sim.explorer_config().memory.travel_min_cells},
+        {"strategy", std::string(explore::strategy_name(config.strategy))}}},
       {"state",
        {{"sim_time_s", loop.t()},
         {"scans", loop.scans()},
@@ -298,7 +323,8 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
         {"distance_m", loop.distance_m()},
         {"localization", sim.localization().save_state()},
         {"max_position_error_m", loop.max_position_error_m()},
-        {"observed", loop.observed().to_json()}}},
+        {"observed", loop.observed().to_json()},
+        {"efficiency", loop.efficiency().to_json()}}},
       {"map",
        {{"file", "map.burrow"},
         {"known_cells", map_now.known_cells()},
@@ -397,6 +423,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["robot"] = sim.profile().name;
   rep["storage"] = std::string(map::storage_name(config.storage));
   rep["seed"] = config.seed;
+  rep["strategy"] = std::string(explore::strategy_name(config.strategy));
   rep["sim_time_s"] = loop.t();
   rep["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
   rep["distance_m"] = loop.distance_m();
@@ -464,6 +491,10 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   nlohmann::json observed_curve = nlohmann::json::array();
   for (const auto& [t, c] : loop.observed_curve()) observed_curve.push_back({t, c});
   rep["observed_coverage_curve"] = observed_curve;
+  nlohmann::json distance_curve = nlohmann::json::array();
+  for (const auto& [t, d] : loop.distance_curve()) distance_curve.push_back({t, d});
+  rep["distance_curve"] = distance_curve;
+  rep["efficiency"] = loop.efficiency().report_json(loop.t(), loop.distance_m());
   rep["autosaves"] = end.autosaves;
   // The soak series: memory against known area, and the per-scan latency of each window
   // (integrate + decide, wall ms), so growth and slow-down over a long mission show.
@@ -480,6 +511,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
                             {"route_edges", explorer.route_graph().edge_count()},
                             {"remembered_frontiers", explorer.memory().frontiers().size()},
                             {"blocked_marks", explorer.core().blocked_marks().size()},
+                            {"closed_frontiers", explorer.core().closed_spots().spots().size()},
                             {"decisions", explorer.decision_count()}};
   if (resume) {
     rep["resumed_from_sim_time_s"] = resume->t;
@@ -536,9 +568,15 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
         }
         LoopStart start;
         if (resume) {
-          start = {resume->t,        resume->next_scan,           resume->next_coverage,
-                   resume->scans,    resume->distance_m,          true,
-                   resume->observed, resume->max_position_error_m};
+          start = {resume->t,
+                   resume->next_scan,
+                   resume->next_coverage,
+                   resume->scans,
+                   resume->distance_m,
+                   true,
+                   resume->observed,
+                   resume->max_position_error_m,
+                   resume->efficiency};
         }
         MissionLoop<explore::Explorer<S>> loop(sim, explorer, start);
         const MissionEnd end =

@@ -46,6 +46,8 @@ struct MissionConfig {
   // ahead untraversable and replans (again after each further period of being blocked).
   double report_blocked_after_s = 1.0;
   bool global_memory = true;  // false: the paper's local-only explorer
+  // How the explorer chooses its goals (explore::Strategy).
+  explore::Strategy strategy = explore::Strategy::kPaper;
   // The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
   double fusion_conflict_sigmas = 3.0;
   // How far from an unreachable representative an approach may end (ExplorerConfig::
@@ -72,7 +74,8 @@ struct MissionConfig {
   double autosave_period_s = 0.0;
   // Continue the mission an autosave described (out_dir/resume.json of the killed run): its
   // world, robot, seed, storage, resolution, localization mode and drift, time limit, fusion
-  // conflict rule, approach radii and frontier and travel minimums replace this config's; see
+  // conflict rule, approach radii, frontier and travel minimums and strategy replace this
+  // config's; see
   // docs/reliability.md for what is restored exactly and what starts afresh.
   std::optional<std::filesystem::path> resume_from;
 };

@@ -31,6 +31,7 @@
 
 #include "control/pose2.h"
 #include "explore/replay.h"
+#include "mission/efficiency.h"
 #include "mission/mission.h"
 #include "mission/observed_area.h"
 #include "mission/simulation.h"
@@ -95,6 +96,7 @@ struct LoopStart {
   bool resumed = false;               // the localization continues from its restored estimate
   ObservedArea observed;              // measured before this process started
   double max_position_error_m = 0.0;  // the localization's, before this process started
+  EfficiencyTracker efficiency;       // the coverage crossings before this process started
 };
 
 template <class Explorer>
@@ -112,6 +114,7 @@ class MissionLoop {
         distance_before_(start.distance_m),
         observed_(start.observed),
         max_position_error_m_(start.max_position_error_m),
+        efficiency_(start.efficiency),
         // A resumed localization continues from its saved estimate (the robot stands where it
         // stood), without a drift increment.
         estimate_(start.resumed ? sim.localization().estimate()
@@ -166,6 +169,8 @@ class MissionLoop {
         static_cast<double>(observed_cells) / static_cast<double>(truth.reachable_cells());
     observed_curve_.push_back({t_, observed_coverage_});
     coverage_curve_.push_back({t_, coverage_});
+    distance_curve_.push_back({t_, distance_m()});
+    efficiency_.add(t_, distance_m(), coverage_, observed_coverage_);
     SeriesRow row;
     row.sim_time_s = t_;
     row.distance_m = distance_m();
@@ -243,6 +248,11 @@ class MissionLoop {
   const std::vector<std::array<double, 2>>& coverage_curve() const { return coverage_curve_; }
   // observed_coverage() at the same samples.
   const std::vector<std::array<double, 2>>& observed_curve() const { return observed_curve_; }
+  // distance_m() at the same samples.
+  const std::vector<std::array<double, 2>>& distance_curve() const { return distance_curve_; }
+  // When coverage and observed coverage first reached 50, 90 and 99 % (over the whole mission,
+  // a resumed one included).
+  const EfficiencyTracker& efficiency() const { return efficiency_; }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -271,6 +281,7 @@ class MissionLoop {
   double distance_before_;
   ObservedArea observed_;
   double max_position_error_m_;
+  EfficiencyTracker efficiency_;
   sensor::Pose estimate_;
   double coverage_ = 0.0;
   std::int64_t explored_cells_ = 0;
@@ -281,6 +292,7 @@ class MissionLoop {
   std::vector<SeriesRow> series_;
   std::vector<std::array<double, 2>> coverage_curve_;
   std::vector<std::array<double, 2>> observed_curve_;
+  std::vector<std::array<double, 2>> distance_curve_;
 };
 
 }  // namespace burrow::mission

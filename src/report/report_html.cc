@@ -281,6 +281,9 @@ td.share span{display:inline-block;width:56px;text-align:right;color:var(--muted
 .legend{display:flex;gap:18px;font-size:12.5px;color:var(--muted);margin-top:4px}
 .legend i{display:inline-block;width:12px;height:12px;border-radius:3px;margin-right:6px;
 vertical-align:-1px}
+table.efficiency td{vertical-align:top}
+table.efficiency td:first-child{white-space:normal}
+table.efficiency td .note{margin:0}
 footer{color:var(--muted);font-size:12px;text-align:center;padding:22px 0 30px}
 )css";
 
@@ -418,9 +421,11 @@ std::string map_part(const std::vector<std::uint8_t>& png) {
   return s;
 }
 
+using Curve = std::vector<std::pair<double, double>>;
+
 // A [[t, value], ...] field's finite points; malformed entries are skipped.
-std::vector<std::pair<double, double>> curve_at(const json& r, const char* key) {
-  std::vector<std::pair<double, double>> curve;
+Curve curve_at(const json& r, const char* key) {
+  Curve curve;
   if (const json* c = field(r, key); c != nullptr && c->is_array()) {
     for (const json& p : *c) {
       if (!p.is_array() || p.size() < 2 || !p[0].is_number() || !p[1].is_number()) continue;
@@ -431,16 +436,58 @@ std::vector<std::pair<double, double>> curve_at(const json& r, const char* key) 
   return curve;
 }
 
-std::string coverage_part(const json& r) {
-  const std::vector<std::pair<double, double>> curve = curve_at(r, "coverage_curve");
-  // What the sensor measured placed with the true pose (a simulated mission): drawn dashed, so
-  // that the gap to the map's curve shows when drift began to cost coverage.
-  const std::vector<std::pair<double, double>> observed = curve_at(r, "observed_coverage_curve");
-  std::string s =
-      "<section class=\"card\" id=\"coverage\"><h2>Coverage over time</h2><div "
-      "class=\"note\">Explored share of the reachable area against simulated time</div>";
+// The samples of `curve` (t, value) as (distance, value), each with the distance driven at the
+// same time (`distance`, (t, metres)); a sample without one is left out.
+Curve against_distance(const Curve& curve, Curve distance) {
+  auto earlier = [](const std::pair<double, double>& a, const std::pair<double, double>& b) {
+    return a.first < b.first;
+  };
+  std::stable_sort(distance.begin(), distance.end(), earlier);
+  constexpr double kSameTime = 1e-6;  // s: the same sample, written twice
+  Curve out;
+  out.reserve(curve.size());
+  for (const auto& [t, v] : curve) {
+    const auto it =
+        std::lower_bound(distance.begin(), distance.end(), std::pair{t - kSameTime, 0.0}, earlier);
+    if (it != distance.end() && it->first <= t + kSameTime) out.emplace_back(it->second, v);
+  }
+  return out;
+}
+
+// The x axis of a coverage plot: a quantity in `unit`, labelled in `big_unit` (`big_factor`
+// units each) once the axis reaches `big_from`.
+struct CoverageAxis {
+  const char* name;
+  const char* unit;
+  const char* big_unit;
+  double big_from;
+  double big_factor;
+};
+
+constexpr CoverageAxis kTimeAxis{"sim time", "s", "min", 600.0, 60.0};
+constexpr CoverageAxis kDistanceAxis{"distance driven", "m", "km", 2000.0, 1000.0};
+
+// A coverage card: its id, title and note, what it says without samples, its SVG's label and
+// its curves' ids.
+struct CoverageCard {
+  const char* id;
+  const char* title;
+  const char* note;
+  const char* no_samples;
+  const char* svg_label;
+  const char* curve_id;
+  const char* observed_id;
+};
+
+// The card with its plot: `curve` (x, coverage) solid over a light fill, `observed` dashed on
+// the same axes, the 99 % target. The x axis runs from 0 (or the first sample) to the last
+// sample or `x_end` (where the mission ended), whichever is further.
+std::string coverage_card(const CoverageCard& card, const Curve& curve, const Curve& observed,
+                          const CoverageAxis& axis, std::optional<double> x_end) {
+  std::string s = std::string("<section class=\"card\" id=\"") + card.id + "\"><h2>" + card.title +
+                  "</h2><div class=\"note\">" + card.note + "</div>";
   if (curve.empty()) {
-    s += "<div class=\"empty\">no coverage samples</div></section>";
+    s += std::string("<div class=\"empty\">") + card.no_samples + "</div></section>";
     return s;
   }
   constexpr double kW = 660, kH = 340, kLeft = 54, kRight = 18, kTop = 14, kBottom = 46;
@@ -452,9 +499,9 @@ std::string coverage_part(const json& r) {
       v_max = std::max(v_max, v);
     }
   }
-  if (const auto sim = number_at(r, "sim_time_s")) t_max = std::max(t_max, *sim);
-  const bool minutes = t_max >= 600.0;
-  const double unit = minutes ? 60.0 : 1.0;
+  if (x_end) t_max = std::max(t_max, *x_end);
+  const bool big = t_max >= axis.big_from;
+  const double unit = big ? axis.big_factor : 1.0;
   const double step = nice_step(t_max / unit, 6) * unit;
   // The plot ends where the mission did; ticks stop at the last step inside.
   const double x_max = t_max > 0.0 ? t_max : 1.0;
@@ -464,8 +511,8 @@ std::string coverage_part(const json& r) {
   auto x_of = [&](double t) { return kLeft + (t - t_min) / (x_max - t_min) * kPw; };
   auto y_of = [&](double v) { return kTop + (1.0 - std::clamp(v, 0.0, y_max) / y_max) * kPh; };
 
-  s += "<svg viewBox=\"0 0 " + coord(kW) + " " + coord(kH) +
-       "\" role=\"img\" aria-label=\"coverage over time\">";
+  s += "<svg viewBox=\"0 0 " + coord(kW) + " " + coord(kH) + "\" role=\"img\" aria-label=\"" +
+       card.svg_label + "\">";
   // Horizontal grid and y labels every 25 %.
   for (int k = 0; k * 0.25 <= y_max + 1e-9; ++k) {
     const double v = k * 0.25;
@@ -495,12 +542,12 @@ std::string coverage_part(const json& r) {
          tick_label(t / unit, step / unit) + "</text>";
   }
   s += "<text x=\"" + coord(kLeft + kPw / 2) + "\" y=\"" + coord(kH - 6) +
-       "\" font-size=\"12\" fill=\"#1b2230\" text-anchor=\"middle\">sim time (" +
-       (minutes ? "min" : "s") + ")</text>";
+       "\" font-size=\"12\" fill=\"#1b2230\" text-anchor=\"middle\">" + axis.name + " (" +
+       (big ? axis.big_unit : axis.unit) + ")</text>";
   s += "<text transform=\"translate(13 " + coord(kTop + kPh / 2) +
        ") rotate(-90)\" font-size=\"12\" fill=\"#1b2230\" text-anchor=\"middle\">coverage</text>";
 
-  auto points_of = [&](const std::vector<std::pair<double, double>>& c) {
+  auto points_of = [&](const Curve& c) {
     std::string p;
     p.reserve(c.size() * 12);
     for (const auto& [t, v] : c) {
@@ -516,12 +563,14 @@ std::string coverage_part(const json& r) {
   s += "<polygon fill=\"#2563eb\" fill-opacity=\"0.10\" points=\"" +
        coord(x_of(curve.front().first)) + "," + base + " " + points + " " +
        coord(x_of(curve.back().first)) + "," + base + "\"/>";
-  s += "<polyline id=\"coverage-curve\" fill=\"none\" stroke=\"#2563eb\" stroke-width=\"2.2\" "
-       "stroke-linejoin=\"round\" stroke-linecap=\"round\" points=\"" +
+  s += std::string("<polyline id=\"") + card.curve_id +
+       "\" fill=\"none\" stroke=\"#2563eb\" stroke-width=\"2.2\" stroke-linejoin=\"round\" "
+       "stroke-linecap=\"round\" points=\"" +
        points + "\"/>";
   if (!observed.empty()) {
-    s += "<polyline id=\"observed-curve\" fill=\"none\" stroke=\"#d97706\" stroke-width=\"1.6\" "
-         "stroke-dasharray=\"5 3\" stroke-linejoin=\"round\" points=\"" +
+    s += std::string("<polyline id=\"") + card.observed_id +
+         "\" fill=\"none\" stroke=\"#d97706\" stroke-width=\"1.6\" stroke-dasharray=\"5 3\" "
+         "stroke-linejoin=\"round\" points=\"" +
          points_of(observed) + "\"/>";
   }
   const auto& [t_last, v_last] = curve.back();
@@ -537,6 +586,91 @@ std::string coverage_part(const json& r) {
          "pose";
   }
   s += "</div></section>";
+  return s;
+}
+
+std::string coverage_part(const json& r) {
+  // What the sensor measured placed with the true pose (a simulated mission): drawn dashed, so
+  // that the gap to the map's curve shows when drift began to cost coverage.
+  static constexpr CoverageCard kCard{"coverage",
+                                      "Coverage over time",
+                                      "Explored share of the reachable area against simulated time",
+                                      "no coverage samples",
+                                      "coverage over time",
+                                      "coverage-curve",
+                                      "observed-curve"};
+  return coverage_card(kCard, curve_at(r, "coverage_curve"), curve_at(r, "observed_coverage_curve"),
+                       kTimeAxis, number_at(r, "sim_time_s"));
+}
+
+// The same against the distance driven (report.json `distance_curve`: the distance at the
+// coverage curves' sample times). A report without one (an older build): no card.
+std::string distance_part(const json& r) {
+  const json* d = field(r, "distance_curve");
+  if (d == nullptr || !d->is_array()) return {};
+  static constexpr CoverageCard kCard{
+      "coverage-distance",
+      "Coverage against distance driven",
+      "Explored share of the reachable area against the distance the robot drove",
+      "no distance samples",
+      "coverage against distance driven",
+      "coverage-distance-curve",
+      "observed-distance-curve"};
+  const Curve distance = curve_at(r, "distance_curve");
+  return coverage_card(kCard, against_distance(curve_at(r, "coverage_curve"), distance),
+                       against_distance(curve_at(r, "observed_coverage_curve"), distance),
+                       kDistanceAxis, number_at(r, "distance_m"));
+}
+
+// "1,234 s / 812 m": a time and a distance, a dash for either that is missing (a threshold
+// never reached).
+std::string time_and_distance(std::optional<double> t, std::optional<double> d) {
+  if (!t && !d) return kDash;
+  return (t ? quantity(*t) + " s" : std::string(kDash)) + " / " +
+         (d ? quantity(*d) + " m" : std::string(kDash));
+}
+
+// A threshold's cell in the efficiency table: the time, the distance under it; a dash for a
+// threshold never reached.
+std::string reached_cell(std::optional<double> t, std::optional<double> d) {
+  if (!t && !d) return kDash;
+  return (t ? quantity(*t) + " s" : std::string(kDash)) + "<div class=\"note\">" +
+         (d ? quantity(*d) + " m" : std::string(kDash)) + "</div>";
+}
+
+// How fast the mission covered the ground (report.json `efficiency`): the sim time and the
+// distance driven until the coverage, and the observed coverage, first reached 50, 90 and
+// 99 %; the mission's end against the time it took to observe 99 %. A report without it (an
+// older build, a recording mapped offline): no card.
+std::string efficiency_part(const json& r) {
+  const json* e = field(r, "efficiency");
+  if (e == nullptr || !e->is_object()) return {};
+  std::string s =
+      "<section class=\"card\" id=\"efficiency\"><h2>Efficiency</h2><div class=\"note\">Sim "
+      "time (and under it the distance driven) until the share of the reachable area first "
+      "reached 50, 90 and 99 %</div>";
+  s += "<table class=\"efficiency\"><thead><tr><th>Share</th><th>T50</th><th>T90</th><th>T99</th>"
+       "</tr></thead><tbody>";
+  static constexpr std::pair<const char*, const char*> kRows[] = {
+      {"coverage", "coverage"}, {"observed_coverage", "observed coverage"}};
+  static constexpr std::pair<const char*, const char*> kColumns[] = {
+      {"t50_s", "distance_t50_m"}, {"t90_s", "distance_t90_m"}, {"t99_s", "distance_t99_m"}};
+  const json nothing;  // a row missing: every number in it missing
+  for (const auto& [key, name] : kRows) {
+    const json* row = field(*e, key);
+    const json& values = row != nullptr ? *row : nothing;
+    s += std::string("<tr id=\"efficiency-") + key + "\"><td>" + name + "</td>";
+    for (const auto& [t_key, d_key] : kColumns) {
+      s += "<td>" + reached_cell(number_at(values, t_key), number_at(values, d_key)) + "</td>";
+    }
+    s += "</tr>";
+  }
+  s += "</tbody></table>";
+  const auto ratio = number_at(*e, "end_over_t99_observed");
+  s += "<div class=\"note\" id=\"efficiency-end\" style=\"margin-top:12px\">Mission end: " +
+       time_and_distance(number_at(*e, "end_s"), number_at(*e, "end_distance_m")) +
+       " &#183; end / T99 (observed): " + (ratio ? fixed(*ratio, 2) : std::string(kDash)) +
+       "</div></section>";
   return s;
 }
 
@@ -785,6 +919,10 @@ std::string render_report_html(const json& report, const std::vector<std::uint8_
   s += key_numbers(report);
   s += map_part(map_png);
   s += "<div class=\"row\">" + coverage_part(report) + memory_part(report) + "</div>";
+  // Coverage against the distance driven and how fast it rose: reports of older builds have
+  // neither.
+  if (std::string row = distance_part(report) + efficiency_part(report); !row.empty())
+    s += "<div class=\"row\">" + row + "</div>";
   s += missed_part(report);
   s += timing_part(report);
   s += "<footer>Generated by burrow from report.json &#183; self-contained page, no external "

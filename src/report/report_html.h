@@ -7,7 +7,13 @@
 // Parts, each with a stable id so that tests and scripts can find them:
 //   id="summary"   world, robot, storage, seed, termination and the key numbers
 //   id="map"       the map picture
-//   id="coverage"  coverage over sim time (SVG; the curve is <polyline id="coverage-curve">)
+//   id="coverage"  coverage over sim time (SVG; the curve is <polyline id="coverage-curve">,
+//                  the observed coverage <polyline id="observed-curve">)
+//   id="coverage-distance"  the same against the distance driven (<polyline
+//                  id="coverage-distance-curve">, id="observed-distance-curve"); only when the
+//                  report has a `distance_curve`
+//   id="efficiency"  time and distance to 50, 90 and 99 % coverage, the end against T99; only
+//                  when the report has `efficiency`
 //   id="timing"    per-process timing: bar chart (SVG) and table
 //   id="memory"    known cells, bytes, bytes per known cell, checksum
 //

@@ -27,6 +27,9 @@ void validate(const NodeParams& p) {
   if (p.mode != "mapping" && p.mode != "exploration") {
     bad("mode", "must be mapping or exploration, got '" + p.mode + "'");
   }
+  if (!explore::parse_strategy(p.strategy)) {
+    bad("strategy", "must be paper, nearest or tour, got '" + p.strategy + "'");
+  }
   if (!(p.resolution > 0.0 && std::isfinite(p.resolution))) bad("resolution", "must be > 0");
   if (p.gmax && !(*p.gmax > 0.0)) bad("gmax", "must be > 0");
   if (p.robot_radius && !(*p.robot_radius >= 0.0)) bad("robot_radius", "must be >= 0");
@@ -57,6 +60,7 @@ explore::ExplorerConfig explorer_config(const NodeParams& p) {
   m.g_max = p.gmax;
   m.robot_radius = p.robot_radius;
   m.global_memory = !p.local_only;
+  m.strategy = explore::parse_strategy(p.strategy).value();  // validate() checked it
   m.fusion_conflict_sigmas = p.fusion_conflict_sigmas;
   m.control_period_s = 1.0 / p.control_rate_hz;
   explore::ExplorerConfig e = mission::explorer_config(m, sim::robot_profile(p.robot));

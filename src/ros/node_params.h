@@ -27,6 +27,7 @@ struct NodeParams {
   std::optional<double> robot_radius;  // default: the robot profile's
   std::optional<double> window;        // window half extent, m; default: the mission's
   bool local_only = false;
+  std::string strategy = "paper";       // the CLI's --strategy: paper, nearest or tour
   double fusion_conflict_sigmas = 3.0;  // map::FusionConfig::conflict_sigmas; 0: the paper's update
   double control_rate_hz = 20.0;        // cmd_vel rate in exploration mode (the mission's 0.05 s)
   // Outputs.

@@ -5,16 +5,21 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli_helpers.h"
 
 namespace burrow::testing {
 namespace {
 
-// report.json without the fields that measure wall-clock time.
+// report.json without the fields that measure wall-clock time or the heap.
 nlohmann::json without_wall_clock(nlohmann::json r) {
   r.erase("wall_time_s");
   r.erase("steps");
+  // The map's memory is the allocator's block sizes (malloc_usable_size), which depend on the
+  // heap's layout: one more character in the output folder's name changed it by 16 bytes.
+  r["map"].erase("memory_bytes");
+  r["map"].erase("bytes_per_known_cell");
   // Autosaves come every so many seconds of wall-clock time: a mission slowed by a loaded
   // machine saves more often.
   r.erase("autosaves");
@@ -229,6 +234,64 @@ TEST(ExploreCli, ApproachRadiiAreTheExplorersUnlessGiven) {
   EXPECT_EQ(rep["approach_wide_radius_m"].get<double>(), 12.0);
   EXPECT_EQ(rep["frontier_min_cells"].get<int>(), 4);
   EXPECT_EQ(rep["travel_min_cells"].get<int>(), 6);
+}
+
+// T_q of a [[t, value], ...] curve by its definition: the first sample at or above q.
+std::optional<double> first_time_at_or_above(const nlohmann::json& curve, double q) {
+  for (const auto& p : curve) {
+    if (p[1].get<double>() >= q) return p[0].get<double>();
+  }
+  return std::nullopt;
+}
+
+TEST(ExploreCli, EachStrategyExploresTheDemoAndReportsItsEfficiency) {
+  for (const char* strategy : {"paper", "nearest", "tour"}) {
+    const auto dir = fresh_dir(std::string("explore_strategy_") + strategy);
+    const auto r =
+        run_burrow(std::string("explore --world demo_tunnel --max-sim-time 600 ") +
+                   "--autosave-period 0 --strategy " + strategy + " --out " + dir.string());
+    ASSERT_EQ(r.exit_code, 0) << strategy << ": " << r.err;
+    const auto rep = read_json(dir / "report.json");
+    EXPECT_EQ(rep["strategy"], strategy);
+    EXPECT_EQ(rep["termination"], "no_reachable_goal") << strategy;
+    EXPECT_GE(rep["observed_coverage"].get<double>(), 0.99) << strategy;
+    // The efficiency object against the curves it summarises.
+    const auto& e = rep["efficiency"];
+    const auto& curve = rep["coverage_curve"];
+    const auto& observed = rep["observed_coverage_curve"];
+    const auto& distance = rep["distance_curve"];
+    ASSERT_EQ(distance.size(), curve.size());
+    const std::pair<const char*, double> thresholds[] = {{"50", 0.5}, {"90", 0.9}, {"99", 0.99}};
+    for (const auto& [name, q] : thresholds) {
+      for (const auto& [key, c] :
+           {std::pair{"coverage", &curve}, {"observed_coverage", &observed}}) {
+        const auto t = first_time_at_or_above(*c, q);
+        const auto& field = e[key][std::string("t") + name + "_s"];
+        ASSERT_EQ(t.has_value(), !field.is_null()) << strategy << " " << key << " T" << name;
+        if (!t) continue;
+        EXPECT_EQ(field.get<double>(), *t) << strategy << " " << key << " T" << name;
+        for (const auto& p : distance) {
+          if (p[0].get<double>() == *t) {
+            EXPECT_EQ(e[key][std::string("distance_t") + name + "_m"], p[1]);
+          }
+        }
+      }
+    }
+    EXPECT_EQ(e["end_s"], rep["sim_time_s"]);
+    EXPECT_EQ(e["end_distance_m"], rep["distance_m"]);
+    EXPECT_DOUBLE_EQ(
+        e["end_over_t99_observed"].get<double>(),
+        rep["sim_time_s"].get<double>() / e["observed_coverage"]["t99_s"].get<double>());
+    // The last line names the strategy and the observed T90, T99 and the end.
+    const std::string t99 =
+        std::to_string(std::lround(e["observed_coverage"]["t99_s"].get<double>())) + " s";
+    EXPECT_NE(r.out.find(std::string(", ") + strategy + ": no_reachable_goal"), std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find("T99 " + t99 + " (observed)"), std::string::npos) << r.out;
+  }
+  const auto r = run_burrow("explore --max-sim-time 5 --strategy greedy");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("strategy"), std::string::npos) << r.err;
 }
 
 TEST(ExploreCli, BadOptionsAreUsageErrors) {

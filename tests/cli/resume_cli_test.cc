@@ -45,8 +45,8 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     ::dup2(null, STDOUT_FILENO);
     ::dup2(null, STDERR_FILENO);
     ::execl(BURROW_CLI, BURROW_CLI, "explore", "--max-sim-time", "12", "--autosave-period", "0.2",
-            "--drift-seed", "5", "--drift-scale", "1.5", "--travel-min-cells", "3", "--out",
-            out.c_str(), static_cast<char*>(nullptr));
+            "--drift-seed", "5", "--drift-scale", "1.5", "--travel-min-cells", "3", "--strategy",
+            "tour", "--out", out.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
   // Wait for an autosave from at least 1 s into the mission, then kill without warning.
@@ -75,6 +75,10 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_EQ(saved["mission"]["travel_min_cells"].get<int>(), 3);
   EXPECT_EQ(saved["mission"]["drift_seed"].get<std::uint64_t>(), 5u);
   EXPECT_EQ(saved["mission"]["drift_scale"].get<double>(), 1.5);
+  EXPECT_EQ(saved["mission"]["strategy"].get<std::string>(), "tour");
+  // The coverage crossings so far, so that the resumed report's T50 ... T99 count from the start.
+  ASSERT_TRUE(saved["state"].contains("efficiency"));
+  EXPECT_LE(saved["state"]["efficiency"]["last_t_s"].get<double>(), saved_t);
   map::TiledTree autosaved{map::MapGeometry(saved["mission"]["resolution"].get<double>())};
   ASSERT_NO_THROW(io::load_map_into(out / "map.burrow", autosaved));
   char hex[32];
@@ -102,6 +106,14 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_EQ(report["drift"]["seed"].get<std::uint64_t>(), 5u);
   EXPECT_EQ(report["drift"]["scale"].get<double>(), 1.5);
   EXPECT_EQ(report["travel_min_cells"].get<int>(), 3);
+  EXPECT_EQ(report["strategy"].get<std::string>(), "tour");
+  // A threshold crossed before the kill keeps the time it was crossed at.
+  for (const char* key : {"coverage", "observed_coverage"}) {
+    const auto& before = saved["state"]["efficiency"][key]["t50_s"];
+    if (!before.is_null()) {
+      EXPECT_EQ(report["efficiency"][key]["t50_s"], before) << key;
+    }
+  }
   EXPECT_GE(report["sim_time_s"].get<double>(), 12.0 - 1e-6);
   EXPECT_EQ(report["termination"].get<std::string>(), "time_limit");
   EXPECT_EQ(report["poses_rejected"].get<std::int64_t>(), 0);

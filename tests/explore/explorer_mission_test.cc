@@ -278,3 +278,85 @@ TEST(ExplorerMission, WithExplorerChoosesTheStorageAtRunTime) {
 
 }  // namespace
 }  // namespace burrow::explore::testing
+
+namespace burrow::explore::testing {
+namespace {
+
+// The nearest and tour strategies explore the whole T-junction too, and end only once no
+// frontier is left (the paper's test above, without its cheapest-goal checks).
+ExplorerConfig strategy_config(Strategy strategy) {
+  ExplorerConfig config = test_config();
+  config.strategy = strategy;
+  // Looks from well inside the test sensor's 3 m range (MissionOptions).
+  config.tour.min_range_m = 0.5;
+  config.tour.max_range_m = 1.5;
+  return config;
+}
+
+void expect_strategy_explores_everything(Strategy strategy) {
+  const ExplorerConfig config = strategy_config(strategy);
+  const GridWorld world = t_junction_world();
+  Explorer<map::DenseGrid> ex(config);
+  const MissionLog log = run_mission(ex, world, t_junction_start(), MissionOptions{});
+  ASSERT_TRUE(log.finished) << strategy_name(strategy);
+  EXPECT_EQ(log.decisions.back().kind, DecisionKind::kNoReachableGoal);
+  const control::Pose2 end = log.trajectory.back();
+  expect_fully_explored(ex.map(), world, config, ex.map().geometry().index_of(end.x, end.y));
+  bool travelled = false;
+  for (const Decision& d : log.decisions) travelled |= d.kind == DecisionKind::kTravel;
+  EXPECT_TRUE(travelled) << "a dead end sends the robot back over the route graph";
+}
+
+TEST(ExplorerStrategies, NearestExploresBothBranchesAndEnds) {
+  expect_strategy_explores_everything(Strategy::kNearest);
+}
+
+TEST(ExplorerStrategies, TourExploresBothBranchesAndEnds) {
+  expect_strategy_explores_everything(Strategy::kTour);
+}
+
+TEST(ExplorerStrategies, TourIsNoLongerThanThePapersOnTheTJunction) {
+  const GridWorld world = t_junction_world();
+  double distance[2] = {0.0, 0.0};
+  for (const Strategy s : {Strategy::kPaper, Strategy::kTour}) {
+    Explorer<map::DenseGrid> ex(strategy_config(s));
+    const MissionLog log = run_mission(ex, world, t_junction_start(), MissionOptions{});
+    ASSERT_TRUE(log.finished);
+    distance[s == Strategy::kTour ? 1 : 0] = log.distance_m;
+  }
+  EXPECT_LE(distance[1], distance[0] * 1.05)
+      << "paper " << distance[0] << " m, tour " << distance[1] << " m";
+}
+
+TEST(ExplorerStrategies, EveryStorageMakesTheSameTourDecisions) {
+  const ExplorerConfig config = strategy_config(Strategy::kTour);
+  const GridWorld world = t_junction_world();
+  Explorer<map::DenseGrid> dense(config);
+  Explorer<map::TiledTree> tiled(config);
+  const MissionLog a = run_mission(dense, world, t_junction_start(), MissionOptions{});
+  const MissionLog b = run_mission(tiled, world, t_junction_start(), MissionOptions{});
+  EXPECT_EQ(a.decisions, b.decisions);
+  EXPECT_EQ(map::content_checksum(dense.map()), map::content_checksum(tiled.map()));
+}
+
+TEST(ExplorerStrategies, NamesParseBackAndBadConfigsAreRefused) {
+  for (const Strategy s : {Strategy::kPaper, Strategy::kNearest, Strategy::kTour}) {
+    EXPECT_EQ(parse_strategy(strategy_name(s)), s);
+  }
+  EXPECT_FALSE(parse_strategy("greedy"));
+  ExplorerConfig c = test_config();
+  c.strategy = static_cast<Strategy>(7);
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c.strategy = Strategy::kTour;
+  c.memory.enabled = false;  // the tour needs the remembered frontiers
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c = test_config();
+  c.tour.max_range_m = c.tour.min_range_m - 0.1;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c = test_config();
+  c.tour.max_stops = 0;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace burrow::explore::testing

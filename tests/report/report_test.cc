@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -118,6 +119,60 @@ std::string attribute_of(const std::string& html, const std::string& id, const s
   return tag.substr(v, tag.find('"', v) - v);
 }
 
+// The (x, y) points of the polyline with id `id`; none when there is no such polyline.
+std::vector<std::pair<double, double>> points_of(const std::string& html, const std::string& id) {
+  std::istringstream in(attribute_of(html, id, "points"));
+  std::vector<std::pair<double, double>> pts;
+  std::string p;
+  while (in >> p) {
+    const std::size_t comma = p.find(',');
+    pts.emplace_back(std::stod(p.substr(0, comma)), std::stod(p.substr(comma + 1)));
+  }
+  return pts;
+}
+
+// The report with the distance driven at each coverage sample, d(t) = t + t^2 / 1000 m (not
+// proportional to the time, so that a plot against the time would not pass for one against the
+// distance).
+json with_distances(json r) {
+  json distance = json::array();
+  for (const json& p : r["coverage_curve"]) {
+    const double t = p[0];
+    distance.push_back({t, t + t * t / 1000.0});
+  }
+  r["distance_m"] = distance.back()[1];
+  r["distance_curve"] = distance;
+  return r;
+}
+
+// Efficiency measures as `burrow explore` reports them: the coverage never reached 99 %.
+json sample_efficiency() {
+  return {{"coverage",
+           {{"t50_s", 101.2},
+            {"t90_s", 345.6},
+            {"t99_s", nullptr},
+            {"distance_t50_m", 162.0},
+            {"distance_t90_m", 553.0},
+            {"distance_t99_m", nullptr}}},
+          {"observed_coverage",
+           {{"t50_s", 95.0},
+            {"t90_s", 1234.4},
+            {"t99_s", 700.2},
+            {"distance_t50_m", 150.0},
+            {"distance_t90_m", 812.3},
+            {"distance_t99_m", 1120.7}}},
+          {"end_s", 754.2},
+          {"end_distance_m", 1206.7},
+          {"end_over_t99_observed", 1.0771}};
+}
+
+// The text of the element with id `id` up to its closing `end`.
+std::string part_of(const std::string& html, const std::string& id, const std::string& end) {
+  const std::size_t at = html.find("id=\"" + id + "\"");
+  if (at == std::string::npos) return "";
+  return html.substr(at, html.find(end, at) - at);
+}
+
 TEST(Base64, Rfc4648Vectors) {
   auto enc = [](const std::string& s) {
     return base64_encode(std::span(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()));
@@ -210,18 +265,8 @@ TEST(ReportHtml, TheObservedCurveIsDrawnOnTheCoverageCurvesAxes) {
   const std::string html = render_report_html(r, {});
   EXPECT_EQ(count_of(html, "id=\"observed-curve\""), 1u);
   EXPECT_NE(html.find("dashed: measured by the sensor"), std::string::npos);
-  auto points = [&](const char* id) {
-    std::istringstream in(attribute_of(html, id, "points"));
-    std::vector<std::pair<double, double>> pts;
-    std::string p;
-    while (in >> p) {
-      const std::size_t comma = p.find(',');
-      pts.emplace_back(std::stod(p.substr(0, comma)), std::stod(p.substr(comma + 1)));
-    }
-    return pts;
-  };
-  const auto map_pts = points("coverage-curve");
-  const auto seen_pts = points("observed-curve");
+  const auto map_pts = points_of(html, "coverage-curve");
+  const auto seen_pts = points_of(html, "observed-curve");
   ASSERT_EQ(map_pts.size(), 21u);
   ASSERT_EQ(seen_pts.size(), 21u);
   // Same x for the same sample; the same y up to the 4th, higher (smaller y) after.
@@ -264,6 +309,148 @@ TEST(ReportHtml, CoverageCurveHasOnePointPerSampleOnAffineAxes) {
   EXPECT_NE(html.find("sim time (min)"), std::string::npos);
   EXPECT_NE(html.find(">100 %</text>"), std::string::npos);
   EXPECT_NE(html.find(">99.3 %</text>"), std::string::npos);  // the final value, labelled
+}
+
+TEST(ReportHtml, CoverageAgainstDistanceSharesTheTimePlotsYAxis) {
+  const json r = with_distances(sample_report(37));
+  const std::string html = render_report_html(r, {});
+  EXPECT_EQ(count_of(html, "id=\"coverage-distance\""), 1u);
+  EXPECT_EQ(count_of(html, "id=\"coverage-distance-curve\""), 1u);
+  EXPECT_NE(html.find("Coverage against distance driven"), std::string::npos);
+  EXPECT_NE(html.find("distance driven (m)"), std::string::npos);  // 1,323 m: metres
+  const auto by_time = points_of(html, "coverage-curve");
+  const auto by_distance = points_of(html, "coverage-distance-curve");
+  ASSERT_EQ(by_time.size(), 37u);
+  ASSERT_EQ(by_distance.size(), 37u);
+  // Both plots run from 0 at the left edge to the mission's end (754.2 s, d(754.2 s) m) at the
+  // right one: x = left + d / d_end * (right - left); the same coverage at the same height.
+  const double left = by_time.front().first, right = by_time.back().first;
+  const double d_end = r["distance_m"];
+  for (std::size_t k = 0; k < 37; ++k) {
+    const double d = r["distance_curve"][k][1];
+    EXPECT_NEAR(by_distance[k].first, left + d / d_end * (right - left), 0.11) << k;
+    EXPECT_NEAR(by_distance[k].second, by_time[k].second, 1e-9) << k;
+  }
+  // Not the time plot's x: d is not proportional to t.
+  EXPECT_GT(std::fabs(by_distance[18].first - by_time[18].first), 20.0);
+  EXPECT_EQ(html.find("id=\"observed-distance-curve\""), std::string::npos);  // none observed
+}
+
+TEST(ReportHtml, TheDistanceAxisIsInKilometresFrom2000Metres) {
+  json r = with_distances(sample_report(11));
+  EXPECT_EQ(render_report_html(r, {}).find("distance driven (km)"), std::string::npos);
+  for (json& p : r["distance_curve"]) p[1] = p[1].get<double>() * 2.0;  // 2,646 m
+  r["distance_m"] = r["distance_m"].get<double>() * 2.0;
+  const std::string html = render_report_html(r, {});
+  EXPECT_NE(html.find("distance driven (km)"), std::string::npos);
+  EXPECT_NE(html.find(">2.5</text>"), std::string::npos);  // ticks every 0.5 km
+  EXPECT_EQ(html.find(">2500</text>"), std::string::npos);
+}
+
+TEST(ReportHtml, TheObservedCurveAgainstDistanceIsPairedByTime) {
+  json r = with_distances(sample_report(21));
+  r["observed_coverage_curve"] = r["coverage_curve"];
+  // The distances out of order, the 3rd sample's missing and malformed entries among them:
+  // every coverage sample but the 3rd has its distance.
+  json distance = r["distance_curve"];
+  distance.erase(2);
+  std::reverse(distance.begin(), distance.end());
+  distance.push_back("bad");
+  distance.push_back(json::array({5.0}));
+  distance.push_back(json::array({r["coverage_curve"][2][0], "far"}));
+  r["distance_curve"] = distance;
+  const std::string html = render_report_html(r, {});
+  const auto map_pts = points_of(html, "coverage-distance-curve");
+  const auto seen_pts = points_of(html, "observed-distance-curve");
+  ASSERT_EQ(map_pts.size(), 20u);
+  ASSERT_EQ(seen_pts.size(), 20u);
+  const auto by_time = points_of(html, "coverage-curve");
+  ASSERT_EQ(by_time.size(), 21u);
+  for (std::size_t k = 0; k < 20; ++k) {
+    const std::size_t sample = k < 2 ? k : k + 1;
+    EXPECT_EQ(seen_pts[k], map_pts[k]) << k;  // the same samples: the same points
+    EXPECT_NEAR(map_pts[k].second, by_time[sample].second, 1e-9) << k;
+  }
+  EXPECT_LT(map_pts[1].first, map_pts[2].first);  // the 2nd sample, then the 4th
+  EXPECT_NE(part_of(html, "coverage-distance", "</section>").find("20 samples"), std::string::npos);
+}
+
+TEST(ReportHtml, NoDistancesNoDistancePlot) {
+  json r = sample_report();
+  std::string html = render_report_html(r, {});  // an older build's report
+  EXPECT_EQ(html.find("id=\"coverage-distance"), std::string::npos);
+  EXPECT_EQ(html.find("against distance"), std::string::npos);
+  EXPECT_EQ(count_of(html, "<div class=\"row\">"), 1u);  // no empty row either
+  r["distance_curve"] = "bad";
+  EXPECT_EQ(render_report_html(r, {}).find("id=\"coverage-distance"), std::string::npos);
+  // A distance curve without a usable sample, or none at the coverage's times: the card says so.
+  for (const json& d :
+       {json::array(), json::array({"bad", json::array({1.0}), json::array({0.5, 3.0})})}) {
+    r["distance_curve"] = d;
+    html = render_report_html(r, {});
+    EXPECT_EQ(count_of(html, "id=\"coverage-distance\""), 1u) << d;
+    EXPECT_NE(html.find("no distance samples"), std::string::npos) << d;
+    EXPECT_EQ(html.find("id=\"coverage-distance-curve\""), std::string::npos) << d;
+  }
+}
+
+TEST(ReportHtml, EfficiencyTableShowsTimesAndDistancesAndDashesForNulls) {
+  // A threshold's cell: the time, the distance under it.
+  auto cell = [](const std::string& t, const std::string& d) {
+    return "<td>" + t + "<div class=\"note\">" + d + "</div></td>";
+  };
+  const std::string dash = "<td>&#8212;</td>";  // never reached
+  json r = sample_report();
+  r["efficiency"] = sample_efficiency();
+  std::string html = render_report_html(r, {});
+  EXPECT_EQ(count_of(html, "id=\"efficiency\""), 1u);
+  EXPECT_NE(html.find("<th>T50</th><th>T90</th><th>T99</th>"), std::string::npos);
+  EXPECT_NE(part_of(html, "efficiency-coverage", "</tr>")
+                .find("<td>coverage</td>" + cell("101 s", "162 m") + cell("346 s", "553 m") + dash),
+            std::string::npos);
+  EXPECT_NE(part_of(html, "efficiency-observed_coverage", "</tr>")
+                .find("<td>observed coverage</td>" + cell("95.0 s", "150 m") +
+                      cell("1,234 s", "812 m") + cell("700 s", "1,121 m")),
+            std::string::npos);
+  EXPECT_NE(part_of(html, "efficiency-end", "</div>")
+                .find("Mission end: 754 s / 1,207 m &#183; end / T99 (observed): 1.08"),
+            std::string::npos);
+  // Nulls and mistyped values are dashes; a time without its distance keeps the time.
+  r["efficiency"]["end_over_t99_observed"] = nullptr;
+  r["efficiency"]["end_distance_m"] = "far";
+  r["efficiency"]["coverage"] = "bad";
+  r["efficiency"]["observed_coverage"].erase("distance_t50_m");
+  html = render_report_html(r, {});
+  EXPECT_NE(part_of(html, "efficiency-end", "</div>")
+                .find("Mission end: 754 s / &#8212; &#183; end / T99 (observed): &#8212;"),
+            std::string::npos);
+  EXPECT_NE(
+      part_of(html, "efficiency-coverage", "</tr>").find("<td>coverage</td>" + dash + dash + dash),
+      std::string::npos);
+  EXPECT_NE(part_of(html, "efficiency-observed_coverage", "</tr>")
+                .find("<td>observed coverage</td>" + cell("95.0 s", "&#8212;")),
+            std::string::npos);
+  r["efficiency"] = json::object();
+  EXPECT_EQ(count_of(part_of(render_report_html(r, {}), "efficiency", "</section>"), "&#8212;"),
+            8u);  // 6 cells, the end and the ratio
+}
+
+TEST(ReportHtml, AReportWithoutEfficiencyStillRenders) {
+  json r = with_distances(sample_report());
+  std::string html = render_report_html(r, {});
+  EXPECT_EQ(html.find("id=\"efficiency"), std::string::npos);
+  EXPECT_EQ(count_of(html, "id=\"coverage-distance-curve\""), 1u);
+  for (const json& odd : {json(5), json("fast"), json::array({1, 2})}) {
+    r["efficiency"] = odd;
+    html = render_report_html(r, {});
+    EXPECT_EQ(html.find("id=\"efficiency"), std::string::npos) << odd;
+    EXPECT_NE(html.find("id=\"timing\""), std::string::npos) << odd;
+  }
+  // Both, on a page of their own row.
+  r["efficiency"] = sample_efficiency();
+  html = render_report_html(r, {});
+  EXPECT_EQ(count_of(html, "<div class=\"row\">"), 2u);
+  EXPECT_LT(html.find("id=\"coverage-distance\""), html.find("id=\"efficiency\""));
 }
 
 TEST(ReportHtml, TimingTableAndBarsFollowTheSteps) {
@@ -426,12 +613,15 @@ TEST(ReportHtmlInChromium, RendersEveryPartAndTheMapPicture) {
   }
   TempDir dir;
   const auto page = dir.path() / "report.html";
-  write_report_html(page, sample_report(), sample_png(dir.path()));
+  json r = with_distances(sample_report());
+  r["efficiency"] = sample_efficiency();
+  write_report_html(page, r, sample_png(dir.path()));
 
   ASSERT_EQ(run_chromium(dir.path(), "--dump-dom", page, dir.path() / "dom.html"), 0)
       << read_text(dir.path() / "chromium.log");
   const std::string dom = read_text(dir.path() / "dom.html");
-  for (const char* id : {"summary", "map", "coverage", "timing", "memory", "coverage-curve"}) {
+  for (const char* id : {"summary", "map", "coverage", "timing", "memory", "coverage-curve",
+                         "coverage-distance-curve", "efficiency"}) {
     EXPECT_NE(dom.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
   }
   EXPECT_NE(dom.find("traversability"), std::string::npos);

@@ -52,6 +52,13 @@ TEST(NodeParams, OverridesApply) {
   EXPECT_EQ(e.surface_filter.sensor_height_m, sim::robot_profile("hexapod").sensor_height_m);
 }
 
+TEST(NodeParams, StrategyIsTheMissionsChoice) {
+  NodeParams p;
+  EXPECT_EQ(explorer_config(p).strategy, explore::Strategy::kPaper);  // the CLI's default
+  p.strategy = "tour";
+  EXPECT_EQ(explorer_config(p).strategy, explore::Strategy::kTour);
+}
+
 TEST(NodeParams, BadValuesNameTheParameter) {
   auto says = [](NodeParams p, const std::string& what) {
     try {
@@ -64,6 +71,9 @@ TEST(NodeParams, BadValuesNameTheParameter) {
   NodeParams p;
   p.mode = "flying";
   says(p, "~mode");
+  p = {};
+  p.strategy = "greedy";
+  says(p, "~strategy");
   p = {};
   p.resolution = 0.0;
   says(p, "~resolution");

@@ -1,0 +1,279 @@
+// The nearest and tour strategies of ExplorationCore (the paper's rule is in
+// exploration_core.cc). Both price every open frontier at once (one search over the window, one
+// over the route graph) and drive to the chosen one on the planner's path through the window or
+// along the route graph; they differ in the choice.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "explore/exploration_core.h"
+#include "explore/layer_queries.h"
+#include "explore/open_tour.h"
+
+namespace burrow::explore {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The angle a - b in (-pi, pi].
+double angle_between(double a, double b) {
+  return std::remainder(a - b, 2.0 * 3.14159265358979323846);
+}
+
+}  // namespace
+
+bool ExplorationCore::open_frontier(const RememberedFrontier& f) const {
+  return unreachable_.count_near(f.position) == 0 && !excluded_as_goal(f.position) &&
+         closed_.count_near(f.position) == 0;
+}
+
+ExplorationCore::Pricing ExplorationCore::price_frontiers(std::optional<map::CellIndex> start,
+                                                          const control::Pose2& robot) {
+  Pricing p;
+  std::vector<const RememberedFrontier*> open;
+  std::vector<map::CellIndex> targets;  // the live ones' representatives
+  std::vector<int> target_of;           // per open frontier: index into targets, or -1
+  for (const RememberedFrontier& f : memory_.frontiers()) {
+    if (!open_frontier(f)) continue;
+    if (!f.live && !travel_candidate(f)) continue;
+    open.push_back(&f);
+    target_of.push_back(f.live ? static_cast<int>(targets.size()) : -1);
+    if (f.live) targets.push_back(f.cell);
+  }
+  if (open.empty()) return p;
+  p.route = price_route(start, robot, targets);
+  const std::vector<RouteNode>& nodes = route_.nodes();
+  for (std::size_t k = 0; k < open.size(); ++k) {
+    const RememberedFrontier& f = *open[k];
+    PricedFrontier c;
+    c.frontier = &f;
+    if (target_of[k] >= 0) {
+      c.cost = p.route.target_costs[static_cast<std::size_t>(target_of[k])];
+      c.through_window = std::isfinite(c.cost);
+      if (!c.through_window) unreachable_live_.push_back(f.position);
+    }
+    // One the window search reaches is driven to on its path: the route's estimate ignores
+    // the walls between its anchor and the frontier, and a route ending at the anchor where the
+    // robot stands would end at once, for ever.
+    if (!c.through_window && travel_candidate(f) && !p.route.route.dist.empty()) {
+      // Over the graph to the frontier's anchor, then the straight line to the frontier.
+      const double routed =
+          p.route.route.dist[static_cast<std::size_t>(f.anchor)] +
+          distance(nodes[static_cast<std::size_t>(f.anchor)].position, f.position);
+      c.cost = routed;
+    }
+    if (std::isfinite(c.cost)) p.candidates.push_back(c);
+  }
+  return p;
+}
+
+void ExplorationCore::drive_to(const PricedFrontier& c, const Pricing& pricing,
+                               const control::Pose2& robot,
+                               std::optional<map::CellIndex> robot_cell, Decision& d) {
+  const RememberedFrontier& f = *c.frontier;
+  d.goal = f.position;
+  d.goal_cell = f.cell;
+  d.cost = c.cost;
+  d.frontier_id = f.id;
+  goal_position_ = f.position;
+  travel_target_ = f.id;
+  travel_target_position_ = f.position;
+  if (c.through_window) {
+    const std::vector<map::CellIndex> cells = planner_.path_to(layers_, f.cell);
+    std::vector<map::Point2> waypoints =
+        simplify_path(layers_, geometry_, cells, config_.path_simplify_tolerance_m);
+    if (waypoints.size() > 1 && robot_cell && cells.front() == *robot_cell) {
+      waypoints.erase(waypoints.begin());
+    }
+    d.kind = DecisionKind::kLocalGoal;
+    follower_.set_path(join(std::move(waypoints), {robot.x, robot.y}));
+    return;
+  }
+  d.kind = DecisionKind::kTravel;
+  follower_.set_path(route_waypoints(f, pricing.route, robot, robot_cell));
+}
+
+bool ExplorationCore::choose_strategy(std::optional<map::CellIndex> start,
+                                      const control::Pose2& robot,
+                                      std::optional<map::CellIndex> robot_cell, bool continuing,
+                                      int arrived_at_target, Decision& d) {
+  unreachable_live_.clear();
+  if (arrived_at_target >= 0) {
+    // Back at the anchor of the frontier travelled to: if no window search reaches it from
+    // there, it is proved unreachable (as for the paper's travels).
+    const RememberedFrontier* f = memory_.find(arrived_at_target);
+    bool reached = false;
+    if (f != nullptr && f->live && start) {
+      const std::vector<map::CellIndex> target{f->cell};
+      reached = std::isfinite(planner_.price_all(layers_, *start, target, 0).costs[0]);
+    }
+    if (!reached) {
+      unreachable_.add(travel_target_position_);
+      memory_.remove(arrived_at_target);
+    }
+  }
+  const bool chosen = config_.strategy == Strategy::kNearest
+                          ? choose_nearest(start, robot, robot_cell, continuing, d)
+                          : choose_tour(start, robot, robot_cell, continuing, d);
+  if (chosen) return true;
+  // No open frontier reachable: drive up to one in the window no search reached, if any.
+  return start && choose_approach(*start, robot_cell, robot, d);
+}
+
+bool ExplorationCore::choose_nearest(std::optional<map::CellIndex> start,
+                                     const control::Pose2& robot,
+                                     std::optional<map::CellIndex> robot_cell, bool continuing,
+                                     Decision& d) {
+  const NearestConfig& nc = config_.nearest;
+  Pricing pricing = price_frontiers(start, robot);
+  // explore_lite's blacklist: a goal whose cost has not fallen by progress_min_m within
+  // progress_timeout_s is given up.
+  if (continuing && nearest_goal_ >= 0) {
+    const auto it =
+        std::find_if(pricing.candidates.begin(), pricing.candidates.end(),
+                     [&](const PricedFrontier& c) { return c.frontier->id == nearest_goal_; });
+    if (it != pricing.candidates.end() && it->cost < nearest_best_cost_ - nc.progress_min_m) {
+      nearest_best_cost_ = it->cost;
+      nearest_progress_s_ = last_decision_s_;
+    } else if (last_decision_s_ - nearest_progress_s_ >= nc.progress_timeout_s) {
+      unreachable_.add(travel_target_position_);
+      if (it != pricing.candidates.end()) pricing.candidates.erase(it);
+      nearest_goal_ = -1;
+    }
+  }
+  const PricedFrontier* best = nullptr;
+  double best_score = kInf;
+  for (const PricedFrontier& c : pricing.candidates) {
+    const double size_m = static_cast<double>(c.frontier->cells.size()) * geometry_.resolution();
+    const double score = nc.potential_scale * c.cost - nc.gain_scale * size_m;
+    if (score < best_score) {  // candidates are in id order: ties to the lower id
+      best_score = score;
+      best = &c;
+    }
+  }
+  if (best == nullptr) return false;
+  if (best->frontier->id != nearest_goal_) {
+    nearest_goal_ = best->frontier->id;
+    nearest_best_cost_ = best->cost;
+    nearest_progress_s_ = last_decision_s_;
+  }
+  drive_to(*best, pricing, robot, robot_cell, d);
+  return true;
+}
+
+bool ExplorationCore::choose_tour(std::optional<map::CellIndex> start, const control::Pose2& robot,
+                                  std::optional<map::CellIndex> robot_cell, bool continuing,
+                                  Decision& d) {
+  Pricing pricing = price_frontiers(start, robot);
+  tour_stops_.clear();
+  if (pricing.candidates.empty()) return false;
+  // The stops: the nearest max_stops candidates (the others wait for a later tour).
+  std::vector<const PricedFrontier*> stops;
+  for (const PricedFrontier& c : pricing.candidates) stops.push_back(&c);
+  std::stable_sort(
+      stops.begin(), stops.end(),
+      [](const PricedFrontier* a, const PricedFrontier* b) { return a->cost < b->cost; });
+  if (stops.size() > static_cast<std::size_t>(config_.tour.max_stops)) {
+    stops.resize(static_cast<std::size_t>(config_.tour.max_stops));
+  }
+  const std::size_t n = stops.size();
+  std::vector<double> from_start(n), between(n * n, 0.0);
+  // Between two stops: the route between their anchors, plus the straight lines from the
+  // anchors to the frontiers; without a route, the straight line between two in the window.
+  const std::vector<RouteNode>& nodes = route_.nodes();
+  for (std::size_t i = 0; i < n; ++i) from_start[i] = stops[i]->cost;
+  for (std::size_t i = 0; i < n; ++i) {
+    const RememberedFrontier& a = *stops[i]->frontier;
+    RouteGraph::ShortestPaths sp;
+    if (a.anchor >= 0) {
+      const std::vector<int> source{a.anchor};
+      const std::vector<double> zero{0.0};
+      sp = route_.shortest_paths(source, zero);
+    }
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const RememberedFrontier& b = *stops[j]->frontier;
+      double c = kInf;
+      if (a.anchor >= 0 && b.anchor >= 0) {
+        c = distance(a.position, nodes[static_cast<std::size_t>(a.anchor)].position) +
+            sp.dist[static_cast<std::size_t>(b.anchor)] +
+            distance(b.position, nodes[static_cast<std::size_t>(b.anchor)].position);
+      }
+      if (!std::isfinite(c) && a.live && b.live) c = distance(a.position, b.position);
+      between[i * n + j] = between[j * n + i] = c;
+    }
+  }
+  const OpenTour tour = open_tour(from_start, between);
+  std::size_t first = static_cast<std::size_t>(tour.order.front());
+  // A path under way keeps its target while the tour that starts with it costs at most a little
+  // more than the best one: each tour starts where the robot stands, and without the margin two
+  // nearly equal tours flip the robot to and fro every T_exp.
+  if (continuing) {
+    for (std::size_t k = 0; k < tour.order.size(); ++k) {
+      const std::size_t s = static_cast<std::size_t>(tour.order[k]);
+      if (distance(stops[s]->frontier->position, travel_target_position_) >
+          config_.memory.frontier_merge_distance_m) {
+        continue;
+      }
+      std::vector<int> kept = tour.order;
+      std::rotate(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(k),
+                  kept.begin() + static_cast<std::ptrdiff_t>(k) + 1);
+      if (open_tour_cost(from_start, between, kept) <= 1.05 * tour.cost + 2.0) first = s;
+      break;
+    }
+  }
+  for (const int s : tour.order)
+    tour_stops_.push_back(stops[static_cast<std::size_t>(s)]->frontier->position);
+  drive_to(*stops[first], pricing, robot, robot_cell, d);
+  return true;
+}
+
+bool ExplorationCore::in_sight(map::Point2 from, map::Point2 to) const {
+  // Every cell between, beyond the disc the sensor never sees, is known ground the robot could
+  // stand on: nothing in the way (a wall at a corner, a rise) hid what lies beyond the frontier.
+  const map::CellIndex target = geometry_.index_of(to.x, to.y);
+  const double blind = config_.tour.min_range_m;
+  return for_each_cell_on_segment(geometry_, from, to, [&](map::CellIndex c) {
+    if (c == target) return true;
+    if (distance(geometry_.centre_of(c), from) < blind) return true;
+    if (!layers_.contains(c)) return false;
+    const std::uint8_t t = layers_.traversable[layers_.offset(c)];
+    return t == terrain::kTraversable || t == terrain::kBridged;
+  });
+}
+
+void ExplorationCore::count_looks(const control::Pose2& robot) {
+  const TourConfig& tc = config_.tour;
+  if (tc.close_after_looks <= 0) return;
+  const map::Point2 here{robot.x, robot.y};
+  if (last_look_at_ && distance(*last_look_at_, here) < tc.look_spacing_m) return;
+  last_look_at_ = here;
+  std::vector<std::pair<int, Looks>> next;
+  for (const RememberedFrontier& f : memory_.frontiers()) {
+    if (!f.live) continue;
+    const auto it = std::lower_bound(looks_.begin(), looks_.end(), f.id,
+                                     [](const auto& e, int id) { return e.first < id; });
+    Looks l = it != looks_.end() && it->first == f.id ? it->second : Looks{};
+    const double range = distance(here, f.position);
+    const double bearing = std::atan2(f.position.y - robot.y, f.position.x - robot.x);
+    const bool looked = range >= tc.min_range_m && range <= tc.max_range_m &&
+                        std::abs(angle_between(bearing, robot.yaw)) <= 0.5 * tc.field_of_view_rad &&
+                        in_sight(here, f.position);
+    if (looked) {
+      // A frontier that shrank or grew since the looks began is being resolved: they begin again.
+      const std::size_t size = f.cells.size();
+      const std::size_t change = size > l.size ? size - l.size : l.size - size;
+      if (l.count == 0 || 4 * change > l.size + 8) l = Looks{0, size};
+      ++l.count;
+      if (l.count >= tc.close_after_looks) {
+        closed_.add(f.position);
+        continue;
+      }
+    }
+    if (l.count > 0) next.emplace_back(f.id, l);
+  }
+  looks_ = std::move(next);
+}
+
+}  // namespace burrow::explore
