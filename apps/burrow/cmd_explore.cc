@@ -20,6 +20,7 @@ struct ExploreOptions {
   mission::MissionConfig config;
   std::string storage = "tiled";
   std::string strategy = "paper";
+  std::string smooth_paths;  // on, off, or empty: the strategy's default
   std::string up = "auto";
   std::string out = "out/explore";
   std::vector<double> start;  // x, y[, yaw]
@@ -38,6 +39,7 @@ void run_explore(ExploreOptions& o) {
   auto& c = o.config;
   c.storage = map::parse_storage_kind(o.storage);
   c.strategy = explore::parse_strategy(o.strategy).value();  // CLI11 checked the name
+  if (!o.smooth_paths.empty()) c.smooth_paths = o.smooth_paths == "on";
   const auto up = sim::parse_up_axis(o.up);
   if (!up) throw UserError("--up must be auto, +x, -x, +y, -y, +z or -z, got '" + o.up + "'");
   c.up = *up;
@@ -132,6 +134,12 @@ void add_explore_command(CLI::App& app) {
                   "once looked at)")
       ->capture_default_str()
       ->check(CLI::IsMember({"paper", "nearest", "tour"}));
+  cmd->add_option("--smooth-paths", o->smooth_paths,
+                  "on: path corners rounded where the map allows, so the robot drives round "
+                  "them; off: the paper's polylines, a stop at every sharp bend (default: on for "
+                  "nearest and "
+                  "tour, off for paper)")
+      ->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--seed", o->config.seed, "World, sensor noise and drift seed")
       ->capture_default_str()
       ->check(unsigned_integer());

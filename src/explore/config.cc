@@ -88,6 +88,9 @@ void validate(const ExplorerConfig& c) {
   require(c.max_goal_visits >= 1, "max_goal_visits", c.max_goal_visits, ">= 1");
   require(non_negative(c.goal_visit_radius_m), "goal_visit_radius_m", c.goal_visit_radius_m,
           "finite and >= 0");
+  require(non_negative(c.corner_cut_m), "corner_cut_m", c.corner_cut_m, "finite and >= 0");
+  require(c.corner_rounds >= 0 && c.corner_rounds <= 6, "corner_rounds", c.corner_rounds,
+          "in [0, 6]");
   require(non_negative(c.path_simplify_tolerance_m), "path_simplify_tolerance_m",
           c.path_simplify_tolerance_m, "finite and >= 0");
   require(positive(c.approach_radius_m), "approach_radius_m", c.approach_radius_m,

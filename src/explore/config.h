@@ -161,6 +161,12 @@ struct ExplorerConfig {
   // The A* cell path is reduced to the cells where it bends (Douglas-Peucker within this
   // distance, shortcuts only over known traversable cells); 0 keeps every cell.
   double path_simplify_tolerance_m = 0.04;
+  // Beyond the paper (0: its polylines): the path's corners are rounded (round_corners, up to
+  // this far from each corner, corner_rounds times) where the cut stays on planning nodes: a
+  // sharp bend is a stop and a turn on the spot for the follower, small ones are passed at speed
+  // (PathFollower.ARoundedCornerIsDrivenWithoutTheStopOfASharpOne).
+  double corner_cut_m = 0.0;
+  int corner_rounds = 2;
   // A robot that reports itself blocked (report_blocked) could not move its centre on: a disc of
   // this radius just ahead of its centre (its near edge one cell ahead) becomes untraversable for
   // planning from then on.

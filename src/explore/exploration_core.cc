@@ -139,8 +139,14 @@ std::vector<map::Point2> ExplorationCore::join(std::vector<map::Point2> waypoint
                                                map::Point2 robot) const {
   // The planning start lies within the start search radius of the robot: the path is joined
   // within that distance (and a little more, for a start diagonally behind) of its start.
-  return join_path(layers_, geometry_, std::move(waypoints), robot,
-                   2.0 * config_.start_search_radius_m);
+  waypoints = join_path(layers_, geometry_, std::move(waypoints), robot,
+                        2.0 * config_.start_search_radius_m);
+  if (config_.corner_cut_m > 0.0) {
+    // Bends the follower passes at speed anyway are left as they are.
+    waypoints = round_corners(layers_, geometry_, std::move(waypoints), config_.corner_cut_m,
+                              config_.corner_rounds, 0.1);
+  }
+  return waypoints;
 }
 
 bool ExplorationCore::start_allowed(map::CellIndex c) const {
@@ -369,17 +375,42 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
   std::vector<double> costs(clusters_.size(), kInf);
   std::vector<std::vector<map::CellIndex>> paths(clusters_.size());
   std::vector<std::size_t> over_budget;
+  // The paper's rule is the cheapest representative among those an A* search with the budget
+  // reaches. One Dijkstra search over the window gives every representative's cost first; the
+  // A* searches then go in the order of those costs and stop after the first one that reaches
+  // its goal (and the ones tied with it): every representative not searched costs more than
+  // that one, so the choice is the paper's, for a search or two instead of one per cluster
+  // (ExplorerMission.EveryStorageMakesTheSameDecisions and the missions' checksums).
+  std::vector<map::CellIndex> reps;
+  std::vector<std::size_t> eligible;
   for (std::size_t c = 0; c < clusters_.size(); ++c) {
     if (excluded_as_goal(geometry_.centre_of(clusters_[c].representative))) continue;
+    eligible.push_back(c);
+    reps.push_back(clusters_[c].representative);
+  }
+  const std::vector<double> window_costs =
+      reps.empty() ? std::vector<double>{} : planner_.price_all(layers_, start, reps, 0).costs;
+  std::vector<std::size_t> order(eligible.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return window_costs[a] < window_costs[b]; });
+  double found_at = kInf;  // the window cost of the first representative A* reached
+  for (const std::size_t k : order) {
+    // Unreachable through the window: no A* search reaches it, with or without the budget.
+    if (!std::isfinite(window_costs[k])) break;
+    if (window_costs[k] > found_at + 1e-6 * std::max(1.0, found_at)) break;
+    const std::size_t c = eligible[k];
     terrain::PathResult p = planner_.plan(layers_, start, clusters_[c].representative, budget);
     if (p.found) {
       costs[c] = p.cost;
       paths[c] = std::move(p.path);
+      found_at = std::min(found_at, window_costs[k]);
     } else if (budget > 0 && p.expansions >= budget) {
       ++local_budget_hits_;
       over_budget.push_back(c);
     }
   }
+  std::sort(over_budget.begin(), over_budget.end());  // the paper's order, by cluster
   int best = terrain::cheapest(costs);
   if (best < 0 && config_.memory.enabled && !over_budget.empty()) {
     // Beyond the paper: these may well be reachable inside the window, only farther than the

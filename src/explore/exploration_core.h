@@ -190,7 +190,8 @@ class ExplorationCore {
   const std::vector<Decision>& goals() const { return goals_; }
   std::int64_t decision_count() const { return decisions_; }
   std::int64_t terrain_runs() const { return runs_; }
-  // Representatives that could not be reached within the A* budget, summed over decisions.
+  // Representatives that could not be reached within the A* budget, summed over decisions
+  // (of those searched: the search stops at the cheapest one reached, see choose_local).
   std::int64_t local_budget_hits() const { return local_budget_hits_; }
   // The part of the window whose layers equal those of a run over the whole map: frontiers,
   // goals and the memory's "seen" area are restricted to it.

@@ -137,4 +137,39 @@ std::vector<map::Point2> join_path(const terrain::TerrainLayers& layers,
   return out;
 }
 
+std::vector<map::Point2> round_corners(const terrain::TerrainLayers& layers,
+                                       const map::MapGeometry& geometry,
+                                       std::vector<map::Point2> waypoints, double max_cut_m,
+                                       int rounds, double min_bend_rad) {
+  for (int round = 0; round < rounds && waypoints.size() >= 3; ++round) {
+    std::vector<map::Point2> out;
+    out.reserve(2 * waypoints.size());
+    out.push_back(waypoints.front());
+    for (std::size_t k = 1; k + 1 < waypoints.size(); ++k) {
+      const map::Point2 a = waypoints[k - 1], p = waypoints[k], b = waypoints[k + 1];
+      const double la = distance(a, p), lb = distance(p, b);
+      const double in = std::atan2(p.y - a.y, p.x - a.x),
+                   out_dir = std::atan2(b.y - p.y, b.x - p.x);
+      const double bend = std::fabs(std::remainder(out_dir - in, 2.0 * 3.14159265358979323846));
+      if (la < 1e-9 || lb < 1e-9 || bend <= min_bend_rad) {
+        out.push_back(p);
+        continue;
+      }
+      // The same cut on both sides splits the bend into two equal halves.
+      const double ca = std::min(max_cut_m, 0.25 * std::min(la, lb)), cb = ca;
+      const map::Point2 q{p.x + (a.x - p.x) * ca / la, p.y + (a.y - p.y) * ca / la};
+      const map::Point2 r{p.x + (b.x - p.x) * cb / lb, p.y + (b.y - p.y) * cb / lb};
+      if (segment_on_nodes(layers, geometry, q, r)) {
+        out.push_back(q);
+        out.push_back(r);
+      } else {
+        out.push_back(p);
+      }
+    }
+    out.push_back(waypoints.back());
+    waypoints = std::move(out);
+  }
+  return waypoints;
+}
+
 }  // namespace burrow::explore

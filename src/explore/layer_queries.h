@@ -107,6 +107,16 @@ std::vector<map::Point2> simplify_path(const terrain::TerrainLayers& layers,
                                        const map::MapGeometry& geometry,
                                        std::span<const map::CellIndex> cells, double tolerance_m);
 
+// Rounds the path's corners for driving at speed: each interior waypoint whose bend exceeds
+// `min_bend_rad` is replaced by two points, on the segments before and after it, a quarter of
+// the shorter one's length away (at most `max_cut_m`), where the straight line between them lies on
+// planning nodes (segment_on_nodes); `rounds` times over (Chaikin's corner cutting). A 90 degree
+// corner becomes four bends of about 22 degrees. The first and last waypoints stay.
+std::vector<map::Point2> round_corners(const terrain::TerrainLayers& layers,
+                                       const map::MapGeometry& geometry,
+                                       std::vector<map::Point2> waypoints, double max_cut_m,
+                                       int rounds, double min_bend_rad);
+
 // Where a robot standing at `robot` joins a path that was planned from another cell (its own
 // cell was unknown or inside the grown obstacles, so planning started from a node nearby): the
 // point of the path's first `max_arc_m` metres nearest to the robot, when the straight line to it

@@ -81,6 +81,11 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   e.path_simplify_tolerance_m = std::max(e.path_simplify_tolerance_m, 2.0 * c.resolution);
   e.memory.enabled = c.global_memory;
   e.strategy = c.strategy;
+  if (smooth_paths_of(c)) {
+    // Corners cut by up to 0.5 m: a 90 degree corner of the paths through a mine's drifts is
+    // then driven as a curve of about 0.7 m radius instead of a stop and a turn on the spot.
+    e.corner_cut_m = 0.5;
+  }
   // Frontier closing (tour): looks count from beyond the disc the sensor never sees, over the
   // next 3 m, within the sensor's horizontal field of view.
   e.tour.min_range_m = blind_radius(p) + 0.5;
@@ -180,6 +185,8 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     const std::optional<explore::Strategy> parsed = explore::parse_strategy(strategy);
     if (!parsed) throw fail("unknown strategy '" + strategy + "'");
     c.strategy = *parsed;
+    // Written since smoothed paths; older files come from missions of the paper's follower.
+    c.smooth_paths = m.value("smooth_paths", false);
     const auto& st = j.at("state");
     r.t = st.at("sim_time_s").get<double>();
     r.scans = st.at("scans").get<std::int64_t>();
@@ -313,7 +320,8 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
         {"approach_wide_radius_m", sim.explorer_config().approach_wide_radius_m},
         {"frontier_min_cells", sim.explorer_config().terrain.frontier_min_cells},
         {"travel_min_cells", sim.explorer_config().memory.travel_min_cells},
-        {"strategy", std::string(explore::strategy_name(config.strategy))}}},
+        {"strategy", std::string(explore::strategy_name(config.strategy))},
+        {"smooth_paths", smooth_paths_of(config)}}},
       {"state",
        {{"sim_time_s", loop.t()},
         {"scans", loop.scans()},
@@ -424,6 +432,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["storage"] = std::string(map::storage_name(config.storage));
   rep["seed"] = config.seed;
   rep["strategy"] = std::string(explore::strategy_name(config.strategy));
+  rep["smooth_paths"] = smooth_paths_of(config);
   rep["sim_time_s"] = loop.t();
   rep["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
   rep["distance_m"] = loop.distance_m();

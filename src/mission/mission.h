@@ -48,6 +48,10 @@ struct MissionConfig {
   bool global_memory = true;  // false: the paper's local-only explorer
   // How the explorer chooses its goals (explore::Strategy).
   explore::Strategy strategy = explore::Strategy::kPaper;
+  // Paths driven at speed: corners rounded (ExplorerConfig::corner_cut_m), so that the follower
+  // passes them instead of stopping to turn on the spot. Default: on for the nearest and tour
+  // strategies, off for the paper's (its missions as they were).
+  std::optional<bool> smooth_paths;
   // The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
   double fusion_conflict_sigmas = 3.0;
   // How far from an unreachable representative an approach may end (ExplorerConfig::
@@ -114,6 +118,11 @@ struct ScanRecord {
   sensor::Pose sensor_mount;                  // robot base <- sensor (fixed)
 };
 using ScanCallback = std::function<void(const ScanRecord&)>;
+
+// Whether the mission drives smoothed paths (MissionConfig::smooth_paths, else its default).
+inline bool smooth_paths_of(const MissionConfig& config) {
+  return config.smooth_paths.value_or(config.strategy != explore::Strategy::kPaper);
+}
 
 // Throws std::invalid_argument naming the value when one is out of range (time limit, control,
 // coverage and blocked periods, g_max, radii, autosave period).

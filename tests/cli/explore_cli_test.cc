@@ -253,6 +253,8 @@ TEST(ExploreCli, EachStrategyExploresTheDemoAndReportsItsEfficiency) {
     ASSERT_EQ(r.exit_code, 0) << strategy << ": " << r.err;
     const auto rep = read_json(dir / "report.json");
     EXPECT_EQ(rep["strategy"], strategy);
+    // Paths are driven round their corners by default except for the paper's rule.
+    EXPECT_EQ(rep["smooth_paths"].get<bool>(), std::string(strategy) != "paper");
     EXPECT_EQ(rep["termination"], "no_reachable_goal") << strategy;
     EXPECT_GE(rep["observed_coverage"].get<double>(), 0.99) << strategy;
     // The efficiency object against the curves it summarises.

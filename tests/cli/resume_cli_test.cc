@@ -76,6 +76,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_EQ(saved["mission"]["drift_seed"].get<std::uint64_t>(), 5u);
   EXPECT_EQ(saved["mission"]["drift_scale"].get<double>(), 1.5);
   EXPECT_EQ(saved["mission"]["strategy"].get<std::string>(), "tour");
+  EXPECT_TRUE(saved["mission"]["smooth_paths"].get<bool>());
   // The coverage crossings so far, so that the resumed report's T50 ... T99 count from the start.
   ASSERT_TRUE(saved["state"].contains("efficiency"));
   EXPECT_LE(saved["state"]["efficiency"]["last_t_s"].get<double>(), saved_t);
@@ -107,6 +108,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_EQ(report["drift"]["scale"].get<double>(), 1.5);
   EXPECT_EQ(report["travel_min_cells"].get<int>(), 3);
   EXPECT_EQ(report["strategy"].get<std::string>(), "tour");
+  EXPECT_TRUE(report["smooth_paths"].get<bool>());
   // A threshold crossed before the kill keeps the time it was crossed at.
   for (const char* key : {"coverage", "observed_coverage"}) {
     const auto& before = saved["state"]["efficiency"][key]["t50_s"];

@@ -414,3 +414,39 @@ TEST(WrapAngle, IntoHalfOpenInterval) {
 
 }  // namespace
 }  // namespace burrow::control
+
+namespace burrow::control {
+namespace {
+
+// Three metres east, then north: the 90 degree corner rounded twice by cuts of 0.5 m and
+// 0.177 m (as explore::round_corners does), four bends of 22.5 degrees 0.25-0.35 m apart.
+std::vector<Point2> rounded_corner_path() {
+  const double cut = 0.5 / std::sqrt(2.0) / 4.0 * std::sqrt(2.0) * std::sqrt(2.0);  // 0.1768
+  const double leg = cut / std::sqrt(2.0);                                          // 0.125
+  return {{2.5 - cut, 0.0}, {2.5 + leg, leg}, {3.0 - leg, 0.5 - leg}, {3.0, 0.5 + cut}, {3.0, 3.0}};
+}
+
+TEST(PathFollower, ARoundedCornerIsDrivenWithoutTheStopOfASharpOne) {
+  const Pose2 start{0.0, 0.0, 0.0};
+  const std::vector<Point2> sharp{{3.0, 0.0}, {3.0, 3.0}};
+  double time[2] = {0.0, 0.0};
+  for (const bool rounded : {false, true}) {
+    const std::vector<Point2> path = rounded ? rounded_corner_path() : sharp;
+    FollowerConfig c = fast_robot_config();
+    c.pass_radius_m = 0.15;
+    c.max_angular_accel_radps2 = 2.0;
+    PathFollower f(c);
+    const LaggingRun run = drive_lagging(f, path, LaggingRobot{start, {}, 1.0, 2.0}, 20000, 0.02);
+    ASSERT_TRUE(run.finished) << rounded;
+    for (std::size_t m = 0; m < path.size(); ++m) {
+      EXPECT_LE(run.miss_distance[m], c.pass_radius_m) << "waypoint " << m << " " << rounded;
+    }
+    EXPECT_LE(run.rotation, needed_rotation(path, start) + 1.0) << rounded;
+    time[rounded ? 1 : 0] = run.time_s;
+  }
+  // The sharp corner: brake to a stop, turn 90 degrees on the spot, accelerate again.
+  EXPECT_LT(time[1], time[0] - 1.0) << "sharp " << time[0] << " s, rounded " << time[1] << " s";
+}
+
+}  // namespace
+}  // namespace burrow::control

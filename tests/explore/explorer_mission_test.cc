@@ -315,6 +315,18 @@ TEST(ExplorerStrategies, TourExploresBothBranchesAndEnds) {
   expect_strategy_explores_everything(Strategy::kTour);
 }
 
+TEST(ExplorerStrategies, RoundedCornersStayClearOfTheWalls) {
+  ExplorerConfig config = strategy_config(Strategy::kTour);
+  config.corner_cut_m = 0.5;
+  const GridWorld world = t_junction_world();
+  Explorer<map::DenseGrid> ex(config);
+  const MissionLog log = run_mission(ex, world, t_junction_start(), MissionOptions{});
+  ASSERT_TRUE(log.finished);
+  const control::Pose2 end = log.trajectory.back();
+  expect_fully_explored(ex.map(), world, config, ex.map().geometry().index_of(end.x, end.y));
+  EXPECT_GE(log.min_clearance_m, MissionOptions{}.min_clearance_m);
+}
+
 TEST(ExplorerStrategies, TourIsNoLongerThanThePapersOnTheTJunction) {
   const GridWorld world = t_junction_world();
   double distance[2] = {0.0, 0.0};

@@ -275,3 +275,58 @@ TEST(JoinPath, PlanningStartBehindTheRobotIsSkippedUnlessTheWayIsBlocked) {
 
 }  // namespace
 }  // namespace burrow::explore
+
+namespace burrow::explore {
+namespace {
+
+double largest_bend(const std::vector<map::Point2>& p) {
+  double worst = 0.0;
+  for (std::size_t k = 1; k + 1 < p.size(); ++k) {
+    const double in = std::atan2(p[k].y - p[k - 1].y, p[k].x - p[k - 1].x);
+    const double out = std::atan2(p[k + 1].y - p[k].y, p[k + 1].x - p[k].x);
+    worst = std::max(worst, std::fabs(std::remainder(out - in, 2.0 * 3.14159265358979323846)));
+  }
+  return worst;
+}
+
+TEST(RoundCorners, OpenFloorCornerBecomesSmallBendsOnNodes) {
+  const map::MapGeometry g(0.1);
+  const map::CellBox box{{-10, -10}, {40, 40}};
+  const terrain::TerrainLayers L =
+      make_layers(box, std::vector<std::uint8_t>(static_cast<std::size_t>(50 * 50), 1));
+  const std::vector<map::Point2> corner{{0.05, 0.05}, {2.05, 0.05}, {2.05, 2.05}};
+  const std::vector<map::Point2> round = round_corners(L, g, corner, 0.5, 2, 0.1);
+  ASSERT_EQ(round.size(), 6u);  // 1 corner -> 2 points -> 4 points, plus the ends
+  EXPECT_EQ(round.front(), corner.front());
+  EXPECT_EQ(round.back(), corner.back());
+  // 90 degrees in four bends of 22.5 degrees.
+  EXPECT_NEAR(largest_bend(round), 3.14159265358979323846 / 8.0, 1e-9);
+  for (std::size_t k = 0; k + 1 < round.size(); ++k) {
+    EXPECT_TRUE(segment_on_nodes(L, g, round[k], round[k + 1])) << k;
+  }
+  // The first cut is a quarter of the shorter segment, at most max_cut_m.
+  EXPECT_NEAR(distance(round_corners(L, g, corner, 0.3, 1, 0.1)[1], corner[1]), 0.3, 1e-12);
+  // Zero rounds, or a straight path, change nothing.
+  EXPECT_EQ(round_corners(L, g, corner, 0.5, 0, 0.1), corner);
+  const std::vector<map::Point2> straight{{0.05, 0.05}, {1.05, 0.05}, {2.05, 0.05}};
+  EXPECT_EQ(round_corners(L, g, straight, 0.5, 2, 0.1), straight);
+}
+
+TEST(RoundCorners, ACornerWhoseCutLeavesTheNodesStays) {
+  const map::MapGeometry g(0.1);
+  const map::CellBox box{{-10, -10}, {40, 40}};
+  // Rock inside the corner: everything north-west of the corner's diagonal is a wall, except
+  // the path's own two legs.
+  std::vector<std::uint8_t> node(static_cast<std::size_t>(50 * 50), 1);
+  for (std::int32_t i = 0; i < 20; ++i) {
+    for (std::int32_t j = 1; j < 20; ++j) {
+      node[static_cast<std::size_t>((i + 10) * 50 + (j + 10))] = 0;
+    }
+  }
+  const terrain::TerrainLayers L = make_layers(box, node);
+  const std::vector<map::Point2> corner{{0.05, 0.05}, {2.05, 0.05}, {2.05, 2.05}};
+  EXPECT_EQ(round_corners(L, g, corner, 0.5, 2, 0.1), corner);
+}
+
+}  // namespace
+}  // namespace burrow::explore
