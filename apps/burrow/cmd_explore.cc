@@ -30,6 +30,7 @@ struct ExploreOptions {
   double approach_wide_radius = -1.0;
   int frontier_min_cells = 0;
   int travel_min_cells = 0;
+  int tour_close_looks = -1;
   bool local_only = false;
   std::string record;  // rosbag of the sensor stream, when set
   std::string resume;
@@ -57,6 +58,7 @@ void run_explore(ExploreOptions& o) {
   if (o.approach_wide_radius >= 0.0) c.approach_wide_radius_m = o.approach_wide_radius;
   if (o.frontier_min_cells > 0) c.frontier_min_cells = o.frontier_min_cells;
   if (o.travel_min_cells > 0) c.travel_min_cells = o.travel_min_cells;
+  if (o.tour_close_looks >= 0) c.tour_close_looks = o.tour_close_looks;
   c.global_memory = !o.local_only;
   mission::ScanCallback on_scan;
 #ifdef BURROW_WITH_ROS
@@ -140,6 +142,10 @@ void add_explore_command(CLI::App& app) {
                   "nearest and "
                   "tour, off for paper)")
       ->check(CLI::IsMember({"on", "off"}));
+  cmd->add_option("--tour-close-looks", o->tour_close_looks,
+                  "tour: a frontier looked at this many times in clear sight from within range "
+                  "and still open is closed (0: never; default: 8)")
+      ->check(CLI::Range(0, 1000000));
   cmd->add_option("--seed", o->config.seed, "World, sensor noise and drift seed")
       ->capture_default_str()
       ->check(unsigned_integer());

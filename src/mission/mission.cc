@@ -81,6 +81,7 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   e.path_simplify_tolerance_m = std::max(e.path_simplify_tolerance_m, 2.0 * c.resolution);
   e.memory.enabled = c.global_memory;
   e.strategy = c.strategy;
+  if (c.tour_close_looks) e.tour.close_after_looks = *c.tour_close_looks;
   if (smooth_paths_of(c)) {
     // Corners cut by up to 0.5 m: a 90 degree corner of the paths through a mine's drifts is
     // then driven as a curve of about 0.7 m radius instead of a stop and a turn on the spot.
@@ -187,6 +188,7 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     c.strategy = *parsed;
     // Written since smoothed paths; older files come from missions of the paper's follower.
     c.smooth_paths = m.value("smooth_paths", false);
+    if (m.contains("tour_close_looks")) c.tour_close_looks = m.at("tour_close_looks").get<int>();
     const auto& st = j.at("state");
     r.t = st.at("sim_time_s").get<double>();
     r.scans = st.at("scans").get<std::int64_t>();
@@ -251,6 +253,9 @@ void validate(const MissionConfig& c) {
   }
   if (c.frontier_min_cells && *c.frontier_min_cells < 1) {
     throw std::invalid_argument("frontier min cells must be at least 1");
+  }
+  if (c.tour_close_looks && *c.tour_close_looks < 0) {
+    throw std::invalid_argument("tour close looks must be >= 0");
   }
   if (c.travel_min_cells && *c.travel_min_cells < 1) {
     throw std::invalid_argument("travel min cells must be at least 1");
@@ -321,7 +326,8 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
         {"frontier_min_cells", sim.explorer_config().terrain.frontier_min_cells},
         {"travel_min_cells", sim.explorer_config().memory.travel_min_cells},
         {"strategy", std::string(explore::strategy_name(config.strategy))},
-        {"smooth_paths", smooth_paths_of(config)}}},
+        {"smooth_paths", smooth_paths_of(config)},
+        {"tour_close_looks", sim.explorer_config().tour.close_after_looks}}},
       {"state",
        {{"sim_time_s", loop.t()},
         {"scans", loop.scans()},
@@ -433,6 +439,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["seed"] = config.seed;
   rep["strategy"] = std::string(explore::strategy_name(config.strategy));
   rep["smooth_paths"] = smooth_paths_of(config);
+  rep["tour_close_looks"] = sim.explorer_config().tour.close_after_looks;
   rep["sim_time_s"] = loop.t();
   rep["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
   rep["distance_m"] = loop.distance_m();

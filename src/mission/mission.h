@@ -52,6 +52,9 @@ struct MissionConfig {
   // passes them instead of stopping to turn on the spot. Default: on for the nearest and tour
   // strategies, off for the paper's (its missions as they were).
   std::optional<bool> smooth_paths;
+  // Tour: looks that close a frontier (explore::TourConfig::close_after_looks; 0: never
+  // closed). Default: the explorer's.
+  std::optional<int> tour_close_looks;
   // The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
   double fusion_conflict_sigmas = 3.0;
   // How far from an unreachable representative an approach may end (ExplorerConfig::

@@ -255,6 +255,7 @@ TEST(ExploreCli, EachStrategyExploresTheDemoAndReportsItsEfficiency) {
     EXPECT_EQ(rep["strategy"], strategy);
     // Paths are driven round their corners by default except for the paper's rule.
     EXPECT_EQ(rep["smooth_paths"].get<bool>(), std::string(strategy) != "paper");
+    EXPECT_EQ(rep["tour_close_looks"].get<int>(), 8);  // the explorer's default
     EXPECT_EQ(rep["termination"], "no_reachable_goal") << strategy;
     EXPECT_GE(rep["observed_coverage"].get<double>(), 0.99) << strategy;
     // The efficiency object against the curves it summarises.
@@ -309,8 +310,9 @@ TEST(ExploreCli, BadOptionsAreUsageErrors) {
   EXPECT_EQ(r.exit_code, 2);
   r = run_burrow("explore --up sideways --max-sim-time 5");
   EXPECT_EQ(r.exit_code, 2);
-  for (const char* bad : {"--drift-scale -1", "--drift-scale nan", "--drift-seed -1",
-                          "--frontier-min-cells 0", "--travel-min-cells 0"}) {
+  for (const char* bad :
+       {"--drift-scale -1", "--drift-scale nan", "--drift-seed -1", "--frontier-min-cells 0",
+        "--travel-min-cells 0", "--tour-close-looks -1", "--smooth-paths maybe"}) {
     r = run_burrow(std::string("explore --max-sim-time 5 ") + bad);
     EXPECT_EQ(r.exit_code, 2) << bad;
     const std::string name = std::string(bad).substr(2, std::string(bad).find(' ') - 2);

@@ -4,7 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli_helpers.h"
 
@@ -154,7 +156,7 @@ TEST(TargetsScript, TableJudgesEveryMissionByCoverageAndTermination) {
            // Cut, not rounded: neither 0.98999 nor 0.9899996 may read as 0.9900. The observed
            // coverage meets the targets where the termination does.
            "| network | wheeled | paper | 2 | 20000 | no_reachable_goal | 0.9899 | 1.0000 | **no** "
-           "| yes | - | - | - | - | - | 100 |",
+           "| yes | - | - | - | - | - | - | - | 100 |",
            "| network | wheeled | paper | 5 | 20000 | no_reachable_goal | 0.9899 | 1.0000 | **no** "
            "| yes |",
            "| network | wheeled | paper | 1 | 20000 | no_reachable_goal | 0.9950 | 1.0000 | yes | "
@@ -226,15 +228,17 @@ TEST(TargetsScript, TableShowsEachMissionsStrategyAndHowSoonItHadSeenTheGround) 
       const char* part : {
           "| world | robot | strategy | seed | time limit s | termination | coverage | observed "
           "coverage | meets | meets, observed | T90 observed s | T99 observed s | distance to T99 "
-          "observed m | end / T99 observed | coverage at 3600 s | sim time s |",
+          "observed m | end / T99 observed | coverage at 3600 s | planning p95 ms | planning max "
+          "ms "
+          "| sim time s |",
           "| network | wheeled | tour | 1 | 20000 | no_reachable_goal | 0.9800 | 0.9950 | **no** | "
-          "yes | 800 | 1500 | 1234.6 | 1.13 | 0.8500 | 1700 |",
+          "yes | 800 | 1500 | 1234.6 | 1.13 | 0.8500 | - | - | 1700 |",
           "| network | wheeled | nearest | 2 | 20000 | no_reachable_goal | 0.9900 | 0.9700 | yes | "
-          "**no** | 900 | - | - | - | 0.9750 | 3000 |",
+          "**no** | 900 | - | - | - | 0.9750 | - | - | 3000 |",
           "| network | wheeled | tour | 3 | 20000 | time_limit | 0.9950 | 1.0000 | **no** | **no** "
-          "| - | - | - | - | - | 2000 |",
+          "| - | - | - | - | - | - | - | 2000 |",
           "| network | wheeled | paper | 4 | 20000 | no_reachable_goal | 0.9950 | 1.0000 | yes | "
-          "yes | - | 900 | 700.0 | 1.11 | - | 1000 |",
+          "yes | - | 900 | 700.0 | 1.11 | - | - | - | 1000 |",
           // The summary: a line per strategy.
           "| network | wheeled | paper | 20000 | 1 | 1 | 1 | - |",
           "| network | wheeled | nearest | 20000 | 1 | 1 | 0 | - |",
@@ -452,8 +456,20 @@ TEST(TargetsScript, RunsMissionsKeepsFinishedOnesAndSaysWhatItSkipped) {
   EXPECT_FALSE(fs::exists(runs / ".running" / "demo_tunnel-wheeled-tour-s3-t40"));
   std::string t = slurp(doc);
   EXPECT_TRUE(has(t, "| demo_tunnel | wheeled | tour | 3 | 40 | time_limit |")) << t;
-  // Cut by its time limit at 40 s: no coverage at 3600 s.
-  EXPECT_TRUE(has(t, "| - | 40 |")) << t;
+  // Cut by its time limit at 40 s: no coverage at 3600 s; its planning times are the report's.
+  {
+    const auto at = t.find("| demo_tunnel | wheeled | tour | 3 | 40 |");
+    ASSERT_NE(at, std::string::npos) << t;
+    std::vector<std::string> cells;
+    std::stringstream row(t.substr(at + 1, t.find('\n', at) - at - 1));
+    for (std::string c; std::getline(row, c, '|');) cells.push_back(c.substr(1, c.size() - 2));
+    ASSERT_GE(cells.size(), 18u) << t;
+    EXPECT_EQ(cells[14], "-");  // coverage at 3600 s
+    char p95[32];
+    std::snprintf(p95, sizeof p95, "%.1f", rep["steps"]["planning"]["p95_ms"].get<double>());
+    EXPECT_EQ(cells[15], p95);
+    EXPECT_EQ(cells[17], "40");  // sim time s
+  }
   EXPECT_TRUE(has(t, rep["map"]["checksum"].get<std::string>())) << t;
   EXPECT_TRUE(has(t, "Not run, their mesh was not found: pittsburgh_mine.dae seed 1.")) << t;
 
