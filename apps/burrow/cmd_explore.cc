@@ -144,7 +144,7 @@ void add_explore_command(CLI::App& app) {
       ->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--tour-close-looks", o->tour_close_looks,
                   "tour: a frontier looked at this many times in clear sight from within range "
-                  "and still open is closed (0: never; default: 8)")
+                  "and still open is closed (0: never; default: 16)")
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--seed", o->config.seed, "World, sensor noise and drift seed")
       ->capture_default_str()

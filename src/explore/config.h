@@ -111,7 +111,7 @@ struct TourConfig {
   double max_range_m = 4.0;
   double field_of_view_rad = 6.2831853071795862;
   double look_spacing_m = 0.25;
-  int close_after_looks = 8;
+  int close_after_looks = 16;
 };
 
 struct ExplorerConfig {

@@ -255,7 +255,7 @@ TEST(ExploreCli, EachStrategyExploresTheDemoAndReportsItsEfficiency) {
     EXPECT_EQ(rep["strategy"], strategy);
     // Paths are driven round their corners by default except for the paper's rule.
     EXPECT_EQ(rep["smooth_paths"].get<bool>(), std::string(strategy) != "paper");
-    EXPECT_EQ(rep["tour_close_looks"].get<int>(), 8);  // the explorer's default
+    EXPECT_EQ(rep["tour_close_looks"].get<int>(), 16);  // the explorer's default
     EXPECT_EQ(rep["termination"], "no_reachable_goal") << strategy;
     EXPECT_GE(rep["observed_coverage"].get<double>(), 0.99) << strategy;
     // The efficiency object against the curves it summarises.
