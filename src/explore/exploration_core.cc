@@ -320,8 +320,12 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   // representative and travelling away from it for ever (entrance seed 1: 4 800 s at 0.996). A
   // local goal whose path leads along the window's border flipped with a travel to a frontier
   // a few metres from it every T_exp (pittsburgh_mine.dae seed 2: 3 500 s at 0.849).
-  const bool same_again = d.kind == previous_mode && distance(d.goal, previous_goal) <=
-                                                         config_.memory.frontier_merge_distance_m;
+  // The other strategies drive to one frontier as a local goal or as a travel, as the window
+  // search reaches it or not: the same frontier whatever the kind.
+  const bool same_kind = d.kind == previous_mode || (config_.strategy != Strategy::kPaper &&
+                                                     d.kind != DecisionKind::kNoReachableGoal);
+  const bool same_again =
+      same_kind && distance(d.goal, previous_goal) <= config_.memory.frontier_merge_distance_m;
   if ((previous_mode == DecisionKind::kApproach || previous_mode == DecisionKind::kLocalGoal) &&
       !path_done && !blocked && !same_again) {
     visits_.add(previous_goal);

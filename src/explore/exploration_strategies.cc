@@ -103,8 +103,10 @@ bool ExplorationCore::choose_strategy(std::optional<map::CellIndex> start,
   if (arrived_at_target >= 0) {
     // Back at the anchor of the frontier travelled to: if no window search reaches it from
     // there, it is proved unreachable (as for the paper's travels).
+    // A frontier no longer remembered under its id was explored, or came back as another
+    // cluster: that proves nothing.
     const RememberedFrontier* f = memory_.find(arrived_at_target);
-    bool reached = false;
+    bool reached = f == nullptr;
     if (f != nullptr && f->live && start) {
       const std::vector<map::CellIndex> target{f->cell};
       reached = std::isfinite(planner_.price_all(layers_, *start, target, 0).costs[0]);
@@ -137,9 +139,10 @@ bool ExplorationCore::choose_nearest(std::optional<map::CellIndex> start,
     if (it != pricing.candidates.end() && it->cost < nearest_best_cost_ - nc.progress_min_m) {
       nearest_best_cost_ = it->cost;
       nearest_progress_s_ = last_decision_s_;
-    } else if (last_decision_s_ - nearest_progress_s_ >= nc.progress_timeout_s) {
+    } else if (it != pricing.candidates.end() &&
+               last_decision_s_ - nearest_progress_s_ >= nc.progress_timeout_s) {
       unreachable_.add(travel_target_position_);
-      if (it != pricing.candidates.end()) pricing.candidates.erase(it);
+      pricing.candidates.erase(it);
       nearest_goal_ = -1;
     }
   }
@@ -223,8 +226,16 @@ bool ExplorationCore::choose_tour(std::optional<map::CellIndex> start, const con
       break;
     }
   }
-  for (const int s : tour.order)
+  for (const int s : tour.order) {
     tour_stops_.push_back(stops[static_cast<std::size_t>(s)]->frontier->position);
+  }
+  // A travel under way to the same frontier goes on along its path: planned afresh from where
+  // the robot stands, the route may begin at an entry node behind it, and the robot shuttled
+  // between that node and the point T_exp had brought it to (as for the paper's travels).
+  if (continuing && mode_ == DecisionKind::kTravel && !stops[first]->through_window &&
+      keep_travel(stops[first]->frontier->position, stops[first]->cost, d)) {
+    return true;
+  }
   drive_to(*stops[first], pricing, robot, robot_cell, d);
   return true;
 }

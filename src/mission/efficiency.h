@@ -40,10 +40,14 @@ class EfficiencyTracker {
 
   const CoverageCrossings& coverage() const { return coverage_; }
   const CoverageCrossings& observed() const { return observed_; }
+  // The last sample's time and distance (0 before the first).
+  double last_t_s() const { return last_t_s_; }
+  double last_distance_m() const { return last_distance_m_; }
 
   // report.json's "efficiency": {"coverage": {"t50_s", "t90_s", "t99_s", "distance_t50_m",
   // "distance_t90_m", "distance_t99_m"}, "observed_coverage": {...}, "end_s", "end_distance_m",
   // "end_over_t99_observed"}; a threshold never reached is null, and so is the ratio then.
+  // (A mission adds "counted_from_s": the sim time the crossings were followed from.)
   nlohmann::json report_json(double end_s, double end_distance_m) const;
 
   // What resume.json keeps: the crossings and the last sample's time and distance.

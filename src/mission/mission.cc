@@ -128,6 +128,7 @@ struct ResumeState {
   double max_position_error_m = 0.0;
   // Written since the efficiency measures; older files resume without the crossings before.
   EfficiencyTracker efficiency;
+  bool efficiency_saved = false;
   std::filesystem::path map_file;
   std::uint64_t map_checksum = 0;  // map::content_checksum of what the map file must hold
   std::size_t known_cells = 0;
@@ -187,8 +188,20 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     if (!parsed) throw fail("unknown strategy '" + strategy + "'");
     c.strategy = *parsed;
     // Written since smoothed paths; older files come from missions of the paper's follower.
-    c.smooth_paths = m.value("smooth_paths", false);
-    if (m.contains("tour_close_looks")) c.tour_close_looks = m.at("tour_close_looks").get<int>();
+    c.smooth_paths = false;
+    if (m.contains("smooth_paths")) {
+      if (!m.at("smooth_paths").is_boolean()) throw fail("smooth_paths is not true or false");
+      c.smooth_paths = m.at("smooth_paths").get<bool>();
+    }
+    c.tour_close_looks.reset();
+    if (m.contains("tour_close_looks")) {
+      const nlohmann::json& looks = m.at("tour_close_looks");
+      if (!looks.is_number_integer() || looks.get<std::int64_t>() < 0 ||
+          looks.get<std::int64_t>() > 1000000) {
+        throw fail("tour_close_looks is not a count in [0, 1000000]");
+      }
+      c.tour_close_looks = looks.get<int>();
+    }
     const auto& st = j.at("state");
     r.t = st.at("sim_time_s").get<double>();
     r.scans = st.at("scans").get<std::int64_t>();
@@ -201,7 +214,10 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     r.localization = st.at("localization").get<std::string>();
     if (st.contains("observed")) r.observed = ObservedArea::from_json(st.at("observed"));
     r.max_position_error_m = st.value("max_position_error_m", 0.0);
-    if (st.contains("efficiency")) r.efficiency = EfficiencyTracker::from_json(st.at("efficiency"));
+    if (st.contains("efficiency")) {
+      r.efficiency = EfficiencyTracker::from_json(st.at("efficiency"));
+      r.efficiency_saved = true;
+    }
     const auto& mp = j.at("map");
     r.map_file = path.parent_path() / mp.at("file").get<std::string>();
     r.map_checksum = std::stoull(mp.at("checksum").get<std::string>(), nullptr, 16);
@@ -217,6 +233,9 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
     throw fail(e.what());
   }
   if (!(std::isfinite(r.t) && r.t >= 0.0 && r.scans >= 0)) throw fail("invalid time or scans");
+  if (r.efficiency.last_t_s() > r.t || r.efficiency.last_distance_m() > r.distance_m) {
+    throw fail("the coverage crossings (state.efficiency) lie after the saved time or distance");
+  }
   return r;
 }
 
@@ -253,6 +272,11 @@ void validate(const MissionConfig& c) {
   }
   if (c.frontier_min_cells && *c.frontier_min_cells < 1) {
     throw std::invalid_argument("frontier min cells must be at least 1");
+  }
+  if (c.strategy != explore::Strategy::kPaper && !c.global_memory) {
+    throw std::invalid_argument(
+        "the nearest and tour strategies need the global memory (not "
+        "--local-only)");
   }
   if (c.tour_close_looks && *c.tour_close_looks < 0) {
     throw std::invalid_argument("tour close looks must be >= 0");
@@ -511,6 +535,8 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   for (const auto& [t, d] : loop.distance_curve()) distance_curve.push_back({t, d});
   rep["distance_curve"] = distance_curve;
   rep["efficiency"] = loop.efficiency().report_json(loop.t(), loop.distance_m());
+  // Resumed from a file without the crossings: those before the resume are not known.
+  rep["efficiency"]["counted_from_s"] = resume && !resume->efficiency_saved ? resume->t : 0.0;
   rep["autosaves"] = end.autosaves;
   // The soak series: memory against known area, and the per-scan latency of each window
   // (integrate + decide, wall ms), so growth and slow-down over a long mission show.

@@ -30,6 +30,9 @@ void validate(const NodeParams& p) {
   if (!explore::parse_strategy(p.strategy)) {
     bad("strategy", "must be paper, nearest or tour, got '" + p.strategy + "'");
   }
+  if (p.strategy != "paper" && p.local_only) {
+    bad("strategy", "'" + p.strategy + "' needs the global memory (~local_only false)");
+  }
   if (!(p.resolution > 0.0 && std::isfinite(p.resolution))) bad("resolution", "must be > 0");
   if (p.gmax && !(*p.gmax > 0.0)) bad("gmax", "must be > 0");
   if (p.robot_radius && !(*p.robot_radius >= 0.0)) bad("robot_radius", "must be >= 0");

@@ -292,9 +292,12 @@ TEST(ExploreCli, EachStrategyExploresTheDemoAndReportsItsEfficiency) {
         << r.out;
     EXPECT_NE(r.out.find("T99 " + t99 + " (observed)"), std::string::npos) << r.out;
   }
-  const auto r = run_burrow("explore --max-sim-time 5 --strategy greedy");
+  auto r = run_burrow("explore --max-sim-time 5 --strategy greedy");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("strategy"), std::string::npos) << r.err;
+  r = run_burrow("explore --max-sim-time 5 --strategy tour --local-only");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--local-only"), std::string::npos) << r.err;
 }
 
 TEST(ExploreCli, BadOptionsAreUsageErrors) {

@@ -9,10 +9,12 @@
 
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <utility>
 
 #include "cli_helpers.h"
@@ -109,6 +111,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
   EXPECT_EQ(report["travel_min_cells"].get<int>(), 3);
   EXPECT_EQ(report["strategy"].get<std::string>(), "tour");
   EXPECT_TRUE(report["smooth_paths"].get<bool>());
+  EXPECT_EQ(report["efficiency"]["counted_from_s"].get<double>(), 0.0);  // from the start
   // A threshold crossed before the kill keeps the time it was crossed at.
   for (const char* key : {"coverage", "observed_coverage"}) {
     const auto& before = saved["state"]["efficiency"][key]["t50_s"];
@@ -182,6 +185,10 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     v1["mission"].erase("travel_min_cells");
     v1["state"].erase("observed");
     v1["state"].erase("max_position_error_m");
+    v1["state"].erase("efficiency");
+    v1["mission"].erase("strategy");
+    v1["mission"].erase("smooth_paths");
+    v1["mission"].erase("tour_close_looks");
     v1["map"]["file"] = (out / "map.burrow").string();
     std::ofstream(dir / "v1.json") << v1.dump();
     const auto old = run_burrow("explore --resume " + (dir / "v1.json").string() +
@@ -196,6 +203,32 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     EXPECT_EQ(rep["drift"]["scale"].get<double>(), 1.0);
     // Written before the travel minimum: every remembered frontier is travelled to.
     EXPECT_EQ(rep["travel_min_cells"].get<int>(), 1);
+    // Written before the strategies: the paper's rule and paths; before the crossings were
+    // saved: they are counted from the resume.
+    EXPECT_EQ(rep["strategy"], "paper");
+    EXPECT_FALSE(rep["smooth_paths"].get<bool>());
+    EXPECT_EQ(rep["efficiency"]["counted_from_s"].get<double>(), saved_t);
+  }
+  // Damaged strategy fields and crossings are refused, naming the file and the field.
+  for (const auto& [name, damage, says] :
+       std::vector<std::tuple<std::string, std::function<void(nlohmann::json&)>, std::string>>{
+           {"strategy", [](nlohmann::json& j) { j["mission"]["strategy"] = "greedy"; },
+            "strategy 'greedy'"},
+           {"smooth", [](nlohmann::json& j) { j["mission"]["smooth_paths"] = 3; }, "smooth_paths"},
+           {"looks", [](nlohmann::json& j) { j["mission"]["tour_close_looks"] = -2; },
+            "tour_close_looks"},
+           {"crossings", [](nlohmann::json& j) { j["state"]["efficiency"]["last_t_s"] = 1e9; },
+            "state.efficiency"}}) {
+    nlohmann::json broken = saved;
+    damage(broken);
+    broken["map"]["file"] = (out / "map.burrow").string();
+    const fs::path file = dir / ("broken_" + name + ".json");
+    std::ofstream(file) << broken.dump();
+    const auto bad =
+        run_burrow("explore --resume " + file.string() + " --out " + (dir / "bad").string());
+    EXPECT_EQ(bad.exit_code, 2) << name << ": " << bad.err;
+    EXPECT_NE(bad.err.find(file.filename().string()), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find(says), std::string::npos) << name << ": " << bad.err;
   }
   // An explorer memory no mission can reach (a one-way route link) is refused, naming the file.
   {

@@ -75,6 +75,10 @@ TEST(NodeParams, BadValuesNameTheParameter) {
   p.strategy = "greedy";
   says(p, "~strategy");
   p = {};
+  p.strategy = "tour";
+  p.local_only = true;
+  says(p, "~local_only");
+  p = {};
   p.resolution = 0.0;
   says(p, "~resolution");
   p = {};
