@@ -45,26 +45,37 @@ ExplorationCore::Pricing ExplorationCore::price_frontiers(std::optional<map::Cel
   if (open.empty()) return p;
   p.route = price_route(start, robot, targets);
   const std::vector<RouteNode>& nodes = route_.nodes();
-  for (std::size_t k = 0; k < open.size(); ++k) {
-    const RememberedFrontier& f = *open[k];
-    PricedFrontier c;
-    c.frontier = &f;
-    if (target_of[k] >= 0) {
-      c.cost = p.route.target_costs[static_cast<std::size_t>(target_of[k])];
-      c.through_window = std::isfinite(c.cost);
-      if (!c.through_window) unreachable_live_.push_back(f.position);
+  const auto price = [&] {
+    p.candidates.clear();
+    unreachable_live_.clear();
+    for (std::size_t k = 0; k < open.size(); ++k) {
+      const RememberedFrontier& f = *open[k];
+      PricedFrontier c;
+      c.frontier = &f;
+      if (target_of[k] >= 0) {
+        c.cost = p.route.target_costs[static_cast<std::size_t>(target_of[k])];
+        c.through_window = std::isfinite(c.cost);
+        if (!c.through_window) unreachable_live_.push_back(f.position);
+      }
+      // One the window search reaches is driven to on its path: the route's estimate ignores
+      // the walls between its anchor and the frontier, and a route ending at the anchor where
+      // the robot stands would end at once, for ever.
+      if (!c.through_window && travel_candidate(f) && !p.route.route.dist.empty()) {
+        // Over the graph to the frontier's anchor, then the straight line to the frontier.
+        c.cost = p.route.route.dist[static_cast<std::size_t>(f.anchor)] +
+                 distance(nodes[static_cast<std::size_t>(f.anchor)].position, f.position);
+      }
+      if (std::isfinite(c.cost)) p.candidates.push_back(c);
     }
-    // One the window search reaches is driven to on its path: the route's estimate ignores
-    // the walls between its anchor and the frontier, and a route ending at the anchor where the
-    // robot stands would end at once, for ever.
-    if (!c.through_window && travel_candidate(f) && !p.route.route.dist.empty()) {
-      // Over the graph to the frontier's anchor, then the straight line to the frontier.
-      const double routed =
-          p.route.route.dist[static_cast<std::size_t>(f.anchor)] +
-          distance(nodes[static_cast<std::size_t>(f.anchor)].position, f.position);
-      c.cost = routed;
-    }
-    if (std::isfinite(c.cost)) p.candidates.push_back(c);
+  };
+  price();
+  if (p.candidates.empty() && !route_.cut_links().empty() && !p.route.sources.empty()) {
+    // The graph is split where the robot was blocked: the cut links as a last resort, as for
+    // the paper's travels (GlobalMemoryConfig::cut_link_penalty_m, max_link_cuts).
+    p.route.route = route_.shortest_paths_with_cut_links(p.route.sources, p.route.source_cost,
+                                                         config_.memory.cut_link_penalty_m,
+                                                         config_.memory.max_link_cuts);
+    price();
   }
   return p;
 }
@@ -112,6 +123,15 @@ bool ExplorationCore::choose_strategy(std::optional<map::CellIndex> start,
       reached = std::isfinite(planner_.price_all(layers_, *start, target, 0).costs[0]);
     }
     if (!reached) {
+      // In the window but no search reaches it: first drive up to it (an approach, as the
+      // paper's rule does before it gives up), so that the sensor can fill the gaps between
+      // (lidar rings on a distant floor); max_goal_visits approaches at most. Marked at once, a
+      // frontier seen from afar is given up from its anchor, which may lie where the robot stands.
+      if (f != nullptr && f->live && start) {
+        unreachable_live_ = {f->position};
+        if (choose_approach(*start, robot_cell, robot, d)) return true;
+        unreachable_live_.clear();
+      }
       unreachable_.add(travel_target_position_);
       memory_.remove(arrived_at_target);
     }
