@@ -19,7 +19,7 @@ namespace {
 struct ExploreOptions {
   mission::MissionConfig config;
   std::string storage = "tiled";
-  std::string strategy = "paper";
+  std::string strategy{explore::strategy_name(mission::MissionConfig{}.strategy)};
   std::string smooth_paths;  // on, off, or empty: the strategy's default
   std::string up = "auto";
   std::string out = "out/explore";
@@ -139,8 +139,7 @@ void add_explore_command(CLI::App& app) {
   cmd->add_option("--smooth-paths", o->smooth_paths,
                   "on: path corners rounded where the map allows, so the robot drives round "
                   "them; off: the paper's polylines, a stop at every sharp bend (default: on for "
-                  "nearest and "
-                  "tour, off for paper)")
+                  "nearest and tour, off for paper)")
       ->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--tour-close-looks", o->tour_close_looks,
                   "tour: a frontier looked at this many times in clear sight from within range "

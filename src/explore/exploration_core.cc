@@ -149,6 +149,17 @@ std::vector<map::Point2> ExplorationCore::join(std::vector<map::Point2> waypoint
   return waypoints;
 }
 
+std::vector<map::Point2> ExplorationCore::waypoints_of(
+    std::span<const map::CellIndex> cells, std::optional<map::CellIndex> robot_cell) const {
+  std::vector<map::Point2> waypoints =
+      simplify_path(layers_, geometry_, cells, config_.path_simplify_tolerance_m);
+  // The robot stands in its own cell: driving to that cell's centre first is a wasted wiggle.
+  if (waypoints.size() > 1 && robot_cell && cells.front() == *robot_cell) {
+    waypoints.erase(waypoints.begin());
+  }
+  return waypoints;
+}
+
 bool ExplorationCore::start_allowed(map::CellIndex c) const {
   if (start_refused_.empty() || !start_box_.contains(c)) return true;
   const std::size_t n = static_cast<std::size_t>(start_box_.max.j - start_box_.min.j);
@@ -450,13 +461,7 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
   d.goal_cell = cluster.representative;
   d.goal = geometry_.centre_of(cluster.representative);
   d.cost = costs[best];
-  std::vector<map::Point2> waypoints =
-      simplify_path(layers_, geometry_, paths[best], config_.path_simplify_tolerance_m);
-  // The robot stands in its own cell: driving to that cell's centre first is a wasted wiggle.
-  if (waypoints.size() > 1 && robot_cell && paths[best].front() == *robot_cell) {
-    waypoints.erase(waypoints.begin());
-  }
-  follower_.set_path(join(std::move(waypoints), {robot.x, robot.y}));
+  follower_.set_path(join(waypoints_of(paths[best], robot_cell), {robot.x, robot.y}));
   goal_position_ = d.goal;
   travel_target_ = -1;
   return true;
@@ -539,11 +544,7 @@ bool ExplorationCore::choose_approach(map::CellIndex start,
   if (choice.target < 0) return false;
   const map::CellIndex cell = choice.cell;
   const std::vector<map::CellIndex> cells = planner_.path_to(layers_, cell);
-  std::vector<map::Point2> waypoints =
-      simplify_path(layers_, geometry_, cells, config_.path_simplify_tolerance_m);
-  if (waypoints.size() > 1 && robot_cell && cells.front() == *robot_cell) {
-    waypoints.erase(waypoints.begin());
-  }
+  std::vector<map::Point2> waypoints = waypoints_of(cells, robot_cell);
   if (waypoints.empty()) return false;
   waypoints = join(std::move(waypoints), {robot.x, robot.y});
   d.kind = DecisionKind::kApproach;
@@ -705,10 +706,7 @@ std::vector<map::Point2> ExplorationCore::route_waypoints(
   if (last_local < route.size()) {
     const std::vector<map::CellIndex> cells =
         planner_.path_to(layers_, pricing.local_cell[route[last_local]]);
-    waypoints = simplify_path(layers_, geometry_, cells, config_.path_simplify_tolerance_m);
-    if (waypoints.size() > 1 && robot_cell && cells.front() == *robot_cell) {
-      waypoints.erase(waypoints.begin());
-    }
+    waypoints = waypoints_of(cells, robot_cell);
     next_node = last_local + 1;
   }
   for (std::size_t k = next_node; k < route.size(); ++k) {

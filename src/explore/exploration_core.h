@@ -238,6 +238,9 @@ class ExplorationCore {
   // Fills `d` as the travel going on (kept_path) when `target` is the frontier being travelled
   // to (within the merge distance); false otherwise.
   bool keep_travel(map::Point2 target, double cost, Decision& d) const;
+  // A planner's cell path as waypoints (simplify_path), without the robot's own cell first.
+  std::vector<map::Point2> waypoints_of(std::span<const map::CellIndex> cells,
+                                        std::optional<map::CellIndex> robot_cell) const;
   // The waypoints from where the robot joins them (join_path).
   std::vector<map::Point2> join(std::vector<map::Point2> waypoints, map::Point2 robot) const;
   bool choose_approach(map::CellIndex start, std::optional<map::CellIndex> robot_cell,

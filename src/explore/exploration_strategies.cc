@@ -92,14 +92,9 @@ void ExplorationCore::drive_to(const PricedFrontier& c, const Pricing& pricing,
   travel_target_ = f.id;
   travel_target_position_ = f.position;
   if (c.through_window) {
-    const std::vector<map::CellIndex> cells = planner_.path_to(layers_, f.cell);
-    std::vector<map::Point2> waypoints =
-        simplify_path(layers_, geometry_, cells, config_.path_simplify_tolerance_m);
-    if (waypoints.size() > 1 && robot_cell && cells.front() == *robot_cell) {
-      waypoints.erase(waypoints.begin());
-    }
     d.kind = DecisionKind::kLocalGoal;
-    follower_.set_path(join(std::move(waypoints), {robot.x, robot.y}));
+    follower_.set_path(
+        join(waypoints_of(planner_.path_to(layers_, f.cell), robot_cell), {robot.x, robot.y}));
     return;
   }
   d.kind = DecisionKind::kTravel;
