@@ -58,6 +58,10 @@ void validate(const ExplorerConfig& c) {
           c.nearest.progress_timeout_s, "finite and positive");
   require(non_negative(c.nearest.progress_min_m), "nearest.progress_min_m",
           c.nearest.progress_min_m, "finite and >= 0");
+  require(positive(c.tour.progress_timeout_s), "tour.progress_timeout_s", c.tour.progress_timeout_s,
+          "finite and positive");
+  require(non_negative(c.tour.progress_min_m), "tour.progress_min_m", c.tour.progress_min_m,
+          "finite and >= 0");
   require(c.tour.max_stops >= 1, "tour.max_stops", c.tour.max_stops, "at least 1");
   require(non_negative(c.tour.min_range_m), "tour.min_range_m", c.tour.min_range_m,
           "finite and >= 0");

@@ -112,6 +112,15 @@ struct TourConfig {
   double field_of_view_rad = 6.2831853071795862;
   double look_spacing_m = 0.25;
   int close_after_looks = 16;
+  // A goal (the frontiers within the memory's merge distance of it, whatever their ids) whose
+  // cost from the robot and straight-line distance from it have both not fallen by
+  // progress_min_m for progress_timeout_s is given up: a route estimate that ignores a wall
+  // and the window's path round it can otherwise send the robot to and fro between them for
+  // ever (ExplorerStrategies.TourGivesUpAGoalItMakesNoProgressTowards). Either measure alone
+  // stalls on a legitimate path: the cost rises where a route estimate becomes a window path,
+  // the distance stays put round a bend.
+  double progress_timeout_s = 60.0;
+  double progress_min_m = 0.5;
 };
 
 struct ExplorerConfig {

@@ -68,7 +68,25 @@ ExplorationCore::Pricing ExplorationCore::price_frontiers(std::optional<map::Cel
       if (std::isfinite(c.cost)) p.candidates.push_back(c);
     }
   };
+  // A live frontier no window search reaches, next to one a search does reach, is the same
+  // stretch of unknown: priced over the route (a straight line from its anchor, through any
+  // wall), it looked cheaper than its reachable twin, and the robot turned from the window's
+  // path to the anchor and back every T_exp
+  // (ExplorerStrategies.ReachedTwinStandsForAnUnreachedOne).
+  const auto drop_unreached_twins = [&] {
+    std::vector<map::Point2> reached;
+    for (const PricedFrontier& c : p.candidates) {
+      if (c.through_window) reached.push_back(c.frontier->position);
+    }
+    std::erase_if(p.candidates, [&](const PricedFrontier& c) {
+      if (!c.frontier->live || c.through_window) return false;
+      return std::any_of(reached.begin(), reached.end(), [&](map::Point2 q) {
+        return distance(q, c.frontier->position) <= config_.memory.frontier_merge_distance_m;
+      });
+    });
+  };
   price();
+  drop_unreached_twins();
   if (p.candidates.empty() && !route_.cut_links().empty() && !p.route.sources.empty()) {
     // The graph is split where the robot was blocked: the cut links as a last resort, as for
     // the paper's travels (GlobalMemoryConfig::cut_link_penalty_m, max_link_cuts).
@@ -76,8 +94,44 @@ ExplorationCore::Pricing ExplorationCore::price_frontiers(std::optional<map::Cel
                                                          config_.memory.cut_link_penalty_m,
                                                          config_.memory.max_link_cuts);
     price();
+    drop_unreached_twins();
   }
   return p;
+}
+
+int ExplorationCore::give_up_unreached_near(map::Point2 spot, std::optional<map::CellIndex> start) {
+  std::vector<map::CellIndex> cells;
+  std::vector<map::Point2> where;
+  for (const RememberedFrontier& f : memory_.frontiers()) {
+    if (!f.live || !open_frontier(f)) continue;
+    if (distance(f.position, spot) > config_.memory.frontier_merge_distance_m) continue;
+    cells.push_back(f.cell);
+    where.push_back(f.position);
+  }
+  if (cells.empty()) return 0;
+  std::vector<double> costs(cells.size(), kInf);
+  if (start) costs = planner_.price_all(layers_, *start, cells, 0).costs;
+  int given_up = 0;
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    if (std::isfinite(costs[k])) continue;
+    unreachable_.add(where[k]);
+    ++given_up;
+  }
+  return given_up;
+}
+
+void ExplorationCore::watch_progress(const control::Pose2& robot, const Decision& d) {
+  const double dist = distance(d.goal, map::Point2{robot.x, robot.y});
+  const double min_m = config_.tour.progress_min_m;
+  if (watch_ && distance(watch_->goal, d.goal) <= config_.memory.frontier_merge_distance_m) {
+    watch_->goal = d.goal;  // the same stretch of unknown, however it is clustered now
+    const bool closer = d.cost < watch_->best_cost - min_m || dist < watch_->best_distance - min_m;
+    watch_->best_cost = std::min(watch_->best_cost, d.cost);
+    watch_->best_distance = std::min(watch_->best_distance, dist);
+    if (closer) watch_->since_s = last_decision_s_;
+    return;
+  }
+  watch_ = ProgressWatch{d.goal, d.cost, dist, last_decision_s_};
 }
 
 void ExplorationCore::drive_to(const PricedFrontier& c, const Pricing& pricing,
@@ -106,6 +160,19 @@ bool ExplorationCore::choose_strategy(std::optional<map::CellIndex> start,
                                       std::optional<map::CellIndex> robot_cell, bool continuing,
                                       int arrived_at_target, Decision& d) {
   unreachable_live_.clear();
+  if (approach_proof_) {
+    // The approach is over: what it did not bring within a window search's reach is given up.
+    give_up_unreached_near(*approach_proof_, start);
+    approach_proof_.reset();
+  }
+  if (config_.strategy == Strategy::kTour && watch_ &&
+      last_decision_s_ - watch_->since_s >= config_.tour.progress_timeout_s) {
+    // No progress towards the watched goal for progress_timeout_s: it is given up, and so is
+    // what of it lies in the window out of the search's reach.
+    unreachable_.add(watch_->goal);
+    give_up_unreached_near(watch_->goal, start);
+    watch_.reset();
+  }
   if (arrived_at_target >= 0) {
     // Back at the anchor of the frontier travelled to: if no window search reaches it from
     // there, it is proved unreachable (as for the paper's travels).
@@ -124,19 +191,24 @@ bool ExplorationCore::choose_strategy(std::optional<map::CellIndex> start,
       // frontier seen from afar is given up from its anchor, which may lie where the robot stands.
       if (f != nullptr && f->live && start) {
         unreachable_live_ = {f->position};
-        if (choose_approach(*start, robot_cell, robot, d)) return true;
+        if (choose_approach(*start, robot_cell, robot, d)) {
+          approach_proof_ = f->position;
+          if (config_.strategy == Strategy::kTour) watch_progress(robot, d);
+          return true;
+        }
         unreachable_live_.clear();
       }
       unreachable_.add(travel_target_position_);
       memory_.remove(arrived_at_target);
     }
   }
-  const bool chosen = config_.strategy == Strategy::kNearest
-                          ? choose_nearest(start, robot, robot_cell, continuing, d)
-                          : choose_tour(start, robot, robot_cell, continuing, d);
-  if (chosen) return true;
+  bool chosen = config_.strategy == Strategy::kNearest
+                    ? choose_nearest(start, robot, robot_cell, continuing, d)
+                    : choose_tour(start, robot, robot_cell, continuing, d);
   // No open frontier reachable: drive up to one in the window no search reached, if any.
-  return start && choose_approach(*start, robot_cell, robot, d);
+  if (!chosen) chosen = start && choose_approach(*start, robot_cell, robot, d);
+  if (chosen && config_.strategy == Strategy::kTour) watch_progress(robot, d);
+  return chosen;
 }
 
 bool ExplorationCore::choose_nearest(std::optional<map::CellIndex> start,

@@ -902,3 +902,107 @@ TEST(DecisionRules, ATravelMinimumBelowOneIsRefused) {
 
 }  // namespace
 }  // namespace burrow::explore::testing
+
+namespace burrow::explore::testing {
+namespace {
+
+TEST(ExplorerStrategies, TourGivesUpAGoalItMakesNoProgressTowards) {
+  ExplorerConfig config = test_config();
+  config.strategy = Strategy::kTour;
+  config.tour.close_after_looks = 0;  // nothing but the progress watch gives a goal up
+  map::DenseGrid grid = square_floor(config);
+  ExplorationCore core(config, grid.geometry());
+  const double merge = config.memory.frontier_merge_distance_m;
+  // The robot never gets anywhere (its wheels turn, the ground does not let it go): the tour
+  // decides again every T_exp from the same spot.
+  const control::Pose2 robot{0.05, 0.05, 0.0};
+  run_once(core, grid, robot, 0.0);
+  const Decision first = core.decide(robot, 0.0);
+  ASSERT_EQ(first.kind, DecisionKind::kLocalGoal);
+  const double timeout = config.tour.progress_timeout_s;
+  double t = 0.0;
+  for (t = config.exploration_period_s; t < timeout; t += config.exploration_period_s) {
+    run_once(core, grid, robot, t);
+    const Decision d = core.decide(robot, t);
+    ASSERT_NE(d.kind, DecisionKind::kKeep) << t;
+    EXPECT_LE(distance(d.goal, first.goal), merge) << "kept until the timeout, at " << t;
+    EXPECT_EQ(core.unreachable_spots().count_near(first.goal), 0) << t;
+  }
+  run_once(core, grid, robot, t);
+  const Decision next = core.decide(robot, t);
+  EXPECT_GT(core.unreachable_spots().count_near(first.goal), 0);
+  EXPECT_GT(distance(next.goal, first.goal), merge);
+  // A robot that gets closer keeps its goal: the next one is not given up at its own timeout
+  // when the robot moves towards it in between.
+  control::Pose2 moving = robot;
+  for (double s = t + config.exploration_period_s; s < t + 2.0 * timeout;
+       s += config.exploration_period_s) {
+    moving.x +=
+        0.6 * (next.goal.x - moving.x) / std::max(1.0, distance(next.goal, {moving.x, moving.y}));
+    moving.y +=
+        0.6 * (next.goal.y - moving.y) / std::max(1.0, distance(next.goal, {moving.x, moving.y}));
+    if (distance(next.goal, {moving.x, moving.y}) < 0.7) break;
+    run_once(core, grid, moving, s);
+    core.decide(moving, s);
+    EXPECT_EQ(core.unreachable_spots().count_near(next.goal), 0) << s;
+  }
+}
+
+TEST(ExplorerStrategies, TourGivesUpEachUnreachableRoomAndEnds) {
+  // The two side rooms of ArrivalProvesOnlyItsOwnTargetUnreachable with the tour: both rooms'
+  // frontiers end given up, and the mission ends.
+  GridWorld world(0.1, CellBox{{-20, -20}, {140, 80}});
+  world.add_floor(0.0, 0.0, 12.0, 1.2);
+  world.add_low_wall(3.0, 1.2, 4.5, 1.4);
+  world.add_floor(3.0, 1.4, 4.5, 6.0);
+  world.add_low_wall(6.5, 1.2, 8.0, 1.4);
+  world.add_floor(6.5, 1.4, 8.0, 6.0);
+  ExplorerConfig config = test_config();
+  config.strategy = Strategy::kTour;
+  config.tour.min_range_m = 0.5;
+  config.tour.max_range_m = 1.5;
+  config.approach_wide_radius_m = 0.0;
+  Explorer<map::DenseGrid> ex(config);
+  const MissionLog log = run_mission(ex, world, {1.0, 0.6, 0.0}, MissionOptions{});
+  ASSERT_TRUE(log.finished);
+  EXPECT_EQ(log.decisions.back().kind, DecisionKind::kNoReachableGoal);
+  int spots_first = 0, spots_second = 0;
+  for (const map::Point2 p : ex.core().unreachable_spots().spots()) {
+    spots_first += p.x > 2.5 && p.x < 5.0 ? 1 : 0;
+    spots_second += p.x > 6.0 && p.x < 8.5 ? 1 : 0;
+  }
+  EXPECT_GT(spots_first, 0);
+  EXPECT_GT(spots_second, 0);
+}
+
+TEST(ExplorerStrategies, AFrontierApproachedFromItsAnchorIsApproachedOnceThenGivenUp) {
+  // The island beyond the corridor's wall gap: no window search reaches its frontiers. The tour
+  // travels to each one's anchor, approaches it once from there (the sensor might fill the gap),
+  // and gives up what the approach did not bring within reach; without that proof every
+  // frontier of the island was approached max_goal_visits times.
+  ExplorerConfig config = test_config();
+  config.strategy = Strategy::kTour;
+  config.tour.close_after_looks = 0;
+  config.memory.given_up_retries = 0;  // a retry forgets the proofs and approaches again
+  map::DenseGrid grid = corridor_wall_gap_island(config);
+  ExplorationCore core(config, grid.geometry());
+  const double merge = config.memory.frontier_merge_distance_m;
+  control::Pose2 robot{-1.45, 0.05, 0.0};
+  std::vector<map::Point2> approached;
+  for (int step = 0; step < 300 && !core.finished(); ++step) {
+    run_once(core, grid, robot, 1.0 * step);
+    const Decision d = core.decide(robot, 1.0 * step);
+    if (d.kind == DecisionKind::kApproach) {
+      for (const map::Point2 p : approached) {
+        EXPECT_GT(distance(p, d.goal), merge) << "approached again at " << step;
+      }
+      approached.push_back(d.goal);
+    }
+    if (!core.finished() && !core.follower().finished()) robot = follow_to_end(core, robot);
+  }
+  EXPECT_TRUE(core.finished());
+  EXPECT_FALSE(approached.empty());
+}
+
+}  // namespace
+}  // namespace burrow::explore::testing
