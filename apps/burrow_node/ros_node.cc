@@ -94,6 +94,10 @@ NodeParams read_node_params(const ::ros::NodeHandle& nh) {
   read(nh, "control_rate", p.control_rate_hz);
   read(nh, "elevation_every", p.elevation_every);
   read(nh, "save_path", p.save_path);
+  read(nh, "autosave_period", p.autosave_period_s);
+  read(nh, "resume", p.resume);
+  read(nh, "resume_path", p.resume_path);
+  read(nh, "skip_saved_clouds", p.skip_saved_clouds);
   validate(p);
   return p;
 }
@@ -101,7 +105,8 @@ NodeParams read_node_params(const ::ros::NodeHandle& nh) {
 std::string describe(const NodeCounters& c) {
   return "received " + std::to_string(c.received) + " integrated " + std::to_string(c.integrated) +
          " dropped_without_tf " + std::to_string(c.dropped_without_tf) + " rejected " +
-         std::to_string(c.rejected) + " nonfinite_points " + std::to_string(c.nonfinite_points);
+         std::to_string(c.rejected) + " nonfinite_points " + std::to_string(c.nonfinite_points) +
+         " skipped_as_saved " + std::to_string(c.skipped_as_saved);
 }
 
 RosMappingNode::RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private_nh,
@@ -110,7 +115,10 @@ RosMappingNode::RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private
       backend_(backend),
       private_nh_(private_nh),
       tf_buffer_(::ros::Duration(30.0)),
-      tf_listener_(tf_buffer_) {  // its own spinner thread: tf arrives while a cloud waits
+      tf_listener_(tf_buffer_),  // its own spinner thread: tf arrives while a cloud waits
+      save_path_(params_.save_path) {
+  if (params_.resume && params_.skip_saved_clouds)
+    skip_through_stamp_ = backend_.last_cloud_stamp();
   traversability_pub_ = private_nh.advertise<nav_msgs::OccupancyGrid>("traversability", 1, true);
   cost_pub_ = private_nh.advertise<nav_msgs::OccupancyGrid>("cost", 1, true);
   elevation_pub_ = private_nh.advertise<sensor_msgs::PointCloud2>("elevation", 1, true);
@@ -119,6 +127,10 @@ RosMappingNode::RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private
   cloud_sub_ = nh.subscribe(params_.cloud_topic, static_cast<std::uint32_t>(params_.queue_size),
                             &RosMappingNode::on_cloud, this);
   save_srv_ = private_nh.advertiseService("save_map", &RosMappingNode::on_save, this);
+  if (params_.autosave_period_s > 0.0) {
+    autosave_timer_ = nh.createWallTimer(::ros::WallDuration(params_.autosave_period_s),
+                                         &RosMappingNode::on_autosave, this);
+  }
   if (params_.mode == "exploration") {
     cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
     control_timer_ = nh.createTimer(::ros::Duration(1.0 / params_.control_rate_hz),
@@ -128,6 +140,18 @@ RosMappingNode::RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private
 
 void RosMappingNode::on_cloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
   ++counters_.received;
+  if (skip_through_stamp_) {
+    if (msg->header.stamp.toSec() <= *skip_through_stamp_) {
+      ++counters_.skipped_as_saved;
+      ROS_INFO_THROTTLE(5.0,
+                        "burrow: cloud at %.3f skipped, the resumed save holds every cloud up to "
+                        "%.3f (%lld skipped so far; ~skip_saved_clouds)",
+                        msg->header.stamp.toSec(), *skip_through_stamp_,
+                        static_cast<long long>(counters_.skipped_as_saved));
+      return;
+    }
+    skip_through_stamp_.reset();  // past the save: every cloud from here on
+  }
   sensor::StampedCloud cloud;
   try {
     const auto tf =
@@ -225,16 +249,39 @@ void RosMappingNode::on_control(const ::ros::TimerEvent&) {
 }
 
 bool RosMappingNode::on_save(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-  std::string path = params_.save_path;
+  std::string path = save_path_;
   private_nh_.getParam("save_path", path);
+  if (!path.empty()) save_path_ = path;
   try {
-    res.message = "saved " + backend_.save(path) + " to " + path + "; " + describe(counters_);
+    res.message =
+        "saved " + backend_.save(save_path_) + " to " + save_path_ + "; " + describe(counters_);
     res.success = true;
   } catch (const std::exception& e) {
     res.success = false;
     res.message = std::string("cannot save the map: ") + e.what() + "; " + describe(counters_);
   }
   return true;
+}
+
+std::string RosMappingNode::save_now(const std::string& why) {
+  try {
+    return why + ": saved " + backend_.save(save_path_) + " to " + save_path_ + "; " +
+           describe(counters_);
+  } catch (const std::exception& e) {
+    return why + ": cannot save the map to " + save_path_ + ": " + e.what() + "; " +
+           describe(counters_);
+  }
+}
+
+void RosMappingNode::on_autosave(const ::ros::WallTimerEvent&) {
+  const ::ros::WallTime start = ::ros::WallTime::now();
+  const std::string message = save_now("autosave");
+  const double ms = (::ros::WallTime::now() - start).toSec() * 1e3;
+  if (message.rfind("autosave: saved", 0) == 0) {
+    ROS_INFO("burrow: %s (%.0f ms)", message.c_str(), ms);
+  } else {
+    ROS_ERROR("burrow: %s", message.c_str());
+  }
 }
 
 }  // namespace burrow::ros

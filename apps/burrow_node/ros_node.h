@@ -4,7 +4,8 @@
 // clouds in with the sensor pose from tf2 (map -> cloud frame, waited for up to ~tf_timeout; a
 // cloud without it is dropped and counted, never fused with another pose), the mapping behind a
 // MappingBackend, the layers, markers, path and elevation out, cmd_vel in exploration mode, and
-// the ~save_map service. Topics, frames and parameters: docs/ros.md.
+// the ~save_map service, the autosave every ~autosave_period and the shutdown save. Topics, frames
+// and parameters: docs/ros.md.
 
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -31,6 +32,7 @@ struct NodeCounters {
   std::int64_t dropped_without_tf = 0;
   std::int64_t rejected = 0;  // malformed PointCloud2, or a pose the map cannot take
   std::int64_t nonfinite_points = 0;
+  std::int64_t skipped_as_saved = 0;  // after a resume: stamped at or before the save's last
 };
 
 // "received 12 integrated 10 dropped_without_tf 1 rejected 1 nonfinite_points 0".
@@ -41,6 +43,9 @@ class RosMappingNode {
   RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private_nh, NodeParams params,
                  MappingBackend& backend);
   const NodeCounters& counters() const { return counters_; }
+  // Saves now to the save path (the last ~save_map's, else ~save_path); returns what the
+  // node's log says. For the shutdown save, after spin (ROS's logging is down by then).
+  std::string save_now(const std::string& why);
 
  private:
   void on_cloud(const sensor_msgs::PointCloud2ConstPtr& msg);
@@ -48,6 +53,7 @@ class RosMappingNode {
   void publish(const ::ros::Time& stamp, float z);
   void on_control(const ::ros::TimerEvent&);
   bool on_save(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  void on_autosave(const ::ros::WallTimerEvent&);
 
   NodeParams params_;
   MappingBackend& backend_;
@@ -59,6 +65,9 @@ class RosMappingNode {
       cmd_pub_;
   ::ros::ServiceServer save_srv_;
   ::ros::Timer control_timer_;
+  ::ros::WallTimer autosave_timer_;  // wall time: a crash costs wall time, whatever /clock says
+  std::string save_path_;
+  std::optional<double> skip_through_stamp_;  // see NodeParams::skip_saved_clouds
   NodeCounters counters_;
 };
 

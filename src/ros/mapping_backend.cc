@@ -6,8 +6,11 @@
 
 #include "explore/explorer.h"
 #include "explore/replay.h"
+#include "io/atomic_file.h"
 #include "io/map_file.h"
 #include "map/checksum.h"
+#include "mission/outputs.h"
+#include "ros/node_save.h"
 #include "ros/offline_map.h"
 
 namespace burrow::ros {
@@ -44,12 +47,26 @@ Eigen::Vector2d xy(map::Point2 p) {
 template <map::ElevationStorage S>
 class Backend final : public MappingBackend {
  public:
-  Backend(const explore::ExplorerConfig& config, S storage)
-      : explorer_(config, std::move(storage)), cost_weight_(config.terrain.cost_weight) {}
+  Backend(const NodeParams& params, const explore::ExplorerConfig& config, S storage)
+      : params_(params),
+        explorer_(config, std::move(storage)),
+        cost_weight_(config.terrain.cost_weight) {}
+
+  void restore(explore::ExplorerMemory memory) { explorer_.restore_memory(std::move(memory)); }
+  // The save at `path` is the one this backend wrote or resumed from (see rotate_save).
+  void own_save_at(const std::string& path) { own_save_ = path; }
 
   void integrate(const sensor::StampedCloud& cloud) override {
     explore::integrate_recorded(explorer_, cloud);
     last_ = explore::robot_pose_of(cloud);
+    ++clouds_;
+    last_stamp_ = cloud.stamp_s;
+  }
+  std::int64_t clouds() const override { return clouds_; }
+  std::optional<double> last_cloud_stamp() const override { return last_stamp_; }
+  void resume_counts(std::int64_t clouds, std::optional<double> last_stamp) {
+    clouds_ = clouds;
+    last_stamp_ = last_stamp;
   }
   void decide(const std::optional<PlanarPose>& robot, double time_s) override {
     explorer_.decide(robot ? control::Pose2{robot->x, robot->y, robot->yaw} : last_, time_s);
@@ -110,31 +127,83 @@ class Backend final : public MappingBackend {
     return out;
   }
 
-  std::string save(const std::string& path) const override {
-    io::save_map(path, explorer_.map());
-    char checksum[32];
-    std::snprintf(checksum, sizeof checksum, "%016llx",
-                  static_cast<unsigned long long>(map::content_checksum(explorer_.map())));
-    return std::to_string(explorer_.map().known_cells()) + " known cells, checksum " + checksum;
+  std::string save(const std::string& path) override {
+    rotate_save(path, own_save_ && *own_save_ == path);
+    own_save_.reset();  // until the new pair is complete
+    const SaveFiles files = current_save(path);
+    io::save_map(files.map, explorer_.map());
+    SavedState state;
+    state.map_file_checksum = io::read_map_info(files.map).stored_checksum;
+    state.known_cells = explorer_.map().known_cells();
+    state.content_checksum = map::content_checksum(explorer_.map());
+    state.params = params_;
+    state.clouds = clouds_;
+    state.last_cloud_stamp_s = last_stamp_;
+    if (params_.mode == "exploration") state.explorer = explorer_.core().memory_state();
+    const std::string text = node_state_json(state).dump(1) + "\n";
+    io::write_file_atomically(files.state, text.data(), text.size(), "save");
+    own_save_ = path;
+    return std::to_string(state.known_cells) + " known cells, checksum " +
+           mission::hex64(state.content_checksum);
   }
   std::size_t known_cells() const override { return explorer_.map().known_cells(); }
 
  private:
+  NodeParams params_;
   explore::Explorer<S> explorer_;
   double cost_weight_;
+  std::optional<std::string> own_save_;
+  std::int64_t clouds_ = 0;
+  std::optional<double> last_stamp_;
   control::Pose2 last_;
 };
 
 }  // namespace
 
-std::unique_ptr<MappingBackend> make_mapping_backend(const NodeParams& params) {
+std::unique_ptr<MappingBackend> make_mapping_backend(const NodeParams& params,
+                                                     std::string* report) {
   validate(params);
   const explore::ExplorerConfig config = explorer_config(params);
-  return map::with_storage(storage_kind(params), map::MapGeometry(config.terrain.resolution),
-                           config.window, [&](auto& storage) -> std::unique_ptr<MappingBackend> {
-                             using S = std::remove_cvref_t<decltype(storage)>;
-                             return std::make_unique<Backend<S>>(config, std::move(storage));
-                           });
+  const std::string resume_path =
+      params.resume_path.empty() ? params.save_path : params.resume_path;
+  std::optional<CheckedSave> saved;
+  if (params.resume) {
+    saved = find_save(resume_path);
+    if (saved) check_resumable(saved->state, params);
+  }
+  if (report) report->clear();
+  return map::with_storage(
+      storage_kind(params), map::MapGeometry(config.terrain.resolution), config.window,
+      [&](auto& storage) -> std::unique_ptr<MappingBackend> {
+        using S = std::remove_cvref_t<decltype(storage)>;
+        if (saved) {
+          io::load_map_into(saved->files.map, storage);
+          const std::uint64_t checksum = map::content_checksum(storage);
+          if (checksum != saved->state.content_checksum) {
+            throw std::runtime_error(quoted_path(saved->files.map) + " holds a map of checksum " +
+                                     mission::hex64(checksum) + ", its state says " +
+                                     mission::hex64(saved->state.content_checksum));
+          }
+        }
+        auto backend = std::make_unique<Backend<S>>(params, config, std::move(storage));
+        if (!saved) return backend;
+        const bool with_memory = saved->state.explorer && params.mode == "exploration";
+        if (with_memory) backend->restore(*saved->state.explorer);
+        backend->resume_counts(saved->state.clouds, saved->state.last_cloud_stamp_s);
+        // The pair resumed from is the current one at save_path: the next save keeps it.
+        const SaveFiles own = current_save(params.save_path);
+        if (saved->files.map == own.map && saved->files.state == own.state) {
+          backend->own_save_at(params.save_path);
+        }
+        if (report) {
+          *report = "resumed " + std::to_string(saved->state.known_cells) +
+                    " known cells (checksum " + mission::hex64(saved->state.content_checksum) +
+                    ", " + std::to_string(saved->state.clouds) + " clouds) from " +
+                    quoted_path(saved->files.map) +
+                    (with_memory ? " with the explorer's memory" : "");
+        }
+        return backend;
+      });
 }
 
 }  // namespace burrow::ros

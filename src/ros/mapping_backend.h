@@ -58,12 +58,24 @@ class MappingBackend {
   virtual ExplorationView view() const = 0;
   // One point per known cell: (x, y) its centre, z its fused height.
   virtual std::vector<Eigen::Vector3f> elevation_cells() const = 0;
-  // io::save_map to `path`; returns "N known cells, checksum C". Throws on failure.
-  virtual std::string save(const std::string& path) const = 0;
+  // The map and, in exploration mode, the explorer's memory to `path` (ros/node_save.h: the
+  // save there becomes <path>.previous first when it checks out); returns "N known cells,
+  // checksum C". Throws on failure, leaving the saves there as they were or the new one
+  // complete.
+  virtual std::string save(const std::string& path) = 0;
   virtual std::size_t known_cells() const = 0;
+  // Clouds integrated into this map (those of a resumed save included), and the stamp of the
+  // last one integrated; after a resume, the save's until the next cloud.
+  virtual std::int64_t clouds() const = 0;
+  virtual std::optional<double> last_cloud_stamp() const = 0;
 };
 
-// Throws std::invalid_argument for invalid parameters.
-std::unique_ptr<MappingBackend> make_mapping_backend(const NodeParams& params);
+// Throws std::invalid_argument for invalid parameters. With params.resume, the map (and the
+// memory) of the save at params.resume_path (else save_path) is loaded first, and `report`, if
+// given, says what was resumed ("" when nothing was saved there: a new map); throws
+// std::runtime_error when files are there and none checks out, std::invalid_argument when the
+// save was made with parameters it cannot be continued with (ros/node_save.h, check_resumable).
+std::unique_ptr<MappingBackend> make_mapping_backend(const NodeParams& params,
+                                                     std::string* report = nullptr);
 
 }  // namespace burrow::ros

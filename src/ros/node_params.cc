@@ -41,6 +41,10 @@ void validate(const NodeParams& p) {
     bad("control_rate", "must be >= 2 Hz (the follower's period is at most 0.5 s)");
   }
   if (p.elevation_every < 1) bad("elevation_every", "must be >= 1");
+  if (!(p.autosave_period_s >= 0.0 && std::isfinite(p.autosave_period_s))) {
+    bad("autosave_period", "must be >= 0 (0: never)");
+  }
+  if (p.save_path.empty()) bad("save_path", "must not be empty");
   if (!(p.fusion_conflict_sigmas >= 0.0 && std::isfinite(p.fusion_conflict_sigmas))) {
     bad("fusion_conflict_sigmas", "must be >= 0");
   }

@@ -33,6 +33,20 @@ struct NodeParams {
   // Outputs.
   int elevation_every = 10;  // publish the elevation cloud after every n-th integrated cloud
   std::string save_path = "map.burrow";  // ~save_map writes here (read at each call)
+  // The autosave: every autosave_period_s of wall time (0: never) and at shutdown, the map (and
+  // the explorer's memory in exploration mode) to save_path, the save it replaces kept as
+  // <save_path>.previous (ros/node_save.h).
+  double autosave_period_s = 30.0;
+  // At start-up, continue the save at resume_path (empty: save_path): its map, and its
+  // explorer memory in exploration mode. Nothing there: a new map. A save that does not check
+  // out: the node refuses to start and leaves the files as they are.
+  bool resume = false;
+  std::string resume_path;
+  // After a resume, clouds stamped at or before the save's last cloud are skipped (counted as
+  // skipped_as_saved): a recording played again from its start continues the map where the
+  // save ended instead of fusing what it holds a second time. Off for a source whose clock
+  // starts again from zero (a restarted simulator) while the map should go on.
+  bool skip_saved_clouds = true;
 };
 
 // Throws std::invalid_argument naming the parameter (~name) for a value out of range, an unknown

@@ -23,6 +23,7 @@
 #include "io/map_file.h"
 #include "ros/bridge/bag_cloud_source.h"
 #include "ros/bridge/client.h"
+#include "ros/node_save.h"
 #include "ros/offline_map.h"
 #include "temp_dir.h"
 
@@ -53,6 +54,10 @@ class Child {
     if (pid_ > 0) ::setpgid(pid_, pid_);
   }
   ~Child() { stop(); }
+  // Sends `sig` to the child's process group.
+  void signal(int sig) {
+    if (pid_ > 0) ::kill(-pid_, sig);
+  }
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
 
@@ -137,15 +142,33 @@ std::int64_t counter(const std::string& message, const std::string& name) {
   return std::strtoll(message.c_str() + at + name.size() + 2, nullptr, 10);
 }
 
+// Records `seconds` of a demo_tunnel mission to `bag` (burrow explore --record).
+bool record_bag(const std::filesystem::path& dir, int seconds, const std::filesystem::path& bag) {
+  Child explore(
+      {BURROW_CLI, "explore", "--world", "demo_tunnel", "--max-sim-time", std::to_string(seconds),
+       "--out", (dir / "mission").string(), "--record", bag.string()},
+      dir / "explore.log");
+  return explore.wait_for(std::chrono::seconds(240)) == 0;
+}
+
+using CellMap = std::map<std::pair<std::int32_t, std::int32_t>, map::Cell>;
+
+// The cells of `expected` that `got` lacks or holds with other bits.
+std::size_t differing_cells(const CellMap& expected, const CellMap& got) {
+  std::size_t differ = 0;
+  for (const auto& [c, v] : expected) {
+    const auto it = got.find(c);
+    if (it == got.end() || it->second.height != v.height || it->second.variance != v.variance) {
+      ++differ;
+    }
+  }
+  return differ;
+}
+
 TEST(NodeIntegration, ReplayedBagGivesTheOfflineMap) {
   TempDir dir;
   const auto bag = dir.path() / "mission.bag";
-  {
-    Child explore({BURROW_CLI, "explore", "--world", "demo_tunnel", "--max-sim-time", "10", "--out",
-                   (dir.path() / "mission").string(), "--record", bag.string()},
-                  dir.path() / "explore.log");
-    ASSERT_EQ(explore.wait_for(std::chrono::seconds(240)), 0) << "burrow explore --record failed";
-  }
+  ASSERT_TRUE(record_bag(dir.path(), 10, bag)) << "burrow explore --record failed";
 
   // The reference: the same bag mapped offline by `burrow map --bag`, as a user would (its
   // defaults are the node's: wheeled, tiled, 7.5 cm), and by the library's replay.
@@ -214,24 +237,158 @@ TEST(NodeIntegration, ReplayedBagGivesTheOfflineMap) {
   EXPECT_EQ(got.size(), offline.known_cells);
   ASSERT_EQ(got.size(), expected.size());
   ASSERT_EQ(got.size(), from_cli.size());
-  std::size_t differ = 0, differ_cli = 0;
-  for (const auto& [c, v] : expected) {
-    const auto it = got.find(c);
-    if (it == got.end() || it->second.height != v.height || it->second.variance != v.variance) {
-      ++differ;
-    }
-  }
-  for (const auto& [c, v] : from_cli) {
-    const auto it = got.find(c);
-    if (it == got.end() || it->second.height != v.height || it->second.variance != v.variance) {
-      ++differ_cli;
-    }
-  }
-  EXPECT_EQ(differ, 0u);
-  EXPECT_EQ(differ_cli, 0u) << "the node's map differs from `burrow map --bag`";
+  EXPECT_EQ(differing_cells(expected, got), 0u);
+  EXPECT_EQ(differing_cells(from_cli, got), 0u) << "the node's map differs from `burrow map --bag`";
   char hex[32];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(offline.checksum));
   EXPECT_NE(last.find(std::string("checksum ") + hex), std::string::npos) << last;
+}
+
+// A roscore on a free port of its own, for one test, with this process as its client.
+class RosMaster {
+ public:
+  explicit RosMaster(const std::filesystem::path& dir) {
+    const int port = free_port();
+    if (port <= 0) throw std::runtime_error("no free port");
+    uri_ = "http://127.0.0.1:" + std::to_string(port);
+    ::setenv("ROS_MASTER_URI", uri_.c_str(), 1);
+    ::setenv("ROS_HOME", dir.c_str(), 1);
+    ::setenv("ROS_LOG_DIR", (dir / "log").c_str(), 1);
+    roscore_.emplace(std::vector<std::string>{"roscore", "-p", std::to_string(port)},
+                     dir / "roscore.log");
+    init_client("burrow_node_integration_test");
+  }
+  bool up() {
+    return wait_until([] { return master_is_up(); }, std::chrono::seconds(60));
+  }
+  const std::string& uri() const { return uri_; }
+
+ private:
+  std::string uri_;
+  std::optional<Child> roscore_;
+};
+
+// Waits until the node has received `clouds` clouds (service calls queue behind the clouds),
+// leaving its last answer in `last`.
+bool node_received(std::int64_t clouds, std::string& last) {
+  return wait_until(
+      [&] {
+        const auto r = call_trigger("/burrow_node/save_map", 10.0);
+        if (r) last = r->message;
+        return r && r->success && counter(last, "received") == clouds;
+      },
+      std::chrono::seconds(120));
+}
+
+std::string file_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(NodeIntegration, AKilledNodeResumesItsAutosaveAndSavesAtShutdown) {
+  TempDir dir;
+  const auto bag = dir.path() / "mission.bag";
+  ASSERT_TRUE(record_bag(dir.path(), 20, bag)) << "burrow explore --record failed";
+  NodeParams params;
+  BagCloudSource source(bag);
+  const OfflineMapResult offline = build_offline_map(params, source, dir.path() / "offline.burrow");
+  ASSERT_GT(offline.clouds, 50);
+  const auto expected = cells_of(dir.path() / "offline.burrow");
+
+  RosMaster master(dir.path());
+  ASSERT_TRUE(master.up()) << "roscore did not come up on " << master.uri();
+  const auto save = dir.path() / "node.burrow";
+  const std::vector<std::string> play_all = {
+      "rosbag",     "play", "-q",        "--wait-for-subscribers", "--topics", "/points", "/tf",
+      "/tf_static", "--",   bag.string()};
+
+  // First life: autosaves every second while the bag plays at real time, killed (SIGKILL: no
+  // shutdown save) half way.
+  {
+    Child node({BURROW_NODE, "_save_path:=" + save.string(), "_autosave_period:=1.0"},
+               dir.path() / "node1.log");
+    ASSERT_TRUE(call_trigger("/burrow_node/save_map", 60.0).has_value())
+        << "burrow_node did not come up" << tail(dir.path() / "node1.log");
+    std::vector<std::string> play = play_all;
+    play.insert(play.begin() + 3, {"-r", "1"});
+    Child player(play, dir.path() / "play1.log");
+    // Until an autosave holds some of the bag's clouds.
+    const bool saved = wait_until(
+        [&] {
+          try {
+            const auto s = find_save(save);
+            return s && s->state.clouds >= offline.clouds / 4;
+          } catch (const std::exception&) {
+            return false;  // a save being rotated
+          }
+        },
+        std::chrono::seconds(120));
+    ASSERT_TRUE(saved) << "no autosave" << tail(dir.path() / "node1.log");
+    node.signal(SIGKILL);
+    ASSERT_TRUE(node.wait_for(std::chrono::seconds(10)).has_value());
+    player.signal(SIGINT);
+  }
+  const auto autosaved = find_save(save);
+  ASSERT_TRUE(autosaved.has_value());
+  const std::int64_t held = autosaved->state.clouds;
+  ASSERT_GT(held, 0);
+  ASSERT_LT(held, offline.clouds) << "killed after the whole bag: nothing left to resume";
+  const auto autosaved_cells = cells_of(autosaved->files.map);
+  EXPECT_EQ(autosaved_cells.size(), autosaved->state.known_cells);
+
+  // Second life: resumed, the whole bag played again; the clouds the save holds are skipped,
+  // the others mapped into it. Stopped with SIGTERM: the shutdown save.
+  {
+    Child node({BURROW_NODE, "_save_path:=" + save.string(), "_resume:=true"},
+               dir.path() / "node2.log");
+    ASSERT_TRUE(call_trigger("/burrow_node/save_map", 60.0).has_value())
+        << "burrow_node did not come up" << tail(dir.path() / "node2.log");
+    std::vector<std::string> play = play_all;
+    play.insert(play.begin() + 3, {"-r", "4"});
+    {
+      Child player(play, dir.path() / "play2.log");
+      ASSERT_EQ(player.wait_for(std::chrono::seconds(180)), 0)
+          << "rosbag play failed" << tail(dir.path() / "play2.log");
+    }
+    std::string last;
+    ASSERT_TRUE(node_received(offline.clouds, last))
+        << last << tail(dir.path() / "node2.log") << tail(dir.path() / "play2.log");
+    EXPECT_EQ(counter(last, "skipped_as_saved"), held) << last;
+    EXPECT_EQ(counter(last, "integrated"), offline.clouds - held) << last;
+    EXPECT_EQ(counter(last, "dropped_without_tf"), 0) << last;
+    node.signal(SIGTERM);
+    ASSERT_EQ(node.wait_for(std::chrono::seconds(60)), 0) << tail(dir.path() / "node2.log");
+  }
+  EXPECT_NE(file_text(dir.path() / "node2.log").find("shutdown: saved"), std::string::npos)
+      << tail(dir.path() / "node2.log");
+  const auto final_save = check_save(current_save(save));
+  ASSERT_TRUE(final_save.has_value());
+  EXPECT_EQ(final_save->state.clouds, offline.clouds);
+  EXPECT_EQ(final_save->state.content_checksum, offline.checksum);
+  const auto got = cells_of(save);
+  // Every cell the autosave held is in the final map, and the final map is the bag's map, cell
+  // for cell: the clouds after the autosave were not lost, and none was fused twice.
+  std::size_t missing = 0;
+  for (const auto& [c, v] : autosaved_cells) missing += got.count(c) == 0 ? 1 : 0;
+  EXPECT_EQ(missing, 0u);
+  ASSERT_EQ(got.size(), expected.size());
+  EXPECT_EQ(differing_cells(expected, got), 0u);
+
+  // Third life: resumed and stopped with SIGINT at once: the shutdown save loads back bit for
+  // bit.
+  const std::string before = file_text(save);
+  {
+    Child node({BURROW_NODE, "_save_path:=" + save.string(), "_resume:=true"},
+               dir.path() / "node3.log");
+    ASSERT_TRUE(call_trigger("/burrow_node/save_map", 60.0).has_value())
+        << "burrow_node did not come up" << tail(dir.path() / "node3.log");
+    node.signal(SIGINT);
+    ASSERT_EQ(node.wait_for(std::chrono::seconds(60)), 0) << tail(dir.path() / "node3.log");
+  }
+  EXPECT_NE(file_text(dir.path() / "node3.log").find("shutdown: saved"), std::string::npos)
+      << tail(dir.path() / "node3.log");
+  EXPECT_EQ(file_text(save), before);
+  shutdown_client();
 }
 
 }  // namespace

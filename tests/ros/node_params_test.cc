@@ -1,6 +1,7 @@
 // The node's parameters give a mission's explorer configuration (same names, same defaults).
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <stdexcept>
 
 #include "map/geometry.h"
@@ -96,6 +97,15 @@ TEST(NodeParams, BadValuesNameTheParameter) {
   p = {};
   p.fusion_conflict_sigmas = -1.0;
   says(p, "~fusion_conflict_sigmas");
+  p = {};
+  p.autosave_period_s = -1.0;
+  says(p, "~autosave_period");
+  p = {};
+  p.autosave_period_s = std::numeric_limits<double>::infinity();
+  says(p, "~autosave_period");
+  p = {};
+  p.save_path = "";
+  says(p, "~save_path");
 }
 
 }  // namespace
