@@ -6,6 +6,7 @@
 #include <tf2/exceptions.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <cstring>
 #include <stdexcept>
 
 #include "ros/bridge/point_cloud2.h"
@@ -43,6 +44,47 @@ nav_msgs::OccupancyGrid grid_message(const GridLayer& layer, const std_msgs::Hea
   g.info.origin.orientation.w = 1.0;
   g.data = layer.data;
   return g;
+}
+
+sensor_msgs::PointField field(const std::string& name, std::uint32_t offset, std::uint8_t type) {
+  sensor_msgs::PointField f;
+  f.name = name;
+  f.offset = offset;
+  f.datatype = type;
+  f.count = 1;
+  return f;
+}
+
+// The tiles' cells as one unorganised PointCloud2 (docs/ros.md, "The elevation topics"): x, y,
+// z (height), variance float32, tile_i, tile_j int32; point_step 24, the host's byte order.
+sensor_msgs::PointCloud2 tiles_message(const std::vector<ElevationTile>& tiles,
+                                       const std_msgs::Header& h) {
+  sensor_msgs::PointCloud2 m;
+  m.header = h;
+  using sensor_msgs::PointField;
+  m.fields = {field("x", 0, PointField::FLOAT32),     field("y", 4, PointField::FLOAT32),
+              field("z", 8, PointField::FLOAT32),     field("variance", 12, PointField::FLOAT32),
+              field("tile_i", 16, PointField::INT32), field("tile_j", 20, PointField::INT32)};
+  m.point_step = 24;
+  m.is_bigendian = false;
+  m.is_dense = true;
+  std::size_t n = 0;
+  for (const ElevationTile& t : tiles) n += t.cells.size();
+  m.height = 1;
+  m.width = static_cast<std::uint32_t>(n);
+  m.row_step = m.point_step * m.width;
+  m.data.resize(m.row_step);
+  std::uint8_t* out = m.data.data();
+  for (const ElevationTile& t : tiles) {
+    for (const ElevationCell& c : t.cells) {
+      const float f[4] = {c.x, c.y, c.height, c.variance};
+      const std::int32_t id[2] = {t.ti, t.tj};
+      std::memcpy(out, f, sizeof f);
+      std::memcpy(out + 16, id, sizeof id);
+      out += 24;
+    }
+  }
+  return m;
 }
 
 geometry_msgs::Point point(const Eigen::Vector2d& p, double z) {
@@ -122,10 +164,15 @@ RosMappingNode::RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private
   traversability_pub_ = private_nh.advertise<nav_msgs::OccupancyGrid>("traversability", 1, true);
   cost_pub_ = private_nh.advertise<nav_msgs::OccupancyGrid>("cost", 1, true);
   elevation_pub_ = private_nh.advertise<sensor_msgs::PointCloud2>("elevation", 1, true);
+  // Not latched: a late subscriber asks for ~elevation_snapshot, then follows the tiles.
+  tiles_pub_ = private_nh.advertise<sensor_msgs::PointCloud2>("elevation_tiles", 100, false);
+  map_pub_ = private_nh.advertise<sensor_msgs::PointCloud2>("elevation_map", 1, true);
   markers_pub_ = private_nh.advertise<visualization_msgs::MarkerArray>("exploration", 1, true);
   path_pub_ = private_nh.advertise<nav_msgs::Path>("path", 1, true);
   cloud_sub_ = nh.subscribe(params_.cloud_topic, static_cast<std::uint32_t>(params_.queue_size),
                             &RosMappingNode::on_cloud, this);
+  snapshot_srv_ =
+      private_nh.advertiseService("elevation_snapshot", &RosMappingNode::on_snapshot, this);
   save_srv_ = private_nh.advertiseService("save_map", &RosMappingNode::on_save, this);
   if (params_.autosave_period_s > 0.0) {
     autosave_timer_ = nh.createWallTimer(::ros::WallDuration(params_.autosave_period_s),
@@ -230,10 +277,24 @@ void RosMappingNode::publish(const ::ros::Time& stamp, float z) {
 
   if (counters_.integrated % params_.elevation_every == 0) {
     sensor::PointCloud cells;
-    const auto points = backend_.elevation_cells();
-    cells.points.assign(points.begin(), points.end());
+    for (const ElevationCell& c : backend_.window_cells())
+      cells.points.emplace_back(c.x, c.y, c.height);
     elevation_pub_.publish(to_point_cloud2(cells, params_.map_frame, stamp));
+    tiles_pub_.publish(tiles_message(backend_.take_changed_tiles(), h));
   }
+}
+
+bool RosMappingNode::on_snapshot(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  std_msgs::Header h;
+  h.stamp = ::ros::Time::now();
+  h.frame_id = params_.map_frame;
+  const std::vector<ElevationTile> tiles = backend_.all_tiles();
+  const sensor_msgs::PointCloud2 m = tiles_message(tiles, h);
+  map_pub_.publish(m);
+  res.success = true;
+  res.message = "published " + std::to_string(tiles.size()) + " tiles, " + std::to_string(m.width) +
+                " cells on " + map_pub_.getTopic();
+  return true;
 }
 
 void RosMappingNode::on_control(const ::ros::TimerEvent&) {

@@ -3,9 +3,10 @@
 // The ROS side of burrow_node (C++17, see bag_recorder.h): parameters from the parameter server,
 // clouds in with the sensor pose from tf2 (map -> cloud frame, waited for up to ~tf_timeout; a
 // cloud without it is dropped and counted, never fused with another pose), the mapping behind a
-// MappingBackend, the layers, markers, path and elevation out, cmd_vel in exploration mode, and
-// the ~save_map service, the autosave every ~autosave_period and the shutdown save. Topics, frames
-// and parameters: docs/ros.md.
+// MappingBackend; out: the layers, markers, path, the window's elevation and the changed
+// elevation tiles, cmd_vel in exploration mode; the ~save_map and ~elevation_snapshot services,
+// the autosave every ~autosave_period and the shutdown save. Topics, frames and parameters:
+// docs/ros.md.
 
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -54,6 +55,7 @@ class RosMappingNode {
   void on_control(const ::ros::TimerEvent&);
   bool on_save(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
   void on_autosave(const ::ros::WallTimerEvent&);
+  bool on_snapshot(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
 
   NodeParams params_;
   MappingBackend& backend_;
@@ -61,9 +63,9 @@ class RosMappingNode {
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   ::ros::Subscriber cloud_sub_;
-  ::ros::Publisher traversability_pub_, cost_pub_, elevation_pub_, markers_pub_, path_pub_,
-      cmd_pub_;
-  ::ros::ServiceServer save_srv_;
+  ::ros::Publisher traversability_pub_, cost_pub_, elevation_pub_, tiles_pub_, map_pub_,
+      markers_pub_, path_pub_, cmd_pub_;
+  ::ros::ServiceServer save_srv_, snapshot_srv_;
   ::ros::Timer control_timer_;
   ::ros::WallTimer autosave_timer_;  // wall time: a crash costs wall time, whatever /clock says
   std::string save_path_;

@@ -61,6 +61,41 @@ class Backend final : public MappingBackend {
     last_ = explore::robot_pose_of(cloud);
     ++clouds_;
     last_stamp_ = cloud.stamp_s;
+    for (const map::CellMeasurement& m : explorer_.last_measurements()) {
+      const auto t = tile_of(m.index);
+      if (changed_.empty() || changed_.back() != t) changed_.push_back(t);
+    }
+    // Kept small between two takes: a cloud writes the same few tiles thousands of times.
+    if (changed_.size() > 4096) unique_tiles(changed_);
+  }
+
+  std::vector<ElevationCell> window_cells() const override {
+    std::vector<ElevationCell> out;
+    const map::CellBox w = explorer_.map().window();
+    for (std::int32_t i = w.min.i; i < w.max.i; ++i) {
+      for (std::int32_t j = w.min.j; j < w.max.j; ++j) {
+        if (auto c = explorer_.map().find(map::CellIndex{i, j})) out.push_back(cell_of({i, j}, *c));
+      }
+    }
+    return out;
+  }
+
+  std::vector<ElevationTile> take_changed_tiles() override {
+    unique_tiles(changed_);
+    std::vector<ElevationTile> out;
+    for (const auto& [ti, tj] : changed_) out.push_back(tile(ti, tj));
+    changed_.clear();
+    return out;
+  }
+
+  std::vector<ElevationTile> all_tiles() const override {
+    std::vector<std::pair<std::int32_t, std::int32_t>> tiles;
+    explorer_.map().for_each_known(
+        [&](map::CellIndex c, const map::Cell&) { tiles.push_back(tile_of(c)); });
+    unique_tiles(tiles);
+    std::vector<ElevationTile> out;
+    for (const auto& [ti, tj] : tiles) out.push_back(tile(ti, tj));
+    return out;
   }
   std::int64_t clouds() const override { return clouds_; }
   std::optional<double> last_cloud_stamp() const override { return last_stamp_; }
@@ -116,17 +151,6 @@ class Backend final : public MappingBackend {
     return v;
   }
 
-  std::vector<Eigen::Vector3f> elevation_cells() const override {
-    std::vector<Eigen::Vector3f> out;
-    out.reserve(explorer_.map().known_cells());
-    const map::MapGeometry& g = explorer_.map().geometry();
-    explorer_.map().for_each_known([&](map::CellIndex c, const map::Cell& cell) {
-      const map::Point2 p = g.centre_of(c);
-      out.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y), cell.height);
-    });
-    return out;
-  }
-
   std::string save(const std::string& path) override {
     rotate_save(path, own_save_ && *own_save_ == path);
     own_save_.reset();  // until the new pair is complete
@@ -153,8 +177,37 @@ class Backend final : public MappingBackend {
   explore::Explorer<S> explorer_;
   double cost_weight_;
   std::optional<std::string> own_save_;
+  static std::pair<std::int32_t, std::int32_t> tile_of(map::CellIndex c) {
+    // Floor division: tile -1 holds cells -32 .. -1.
+    const auto floor_div = [](std::int32_t v) {
+      return v >= 0 ? v / kElevationTileCells : -((-v - 1) / kElevationTileCells) - 1;
+    };
+    return {floor_div(c.i), floor_div(c.j)};
+  }
+  static void unique_tiles(std::vector<std::pair<std::int32_t, std::int32_t>>& tiles) {
+    std::sort(tiles.begin(), tiles.end());
+    tiles.erase(std::unique(tiles.begin(), tiles.end()), tiles.end());
+  }
+  ElevationCell cell_of(map::CellIndex c, const map::Cell& v) const {
+    const map::Point2 p = explorer_.map().geometry().centre_of(c);
+    return {static_cast<float>(p.x), static_cast<float>(p.y), v.height, v.variance};
+  }
+  ElevationTile tile(std::int32_t ti, std::int32_t tj) const {
+    ElevationTile t{ti, tj, {}};
+    const std::int32_t n = kElevationTileCells;
+    for (std::int32_t i = ti * n; i < ti * n + n; ++i) {
+      for (std::int32_t j = tj * n; j < tj * n + n; ++j) {
+        if (auto c = explorer_.map().find(map::CellIndex{i, j})) {
+          t.cells.push_back(cell_of({i, j}, *c));
+        }
+      }
+    }
+    return t;
+  }
+
   std::int64_t clouds_ = 0;
   std::optional<double> last_stamp_;
+  std::vector<std::pair<std::int32_t, std::int32_t>> changed_;  // tiles written, with repeats
   control::Pose2 last_;
 };
 

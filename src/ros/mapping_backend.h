@@ -44,6 +44,18 @@ struct ExplorationView {
   std::vector<Eigen::Vector2d> path;                     // the path being followed
 };
 
+// One cell as the node publishes it: its centre, fused height and variance.
+struct ElevationCell {
+  float x = 0.0f, y = 0.0f, height = 0.0f, variance = 0.0f;
+};
+// A square of kElevationTileCells x kElevationTileCells cells: cells (ti * n .. ti * n + n - 1,
+// tj * n ...), and every known cell of it.
+inline constexpr int kElevationTileCells = 32;
+struct ElevationTile {
+  std::int32_t ti = 0, tj = 0;
+  std::vector<ElevationCell> cells;
+};
+
 class MappingBackend {
  public:
   virtual ~MappingBackend() = default;
@@ -56,8 +68,13 @@ class MappingBackend {
   virtual Velocity command(const PlanarPose& robot) = 0;
   virtual bool finished() const = 0;
   virtual ExplorationView view() const = 0;
-  // One point per known cell: (x, y) its centre, z its fused height.
-  virtual std::vector<Eigen::Vector3f> elevation_cells() const = 0;
+  // The known cells of the window.
+  virtual std::vector<ElevationCell> window_cells() const = 0;
+  // The tiles integrate() has written to since the last call, in (ti, tj) order, each with all
+  // its known cells; the next call starts afresh.
+  virtual std::vector<ElevationTile> take_changed_tiles() = 0;
+  // Every tile with a known cell, in (ti, tj) order.
+  virtual std::vector<ElevationTile> all_tiles() const = 0;
   // The map and, in exploration mode, the explorer's memory to `path` (ros/node_save.h: the
   // save there becomes <path>.previous first when it checks out); returns "N known cells,
   // checksum C". Throws on failure, leaving the saves there as they were or the new one

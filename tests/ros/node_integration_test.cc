@@ -11,7 +11,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -151,6 +153,14 @@ bool record_bag(const std::filesystem::path& dir, int seconds, const std::filesy
   return explore.wait_for(std::chrono::seconds(240)) == 0;
 }
 
+// Plays the clouds and tf of `bag` at `rate` x real time, once the node subscribes.
+bool play_bag(const std::filesystem::path& bag, int rate, const std::filesystem::path& log) {
+  Child play({"rosbag", "play", "-q", "--wait-for-subscribers", "-r", std::to_string(rate),
+              "--topics", "/points", "/tf", "/tf_static", "--", bag.string()},
+             log);
+  return play.wait_for(std::chrono::seconds(180)) == 0;
+}
+
 using CellMap = std::map<std::pair<std::int32_t, std::int32_t>, map::Cell>;
 
 // The cells of `expected` that `got` lacks or holds with other bits.
@@ -209,10 +219,7 @@ TEST(NodeIntegration, ReplayedBagGivesTheOfflineMap) {
     // Every message, in order: the node's queue holds the whole bag, play waits for the node's
     // subscriptions, and plays at twice real time (the node keeps up; nothing is dropped
     // on the way even if it did not).
-    Child play({"rosbag", "play", "-q", "--wait-for-subscribers", "-r", "2", "--topics", "/points",
-                "/tf", "/tf_static", "--", bag.string()},
-               dir.path() / "play.log");
-    ASSERT_EQ(play.wait_for(std::chrono::seconds(180)), 0)
+    ASSERT_TRUE(play_bag(bag, 2, dir.path() / "play.log"))
         << "rosbag play failed" << tail(dir.path() / "play.log");
   }
   // Service calls queue behind the clouds: once the node has received them all, it has mapped
@@ -343,13 +350,8 @@ TEST(NodeIntegration, AKilledNodeResumesItsAutosaveAndSavesAtShutdown) {
                dir.path() / "node2.log");
     ASSERT_TRUE(call_trigger("/burrow_node/save_map", 60.0).has_value())
         << "burrow_node did not come up" << tail(dir.path() / "node2.log");
-    std::vector<std::string> play = play_all;
-    play.insert(play.begin() + 3, {"-r", "4"});
-    {
-      Child player(play, dir.path() / "play2.log");
-      ASSERT_EQ(player.wait_for(std::chrono::seconds(180)), 0)
-          << "rosbag play failed" << tail(dir.path() / "play2.log");
-    }
+    ASSERT_TRUE(play_bag(bag, 4, dir.path() / "play2.log"))
+        << "rosbag play failed" << tail(dir.path() / "play2.log");
     std::string last;
     ASSERT_TRUE(node_received(offline.clouds, last))
         << last << tail(dir.path() / "node2.log") << tail(dir.path() / "play2.log");
@@ -388,6 +390,100 @@ TEST(NodeIntegration, AKilledNodeResumesItsAutosaveAndSavesAtShutdown) {
   EXPECT_NE(file_text(dir.path() / "node3.log").find("shutdown: saved"), std::string::npos)
       << tail(dir.path() / "node3.log");
   EXPECT_EQ(file_text(save), before);
+  shutdown_client();
+}
+
+// The elevation-tile messages (docs/ros.md): x, y, z, variance float32, tile_i, tile_j int32.
+struct TileCell {
+  float x, y, height, variance;
+  std::int32_t ti, tj;
+};
+std::vector<TileCell> tile_cells(const ReceivedCloud& m) {
+  EXPECT_EQ(m.fields, (std::vector<std::string>{"x", "y", "z", "variance", "tile_i", "tile_j"}));
+  EXPECT_EQ(m.point_step, 24u);
+  std::vector<TileCell> out(m.width);
+  for (std::uint32_t k = 0; k < m.width; ++k) {
+    const std::uint8_t* p = m.data.data() + std::size_t{24} * k;
+    std::memcpy(&out[k].x, p, 4);
+    std::memcpy(&out[k].y, p + 4, 4);
+    std::memcpy(&out[k].height, p + 8, 4);
+    std::memcpy(&out[k].variance, p + 12, 4);
+    std::memcpy(&out[k].ti, p + 16, 4);
+    std::memcpy(&out[k].tj, p + 20, 4);
+  }
+  return out;
+}
+
+// A subscriber's map: each message replaces the tiles it carries.
+using TileStore = std::map<std::pair<std::int32_t, std::int32_t>, std::vector<TileCell>>;
+void receive_tiles(TileStore& store, const ReceivedCloud& m) {
+  std::map<std::pair<std::int32_t, std::int32_t>, std::vector<TileCell>> tiles;
+  for (const TileCell& c : tile_cells(m)) tiles[{c.ti, c.tj}].push_back(c);
+  for (auto& [id, cells] : tiles) store[id] = std::move(cells);
+}
+
+CellMap cells_of(const TileStore& store, double resolution) {
+  CellMap out;
+  for (const auto& [id, cells] : store) {
+    for (const TileCell& c : cells) {
+      const auto i = static_cast<std::int32_t>(std::floor(c.x / resolution));
+      const auto j = static_cast<std::int32_t>(std::floor(c.y / resolution));
+      out[{i, j}] = map::Cell{c.height, c.variance};
+    }
+  }
+  return out;
+}
+
+TEST(NodeIntegration, ElevationTilesAndTheSnapshotRebuildTheNodesMap) {
+  TempDir dir;
+  const auto bag = dir.path() / "mission.bag";
+  ASSERT_TRUE(record_bag(dir.path(), 10, bag)) << "burrow explore --record failed";
+  BagCloudSource source(bag);
+  const std::int64_t clouds = source.clouds_in_bag();
+  RosMaster master(dir.path());
+  ASSERT_TRUE(master.up()) << "roscore did not come up on " << master.uri();
+  const auto node_map = dir.path() / "node.burrow";
+  Child node({BURROW_NODE, "_save_path:=" + node_map.string(), "_elevation_every:=1"},
+             dir.path() / "node.log");
+  ASSERT_TRUE(call_trigger("/burrow_node/save_map", 60.0).has_value())
+      << "burrow_node did not come up" << tail(dir.path() / "node.log");
+  CloudRecorder tiles("/burrow_node/elevation_tiles");
+  CloudRecorder window("/burrow_node/elevation");
+  ASSERT_TRUE(wait_until([&] { return tiles.connected() && window.connected(); },
+                         std::chrono::seconds(30)));
+  {
+    ASSERT_TRUE(play_bag(bag, 2, dir.path() / "play.log"))
+        << "rosbag play failed" << tail(dir.path() / "play.log");
+  }
+  std::string last;
+  ASSERT_TRUE(node_received(clouds, last)) << last << tail(dir.path() / "node.log");
+  ASSERT_TRUE(
+      wait_until([&] { return tiles.received().size() == static_cast<std::size_t>(clouds); },
+                 std::chrono::seconds(30)))
+      << tiles.received().size() << " tile messages for " << clouds << " clouds";
+  const auto snapshot = call_trigger("/burrow_node/elevation_snapshot", 10.0);
+  ASSERT_TRUE(snapshot && snapshot->success);
+  CloudRecorder full("/burrow_node/elevation_map");  // latched: the snapshot arrives
+  ASSERT_TRUE(wait_until([&] { return !full.received().empty(); }, std::chrono::seconds(30)));
+
+  const double resolution = NodeParams{}.resolution;
+  TileStore from_tiles, from_snapshot;
+  for (const ReceivedCloud& m : tiles.received()) receive_tiles(from_tiles, m);
+  receive_tiles(from_snapshot, full.received().back());
+  const CellMap saved = cells_of(node_map);
+  ASSERT_GT(saved.size(), 1000u);
+  const CellMap rebuilt = cells_of(from_tiles, resolution);
+  const CellMap snap = cells_of(from_snapshot, resolution);
+  EXPECT_EQ(rebuilt.size(), saved.size());
+  EXPECT_EQ(snap.size(), saved.size());
+  EXPECT_EQ(differing_cells(saved, rebuilt), 0u);
+  EXPECT_EQ(differing_cells(saved, snap), 0u);
+  EXPECT_NE(snapshot->message.find(std::to_string(saved.size()) + " cells"), std::string::npos)
+      << snapshot->message;
+  // ~elevation carries the window's cells: each message at most the window's.
+  const double window_cells = std::pow(2.0 * 12.0 / resolution + 1.0, 2.0);
+  EXPECT_EQ(window.received().size(), static_cast<std::size_t>(clouds));
+  for (const ReceivedCloud& m : window.received()) EXPECT_LE(m.width, window_cells);
   shutdown_client();
 }
 

@@ -16,29 +16,13 @@
 #include <string>
 #include <vector>
 
+#include "floor_cloud.h"
 #include "io/map_file.h"
 #include "ros/mapping_backend.h"
 #include "temp_dir.h"
 
 namespace burrow::ros {
 namespace {
-
-// A sensor 0.5 m above a floor, looking down at a disc of it around x = `x`: each cloud maps a
-// new patch of floor.
-sensor::StampedCloud floor_cloud(double x, double stamp) {
-  sensor::StampedCloud c;
-  c.stamp_s = stamp;
-  c.sensor_pose = sensor::Pose::Identity();
-  c.sensor_pose.translation() = Eigen::Vector3d(x, 0.0, 0.5);
-  for (int a = -20; a <= 20; ++a) {
-    for (int b = -20; b <= 20; ++b) {
-      const float px = 0.05f * static_cast<float>(a), py = 0.05f * static_cast<float>(b);
-      if (px * px + py * py > 1.0f) continue;
-      c.points.points.emplace_back(px + 1.0f, py, -0.5f);
-    }
-  }
-  return c;
-}
 
 std::string bytes_of(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -1,7 +1,11 @@
 #include "ros/bridge/client.h"
 
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
 #include <std_srvs/Trigger.h>
+
+#include <mutex>
 
 namespace burrow::ros {
 
@@ -24,6 +28,49 @@ std::optional<TriggerResult> call_trigger(const std::string& name, double timeou
   std_srvs::Trigger srv;
   if (!::ros::service::call(name, srv)) return std::nullopt;
   return TriggerResult{srv.response.success != 0, srv.response.message};
+}
+
+struct CloudRecorder::State {
+  ::ros::CallbackQueue queue;
+  std::optional<::ros::NodeHandle> nh;
+  ::ros::Subscriber sub;
+  std::optional<::ros::AsyncSpinner> spinner;
+  mutable std::mutex mutex;
+  std::vector<ReceivedCloud> received;
+};
+
+CloudRecorder::CloudRecorder(const std::string& topic) : state_(std::make_unique<State>()) {
+  if (!::ros::isStarted()) ::ros::start();
+  State& s = *state_;
+  s.nh.emplace();
+  s.nh->setCallbackQueue(&s.queue);
+  s.sub = s.nh->subscribe<sensor_msgs::PointCloud2>(
+      topic, 1000, [&s](const sensor_msgs::PointCloud2ConstPtr& m) {
+        ReceivedCloud c;
+        c.width = m->width;
+        c.height = m->height;
+        c.point_step = m->point_step;
+        for (const auto& f : m->fields) c.fields.push_back(f.name);
+        c.data = m->data;
+        const std::lock_guard<std::mutex> lock(s.mutex);
+        s.received.push_back(std::move(c));
+      });
+  s.spinner.emplace(1, &s.queue);
+  s.spinner->start();
+}
+
+CloudRecorder::~CloudRecorder() {
+  state_->spinner->stop();
+  state_->sub.shutdown();
+}
+
+std::vector<ReceivedCloud> CloudRecorder::received() const {
+  const std::lock_guard<std::mutex> lock(state_->mutex);
+  return state_->received;
+}
+
+bool CloudRecorder::connected() const {
+  return state_->sub.getNumPublishers() > 0;
 }
 
 void shutdown_client() {

@@ -4,8 +4,11 @@
 // (the C++20 side cannot include ROS headers, see bag_recorder.h). ROS allows one node per
 // process: init_client() once, before anything else here.
 
+#include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace burrow::ros {
 
@@ -23,6 +26,29 @@ struct TriggerResult {
 // Calls the std_srvs/Trigger service `name`, waiting up to `timeout_s` for it to exist; nothing
 // when it does not appear or the call fails.
 std::optional<TriggerResult> call_trigger(const std::string& name, double timeout_s);
+
+// The PointCloud2 messages published on a topic, recorded from construction on by a
+// subscriber with its own spinner thread: layout and bytes, no ROS type in the interface.
+struct ReceivedCloud {
+  std::uint32_t width = 0, height = 0, point_step = 0;
+  std::vector<std::string> fields;  // names, in message order
+  std::vector<std::uint8_t> data;
+};
+class CloudRecorder {
+ public:
+  explicit CloudRecorder(const std::string& topic);
+  ~CloudRecorder();
+  CloudRecorder(const CloudRecorder&) = delete;
+  CloudRecorder& operator=(const CloudRecorder&) = delete;
+  // What arrived so far, oldest first.
+  std::vector<ReceivedCloud> received() const;
+  // Whether a publisher is connected.
+  bool connected() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 void shutdown_client();
 
