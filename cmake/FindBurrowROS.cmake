@@ -1,4 +1,5 @@
-# Finds Debian's ROS 1 (roscpp, rosbag_storage, tf2, tf2_ros and the message headers) and defines
+# Finds Debian's ROS 1 (roscpp, rosbag_storage, tf2, tf2_ros, diagnostic_updater and the message
+# headers) and defines
 # the imported target BurrowROS::ros. Debian's catkin-generated CMake configs need catkin (not
 # packaged) and its pkg-config files name pluginlib.pc (not shipped), so neither can be used as
 # is: the headers and libraries are found directly. Sets BurrowROS_FOUND.
@@ -6,12 +7,13 @@ set(_burrow_ros_headers
     ros/ros.h rosbag/bag.h tf2/buffer_core.h tf2_ros/transform_listener.h
     sensor_msgs/PointCloud2.h nav_msgs/OccupancyGrid.h nav_msgs/Odometry.h nav_msgs/Path.h
     visualization_msgs/MarkerArray.h geometry_msgs/Twist.h std_srvs/Trigger.h tf2_msgs/TFMessage.h
+    diagnostic_updater/diagnostic_updater.h diagnostic_msgs/DiagnosticArray.h
     pluginlib/class_loader.hpp class_loader/multi_library_class_loader.hpp
     ament_index_cpp/get_package_prefix.hpp rcpputils/shared_library.hpp rcutils/logging_macros.h
     tinyxml2.h)
 set(_burrow_ros_libs
     roscpp rosbag_storage roslz4 rostime roscpp_serialization rosconsole xmlrpcpp cpp_common tf2
-    tf2_ros console_bridge boost_filesystem boost_system boost_thread)
+    tf2_ros diagnostic_updater console_bridge boost_filesystem boost_system boost_thread)
 
 set(BurrowROS_FOUND TRUE)
 set(_burrow_ros_include_dirs "")

@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
     ROS_INFO("burrow_node: %s mode, storage %s, robot %s, resolution %.3f m, clouds on %s",
              params.mode.c_str(), params.storage.c_str(), params.robot.c_str(), params.resolution,
              params.cloud_topic.c_str());
-    ros::spin();
+    node.run();
     // After spin, ROS's logging is shut down.
     if (params.autosave_period_s > 0.0) {
       std::fprintf(stderr, "burrow_node: %s\n", node.save_now("shutdown").c_str());

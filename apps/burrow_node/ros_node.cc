@@ -3,9 +3,12 @@
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Path.h>
+#include <sensor_msgs/TimeReference.h>
 #include <tf2/exceptions.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <stdexcept>
 
@@ -123,6 +126,9 @@ NodeParams read_node_params(const ::ros::NodeHandle& nh) {
   read(nh, "base_frame", p.base_frame);
   read(nh, "tf_timeout", p.tf_timeout_s);
   read(nh, "queue_size", p.queue_size);
+  read(nh, "overflow", p.overflow);
+  read(nh, "keep_every", p.keep_every);
+  read(nh, "diagnostic_period", p.diagnostic_period_s);
   read(nh, "mode", p.mode);
   read(nh, "resolution", p.resolution);
   read(nh, "storage", p.storage);
@@ -148,7 +154,9 @@ std::string describe(const NodeCounters& c) {
   return "received " + std::to_string(c.received) + " integrated " + std::to_string(c.integrated) +
          " dropped_without_tf " + std::to_string(c.dropped_without_tf) + " rejected " +
          std::to_string(c.rejected) + " nonfinite_points " + std::to_string(c.nonfinite_points) +
-         " skipped_as_saved " + std::to_string(c.skipped_as_saved);
+         " skipped_as_saved " + std::to_string(c.skipped_as_saved) + " dropped_queue_full " +
+         std::to_string(c.dropped_queue_full) + " dropped_keep_every " +
+         std::to_string(c.dropped_keep_every);
 }
 
 RosMappingNode::RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private_nh,
@@ -158,6 +166,10 @@ RosMappingNode::RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private
       private_nh_(private_nh),
       tf_buffer_(::ros::Duration(30.0)),
       tf_listener_(tf_buffer_),  // its own spinner thread: tf arrives while a cloud waits
+      clouds_(static_cast<std::size_t>(params_.queue_size),
+              parse_overflow_policy(params_.overflow).value(),  // validate() checked it
+              params_.keep_every),
+      diagnostics_(nh, private_nh),
       save_path_(params_.save_path) {
   if (params_.resume && params_.skip_saved_clouds)
     skip_through_stamp_ = backend_.last_cloud_stamp();
@@ -169,8 +181,17 @@ RosMappingNode::RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private
   map_pub_ = private_nh.advertise<sensor_msgs::PointCloud2>("elevation_map", 1, true);
   markers_pub_ = private_nh.advertise<visualization_msgs::MarkerArray>("exploration", 1, true);
   path_pub_ = private_nh.advertise<nav_msgs::Path>("path", 1, true);
-  cloud_sub_ = nh.subscribe(params_.cloud_topic, static_cast<std::uint32_t>(params_.queue_size),
-                            &RosMappingNode::on_cloud, this);
+  mapped_pub_ = private_nh.advertise<sensor_msgs::TimeReference>("mapped", 10, false);
+  diagnostics_.setHardwareID("burrow_node");
+  diagnostics_.add("mapping", this, &RosMappingNode::on_diagnostics);
+  {
+    ::ros::NodeHandle receive_nh(nh);
+    receive_nh.setCallbackQueue(&receive_queue_);
+    // roscpp's own queue stays short: the callback only hands the cloud to clouds_.
+    cloud_sub_ = receive_nh.subscribe(params_.cloud_topic, 1000, &RosMappingNode::on_cloud, this);
+    receive_spinner_.emplace(1, &receive_queue_);
+    receive_spinner_->start();
+  }
   snapshot_srv_ =
       private_nh.advertiseService("elevation_snapshot", &RosMappingNode::on_snapshot, this);
   save_srv_ = private_nh.advertiseService("save_map", &RosMappingNode::on_save, this);
@@ -186,7 +207,70 @@ RosMappingNode::RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private
 }
 
 void RosMappingNode::on_cloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
-  ++counters_.received;
+  clouds_.push(Arrived{msg, ::ros::WallTime::now()});
+}
+
+NodeCounters RosMappingNode::counters() const {
+  NodeCounters c = counters_;
+  const QueueCounts q = clouds_.counts();
+  c.received = q.pushed;
+  c.dropped_queue_full = q.dropped_oldest;
+  c.dropped_keep_every = q.dropped_keep_every;
+  return c;
+}
+
+void RosMappingNode::run() {
+  while (::ros::ok()) {
+    if (const auto cloud = clouds_.pop(std::chrono::milliseconds(5))) map_cloud(*cloud);
+    ::ros::spinOnce();  // services, timers
+    diagnostics_.update();
+  }
+  receive_spinner_->stop();
+  while (const auto cloud = clouds_.pop(std::chrono::milliseconds(0))) map_cloud(*cloud);
+}
+
+void RosMappingNode::on_diagnostics(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  const NodeCounters c = counters();
+  const QueueCounts q = clouds_.counts();
+  std::vector<double> sorted(latencies_ms_);
+  std::sort(sorted.begin(), sorted.end());
+  double mean = 0.0;
+  for (const double v : sorted) mean += v;
+  if (!sorted.empty()) mean /= static_cast<double>(sorted.size());
+  const double p95 = sorted.empty() ? 0.0 : sorted[(sorted.size() * 95 + 99) / 100 - 1];
+  const std::int64_t dropped = c.dropped_queue_full + c.dropped_keep_every + c.dropped_without_tf;
+  if (last_autosave_failed_) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "the last autosave failed");
+  } else if (dropped > 0 || c.rejected > 0) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "clouds dropped or rejected");
+  } else {
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, "mapping");
+  }
+  status.add("received", c.received);
+  status.add("integrated", c.integrated);
+  status.add("dropped_queue_full", c.dropped_queue_full);
+  status.add("dropped_keep_every", c.dropped_keep_every);
+  status.add("dropped_without_tf", c.dropped_without_tf);
+  status.add("rejected", c.rejected);
+  status.add("skipped_as_saved", c.skipped_as_saved);
+  status.add("nonfinite_points", c.nonfinite_points);
+  status.add("queue_depth", q.depth);
+  status.add("queue_max_depth", q.max_depth);
+  status.add("queue_capacity", q.capacity);
+  status.add("overflow", params_.overflow);
+  status.addf("latency_mean_ms", "%.2f", mean);
+  status.addf("latency_p95_ms", "%.2f", p95);
+  status.add("latency_clouds", sorted.size());
+  status.add("last_autosave", last_autosave_);
+  status.addf(
+      "last_autosave_age_s", "%.1f",
+      last_autosave_at_.isZero() ? -1.0 : (::ros::WallTime::now() - last_autosave_at_).toSec());
+  status.add("known_cells", backend_.known_cells());
+  status.add("memory_bytes", backend_.memory_bytes());
+}
+
+void RosMappingNode::map_cloud(const Arrived& arrived) {
+  const sensor_msgs::PointCloud2ConstPtr& msg = arrived.msg;
   if (skip_through_stamp_) {
     if (msg->header.stamp.toSec() <= *skip_through_stamp_) {
       ++counters_.skipped_as_saved;
@@ -227,6 +311,22 @@ void RosMappingNode::on_cloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
   ++counters_.integrated;
   if (params_.mode == "exploration") backend_.decide(robot_pose(msg->header.stamp), cloud.stamp_s);
   publish(msg->header.stamp, static_cast<float>(cloud.sensor_pose.translation().z()));
+  // The stamp of the cloud just mapped: what paces a replay (rosbag play --rate-control-topic,
+  // which reads the stamp of a message whose first field is a Header).
+  sensor_msgs::TimeReference mapped;
+  mapped.header.stamp = msg->header.stamp;
+  mapped.header.frame_id = params_.map_frame;
+  mapped.time_ref = msg->header.stamp;
+  mapped.source = "burrow_node";
+  mapped_pub_.publish(mapped);
+  const double ms = (::ros::WallTime::now() - arrived.at).toSec() * 1e3;
+  constexpr std::size_t kLatencies = 512;
+  if (latencies_ms_.size() < kLatencies) {
+    latencies_ms_.push_back(ms);
+  } else {
+    latencies_ms_[latency_next_] = ms;
+    latency_next_ = (latency_next_ + 1) % kLatencies;
+  }
 }
 
 std::optional<PlanarPose> RosMappingNode::robot_pose(const ::ros::Time& stamp) const {
@@ -315,11 +415,11 @@ bool RosMappingNode::on_save(std_srvs::Trigger::Request&, std_srvs::Trigger::Res
   if (!path.empty()) save_path_ = path;
   try {
     res.message =
-        "saved " + backend_.save(save_path_) + " to " + save_path_ + "; " + describe(counters_);
+        "saved " + backend_.save(save_path_) + " to " + save_path_ + "; " + describe(counters());
     res.success = true;
   } catch (const std::exception& e) {
     res.success = false;
-    res.message = std::string("cannot save the map: ") + e.what() + "; " + describe(counters_);
+    res.message = std::string("cannot save the map: ") + e.what() + "; " + describe(counters());
   }
   return true;
 }
@@ -327,10 +427,10 @@ bool RosMappingNode::on_save(std_srvs::Trigger::Request&, std_srvs::Trigger::Res
 std::string RosMappingNode::save_now(const std::string& why) {
   try {
     return why + ": saved " + backend_.save(save_path_) + " to " + save_path_ + "; " +
-           describe(counters_);
+           describe(counters());
   } catch (const std::exception& e) {
     return why + ": cannot save the map to " + save_path_ + ": " + e.what() + "; " +
-           describe(counters_);
+           describe(counters());
   }
 }
 
@@ -338,7 +438,10 @@ void RosMappingNode::on_autosave(const ::ros::WallTimerEvent&) {
   const ::ros::WallTime start = ::ros::WallTime::now();
   const std::string message = save_now("autosave");
   const double ms = (::ros::WallTime::now() - start).toSec() * 1e3;
-  if (message.rfind("autosave: saved", 0) == 0) {
+  last_autosave_at_ = start;
+  last_autosave_ = message;
+  last_autosave_failed_ = message.rfind("autosave: saved", 0) != 0;
+  if (!last_autosave_failed_) {
     ROS_INFO("burrow: %s (%.0f ms)", message.c_str(), ms);
   } else {
     ROS_ERROR("burrow: %s", message.c_str());

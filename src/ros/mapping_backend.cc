@@ -171,6 +171,7 @@ class Backend final : public MappingBackend {
            mission::hex64(state.content_checksum);
   }
   std::size_t known_cells() const override { return explorer_.map().known_cells(); }
+  std::size_t memory_bytes() const override { return explorer_.map().memory().bytes; }
 
  private:
   NodeParams params_;

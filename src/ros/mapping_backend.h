@@ -81,6 +81,7 @@ class MappingBackend {
   // complete.
   virtual std::string save(const std::string& path) = 0;
   virtual std::size_t known_cells() const = 0;
+  virtual std::size_t memory_bytes() const = 0;  // the storage's (map::MemoryUsage)
   // Clouds integrated into this map (those of a resumed save included), and the stamp of the
   // last one integrated; after a resume, the save's until the next cloud.
   virtual std::int64_t clouds() const = 0;

@@ -6,6 +6,7 @@
 #include "map/geometry.h"
 #include "map/storage_kind.h"
 #include "mission/mission.h"
+#include "ros/cloud_queue.h"
 #include "ros/offline_map.h"
 #include "sim/robot_profile.h"
 
@@ -24,6 +25,13 @@ void validate(const NodeParams& p) {
   if (p.map_frame.empty()) bad("map_frame", "must not be empty");
   if (!(p.tf_timeout_s >= 0.0 && std::isfinite(p.tf_timeout_s))) bad("tf_timeout", "must be >= 0");
   if (p.queue_size < 1) bad("queue_size", "must be >= 1");
+  if (!parse_overflow_policy(p.overflow)) {
+    bad("overflow", "must be drop_oldest or keep_every, got '" + p.overflow + "'");
+  }
+  if (p.keep_every < 1) bad("keep_every", "must be >= 1");
+  if (!(p.diagnostic_period_s > 0.0 && std::isfinite(p.diagnostic_period_s))) {
+    bad("diagnostic_period", "must be > 0");
+  }
   if (p.mode != "mapping" && p.mode != "exploration") {
     bad("mode", "must be mapping or exploration, got '" + p.mode + "'");
   }

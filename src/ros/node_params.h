@@ -16,7 +16,13 @@ struct NodeParams {
   std::string map_frame = "map";
   std::string base_frame = "base_link";
   double tf_timeout_s = 0.5;  // wait this long for map -> cloud frame, then drop the cloud
-  int queue_size = 1000;      // cloud subscriber queue: large, so a replay loses nothing
+  // Clouds received and not yet mapped wait in a queue of at most queue_size; when it is full,
+  // `overflow` decides which are dropped: "drop_oldest", or "keep_every" (from half full on,
+  // every keep_every-th arriving cloud is kept). Each dropped cloud is counted (ros/cloud_queue.h).
+  int queue_size = 100;
+  std::string overflow = "drop_oldest";
+  int keep_every = 2;
+  double diagnostic_period_s = 1.0;  // ~diagnostics: /diagnostics at most this often
   // "mapping": build the map and publish it; "exploration": also plan and publish cmd_vel.
   std::string mode = "mapping";
   // Mapping (the CLI's --resolution, --storage, --robot, --gmax, --robot-radius, --local-only).

@@ -144,6 +144,25 @@ std::int64_t counter(const std::string& message, const std::string& name) {
   return std::strtoll(message.c_str() + at + name.size() + 2, nullptr, 10);
 }
 
+// Clouds the node has dealt with: mapped, or dropped or skipped for a reason it counts.
+std::int64_t handled(const std::string& m) {
+  return counter(m, "integrated") + counter(m, "dropped_without_tf") + counter(m, "rejected") +
+         counter(m, "skipped_as_saved") + counter(m, "dropped_queue_full") +
+         counter(m, "dropped_keep_every");
+}
+
+// Waits until the node has received `clouds` clouds and dealt with each (the answer of
+// ~save_map, which saves what is mapped by then, in `last`).
+bool node_received(std::int64_t clouds, std::string& last) {
+  return wait_until(
+      [&] {
+        const auto r = call_trigger("/burrow_node/save_map", 10.0);
+        if (r) last = r->message;
+        return r && r->success && counter(last, "received") == clouds && handled(last) == clouds;
+      },
+      std::chrono::seconds(120));
+}
+
 // Records `seconds` of a demo_tunnel mission to `bag` (burrow explore --record).
 bool record_bag(const std::filesystem::path& dir, int seconds, const std::filesystem::path& bag) {
   Child explore(
@@ -153,11 +172,18 @@ bool record_bag(const std::filesystem::path& dir, int seconds, const std::filesy
   return explore.wait_for(std::chrono::seconds(240)) == 0;
 }
 
-// Plays the clouds and tf of `bag` at `rate` x real time, once the node subscribes.
-bool play_bag(const std::filesystem::path& bag, int rate, const std::filesystem::path& log) {
-  Child play({"rosbag", "play", "-q", "--wait-for-subscribers", "-r", std::to_string(rate),
-              "--topics", "/points", "/tf", "/tf_static", "--", bag.string()},
-             log);
+// Plays the clouds and tf of `bag` at `rate` x real time, once the node subscribes; `paced`:
+// no faster than the node maps (rosbag play --rate-control-topic on ~mapped, docs/ros.md).
+bool play_bag(const std::filesystem::path& bag, int rate, const std::filesystem::path& log,
+              bool paced = false) {
+  std::vector<std::string> args = {
+      "rosbag", "play", "-q", "--wait-for-subscribers", "-r", std::to_string(rate)};
+  if (paced) {
+    args.insert(args.end(),
+                {"--rate-control-topic", "/burrow_node/mapped", "--rate-control-max-delay", "0.5"});
+  }
+  args.insert(args.end(), {"--topics", "/points", "/tf", "/tf_static", "--", bag.string()});
+  Child play(args, log);
   return play.wait_for(std::chrono::seconds(180)) == 0;
 }
 
@@ -222,18 +248,10 @@ TEST(NodeIntegration, ReplayedBagGivesTheOfflineMap) {
     ASSERT_TRUE(play_bag(bag, 2, dir.path() / "play.log"))
         << "rosbag play failed" << tail(dir.path() / "play.log");
   }
-  // Service calls queue behind the clouds: once the node has received them all, it has mapped
-  // them all.
   std::string last;
-  const bool all = wait_until(
-      [&] {
-        const auto r = call_trigger("/burrow_node/save_map", 10.0);
-        if (r) last = r->message;
-        return r && r->success && counter(last, "received") == offline.clouds;
-      },
-      std::chrono::seconds(120));
-  ASSERT_TRUE(all) << "the node did not receive every cloud: " << last
-                   << tail(dir.path() / "node.log") << tail(dir.path() / "play.log");
+  ASSERT_TRUE(node_received(offline.clouds, last))
+      << "the node did not receive and map every cloud: " << last << tail(dir.path() / "node.log")
+      << tail(dir.path() / "play.log");
   EXPECT_EQ(counter(last, "integrated"), offline.clouds) << last;
   EXPECT_EQ(counter(last, "dropped_without_tf"), 0) << last;
   EXPECT_EQ(counter(last, "rejected"), 0) << last;
@@ -274,18 +292,6 @@ class RosMaster {
   std::string uri_;
   std::optional<Child> roscore_;
 };
-
-// Waits until the node has received `clouds` clouds (service calls queue behind the clouds),
-// leaving its last answer in `last`.
-bool node_received(std::int64_t clouds, std::string& last) {
-  return wait_until(
-      [&] {
-        const auto r = call_trigger("/burrow_node/save_map", 10.0);
-        if (r) last = r->message;
-        return r && r->success && counter(last, "received") == clouds;
-      },
-      std::chrono::seconds(120));
-}
 
 std::string file_text(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -484,6 +490,69 @@ TEST(NodeIntegration, ElevationTilesAndTheSnapshotRebuildTheNodesMap) {
   const double window_cells = std::pow(2.0 * 12.0 / resolution + 1.0, 2.0);
   EXPECT_EQ(window.received().size(), static_cast<std::size_t>(clouds));
   for (const ReceivedCloud& m : window.received()) EXPECT_LE(m.width, window_cells);
+  shutdown_client();
+}
+
+TEST(NodeIntegration, FastReplaysArePacedOrCountedNeverLostSilently) {
+  TempDir dir;
+  const auto bag = dir.path() / "mission.bag";
+  ASSERT_TRUE(record_bag(dir.path(), 10, bag)) << "burrow explore --record failed";
+  NodeParams params;
+  BagCloudSource source(bag);
+  const OfflineMapResult offline = build_offline_map(params, source, dir.path() / "offline.burrow");
+  const CellMap expected = cells_of(dir.path() / "offline.burrow");
+  RosMaster master(dir.path());
+  ASSERT_TRUE(master.up()) << "roscore did not come up on " << master.uri();
+
+  // Paced by ~mapped at 10x and 50x real time: nothing dropped, the offline map cell for cell.
+  for (const int rate : {10, 50}) {
+    const std::string tag = "paced" + std::to_string(rate);
+    const auto node_map = dir.path() / (tag + ".burrow");
+    const auto log = dir.path() / (tag + ".log");
+    Child node({BURROW_NODE, "_save_path:=" + node_map.string(), "_autosave_period:=0"}, log);
+    ASSERT_TRUE(call_trigger("/burrow_node/save_map", 60.0).has_value())
+        << "burrow_node did not come up" << tail(log);
+    ASSERT_TRUE(play_bag(bag, rate, dir.path() / (tag + "_play.log"), true))
+        << tail(dir.path() / (tag + "_play.log"));
+    std::string last;
+    ASSERT_TRUE(node_received(offline.clouds, last)) << last << tail(log);
+    EXPECT_EQ(counter(last, "integrated"), offline.clouds) << rate << "x: " << last;
+    EXPECT_EQ(differing_cells(expected, cells_of(node_map)), 0u) << rate << "x";
+    const auto diagnostics = wait_for_diagnostics("mapping", 10.0);
+    ASSERT_TRUE(diagnostics.has_value()) << "no /diagnostics from burrow_node";
+    std::map<std::string, std::string> kv(diagnostics->begin(), diagnostics->end());
+    for (const char* key : {"received", "integrated", "dropped_queue_full", "dropped_keep_every",
+                            "dropped_without_tf", "queue_depth", "latency_mean_ms",
+                            "latency_p95_ms", "last_autosave", "known_cells", "memory_bytes"}) {
+      EXPECT_EQ(kv.count(key), 1u) << key;
+    }
+    EXPECT_EQ(kv["received"], std::to_string(offline.clouds));
+    EXPECT_EQ(kv["known_cells"], std::to_string(offline.known_cells));
+    node.signal(SIGINT);
+    EXPECT_EQ(node.wait_for(std::chrono::seconds(60)), 0) << tail(log);
+  }
+
+  // Unpaced at 50x into a queue of 2, with each policy: whatever is dropped is counted.
+  for (const std::string policy : {"drop_oldest", "keep_every"}) {
+    const auto log = dir.path() / (policy + ".log");
+    Child node({BURROW_NODE, "_save_path:=" + (dir.path() / (policy + ".burrow")).string(),
+                "_autosave_period:=0", "_queue_size:=2", "_overflow:=" + policy},
+               log);
+    ASSERT_TRUE(call_trigger("/burrow_node/save_map", 60.0).has_value())
+        << "burrow_node did not come up" << tail(log);
+    ASSERT_TRUE(play_bag(bag, 50, dir.path() / (policy + "_play.log")));
+    std::string last;
+    ASSERT_TRUE(node_received(offline.clouds, last)) << policy << ": " << last << tail(log);
+    EXPECT_EQ(counter(last, "integrated") + counter(last, "dropped_queue_full") +
+                  counter(last, "dropped_keep_every"),
+              offline.clouds)
+        << policy << ": " << last;
+    if (policy == "drop_oldest") {
+      EXPECT_EQ(counter(last, "dropped_keep_every"), 0) << last;
+    }
+    node.signal(SIGINT);
+    EXPECT_EQ(node.wait_for(std::chrono::seconds(60)), 0) << tail(log);
+  }
   shutdown_client();
 }
 

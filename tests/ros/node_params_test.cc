@@ -95,6 +95,15 @@ TEST(NodeParams, BadValuesNameTheParameter) {
   p.queue_size = 0;
   says(p, "~queue_size");
   p = {};
+  p.overflow = "block";
+  says(p, "~overflow");
+  p = {};
+  p.keep_every = 0;
+  says(p, "~keep_every");
+  p = {};
+  p.diagnostic_period_s = 0.0;
+  says(p, "~diagnostic_period");
+  p = {};
   p.fusion_conflict_sigmas = -1.0;
   says(p, "~fusion_conflict_sigmas");
   p = {};

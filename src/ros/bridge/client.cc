@@ -1,5 +1,6 @@
 #include "ros/bridge/client.h"
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -71,6 +72,26 @@ std::vector<ReceivedCloud> CloudRecorder::received() const {
 
 bool CloudRecorder::connected() const {
   return state_->sub.getNumPublishers() > 0;
+}
+
+std::optional<std::vector<std::pair<std::string, std::string>>> wait_for_diagnostics(
+    const std::string& name, double timeout_s) {
+  if (!::ros::isStarted()) ::ros::start();
+  ::ros::CallbackQueue queue;
+  ::ros::NodeHandle nh;
+  nh.setCallbackQueue(&queue);
+  std::optional<std::vector<std::pair<std::string, std::string>>> found;
+  const ::ros::Subscriber sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 10, [&](const diagnostic_msgs::DiagnosticArrayConstPtr& a) {
+        for (const auto& status : a->status) {
+          if (found || status.name.find(name) == std::string::npos) continue;
+          found.emplace();
+          for (const auto& kv : status.values) found->emplace_back(kv.key, kv.value);
+        }
+      });
+  const ::ros::WallTime end = ::ros::WallTime::now() + ::ros::WallDuration(timeout_s);
+  while (!found && ::ros::WallTime::now() < end) queue.callAvailable(::ros::WallDuration(0.05));
+  return found;
 }
 
 void shutdown_client() {

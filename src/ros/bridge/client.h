@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace burrow::ros {
@@ -49,6 +50,11 @@ class CloudRecorder {
   struct State;
   std::unique_ptr<State> state_;
 };
+
+// The key-value pairs of the first status on /diagnostics whose name contains `name`, waiting
+// up to `timeout_s` for one; nothing when none arrives.
+std::optional<std::vector<std::pair<std::string, std::string>>> wait_for_diagnostics(
+    const std::string& name, double timeout_s);
 
 void shutdown_client();
 
