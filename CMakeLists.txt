@@ -77,6 +77,7 @@ add_subdirectory(apps/burrow)  # the CLI
 include(cmake/BurrowInstall.cmake)  # make install, find_package(burrow)
 if(BURROW_WITH_ROS)
   add_subdirectory(apps/burrow_node)  # the ROS 1 node
+  add_subdirectory(apps/burrow_sim_node)  # the simulator behind ROS
 endif()
 if(BURROW_FUZZ)
   add_subdirectory(fuzz)       # libFuzzer targets, one per parser

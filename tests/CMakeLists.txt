@@ -45,8 +45,9 @@ if(BURROW_WITH_ROS)
   set_target_properties(ros_bridge_tests PROPERTIES CXX_STANDARD 17)
   # Bag round trip, parameters, and the node against a real roscore and rosbag play.
   burrow_module_tests(ros burrow::ros burrow::io)
-  target_compile_definitions(ros_tests PRIVATE BURROW_NODE="$<TARGET_FILE:burrow_node>")
-  add_dependencies(ros_tests burrow burrow_node)
+  target_compile_definitions(ros_tests PRIVATE BURROW_NODE="$<TARGET_FILE:burrow_node>"
+                                               BURROW_SIM_NODE="$<TARGET_FILE:burrow_sim_node>")
+  add_dependencies(ros_tests burrow burrow_node burrow_sim_node)
 endif()
 
 # The fuzz targets' seeds and every input a fuzzer once crashed on (fuzz/regressions/<target>/),

@@ -4,6 +4,7 @@
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Path.h>
 #include <sensor_msgs/TimeReference.h>
+#include <std_msgs/String.h>
 #include <tf2/exceptions.h>
 #include <visualization_msgs/MarkerArray.h>
 
@@ -182,6 +183,8 @@ RosMappingNode::RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private
   markers_pub_ = private_nh.advertise<visualization_msgs::MarkerArray>("exploration", 1, true);
   path_pub_ = private_nh.advertise<nav_msgs::Path>("path", 1, true);
   mapped_pub_ = private_nh.advertise<sensor_msgs::TimeReference>("mapped", 10, false);
+  state_pub_ = private_nh.advertise<std_msgs::String>("state", 1, true);
+  publish_state(params_.mode == "exploration" ? "exploring" : "mapping");
   diagnostics_.setHardwareID("burrow_node");
   diagnostics_.add("mapping", this, &RosMappingNode::on_diagnostics);
   {
@@ -208,6 +211,14 @@ RosMappingNode::RosMappingNode(::ros::NodeHandle& nh, ::ros::NodeHandle& private
 
 void RosMappingNode::on_cloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
   clouds_.push(Arrived{msg, ::ros::WallTime::now()});
+}
+
+void RosMappingNode::publish_state(const std::string& state) {
+  if (state == state_) return;
+  state_ = state;
+  std_msgs::String m;
+  m.data = state;
+  state_pub_.publish(m);
 }
 
 NodeCounters RosMappingNode::counters() const {
@@ -285,9 +296,16 @@ void RosMappingNode::map_cloud(const Arrived& arrived) {
   }
   sensor::StampedCloud cloud;
   try {
+    // Waited for in wall time: under simulated time (/clock) the clock may stand still until
+    // this cloud is mapped (burrow_sim_node's lockstep), and a wait in ROS time never ends.
+    const ::ros::WallTime give_up =
+        ::ros::WallTime::now() + ::ros::WallDuration(params_.tf_timeout_s);
+    while (!tf_buffer_.canTransform(params_.map_frame, msg->header.frame_id, msg->header.stamp) &&
+           ::ros::WallTime::now() < give_up && ::ros::ok()) {
+      ::ros::WallDuration(0.001).sleep();
+    }
     const auto tf =
-        tf_buffer_.lookupTransform(params_.map_frame, msg->header.frame_id, msg->header.stamp,
-                                   ::ros::Duration(params_.tf_timeout_s));
+        tf_buffer_.lookupTransform(params_.map_frame, msg->header.frame_id, msg->header.stamp);
     cloud.sensor_pose = from_transform_msg(tf.transform);
   } catch (const tf2::TransformException& e) {
     ++counters_.dropped_without_tf;
@@ -309,7 +327,10 @@ void RosMappingNode::map_cloud(const Arrived& arrived) {
     return;
   }
   ++counters_.integrated;
-  if (params_.mode == "exploration") backend_.decide(robot_pose(msg->header.stamp), cloud.stamp_s);
+  if (params_.mode == "exploration") {
+    backend_.decide(robot_pose(msg->header.stamp), cloud.stamp_s);
+    if (backend_.finished()) publish_state("finished: no_reachable_goal");
+  }
   publish(msg->header.stamp, static_cast<float>(cloud.sensor_pose.translation().z()));
   // The stamp of the cloud just mapped: what paces a replay (rosbag play --rate-control-topic,
   // which reads the stamp of a message whose first field is a Header).

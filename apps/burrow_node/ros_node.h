@@ -85,6 +85,9 @@ class RosMappingNode {
   CloudQueue<Arrived> clouds_;
   ::ros::Subscriber cloud_sub_;
   ::ros::Publisher mapped_pub_;
+  ::ros::Publisher state_pub_;  // latched: mapping, exploring, finished: <reason>
+  std::string state_;
+  void publish_state(const std::string& state);
   diagnostic_updater::Updater diagnostics_;
   // Latency from arrival to mapped, ms, of the last clouds (a ring).
   std::vector<double> latencies_ms_;

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <thread>
@@ -553,6 +554,40 @@ TEST(NodeIntegration, FastReplaysArePacedOrCountedNeverLostSilently) {
     node.signal(SIGINT);
     EXPECT_EQ(node.wait_for(std::chrono::seconds(60)), 0) << tail(log);
   }
+  shutdown_client();
+}
+
+TEST(NodeIntegration, ExplorationOverRosCoversTheDemoTunnelAsTheMissionDoes) {
+  TempDir dir;
+  // The in-process mission, the reference.
+  {
+    Child explore({BURROW_CLI, "explore", "--world", "demo_tunnel", "--seed", "1", "--out",
+                   (dir.path() / "mission").string()},
+                  dir.path() / "explore.log");
+    ASSERT_EQ(explore.wait_for(std::chrono::seconds(240)), 0) << tail(dir.path() / "explore.log");
+  }
+  const nlohmann::json mission =
+      nlohmann::json::parse(file_text(dir.path() / "mission" / "report.json"));
+  RosMaster master(dir.path());
+  ASSERT_TRUE(master.up()) << "roscore did not come up on " << master.uri();
+  set_param("/use_sim_time", true);  // the nodes run on the simulator's /clock
+  Child node({BURROW_NODE, "_mode:=exploration", "_autosave_period:=0",
+              "_save_path:=" + (dir.path() / "node.burrow").string()},
+             dir.path() / "node.log");
+  ASSERT_TRUE(call_trigger("/burrow_node/save_map", 60.0).has_value())
+      << "burrow_node did not come up" << tail(dir.path() / "node.log");
+  Child simulator({BURROW_SIM_NODE, "_world:=demo_tunnel", "_seed:=1",
+                   "_out:=" + (dir.path() / "sim").string()},
+                  dir.path() / "sim.log");
+  ASSERT_EQ(simulator.wait_for(std::chrono::seconds(600)), 0)
+      << tail(dir.path() / "sim.log") << tail(dir.path() / "node.log");
+  const nlohmann::json sim = nlohmann::json::parse(file_text(dir.path() / "sim" / "report.json"));
+  EXPECT_EQ(sim.at("termination"), "no_reachable_goal") << sim.dump();
+  EXPECT_EQ(sim.at("node_state"), "finished: no_reachable_goal") << sim.dump();
+  EXPECT_GE(sim.at("coverage").get<double>(), 0.99) << sim.dump();
+  EXPECT_NEAR(sim.at("coverage").get<double>(), mission.at("coverage").get<double>(), 0.01)
+      << sim.dump();
+  EXPECT_EQ(mission.at("termination"), "no_reachable_goal");
   shutdown_client();
 }
 

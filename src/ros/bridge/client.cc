@@ -21,6 +21,10 @@ bool master_is_up() {
   return ::ros::master::check();
 }
 
+void set_param(const std::string& name, bool value) {
+  ::ros::param::set(name, value);
+}
+
 std::optional<TriggerResult> call_trigger(const std::string& name, double timeout_s) {
   // Started explicitly: a node started by its first NodeHandle shuts down with its last one,
   // which ros::service::call destroys after each call.

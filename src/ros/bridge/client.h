@@ -19,6 +19,9 @@ void init_client(const std::string& name);
 // Whether the master answers now.
 bool master_is_up();
 
+// Sets a boolean on the parameter server (e.g. /use_sim_time before the nodes start).
+void set_param(const std::string& name, bool value);
+
 struct TriggerResult {
   bool success = false;
   std::string message;
