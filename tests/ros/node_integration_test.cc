@@ -19,6 +19,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -400,7 +401,9 @@ TEST(NodeIntegration, AKilledNodeResumesItsAutosaveAndSavesAtShutdown) {
   shutdown_client();
 }
 
-// The elevation-tile messages (docs/ros.md): x, y, z, variance float32, tile_i, tile_j int32.
+// The elevation-tile messages (docs/ros.md): x, y, z, variance float32, tile_i, tile_j int32;
+// tiles of kTileCells cells.
+constexpr std::size_t kTileCells = 32 * 32;
 struct TileCell {
   float x, y, height, variance;
   std::int32_t ti, tj;
@@ -444,7 +447,8 @@ CellMap cells_of(const TileStore& store, double resolution) {
 TEST(NodeIntegration, ElevationTilesAndTheSnapshotRebuildTheNodesMap) {
   TempDir dir;
   const auto bag = dir.path() / "mission.bag";
-  ASSERT_TRUE(record_bag(dir.path(), 10, bag)) << "burrow explore --record failed";
+  // The whole demo mission (it ends at about 200 s): the map grows several times over.
+  ASSERT_TRUE(record_bag(dir.path(), 300, bag)) << "burrow explore --record failed";
   BagCloudSource source(bag);
   const std::int64_t clouds = source.clouds_in_bag();
   RosMaster master(dir.path());
@@ -458,10 +462,8 @@ TEST(NodeIntegration, ElevationTilesAndTheSnapshotRebuildTheNodesMap) {
   CloudRecorder window("/burrow_node/elevation");
   ASSERT_TRUE(wait_until([&] { return tiles.connected() && window.connected(); },
                          std::chrono::seconds(30)));
-  {
-    ASSERT_TRUE(play_bag(bag, 2, dir.path() / "play.log"))
-        << "rosbag play failed" << tail(dir.path() / "play.log");
-  }
+  ASSERT_TRUE(play_bag(bag, 10, dir.path() / "play.log", true))
+      << "rosbag play failed" << tail(dir.path() / "play.log");
   std::string last;
   ASSERT_TRUE(node_received(clouds, last)) << last << tail(dir.path() / "node.log");
   ASSERT_TRUE(
@@ -491,6 +493,29 @@ TEST(NodeIntegration, ElevationTilesAndTheSnapshotRebuildTheNodesMap) {
   const double window_cells = std::pow(2.0 * 12.0 / resolution + 1.0, 2.0);
   EXPECT_EQ(window.received().size(), static_cast<std::size_t>(clouds));
   for (const ReceivedCloud& m : window.received()) EXPECT_LE(m.width, window_cells);
+  // What the tiles carry stays flat while the map grows: the last minute of the bag against
+  // the first (10 clouds a second, one message each). A message holds the tiles one cloud
+  // reaches, each with its known cells (at most 32 x 32): bounded by the sensor, not the map.
+  const std::vector<ReceivedCloud> t = tiles.received();
+  const std::size_t n = 600;
+  ASSERT_GT(t.size(), 2 * n);
+  const auto tiles_per_message = [&](std::size_t from, std::size_t to) {
+    double sum = 0.0;
+    for (std::size_t k = from; k < to; ++k) {
+      std::set<std::pair<std::int32_t, std::int32_t>> ids;
+      for (const TileCell& c : tile_cells(t[k])) ids.insert({c.ti, c.tj});
+      EXPECT_LE(t[k].width, ids.size() * kTileCells) << k;
+      sum += static_cast<double>(ids.size());
+    }
+    return sum / static_cast<double>(to - from);
+  };
+  TileStore early;
+  for (std::size_t k = 0; k < n; ++k) receive_tiles(early, t[k]);
+  const std::size_t early_cells = cells_of(early, resolution).size();
+  ASSERT_GT(saved.size(), 2 * early_cells) << "the map did not grow enough to tell";
+  const double first = tiles_per_message(0, n), final = tiles_per_message(t.size() - n, t.size());
+  EXPECT_LE(final, 1.25 * first) << "tiles per message: first " << first << ", last " << final
+                                 << "; known cells " << early_cells << " -> " << saved.size();
   shutdown_client();
 }
 
