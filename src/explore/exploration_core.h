@@ -310,8 +310,9 @@ class ExplorationCore {
   // Gives up the live frontiers within the merge distance of `spot` that no window search from
   // `start` reaches (all of them without a start); returns how many.
   int give_up_unreached_near(map::Point2 spot, std::optional<map::CellIndex> start);
-  // Tour: follows the progress towards the goal just chosen (watch_).
-  void watch_progress(const control::Pose2& robot, const Decision& d);
+  // Tour: follows the progress towards the goal just chosen (watches_); false when it has been
+  // chosen for progress_timeout_s without getting closer (TourConfig::progress_timeout_s).
+  bool watch_progress(const control::Pose2& robot, const Decision& d);
   // Tour: counts this run's looks at the live frontiers and closes those looked at enough.
   void count_looks(const control::Pose2& robot);
   // Whether the sensor at `from` had a clear view of `to` over the map (see count_looks).
@@ -344,15 +345,18 @@ class ExplorationCore {
   std::vector<std::pair<int, Looks>> looks_;  // by frontier id, ascending
   std::optional<map::Point2> last_look_at_;   // where the robot stood at the last counted look
   std::vector<map::Point2> tour_stops_;
-  // Tour: the goal watched for progress (TourConfig::progress_timeout_s): where it is, the best
-  // cost and straight-line distance from the robot so far, and when either last fell.
+  // Tour: the goals watched for progress (TourConfig::progress_timeout_s), one per goal chosen
+  // within the timeout (two goals chosen by turns are both watched): where it is, the best cost
+  // and straight-line distance from the robot so far, when either last fell, and when it was
+  // last chosen.
   struct ProgressWatch {
     map::Point2 goal{};
     double best_cost = 0.0;
     double best_distance = 0.0;
     double since_s = 0.0;
+    double chosen_s = 0.0;
   };
-  std::optional<ProgressWatch> watch_;
+  std::vector<ProgressWatch> watches_;
   // Nearest, tour: a travel target approached because no window search reached it from its
   // anchor; the next decision gives up the live frontiers near it that still none reaches.
   std::optional<map::Point2> approach_proof_;

@@ -120,18 +120,35 @@ int ExplorationCore::give_up_unreached_near(map::Point2 spot, std::optional<map:
   return given_up;
 }
 
-void ExplorationCore::watch_progress(const control::Pose2& robot, const Decision& d) {
-  const double dist = distance(d.goal, map::Point2{robot.x, robot.y});
+bool ExplorationCore::watch_progress(const control::Pose2& robot, const Decision& d) {
+  const double now = last_decision_s_;
+  const double timeout = config_.tour.progress_timeout_s;
   const double min_m = config_.tour.progress_min_m;
-  if (watch_ && distance(watch_->goal, d.goal) <= config_.memory.frontier_merge_distance_m) {
-    watch_->goal = d.goal;  // the same stretch of unknown, however it is clustered now
-    const bool closer = d.cost < watch_->best_cost - min_m || dist < watch_->best_distance - min_m;
-    watch_->best_cost = std::min(watch_->best_cost, d.cost);
-    watch_->best_distance = std::min(watch_->best_distance, dist);
-    if (closer) watch_->since_s = last_decision_s_;
-    return;
+  // A goal not chosen for a timeout starts afresh when it is chosen again.
+  std::erase_if(watches_, [&](const ProgressWatch& w) { return now - w.chosen_s > timeout; });
+  const double dist = distance(d.goal, map::Point2{robot.x, robot.y});
+  ProgressWatch* w = nullptr;
+  double nearest = config_.memory.frontier_merge_distance_m;
+  for (ProgressWatch& x : watches_) {
+    const double gap = distance(x.goal, d.goal);
+    if (gap <= nearest) {
+      nearest = gap;
+      w = &x;
+    }
   }
-  watch_ = ProgressWatch{d.goal, d.cost, dist, last_decision_s_};
+  if (w == nullptr) {
+    watches_.push_back(ProgressWatch{d.goal, d.cost, dist, now, now});
+    return true;
+  }
+  w->goal = d.goal;  // the same stretch of unknown, however it is clustered now
+  w->chosen_s = now;
+  const bool closer = d.cost < w->best_cost - min_m || dist < w->best_distance - min_m;
+  w->best_cost = std::min(w->best_cost, d.cost);
+  w->best_distance = std::min(w->best_distance, dist);
+  if (closer) w->since_s = now;
+  if (now - w->since_s < timeout) return true;
+  watches_.erase(watches_.begin() + (w - watches_.data()));
+  return false;
 }
 
 void ExplorationCore::drive_to(const PricedFrontier& c, const Pricing& pricing,
@@ -165,20 +182,24 @@ bool ExplorationCore::choose_strategy(std::optional<map::CellIndex> start,
     give_up_unreached_near(*approach_proof_, start);
     approach_proof_.reset();
   }
-  if (config_.strategy == Strategy::kTour && watch_ &&
-      last_decision_s_ - watch_->since_s >= config_.tour.progress_timeout_s) {
-    // No progress towards the watched goal for progress_timeout_s: it is given up, and so is
-    // what of it lies in the window out of the search's reach.
-    unreachable_.add(watch_->goal);
-    give_up_unreached_near(watch_->goal, start);
-    watch_.reset();
-  }
   if (arrived_at_target >= 0) {
     // Back at the anchor of the frontier travelled to: if no window search reaches it from
-    // there, it is proved unreachable (as for the paper's travels).
-    // A frontier no longer remembered under its id was explored, or came back as another
-    // cluster: that proves nothing.
+    // there, it is proved unreachable (as for the paper's travels). A live frontier clustered
+    // afresh takes a new id at every terrain run: the target is then the live one nearest to
+    // where it was, within the merge distance (by its id alone the target was never found
+    // again, never proved, and the robot shuttled between two such targets for ever). None
+    // there: it was explored, which proves nothing.
     const RememberedFrontier* f = memory_.find(arrived_at_target);
+    if (f == nullptr) {
+      double nearest = config_.memory.frontier_merge_distance_m;
+      for (const RememberedFrontier& g : memory_.frontiers()) {
+        const double gap = distance(g.position, travel_target_position_);
+        if (g.live && open_frontier(g) && gap <= nearest) {
+          nearest = gap;
+          f = &g;
+        }
+      }
+    }
     bool reached = f == nullptr;
     if (f != nullptr && f->live && start) {
       const std::vector<map::CellIndex> target{f->cell};
@@ -199,15 +220,28 @@ bool ExplorationCore::choose_strategy(std::optional<map::CellIndex> start,
         unreachable_live_.clear();
       }
       unreachable_.add(travel_target_position_);
-      memory_.remove(arrived_at_target);
+      if (f != nullptr) unreachable_.add(f->position);
+      memory_.remove(f != nullptr ? f->id : arrived_at_target);
     }
   }
-  bool chosen = config_.strategy == Strategy::kNearest
-                    ? choose_nearest(start, robot, robot_cell, continuing, d)
-                    : choose_tour(start, robot, robot_cell, continuing, d);
-  // No open frontier reachable: drive up to one in the window no search reached, if any.
-  if (!chosen) chosen = start && choose_approach(*start, robot_cell, robot, d);
-  if (chosen && config_.strategy == Strategy::kTour) watch_progress(robot, d);
+  const auto choose = [&] {
+    bool chosen = config_.strategy == Strategy::kNearest
+                      ? choose_nearest(start, robot, robot_cell, continuing, d)
+                      : choose_tour(start, robot, robot_cell, continuing, d);
+    // No open frontier reachable: drive up to one in the window no search reached, if any.
+    if (!chosen) chosen = start && choose_approach(*start, robot_cell, robot, d);
+    return chosen;
+  };
+  bool chosen = choose();
+  if (chosen && config_.strategy == Strategy::kTour && !watch_progress(robot, d)) {
+    // Chosen again and again for progress_timeout_s without getting any closer: given up, and
+    // so is what of it lies in the window out of the search's reach; the choice is made again.
+    unreachable_.add(d.goal);
+    give_up_unreached_near(d.goal, start);
+    unreachable_live_.clear();
+    chosen = choose();
+    if (chosen) watch_progress(robot, d);
+  }
   return chosen;
 }
 
