@@ -13,23 +13,12 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "ros/bridge/params.h"
 #include "ros/bridge/point_cloud2.h"
 #include "ros/bridge/transforms.h"
 
 namespace burrow::ros {
 namespace {
-
-template <class T>
-void read(const ::ros::NodeHandle& nh, const std::string& name, T& value) {
-  if (nh.hasParam(name) && !nh.getParam(name, value)) {
-    throw std::invalid_argument("parameter ~" + name + " has the wrong type");
-  }
-}
-void read(const ::ros::NodeHandle& nh, const std::string& name, std::optional<double>& value) {
-  double v = 0.0;
-  read(nh, name, v);
-  if (nh.hasParam(name)) value = v;
-}
 
 PlanarPose planar(const sensor::Pose& p) {
   const Eigen::Vector3d x = p.rotation().col(0);
@@ -122,31 +111,31 @@ visualization_msgs::Marker points_marker(const std_msgs::Header& h, const std::s
 
 NodeParams read_node_params(const ::ros::NodeHandle& nh) {
   NodeParams p;
-  read(nh, "cloud_topic", p.cloud_topic);
-  read(nh, "map_frame", p.map_frame);
-  read(nh, "base_frame", p.base_frame);
-  read(nh, "tf_timeout", p.tf_timeout_s);
-  read(nh, "queue_size", p.queue_size);
-  read(nh, "overflow", p.overflow);
-  read(nh, "keep_every", p.keep_every);
-  read(nh, "diagnostic_period", p.diagnostic_period_s);
-  read(nh, "mode", p.mode);
-  read(nh, "resolution", p.resolution);
-  read(nh, "storage", p.storage);
-  read(nh, "robot", p.robot);
-  read(nh, "gmax", p.gmax);
-  read(nh, "robot_radius", p.robot_radius);
-  read(nh, "window", p.window);
-  read(nh, "local_only", p.local_only);
-  read(nh, "strategy", p.strategy);
-  read(nh, "fusion_conflict_sigmas", p.fusion_conflict_sigmas);
-  read(nh, "control_rate", p.control_rate_hz);
-  read(nh, "elevation_every", p.elevation_every);
-  read(nh, "save_path", p.save_path);
-  read(nh, "autosave_period", p.autosave_period_s);
-  read(nh, "resume", p.resume);
-  read(nh, "resume_path", p.resume_path);
-  read(nh, "skip_saved_clouds", p.skip_saved_clouds);
+  read_param(nh, "cloud_topic", p.cloud_topic);
+  read_param(nh, "map_frame", p.map_frame);
+  read_param(nh, "base_frame", p.base_frame);
+  read_param(nh, "tf_timeout", p.tf_timeout_s);
+  read_param(nh, "queue_size", p.queue_size);
+  read_param(nh, "overflow", p.overflow);
+  read_param(nh, "keep_every", p.keep_every);
+  read_param(nh, "diagnostic_period", p.diagnostic_period_s);
+  read_param(nh, "mode", p.mode);
+  read_param(nh, "resolution", p.resolution);
+  read_param(nh, "storage", p.storage);
+  read_param(nh, "robot", p.robot);
+  read_param(nh, "gmax", p.gmax);
+  read_param(nh, "robot_radius", p.robot_radius);
+  read_param(nh, "window", p.window);
+  read_param(nh, "local_only", p.local_only);
+  read_param(nh, "strategy", p.strategy);
+  read_param(nh, "fusion_conflict_sigmas", p.fusion_conflict_sigmas);
+  read_param(nh, "control_rate", p.control_rate_hz);
+  read_param(nh, "elevation_every", p.elevation_every);
+  read_param(nh, "save_path", p.save_path);
+  read_param(nh, "autosave_period", p.autosave_period_s);
+  read_param(nh, "resume", p.resume);
+  read_param(nh, "resume_path", p.resume_path);
+  read_param(nh, "skip_saved_clouds", p.skip_saved_clouds);
   validate(p);
   return p;
 }

@@ -503,16 +503,33 @@ TEST(DecisionRules, UnreachableFrontierIsTriedOnceThenTheMissionEnds) {
   }
 }
 
-TEST(DecisionRules, ArrivalProvesOnlyItsOwnTargetUnreachable) {
-  // The corridor of the test above with two side rooms behind low walls, 2.5 m apart (both in
-  // the window from either): coming back to the first room's anchor proves that room's frontier
-  // unreachable, not the other's, which is travelled to and proved on its own.
+// A corridor with two side rooms behind low walls, 2.5 m apart.
+GridWorld corridor_with_two_side_rooms() {
   GridWorld world(0.1, CellBox{{-20, -20}, {140, 80}});
   world.add_floor(0.0, 0.0, 12.0, 1.2);
   world.add_low_wall(3.0, 1.2, 4.5, 1.4);
   world.add_floor(3.0, 1.4, 4.5, 6.0);
   world.add_low_wall(6.5, 1.2, 8.0, 1.4);
   world.add_floor(6.5, 1.4, 8.0, 6.0);
+  return world;
+}
+
+// Spots proved unreachable in each room of corridor_with_two_side_rooms (x 3-4.5 and 6.5-8).
+void expect_both_rooms_given_up(const ExplorationCore& core) {
+  int first = 0, second = 0;
+  for (const map::Point2 p : core.unreachable_spots().spots()) {
+    first += p.x > 2.5 && p.x < 5.0 ? 1 : 0;
+    second += p.x > 6.0 && p.x < 8.5 ? 1 : 0;
+  }
+  EXPECT_GT(first, 0);
+  EXPECT_GT(second, 0);
+}
+
+TEST(DecisionRules, ArrivalProvesOnlyItsOwnTargetUnreachable) {
+  // The corridor of the test above with two side rooms behind low walls, 2.5 m apart (both in
+  // the window from either): coming back to the first room's anchor proves that room's frontier
+  // unreachable, not the other's, which is travelled to and proved on its own.
+  const GridWorld world = corridor_with_two_side_rooms();
   ExplorerConfig config = test_config();
   // The proof by travel only: the wide approach would give both rooms up from the corridor
   // (test above).
@@ -534,13 +551,7 @@ TEST(DecisionRules, ArrivalProvesOnlyItsOwnTargetUnreachable) {
   EXPECT_TRUE(first_room);
   EXPECT_TRUE(second_room);
   // Both rooms' frontiers ended proved unreachable.
-  int spots_first = 0, spots_second = 0;
-  for (const map::Point2 p : ex.core().unreachable_spots().spots()) {
-    spots_first += p.x > 2.5 && p.x < 5.0 ? 1 : 0;
-    spots_second += p.x > 6.0 && p.x < 8.5 ? 1 : 0;
-  }
-  EXPECT_GT(spots_first, 0);
-  EXPECT_GT(spots_second, 0);
+  expect_both_rooms_given_up(ex.core());
 }
 
 }  // namespace
@@ -951,12 +962,7 @@ TEST(ExplorerStrategies, TourGivesUpAGoalItMakesNoProgressTowards) {
 TEST(ExplorerStrategies, TourGivesUpEachUnreachableRoomAndEnds) {
   // The two side rooms of ArrivalProvesOnlyItsOwnTargetUnreachable with the tour: both rooms'
   // frontiers end given up, and the mission ends.
-  GridWorld world(0.1, CellBox{{-20, -20}, {140, 80}});
-  world.add_floor(0.0, 0.0, 12.0, 1.2);
-  world.add_low_wall(3.0, 1.2, 4.5, 1.4);
-  world.add_floor(3.0, 1.4, 4.5, 6.0);
-  world.add_low_wall(6.5, 1.2, 8.0, 1.4);
-  world.add_floor(6.5, 1.4, 8.0, 6.0);
+  const GridWorld world = corridor_with_two_side_rooms();
   ExplorerConfig config = test_config();
   config.strategy = Strategy::kTour;
   config.tour.min_range_m = 0.5;
@@ -966,13 +972,7 @@ TEST(ExplorerStrategies, TourGivesUpEachUnreachableRoomAndEnds) {
   const MissionLog log = run_mission(ex, world, {1.0, 0.6, 0.0}, MissionOptions{});
   ASSERT_TRUE(log.finished);
   EXPECT_EQ(log.decisions.back().kind, DecisionKind::kNoReachableGoal);
-  int spots_first = 0, spots_second = 0;
-  for (const map::Point2 p : ex.core().unreachable_spots().spots()) {
-    spots_first += p.x > 2.5 && p.x < 5.0 ? 1 : 0;
-    spots_second += p.x > 6.0 && p.x < 8.5 ? 1 : 0;
-  }
-  EXPECT_GT(spots_first, 0);
-  EXPECT_GT(spots_second, 0);
+  expect_both_rooms_given_up(ex.core());
 }
 
 TEST(ExplorerStrategies, AFrontierApproachedFromItsAnchorIsApproachedOnceThenGivenUp) {

@@ -13,19 +13,6 @@
 #include "ros/bridge/transforms.h"
 
 namespace burrow::ros {
-namespace {
-
-geometry_msgs::TransformStamped stamped(const sensor::Pose& pose, const std::string& parent,
-                                        const std::string& child, const ::ros::Time& t) {
-  geometry_msgs::TransformStamped m;
-  m.header.stamp = t;
-  m.header.frame_id = parent;
-  m.child_frame_id = child;
-  m.transform = to_transform_msg(pose);
-  return m;
-}
-
-}  // namespace
 
 struct BagRecorder::Bag {
   rosbag::Bag bag;

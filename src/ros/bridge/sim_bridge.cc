@@ -13,28 +13,12 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "ros/bridge/params.h"
 #include "ros/bridge/point_cloud2.h"
 #include "ros/bridge/transforms.h"
 
 namespace burrow::ros {
 namespace {
-
-template <class T>
-void read(const ::ros::NodeHandle& nh, const std::string& name, T& value) {
-  if (nh.hasParam(name) && !nh.getParam(name, value)) {
-    throw std::invalid_argument("parameter ~" + name + " has the wrong type");
-  }
-}
-
-geometry_msgs::TransformStamped stamped(const sensor::Pose& p, const std::string& parent,
-                                        const std::string& child, const ::ros::Time& t) {
-  geometry_msgs::TransformStamped s;
-  s.header.stamp = t;
-  s.header.frame_id = parent;
-  s.child_frame_id = child;
-  s.transform = to_transform_msg(p);
-  return s;
-}
 
 const std::string kMap = "map", kBase = "base_link", kSensor = "sensor";
 
@@ -44,17 +28,17 @@ SimNodeParams init_sim_node(int argc, char** argv) {
   ::ros::init(argc, argv, "burrow_sim_node");
   ::ros::NodeHandle nh("~");
   SimNodeParams p;
-  read(nh, "world", p.world);
-  read(nh, "robot", p.robot);
+  read_param(nh, "world", p.world);
+  read_param(nh, "robot", p.robot);
   int seed = static_cast<int>(p.seed);
-  read(nh, "seed", seed);
+  read_param(nh, "seed", seed);
   if (seed < 0) throw std::invalid_argument("parameter ~seed must be >= 0");
   p.seed = static_cast<std::uint64_t>(seed);
-  read(nh, "max_sim_time", p.max_sim_time_s);
-  read(nh, "perfect_localization", p.perfect_localization);
-  read(nh, "out", p.out);
-  read(nh, "node", p.node);
-  read(nh, "wait_timeout", p.wait_timeout_s);
+  read_param(nh, "max_sim_time", p.max_sim_time_s);
+  read_param(nh, "perfect_localization", p.perfect_localization);
+  read_param(nh, "out", p.out);
+  read_param(nh, "node", p.node);
+  read_param(nh, "wait_timeout", p.wait_timeout_s);
   return p;
 }
 

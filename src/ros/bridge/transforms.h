@@ -4,7 +4,10 @@
 
 #include <geometry_msgs/Pose.h>
 #include <geometry_msgs/Transform.h>
+#include <geometry_msgs/TransformStamped.h>
 #include <ros/time.h>
+
+#include <string>
 
 #include "ros/bridge/bag_recorder.h"  // kSimEpochS
 #include "sensor/point_cloud.h"
@@ -36,6 +39,16 @@ inline geometry_msgs::Pose to_pose_msg(const sensor::Pose& p) {
   out.position.z = t.translation.z;
   out.orientation = t.rotation;
   return out;
+}
+
+inline geometry_msgs::TransformStamped stamped(const sensor::Pose& pose, const std::string& parent,
+                                               const std::string& child, const ::ros::Time& t) {
+  geometry_msgs::TransformStamped m;
+  m.header.stamp = t;
+  m.header.frame_id = parent;
+  m.child_frame_id = child;
+  m.transform = to_transform_msg(pose);
+  return m;
 }
 
 // The quaternion is normalised (messages carry rounding; a zero quaternion gives NaN entries,
