@@ -338,7 +338,7 @@ void MapFileWriter::layout() {
   }
 }
 
-void MapFileWriter::commit(const std::filesystem::path& path) {
+std::uint64_t MapFileWriter::commit(const std::filesystem::path& path) {
   // Every cell position was written exactly once only if pass 2 saw what pass 1 counted (put()
   // already refused cells pass 1 did not see); otherwise part of the buffer is unwritten.
   if (written_ != known_cells_) {
@@ -347,8 +347,10 @@ void MapFileWriter::commit(const std::filesystem::path& path) {
                            " (its for_each_known is not stable)");
   }
   const std::size_t body = buffer_.size() - kChecksumBytes;
-  store_u64(buffer_.data() + body, XXH3_64bits(buffer_.data(), body));
+  const std::uint64_t checksum = XXH3_64bits(buffer_.data(), body);
+  store_u64(buffer_.data() + body, checksum);
   write_file_atomically(path, buffer_.data(), buffer_.size(), "save_map");
+  return checksum;
 }
 
 // --- reading -------------------------------------------------------------------------------

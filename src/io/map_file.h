@@ -181,9 +181,10 @@ class MapFileWriter {
   }
 
   // Fills in the checksum and writes the file atomically (the old file, if any, stays intact
-  // unless the new one is complete on disk). Throws std::runtime_error naming the file, and
-  // std::logic_error when pass 2 did not put as many cells as pass 1 counted.
-  void commit(const std::filesystem::path& path);
+  // unless the new one is complete on disk); returns the checksum (MapFileInfo::stored_checksum).
+  // Throws std::runtime_error naming the file, and std::logic_error when pass 2 did not put as
+  // many cells as pass 1 counted.
+  std::uint64_t commit(const std::filesystem::path& path);
 
  private:
   struct Tile {
@@ -261,16 +262,17 @@ void check_resolution(const MapFileInfo& info, double storage_resolution);
 
 }  // namespace map_file_detail
 
-// Saves every known cell of `storage` (any storage) to `path`, atomically. Throws
-// std::invalid_argument (before touching the file) when a cell holds a non-finite height or a
-// negative or non-finite variance, std::runtime_error naming the file on I/O failure.
+// Saves every known cell of `storage` (any storage) to `path`, atomically, and returns the file's
+// checksum (what read_map_info reports as stored_checksum). Throws std::invalid_argument (before
+// touching the file) when a cell holds a non-finite height or a negative or non-finite variance,
+// std::runtime_error naming the file on I/O failure.
 template <map::ElevationStorage S>
-void save_map(const std::filesystem::path& path, const S& storage) {
+std::uint64_t save_map(const std::filesystem::path& path, const S& storage) {
   map_file_detail::MapFileWriter writer(storage.geometry().resolution());
   storage.for_each_known([&](map::CellIndex c, const map::Cell&) { writer.count(c); });
   writer.layout();
   storage.for_each_known([&](map::CellIndex c, const map::Cell& v) { writer.put(c, v); });
-  writer.commit(path);
+  return writer.commit(path);
 }
 
 // Replaces the content of `storage` (any storage) with the map in `path`: the storage is

@@ -155,9 +155,8 @@ class Backend final : public MappingBackend {
     rotate_save(path, own_save_ && *own_save_ == path);
     own_save_.reset();  // until the new pair is complete
     const SaveFiles files = current_save(path);
-    io::save_map(files.map, explorer_.map());
     SavedState state;
-    state.map_file_checksum = io::read_map_info(files.map).stored_checksum;
+    state.map_file_checksum = io::save_map(files.map, explorer_.map());
     state.known_cells = explorer_.map().known_cells();
     state.content_checksum = map::content_checksum(explorer_.map());
     state.params = params_;

@@ -183,7 +183,8 @@ TYPED_TEST(MapFileRoundTrip, SaveThenLoadGivesTheSameMap) {
   TempDir dir;
   TypeParam original = make_storage<TypeParam>();
   fill(original, random_cells(11));
-  save_map(dir / "m.bmap", original);
+  const std::uint64_t stored = save_map(dir / "m.bmap", original);
+  EXPECT_EQ(stored, read_map_info(dir / "m.bmap").stored_checksum);
   TypeParam loaded = make_storage<TypeParam>();
   load_map_into(dir / "m.bmap", loaded);
   EXPECT_EQ(map::content_checksum(loaded), map::content_checksum(original));

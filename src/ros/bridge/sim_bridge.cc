@@ -20,7 +20,8 @@
 namespace burrow::ros {
 namespace {
 
-const std::string kMap = "map", kBase = "base_link", kSensor = "sensor";
+// The frames a recorded bag uses (BagTopics), so that a node set up for a bag works unchanged.
+const BagTopics kFrames;
 
 }  // namespace
 
@@ -58,7 +59,7 @@ SimRosBridge::SimRosBridge(const SimNodeParams& params) : state_(std::make_uniqu
   s.clock = s.nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
   s.tf = s.nh.advertise<tf2_msgs::TFMessage>("/tf", 100);
   s.tf_static = s.nh.advertise<tf2_msgs::TFMessage>("/tf_static", 1, true);
-  s.cloud = s.nh.advertise<sensor_msgs::PointCloud2>("/points", 10);
+  s.cloud = s.nh.advertise<sensor_msgs::PointCloud2>(kFrames.cloud, 10);
   ::ros::NodeHandle answers;
   answers.setCallbackQueue(&s.queue);
   s.mapped = answers.subscribe<sensor_msgs::TimeReference>(
@@ -90,18 +91,20 @@ bool SimRosBridge::wait_for_node(double timeout_s) {
 
 void SimRosBridge::publish_mount(const sensor::Pose& base_to_sensor) {
   tf2_msgs::TFMessage m;
-  m.transforms.push_back(stamped(base_to_sensor, kBase, kSensor, ros_time_of_sim(0.0)));
+  m.transforms.push_back(
+      stamped(base_to_sensor, kFrames.base_frame, kFrames.sensor_frame, ros_time_of_sim(0.0)));
   state_->tf_static.publish(m);
 }
 
 void SimRosBridge::publish_pose(double t_s, const sensor::Pose& map_to_base) {
   tf2_msgs::TFMessage m;
-  m.transforms.push_back(stamped(map_to_base, kMap, kBase, ros_time_of_sim(t_s)));
+  m.transforms.push_back(
+      stamped(map_to_base, kFrames.map_frame, kFrames.base_frame, ros_time_of_sim(t_s)));
   state_->tf.publish(m);
 }
 
 void SimRosBridge::publish_cloud(double t_s, const sensor::PointCloud& cloud) {
-  state_->cloud.publish(to_point_cloud2(cloud, kSensor, ros_time_of_sim(t_s)));
+  state_->cloud.publish(to_point_cloud2(cloud, kFrames.sensor_frame, ros_time_of_sim(t_s)));
 }
 
 void SimRosBridge::publish_clock(std::int64_t tick, std::int64_t period_ns) {
