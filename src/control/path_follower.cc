@@ -55,6 +55,13 @@ void PathFollower::set_path(std::vector<map::Point2> waypoints) {
   current_ = 0;
 }
 
+double PathFollower::remaining_m(const Pose2& estimate) const {
+  if (finished()) return 0.0;
+  double s = distance({estimate.x, estimate.y}, path_[current_]);
+  for (std::size_t k = current_ + 1; k < path_.size(); ++k) s += distance(path_[k - 1], path_[k]);
+  return s;
+}
+
 double PathFollower::pass_speed(std::size_t k, const map::Point2& from) const {
   if (k + 1 >= path_.size()) return 0.0;
   const map::Point2& w = path_[k];

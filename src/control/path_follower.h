@@ -77,6 +77,9 @@ class PathFollower {
 
   // Every waypoint reached (true for an empty path).
   bool finished() const { return current_ >= path_.size(); }
+  // The distance left to drive from `estimate`: to the current waypoint, then along the rest of
+  // the path (0 when finished).
+  double remaining_m(const Pose2& estimate) const;
   // Index of the waypoint being approached (== path().size() when finished).
   std::size_t current_waypoint() const { return current_; }
   const std::vector<map::Point2>& path() const { return path_; }

@@ -93,6 +93,8 @@ void validate(const ExplorerConfig& c) {
   require(non_negative(c.goal_visit_radius_m), "goal_visit_radius_m", c.goal_visit_radius_m,
           "finite and >= 0");
   require(non_negative(c.corner_cut_m), "corner_cut_m", c.corner_cut_m, "finite and >= 0");
+  require(non_negative(c.early_decision_m), "early_decision_m", c.early_decision_m,
+          "finite and >= 0");
   require(c.corner_rounds >= 0 && c.corner_rounds <= 6, "corner_rounds", c.corner_rounds,
           "in [0, 6]");
   require(non_negative(c.path_simplify_tolerance_m), "path_simplify_tolerance_m",

@@ -232,7 +232,14 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     return d;
   }
   const bool path_done = follower_.finished();
-  const bool due = decisions_ == 0 || replan_ || (path_done && runs_ > runs_at_decision_) ||
+  // About to reach a local goal (ExplorerConfig::early_decision_m): the next goal is chosen now.
+  const bool arriving = !path_done && !replan_ && config_.strategy != Strategy::kPaper &&
+                        config_.early_decision_m > 0.0 && mode_ == DecisionKind::kLocalGoal &&
+                        !(held_goal_ && distance(*held_goal_, goal_position_) <=
+                                            config_.memory.frontier_merge_distance_m) &&
+                        follower_.remaining_m(robot) <= config_.early_decision_m;
+  const bool due = decisions_ == 0 || replan_ ||
+                   ((path_done || arriving) && runs_ > runs_at_decision_) ||
                    time_s - last_decision_s_ >= config_.exploration_period_s;
   if (!due) {
     d.kind = DecisionKind::kKeep;
@@ -306,7 +313,7 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   };
   // The other strategies keep the goal of a path under way (local goal or travel) unless
   // another is clearly better.
-  const bool under_way = !path_done && !blocked &&
+  const bool under_way = !path_done && !arriving && !blocked &&
                          (mode_ == DecisionKind::kLocalGoal || mode_ == DecisionKind::kTravel);
   const auto choose_by_strategy = [&](bool first_try) {
     if (config_.strategy == Strategy::kPaper) return choose(first_try && continuing);
@@ -315,7 +322,9 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     arrived_at_target = -1;  // proved once
     return chosen_here;
   };
+  if (arriving) leaving_goal_ = previous_goal;
   bool chosen = choose_by_strategy(true);
+  leaving_goal_.reset();
   if (!chosen && forget_given_up()) {
     chosen = choose_by_strategy(false);  // planned afresh
     d.after_retry = chosen;
@@ -341,6 +350,10 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
       !path_done && !blocked && !same_again) {
     visits_.add(previous_goal);
   }
+  // A goal chosen again as the robot arrived (no other open) is driven to the end; it counts as
+  // visited when that path ends.
+  if (arriving && same_again) held_goal_ = d.goal;
+  if (!same_again) held_goal_.reset();
   mode_ = d.kind;
   goals_.push_back(d);
   timings_.planning.add(stamp() - t0);

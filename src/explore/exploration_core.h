@@ -360,6 +360,11 @@ class ExplorationCore {
   // Nearest, tour: a travel target approached because no window search reached it from its
   // anchor; the next decision gives up the live frontiers near it that still none reaches.
   std::optional<map::Point2> approach_proof_;
+  // Nearest, tour (ExplorerConfig::early_decision_m): the local goal the robot is about to
+  // reach, left out of the choice made before it stops there; and the goal that choice chose
+  // again (none other open), whose path is then driven to the end.
+  std::optional<map::Point2> leaving_goal_;
+  std::optional<map::Point2> held_goal_;
   // Nearest: the goal being driven to, its best cost so far and when that last improved.
   int nearest_goal_ = -1;
   double nearest_best_cost_ = 0.0;

@@ -85,8 +85,20 @@ ExplorationCore::Pricing ExplorationCore::price_frontiers(std::optional<map::Cel
       });
     });
   };
+  // The goal the robot is about to reach is left out, unless nothing else is open
+  // (ExplorerConfig::early_decision_m).
+  const auto leave_goal = [&] {
+    if (!leaving_goal_) return;
+    std::vector<PricedFrontier> others = p.candidates;
+    std::erase_if(others, [&](const PricedFrontier& c) {
+      return distance(c.frontier->position, *leaving_goal_) <=
+             config_.memory.frontier_merge_distance_m;
+    });
+    if (!others.empty()) p.candidates = std::move(others);
+  };
   price();
   drop_unreached_twins();
+  leave_goal();
   if (p.candidates.empty() && !route_.cut_links().empty() && !p.route.sources.empty()) {
     // The graph is split where the robot was blocked: the cut links as a last resort, as for
     // the paper's travels (GlobalMemoryConfig::cut_link_penalty_m, max_link_cuts).
@@ -95,6 +107,7 @@ ExplorationCore::Pricing ExplorationCore::price_frontiers(std::optional<map::Cel
                                                          config_.memory.max_link_cuts);
     price();
     drop_unreached_twins();
+    leave_goal();
   }
   return p;
 }

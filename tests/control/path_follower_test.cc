@@ -152,6 +152,17 @@ TEST(PathFollower, MergesDuplicatesAndSkipsWaypointsAlreadyReached) {
   EXPECT_NEAR(t.angular, 0.0, 1e-12);
 }
 
+TEST(PathFollower, RemainingDistanceIsToTheCurrentWaypointThenAlongThePath) {
+  PathFollower f;
+  EXPECT_EQ(f.remaining_m({0.0, 0.0, 0.0}), 0.0);
+  f.set_path({{1.0, 0.0}, {1.0, 2.0}, {4.0, 6.0}});
+  // 3-4-5 to the first waypoint, then 2 and 5 along the path.
+  EXPECT_NEAR(f.remaining_m({-2.0, -4.0, 0.0}), 5.0 + 2.0 + 5.0, 1e-12);
+  f.command({1.0, 0.0, 0.0});  // the first waypoint is reached
+  EXPECT_EQ(f.current_waypoint(), 1u);
+  EXPECT_NEAR(f.remaining_m({1.0, 0.0, 0.0}), 2.0 + 5.0, 1e-12);
+}
+
 TEST(PathFollower, StraightDensePathIsDrivenWithoutStoppingAtEveryWaypoint) {
   // A* paths come cell by cell: 40 waypoints 7.5 cm apart on a line.
   FollowerConfig c;

@@ -340,6 +340,43 @@ TEST(ExplorerStrategies, TourIsNoLongerThanThePapersOnTheTJunction) {
       << "paper " << distance[0] << " m, tour " << distance[1] << " m";
 }
 
+// Times the unicycle stood still (a step shorter than 1 mm) after having moved.
+int stops(const MissionLog& log) {
+  int n = 0;
+  bool moving = false;
+  for (std::size_t k = 1; k < log.trajectory.size(); ++k) {
+    const control::Pose2& a = log.trajectory[k - 1];
+    const control::Pose2& b = log.trajectory[k];
+    const bool moved = std::hypot(b.x - a.x, b.y - a.y) >= 1e-3;
+    if (moving && !moved) ++n;
+    moving = moved;
+  }
+  return n;
+}
+
+TEST(ExplorerStrategies, ALocalGoalIsLeftBeforeTheRobotStopsAtIt) {
+  const GridWorld world = t_junction_world();
+  MissionOptions o;
+  o.unicycle = true;
+  int stopped[2] = {0, 0};
+  double speed[2] = {0.0, 0.0};
+  for (const bool early : {false, true}) {
+    ExplorerConfig config = strategy_config(Strategy::kTour);
+    config.early_decision_m = early ? 0.5 : 0.0;
+    Explorer<map::DenseGrid> ex(config);
+    const MissionLog log = run_mission(ex, world, t_junction_start(), o);
+    ASSERT_TRUE(log.finished) << early;
+    const control::Pose2 end = log.trajectory.back();
+    expect_fully_explored(ex.map(), world, config, ex.map().geometry().index_of(end.x, end.y));
+    stopped[early] = stops(log);
+    speed[early] = log.distance_m / log.end_time_s;
+  }
+  EXPECT_LT(stopped[1], stopped[0]) << "early decisions keep the robot driving";
+  // The order of the two dead ends may differ (the tour is chosen from where the robot stands);
+  // each metre takes less time.
+  EXPECT_GT(speed[1], 1.1 * speed[0]);
+}
+
 TEST(ExplorerStrategies, EveryStorageMakesTheSameTourDecisions) {
   const ExplorerConfig config = strategy_config(Strategy::kTour);
   const GridWorld world = t_junction_world();
@@ -367,6 +404,11 @@ TEST(ExplorerStrategies, NamesParseBackAndBadConfigsAreRefused) {
   EXPECT_THROW(validate(c), std::invalid_argument);
   c = test_config();
   c.tour.max_stops = 0;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c = test_config();
+  c.early_decision_m = -0.5;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c.early_decision_m = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(validate(c), std::invalid_argument);
 }
 
