@@ -23,6 +23,10 @@ add_compile_options(-ffp-contract=off)
 # comparison or a select without keeping its traps: what lets loops with selects vectorise.
 # It changes no value.
 add_compile_options(-fno-trapping-math)
+# Nothing reads errno after a math function either, so sqrt need not set it for a negative
+# argument: without this every std::sqrt is a call the vectoriser cannot take. It changes no value
+# (sqrt is exactly rounded in every instruction set).
+add_compile_options(-fno-math-errno)
 
 add_library(burrow_warnings INTERFACE)
 target_compile_options(burrow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

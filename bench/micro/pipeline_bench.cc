@@ -4,9 +4,11 @@
 // (kWalkClouds clouds mapped), so the map and the frontier layer look as they do mid-mission.
 //   BM_BuildMeasurements  cloud -> one height measurement per cell (the surface filter), the
 //                         part of `insert` before the storage's fuse_all
-//   BM_BuildMeasurementsLidar/0,1  the same for the wheeled robot's 16 x 1024 lidar at the
-//                         start of `network`, without (0) and with (1) test (d), free space
-//                         below a point, which the wheeled robot runs: its cost is the ratio
+//   BM_BuildMeasurementsLidar/0-3  the same for the wheeled robot's 16 x 1024 lidar at the
+//                         start of `network` (0, 1) and a 64 x 2048 one (2, 3), without and
+//                         with test (d), free space below a point, which the wheeled robot runs
+//   BM_InsertCloud/0-4    measurement building and fusion into a TiledTree: the RGB-D cloud,
+//                         then both lidar scans without and with test (d) (scripts/insert_bench)
 //   BM_ClusterFrontiers   frontier clustering over the window's frontier layer
 //   BM_Integrate<S>       the explorer's whole integrate (window, insert, terrain processes,
 //                         frontiers, clusters, memory) per storage: Table 1's total
@@ -22,6 +24,7 @@
 #include "explore/explorer.h"
 #include "map/cached_quadtree.h"
 #include "map/dense_grid.h"
+#include "map/fusion.h"
 #include "map/quadtree.h"
 #include "map/tiled_tree.h"
 #include "mission/mission.h"
@@ -124,13 +127,30 @@ void BM_BuildMeasurements(benchmark::State& state) {
 }
 BENCHMARK(BM_BuildMeasurements)->Unit(benchmark::kMicrosecond);
 
-void BM_BuildMeasurementsLidar(benchmark::State& state) {
+// One scan of the wheeled robot's lidar at the start of `network`: its 16 x 1024 beams, or a
+// 64 x 2048 one (an Ouster OS1-64's finest mode); with or without test (d).
+struct LidarScan {
+  explore::ExplorerConfig config;
+  sensor::PointCloud cloud;
+  sensor::Pose pose;
+  control::Pose2 robot;
+};
+
+LidarScan lidar_scan(bool dense, bool free_space_test) {
   mission::MissionConfig mc;
   mc.world = "network";
   mc.robot = "wheeled";
-  const sim::RobotProfile profile = sim::robot_profile(mc.robot);
-  explore::ExplorerConfig config = mission::explorer_config(mc);
-  if (state.range(0) == 0) config.surface_filter.free_space_below.reset();
+  sim::RobotProfile profile = sim::robot_profile(mc.robot);
+  if (dense) {
+    auto& lidar = std::get<sim::LidarSpec>(profile.sensor);
+    lidar.beams = 64;
+    lidar.vertical_fov_deg = 45.0;
+    lidar.azimuth_steps = 2048;
+    mc.sensor = profile.sensor;
+  }
+  LidarScan scan;
+  scan.config = mission::explorer_config(mc);
+  if (!free_space_test) scan.config.surface_filter.free_space_below.reset();
   const sim::World world = sim::make_builtin_world(mc.world, mc.seed);
   const sim::StartPose& start = world.start();
   sim::RobotState s;
@@ -138,20 +158,67 @@ void BM_BuildMeasurementsLidar(benchmark::State& state) {
   s.y = start.y;
   s.yaw = start.yaw;
   s.z = floor_height(world, s.x, s.y);
-  const sensor::Pose pose = sim::sensor_pose(s, profile);
-  const sensor::PointCloud cloud = sim::Scanner(profile.sensor).scan(world, pose, 1000);
-  sensor::HeightMeasurementBuilder builder(map::MapGeometry(config.terrain.resolution),
-                                           config.noise, config.surface_filter);
+  scan.pose = sim::sensor_pose(s, profile);
+  scan.robot = control::Pose2{s.x, s.y, s.yaw};
+  scan.cloud = sim::Scanner(profile.sensor).scan(world, scan.pose, 1000);
+  return scan;
+}
+
+// Arg 0/1: the 16-beam scan without / with test (d); 2/3: the 64-beam one.
+void BM_BuildMeasurementsLidar(benchmark::State& state) {
+  const LidarScan scan = lidar_scan(state.range(0) >= 2, state.range(0) % 2 == 1);
+  sensor::HeightMeasurementBuilder builder(map::MapGeometry(scan.config.terrain.resolution),
+                                           scan.config.noise, scan.config.surface_filter);
   for (auto _ : state) {
-    const auto& batch = builder.build(cloud, pose);
+    const auto& batch = builder.build(scan.cloud, scan.pose);
     benchmark::DoNotOptimize(batch.measurements.data());
   }
-  const sensor::MeasurementStats& st = builder.build(cloud, pose).stats;
-  state.counters["points"] = static_cast<double>(cloud.size());
+  const sensor::MeasurementStats& st = builder.build(scan.cloud, scan.pose).stats;
+  state.counters["points"] = static_cast<double>(scan.cloud.size());
   state.counters["cells"] = static_cast<double>(st.cells_measured);
   state.counters["over_free_space"] = static_cast<double>(st.over_free_space);
 }
-BENCHMARK(BM_BuildMeasurementsLidar)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BuildMeasurementsLidar)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
+
+// The explorer's insert (Explorer::integrate's measurement building and fusion into the default
+// TiledTree, window already in place): Arg 0 the RGB-D cloud of BM_BuildMeasurements into the
+// walked map; 1/2 the 16-beam lidar scan without / with test (d); 3/4 the 64-beam one. The
+// counter ns_per_point is the figure scripts/insert_bench compares.
+void BM_InsertCloud(benchmark::State& state) {
+  const int arg = static_cast<int>(state.range(0));
+  explore::ExplorerConfig config;
+  const sensor::PointCloud* cloud = nullptr;
+  sensor::Pose pose;
+  control::Pose2 robot;
+  LidarScan scan;
+  if (arg == 0) {
+    const Workload& w = workload();
+    config = w.config;
+    cloud = &w.scans.back().cloud;
+    pose = w.scans.back().sensor_pose;
+    robot = w.scans.back().robot;
+  } else {
+    scan = lidar_scan(arg >= 3, arg % 2 == 0);
+    config = scan.config;
+    cloud = &scan.cloud;
+    pose = scan.pose;
+    robot = scan.robot;
+  }
+  map::TiledTree storage =
+      arg == 0 ? walked_explorer<map::TiledTree>().map()
+               : map::TiledTree(map::MapGeometry(config.terrain.resolution), config.window);
+  storage.update_window(storage.geometry().index_of(robot.x, robot.y));
+  sensor::HeightMeasurementBuilder builder(storage.geometry(), config.noise, config.surface_filter);
+  for (auto _ : state) {
+    const auto& batch = builder.build(*cloud, pose, storage);
+    benchmark::DoNotOptimize(map::fuse_cloud(storage, batch.measurements, config.fusion));
+  }
+  const auto points = static_cast<double>(cloud->size());
+  state.counters["points"] = points;
+  state.counters["ns_per_point"] = benchmark::Counter(
+      points * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_InsertCloud)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
 void BM_ClusterFrontiers(benchmark::State& state) {
   const Workload& w = workload();

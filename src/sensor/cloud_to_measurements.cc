@@ -1,6 +1,7 @@
 #include "sensor/cloud_to_measurements.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -206,74 +207,249 @@ void HeightMeasurementBuilder::test_points(const Eigen::Vector3f* points, std::s
                    cell_j_.data(), z_.data(), range_sq_.data(), x_.data(), y_.data(), pz_.data());
 }
 
-// Test (d). Per column, the rays sorted by reach, farthest first: a point is over free space
-// when a ray that reaches farther than it by more than the margin has a slope low enough to pass
-// more than the gap below it at its distance, reach * (slope - min_slope) > gap, with min_slope
-// the lowest slope among those rays. In the sensor frame, so the pose plays no part.
+// Test (d) as defined in FreeSpaceBelowTest: for a point e of column c,
+//   min_slope = min { ray.slope : ray of column c, double(ray.reach) > double(e.reach) + margin },
+// and e is dropped when e.reach * (e.slope - min_slope) > gap. In the sensor frame, so the pose
+// plays no part. The column is floor(atan2(y, x) * columns / 2 pi + 0.5) mod columns, and reach
+// and slope are rounded to float, as the definition's verdicts (and so the maps) depend on them.
+namespace {
+
+constexpr float kInfF = std::numeric_limits<float>::infinity();
+constexpr std::int32_t kRay = 1, kCandidate = 2, kColumnUnsure = 4;
+
+// atan2(y, x) within 1e-6 rad for finite float (x, y) != (0, 0), in float arithmetic from a
+// series instead of libm's atan2 (a call per point, which the vectoriser cannot take): the
+// octant reduces the ratio to [0, 1], atan(a) = pi/4 + atan((a - 1) / (a + 1)) to
+// |t| <= tan(pi/8), where the Taylor series up to t^15 is within 0.4143^17 / 17 < 2e-8; the
+// float roundings of the ratio, the series and the octant's pi/4, pi/2 and pi add less than 1e-6.
+// Every point whose column this could misplace (its angle within kUnsureRad of a column
+// boundary) is flagged, and its column computed with atan2 as the definition has it
+// (HeightMeasurementBuilder.FreeSpaceColumnsAtTheirBoundariesAreTheDefinition).
+inline float series_atan2(float y, float x) {
+  constexpr float kPi = std::numbers::pi_v<float>;
+  constexpr float kTanPi8 = 0.41421356f;
+  const float ax = std::abs(x);
+  const float ay = std::abs(y);
+  const float mx = std::max(ax, ay);
+  const float mn = std::min(ax, ay);
+  const float a = mn / mx;
+  const bool big = a > kTanPi8;
+  const float t = big ? (a - 1.0f) / (a + 1.0f) : a;
+  const float t2 = t * t;
+  float p = -1.0f / 15.0f;
+  p = p * t2 + 1.0f / 13.0f;
+  p = p * t2 - 1.0f / 11.0f;
+  p = p * t2 + 1.0f / 9.0f;
+  p = p * t2 - 1.0f / 7.0f;
+  p = p * t2 + 1.0f / 5.0f;
+  p = p * t2 - 1.0f / 3.0f;
+  float angle = t + t * t2 * p;
+  angle = big ? angle + 0.25f * kPi : angle;
+  angle = ay > ax ? 0.5f * kPi - angle : angle;
+  angle = x < 0.0f ? kPi - angle : angle;
+  return y < 0.0f ? -angle : angle;
+}
+
+// The column of the definition, from libm's atan2.
+std::int32_t exact_column(double x, double y, double per_rad, std::int64_t columns) {
+  std::int64_t c = static_cast<std::int64_t>(std::floor(std::atan2(y, x) * per_rad + 0.5));
+  c %= columns;
+  if (c < 0) c += columns;
+  return static_cast<std::int32_t>(c);
+}
+
+// series_atan2's error bound (1e-6 rad), four times over.
+constexpr double kUnsureRad = 4e-6;
+
+// Test (d)'s rays for a batch of points, in loops without branches (so they vectorise):
+// flags[k] has kRay for a point with finite coordinates at least min_range out and off the
+// sensor's vertical axis, kCandidate for one of those within max_range, kColumnUnsure where
+// column[k] may be off by one; reach[k] and slope[k] as the definition has them.
+BURROW_ROW_KERNEL
+void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t n, double min_range,
+                          double max_range, double per_rad, std::int32_t columns,
+                          float* __restrict xs, float* __restrict ys, float* __restrict zs,
+                          std::int32_t* __restrict flags, std::int32_t* __restrict column,
+                          float* __restrict reach, float* __restrict slope) {
+  constexpr double kFloatMax = std::numeric_limits<float>::max();
+  const double unsure = kUnsureRad * per_rad;
+  for (std::size_t k = 0; k < n; ++k) {
+    xs[k] = points[k].x();
+    ys[k] = points[k].y();
+    zs[k] = points[k].z();
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const double x = xs[k];
+    const double y = ys[k];
+    const double z = zs[k];
+    const int finite =
+        (std::abs(x) <= kFloatMax) & (std::abs(y) <= kFloatMax) & (std::abs(z) <= kFloatMax);
+    const double h = std::sqrt(x * x + y * y);
+    const double r = std::sqrt(h * h + z * z);
+    const int ray = finite & (r >= min_range) & (h > 0.0);
+    const int candidate = r <= max_range;
+    reach[k] = static_cast<float>(candidate ? h : h * (max_range / r));
+    slope[k] = static_cast<float>(z / h);
+    // floor(u) mod columns, u clamped first (a NaN or huge u converts to no int32 defined):
+    // std::max(lo, NaN) is lo.
+    const double angle = series_atan2(ys[k], xs[k]);
+    const double u = std::min(1e9, std::max(-1e9, angle * per_rad + 0.5));
+    const auto tu = static_cast<std::int32_t>(u);
+    const std::int32_t f = tu - static_cast<std::int32_t>(static_cast<double>(tu) > u);
+    const double frac = u - static_cast<double>(f);
+    const int near_boundary = (frac < unsure) | (frac > 1.0 - unsure);
+    std::int32_t c = f + (f < 0 ? columns : 0);
+    c -= c >= columns ? columns : 0;
+    column[k] = c;
+    flags[k] = ray * (kRay + candidate * kCandidate + near_boundary * kColumnUnsure);
+  }
+}
+
+// The verdicts of test (d) for every column, the rays in column order (column c's are
+// [start[c], start[c + 1])). A candidate that even the column's least slope of all would not
+// pass more than the gap below cannot be dropped (the least slope of the rays reaching farther
+// is no lower); the others, `hopeful`, get least[i], the least slope of the rays that reach
+// farther than their limit, taken ray by ray over all of them at once: the inner loop is a select
+// per candidate, which vectorises (a min reduction per candidate would not without -ffast-math).
+// The order in which the rays come cannot change the least value, and a least of -0 where
+// another order gives +0 changes no verdict: reach * (slope -/+ 0) > gap either way. The
+// comparison double(ray.reach) > L = reach + margin is done in floats: with F the largest float
+// not above L (L >= 0), a float reach exceeds L exactly when it exceeds F. bound, least and
+// hopeful hold up to the widest column's rays.
+BURROW_ROW_KERNEL
+void free_space_columns(const std::uint32_t* __restrict start, std::int32_t columns,
+                        const float* __restrict reach, const float* __restrict slope,
+                        const std::uint32_t* __restrict point, double gap, double margin,
+                        float* __restrict bound, float* __restrict least,
+                        std::uint32_t* __restrict hopeful, std::uint8_t* __restrict over) {
+  for (std::int32_t c = 0; c < columns; ++c) {
+    const std::uint32_t first = start[c];
+    const std::uint32_t m = start[c + 1] - first;
+    if (m < 2) continue;
+    const float* __restrict r = reach + first;
+    const float* __restrict s = slope + first;
+    const std::uint32_t* __restrict p = point + first;
+    float lowest = s[0];
+    for (std::uint32_t i = 1; i < m; ++i) lowest = s[i] < lowest ? s[i] : lowest;
+    std::uint32_t h = 0;
+    for (std::uint32_t i = 0; i < m; ++i) {
+      if ((p[i] & 0x80000000u) == 0) continue;
+      const double ri = static_cast<double>(r[i]);
+      if (!(ri * (static_cast<double>(s[i]) - static_cast<double>(lowest)) > gap)) continue;
+      const double limit = ri + margin;
+      const auto f = static_cast<float>(limit);
+      // One float down where the conversion rounded up: the bits of a float >= 0 (or +inf,
+      // whose predecessor is the largest float) count in its order.
+      const std::uint32_t bits = std::bit_cast<std::uint32_t>(f) -
+                                 static_cast<std::uint32_t>(static_cast<double>(f) > limit);
+      bound[h] = std::bit_cast<float>(bits);
+      least[h] = kInfF;
+      hopeful[h] = i;
+      ++h;
+    }
+    if (h == 0) continue;
+    for (std::uint32_t j = 0; j < m; ++j) {
+      const float rj = r[j];
+      const float sj = s[j];
+      for (std::uint32_t i = 0; i < h; ++i) {
+        least[i] = (rj > bound[i]) & (sj < least[i]) ? sj : least[i];
+      }
+    }
+    for (std::uint32_t k = 0; k < h; ++k) {
+      if (!(least[k] < kInfF)) continue;
+      const std::uint32_t i = hopeful[k];
+      // How far below the point the lowest of those rays passes, at the point's distance.
+      const double below =
+          static_cast<double>(r[i]) * (static_cast<double>(s[i]) - static_cast<double>(least[k]));
+      if (below > gap) over[p[i] & 0x7fffffffu] = 1;
+    }
+  }
+}
+
+}  // namespace
+
+// Test (d) without atan2 or sorting: the rays of a batch at a time (free_space_ray_batch), in
+// counting order by column, then each column's candidates against its rays
+// (free_space_columns).
 void HeightMeasurementBuilder::mark_over_free_space(const PointCloud& cloud) {
   const FreeSpaceBelowTest& test = *filter_.free_space_below;
   const std::size_t n = cloud.size();
   over_free_space_.assign(n, 0);
   const double min_range = noise_.min_range_m();
   const double max_range = noise_.max_range_m();
-  const auto columns = static_cast<std::int64_t>(test.azimuth_columns);
+  const std::int32_t columns = test.azimuth_columns;
   const double per_rad = static_cast<double>(columns) / (2.0 * std::numbers::pi);
-  column_rays_.clear();
-  column_of_.clear();
-  column_start_.assign(static_cast<std::size_t>(columns) + 1, 0);
-  for (std::size_t k = 0; k < n; ++k) {
-    const Eigen::Vector3f& p = cloud.points[k];
-    if (!p.allFinite()) continue;
-    const double x = p.x();
-    const double y = p.y();
-    const double z = p.z();
-    const double h = std::sqrt(x * x + y * y);
-    const double r = std::sqrt(h * h + z * z);
-    if (!(r >= min_range) || !(h > 0.0)) continue;
-    const bool candidate = r <= max_range;
-    const double reach = candidate ? h : h * (max_range / r);
-    std::int64_t c = static_cast<std::int64_t>(std::floor(std::atan2(y, x) * per_rad + 0.5));
-    c %= columns;
-    if (c < 0) c += columns;
-    column_rays_.push_back({static_cast<float>(reach), static_cast<float>(z / h),
-                            static_cast<std::uint32_t>(k), candidate ? 1u : 0u});
-    column_of_.push_back(static_cast<std::int32_t>(c));
-    ++column_start_[static_cast<std::size_t>(c) + 1];
+  ray_flags_.resize(n);
+  ray_column_.resize(n);
+  ray_reach_.resize(n);
+  ray_slope_.resize(n);
+  if (x_.size() < kPointBatch) {
+    x_.resize(kPointBatch);
+    y_.resize(kPointBatch);
+    pz_.resize(kPointBatch);
   }
+  for (std::size_t b = 0; b < n; b += kPointBatch) {
+    const std::size_t m = std::min(kPointBatch, n - b);
+    free_space_ray_batch(cloud.points.data() + b, m, min_range, max_range, per_rad, columns,
+                         x_.data(), y_.data(), pz_.data(), ray_flags_.data() + b,
+                         ray_column_.data() + b, ray_reach_.data() + b, ray_slope_.data() + b);
+  }
+  // Counting order by column. A firing's points come one after another in most clouds, so runs
+  // of one column are counted in a register: an increment in memory per point waits for the
+  // previous one to the same counter.
+  column_start_.assign(static_cast<std::size_t>(columns) + 1, 0);
+  std::int32_t run_column = -1;
+  std::uint32_t run = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int32_t flags = ray_flags_[k];
+    if (flags == 0) continue;
+    if ((flags & kColumnUnsure) != 0) {
+      const Eigen::Vector3f& p = cloud.points[k];
+      ray_column_[k] = exact_column(p.x(), p.y(), per_rad, columns);
+    }
+    if (ray_column_[k] != run_column) {
+      if (run > 0) column_start_[static_cast<std::size_t>(run_column) + 1] += run;
+      run_column = ray_column_[k];
+      run = 0;
+    }
+    ++run;
+  }
+  if (run > 0) column_start_[static_cast<std::size_t>(run_column) + 1] += run;
   for (std::size_t c = 0; c < static_cast<std::size_t>(columns); ++c) {
     column_start_[c + 1] += column_start_[c];
   }
+  const std::size_t rays = column_start_.back();
   column_cursor_.assign(column_start_.begin(), column_start_.end() - 1);
-  column_sorted_.resize(column_rays_.size());
-  for (std::size_t e = 0; e < column_rays_.size(); ++e) {
-    column_sorted_[column_cursor_[static_cast<std::size_t>(column_of_[e])]++] = column_rays_[e];
-  }
-  const double gap = test.gap_m;
-  const double margin = test.reach_margin_m;
-  for (std::size_t c = 0; c < static_cast<std::size_t>(columns); ++c) {
-    const auto first = column_sorted_.begin() + column_start_[c];
-    const auto last = column_sorted_.begin() + column_start_[c + 1];
-    if (last - first < 2) continue;
-    std::sort(first, last, [](const ColumnRay& a, const ColumnRay& b) {
-      return a.reach != b.reach ? a.reach > b.reach : a.point < b.point;
-    });
-    // Points in falling reach, so the rays that reach farther than the point by the margin only
-    // grow in number: `next` is the first ray not (yet) among them.
-    double min_slope = kInf;
-    auto next = first;
-    for (auto e = first; e != last; ++e) {
-      const double limit = static_cast<double>(e->reach) + margin;
-      while (next != last && static_cast<double>(next->reach) > limit) {
-        min_slope = std::min(min_slope, static_cast<double>(next->slope));
-        ++next;
-      }
-      if (e->candidate == 0 || !(min_slope < kInf)) continue;
-      // How far below the point the lowest of those rays passes, at the point's distance.
-      const double below =
-          static_cast<double>(e->reach) * (static_cast<double>(e->slope) - min_slope);
-      if (below > gap) over_free_space_[e->point] = 1;
+  sorted_reach_.resize(rays);
+  sorted_slope_.resize(rays);
+  sorted_point_.resize(rays);
+  run_column = -1;
+  std::uint32_t e = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (ray_flags_[k] == 0) continue;
+    if (ray_column_[k] != run_column) {
+      if (run_column >= 0) column_cursor_[static_cast<std::size_t>(run_column)] = e;
+      run_column = ray_column_[k];
+      e = column_cursor_[static_cast<std::size_t>(run_column)];
     }
+    sorted_reach_[e] = ray_reach_[k];
+    sorted_slope_[e] = ray_slope_[k];
+    // The point's index with the candidate flag in the top bit (a cloud of 2^31 points would
+    // not fit memory as Vector3f).
+    sorted_point_[e] =
+        static_cast<std::uint32_t>(k) | ((ray_flags_[k] & kCandidate) != 0 ? 0x80000000u : 0u);
+    ++e;
   }
+  std::uint32_t widest = 0;
+  for (std::size_t c = 0; c < static_cast<std::size_t>(columns); ++c) {
+    widest = std::max(widest, column_start_[c + 1] - column_start_[c]);
+  }
+  column_bound_.resize(widest);
+  column_least_.resize(widest);
+  column_hopeful_.resize(widest);
+  free_space_columns(column_start_.data(), columns, sorted_reach_.data(), sorted_slope_.data(),
+                     sorted_point_.data(), test.gap_m, test.reach_margin_m, column_bound_.data(),
+                     column_least_.data(), column_hopeful_.data(), over_free_space_.data());
 }
 
 template <class F>

@@ -271,18 +271,20 @@ class HeightMeasurementBuilder {
   std::vector<float> range_sq_;
   std::vector<float> x_, y_, pz_;  // the batch's sensor-frame coordinates
 
-  // Test (d): one entry per ray, sorted by column; the verdict per point.
-  struct ColumnRay {
-    float reach;  // horizontal distance in the sensor frame up to which the ray is free
-    float slope;  // z over horizontal distance
-    std::uint32_t point;
-    std::uint32_t candidate;  // 1: a point within range, which the test may drop
-  };
-  std::vector<ColumnRay> column_rays_;
-  std::vector<ColumnRay> column_sorted_;
+  // Test (d) (mark_over_free_space): per point its flags, column, reach and slope; the rays in
+  // column order with the counting sort's offsets; the verdict per point.
+  std::vector<std::int32_t> ray_flags_;
+  std::vector<std::int32_t> ray_column_;
+  std::vector<float> ray_reach_;
+  std::vector<float> ray_slope_;
   std::vector<std::uint32_t> column_start_;
   std::vector<std::uint32_t> column_cursor_;
-  std::vector<std::int32_t> column_of_;
+  std::vector<float> sorted_reach_;
+  std::vector<float> sorted_slope_;
+  std::vector<std::uint32_t> sorted_point_;  // point index | 0x80000000 for a candidate
+  std::vector<float> column_bound_;  // free_space_columns' scratch, the widest column's size
+  std::vector<float> column_least_;
+  std::vector<std::uint32_t> column_hopeful_;
   std::vector<std::uint8_t> over_free_space_;
 
   std::vector<BinnedPoint> binned_;

@@ -686,6 +686,63 @@ TEST(HeightMeasurementBuilder, CeilingBeyondACrestIsDroppedByTheRayBelowIt) {
   EXPECT_EQ(wide_gap.build(cloud, pose).stats.over_free_space, 0u);
 }
 
+TEST(HeightMeasurementBuilder, FreeSpaceColumnsAtTheirBoundariesAreTheDefinition) {
+  // A point (2 m out, 0.5 m up) well inside column c, and a farther, lower ray (5 m out, 1 m
+  // down) at a column boundary give or take a few ulps: the point is dropped exactly when the
+  // ray lies in its column by the definition, floor(atan2(y, x) * columns / 2 pi + 0.5) mod
+  // columns, over the float coordinates. The builder computes the angle by a series and checks
+  // the points near a boundary with atan2: a column off by one would change the verdict.
+  LidarNoiseModel lidar;
+  lidar.min_range_m = 0.5;
+  lidar.max_range_m = 30.0;
+  const Pose pose = make_pose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 0.6});
+  std::mt19937_64 rng(20261224);
+  int dropped = 0, kept = 0;
+  for (const int columns : {1, 2, 7, 1000, 1024, 4096, 1 << 20, 1 << 24}) {
+    SurfaceFilterConfig f;
+    f.sensor_height_m = 0.6;
+    f.free_space_below = FreeSpaceBelowTest{columns, 0.5};
+    HeightMeasurementBuilder builder(MapGeometry(0.1), lidar, f);
+    const double width = 2.0 * std::numbers::pi / columns;
+    std::uniform_int_distribution<int> pick(0, columns - 1);
+    const auto column_of = [&](const Eigen::Vector3f& p) {
+      const double u =
+          std::atan2(static_cast<double>(p.y()), static_cast<double>(p.x())) / width + 0.5;
+      return ((static_cast<long long>(std::floor(u)) % columns) + columns) % columns;
+    };
+    // Each build walks every column: few trials where there are millions.
+    const int trials = columns > 4096 ? 4 : 40;
+    for (int trial = 0; trial < trials; ++trial) {
+      const int c = trial < 4 ? (columns - trial % 2 * 1) % columns : pick(rng);
+      const double boundary = (c - 0.5) * width;
+      for (const double offset : {-1e-6, -1e-9, -1e-12, 0.0, 1e-12, 1e-9, 1e-6}) {
+        for (const int ulps : {-2, -1, 0, 1, 2}) {
+          const double a = boundary + offset;
+          Eigen::Vector3f ray(static_cast<float>(5.0 * std::cos(a)),
+                              static_cast<float>(5.0 * std::sin(a)), -1.0f);
+          float& moved = trial % 2 == 0 ? ray.x() : ray.y();
+          for (int u = 0; u < std::abs(ulps); ++u) {
+            moved = std::nextafter(moved, ulps > 0 ? 1e9f : -1e9f);
+          }
+          const double inside = boundary + (columns == 1 ? 0.5 : 0.7) * width;
+          const Eigen::Vector3f point(static_cast<float>(2.0 * std::cos(inside)),
+                                      static_cast<float>(2.0 * std::sin(inside)), 0.5f);
+          PointCloud cloud;
+          cloud.points = {point, ray};
+          const bool same = column_of(point) == column_of(ray);
+          EXPECT_EQ(builder.build(cloud, pose).stats.over_free_space, same ? 1u : 0u)
+              << columns << " columns, column " << c << ", offset " << offset << ", " << ulps
+              << " ulps";
+          (same ? dropped : kept) += 1;
+        }
+      }
+    }
+  }
+  // Both verdicts occur, so the boundaries were met from both sides.
+  EXPECT_GT(dropped, 100);
+  EXPECT_GT(kept, 100);
+}
+
 TEST(HeightMeasurementBuilder, FreeSpaceTestKeepsWallsAndFloor) {
   // A flat floor 0.6 m below the sensor and a round wall 5 m away, seen by a 16-beam firing in
   // each of 64 columns: every beam ends on the floor or on the wall, so no ray passes under a
