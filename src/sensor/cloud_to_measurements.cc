@@ -343,11 +343,54 @@ void free_space_columns(const std::uint32_t* __restrict start, std::int32_t colu
       const std::uint32_t bits = std::bit_cast<std::uint32_t>(f) -
                                  static_cast<std::uint32_t>(static_cast<double>(f) > limit);
       bound[h] = std::bit_cast<float>(bits);
-      least[h] = kInfF;
       hopeful[h] = i;
       ++h;
     }
     if (h == 0) continue;
+    // A firing's beams in order of elevation (the order most drivers and the simulated lidar
+    // deliver them; the counting order keeps it): its rays' slopes are sorted, and the first ray
+    // in rising slope that reaches farther than the limit has the least slope. That ray is the
+    // first whose running maximum of reach (in rising slope) exceeds the limit: a binary search
+    // in that maximum, which only rises.
+    int order = 0;  // 1: rising, -1: falling, 0: neither
+    {
+      int rising = 1, falling = 1;
+      for (std::uint32_t j = 1; j < m; ++j) {
+        rising &= s[j - 1] <= s[j];
+        falling &= s[j - 1] >= s[j];
+      }
+      order = rising != 0 ? 1 : falling != 0 ? -1 : 0;
+    }
+    if (order != 0) {
+      // least[] holds the running maximum of reach, in rising slope.
+      float running = -kInfF;
+      for (std::uint32_t t = 0; t < m; ++t) {
+        const float rt = r[order > 0 ? t : m - 1 - t];
+        running = rt > running ? rt : running;
+        least[t] = running;
+      }
+      for (std::uint32_t k = 0; k < h; ++k) {
+        // The first t with least[t] > bound, by halving without branches (a branch per step is
+        // a misprediction per step here): [lo, lo + len) holds it, or it is m.
+        const float b = bound[k];
+        std::uint32_t lo = 0;
+        std::uint32_t len = m;
+        while (len > 1) {
+          const std::uint32_t half = len / 2;
+          lo = least[lo + half - 1] > b ? lo : lo + half;
+          len -= half;
+        }
+        const std::uint32_t t = least[lo] > b ? lo : m;
+        if (t == m) continue;
+        const std::uint32_t j = order > 0 ? t : m - 1 - t;
+        const std::uint32_t i = hopeful[k];
+        const double below =
+            static_cast<double>(r[i]) * (static_cast<double>(s[i]) - static_cast<double>(s[j]));
+        if (below > gap) over[p[i] & 0x7fffffffu] = 1;
+      }
+      continue;
+    }
+    for (std::uint32_t k = 0; k < h; ++k) least[k] = kInfF;
     for (std::uint32_t j = 0; j < m; ++j) {
       const float rj = r[j];
       const float sj = s[j];

@@ -625,6 +625,21 @@ TEST(HeightMeasurementBuilder, FreeSpaceTestMatchesBruteForceOnRandomClouds) {
       expect_matches_brute_force(dense.build(c.cloud, c.pose, map_height), want);
       expect_matches_brute_force(sorting.build(c.cloud, c.pose, map_height), want);
       expect_matches_brute_force(streaming.build(c.cloud, c.pose, map_height), want);
+      // In rising and in falling slope (z over horizontal distance), as a firing's beams come
+      // from most drivers: the builder then walks each column in slope order.
+      PointCloud by_slope = c.cloud;
+      const auto slope = [](const Eigen::Vector3f& p) {
+        const double h = std::hypot(static_cast<double>(p.x()), static_cast<double>(p.y()));
+        return h > 0.0 && p.allFinite() ? static_cast<double>(p.z()) / h : 0.0;
+      };
+      std::stable_sort(by_slope.points.begin(), by_slope.points.end(),
+                       [&](const auto& a, const auto& b) { return slope(a) < slope(b); });
+      const MeasurementBatch want_sorted = brute_force(by_slope, c.pose, geo, lidar, f, map_height);
+      EXPECT_EQ(want_sorted.stats.over_free_space, want.stats.over_free_space);
+      expect_matches_brute_force(dense.build(by_slope, c.pose, map_height), want_sorted);
+      std::reverse(by_slope.points.begin(), by_slope.points.end());
+      expect_matches_brute_force(dense.build(by_slope, c.pose, map_height),
+                                 brute_force(by_slope, c.pose, geo, lidar, f, map_height));
       total.over_free_space += want.stats.over_free_space;
       total.points_used += want.stats.points_used;
     }
