@@ -177,12 +177,13 @@ struct ExplorerConfig {
   double corner_cut_m = 0.0;
   int corner_rounds = 2;
   // Beyond the paper (0: off; the paper's strategy ignores it): once the path to a local goal has
-  // less than this left, the goal counts as reached and the next one is chosen, the goal just
-  // reached (and the frontiers within the merge distance of it) left out of that choice. The
-  // follower then runs on into the next path instead of braking to a stop at the goal and turning
-  // on the spot: a stop at every goal is a fifth of a lidar robot's mission time. The goal is
-  // left out only when another is open; when it is chosen again anyway its path is driven to the
-  // end (ExplorerStrategies.ALocalGoalIsLeftBeforeTheRobotStopsAtIt).
+  // less than this left and no open frontier lies within the merge distance of the goal any more
+  // (the sensor has seen what lay beyond it), the goal counts as reached and the next one is
+  // chosen. The follower then runs on into the next path instead of braking to a stop at the
+  // goal and turning on the spot: a stop at every goal is a fifth of a lidar robot's mission time.
+  // A goal whose frontier is still open is driven to the end: left early, it is come back for.
+  // When the decision chooses the goal again, its path is driven to the end
+  // (ExplorerStrategies.ALocalGoalIsLeftBeforeTheRobotStopsAtIt).
   double early_decision_m = 0.0;
   // A robot that reports itself blocked (report_blocked) could not move its centre on: a disc of
   // this radius just ahead of its centre (its near edge one cell ahead) becomes untraversable for

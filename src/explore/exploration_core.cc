@@ -232,12 +232,14 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     return d;
   }
   const bool path_done = follower_.finished();
-  // About to reach a local goal (ExplorerConfig::early_decision_m): the next goal is chosen now.
+  // About to reach a local goal whose frontier the sensor has already resolved
+  // (ExplorerConfig::early_decision_m): the next goal is chosen now.
   const bool arriving = !path_done && !replan_ && config_.strategy != Strategy::kPaper &&
                         config_.early_decision_m > 0.0 && mode_ == DecisionKind::kLocalGoal &&
                         !(held_goal_ && distance(*held_goal_, goal_position_) <=
                                             config_.memory.frontier_merge_distance_m) &&
-                        follower_.remaining_m(robot) <= config_.early_decision_m;
+                        follower_.remaining_m(robot) <= config_.early_decision_m &&
+                        !open_frontier_near(goal_position_);
   const bool due = decisions_ == 0 || replan_ ||
                    ((path_done || arriving) && runs_ > runs_at_decision_) ||
                    time_s - last_decision_s_ >= config_.exploration_period_s;
@@ -322,9 +324,7 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     arrived_at_target = -1;  // proved once
     return chosen_here;
   };
-  if (arriving) leaving_goal_ = previous_goal;
   bool chosen = choose_by_strategy(true);
-  leaving_goal_.reset();
   if (!chosen && forget_given_up()) {
     chosen = choose_by_strategy(false);  // planned afresh
     d.after_retry = chosen;
@@ -350,8 +350,8 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
       !path_done && !blocked && !same_again) {
     visits_.add(previous_goal);
   }
-  // A goal chosen again as the robot arrived (no other open) is driven to the end; it counts as
-  // visited when that path ends.
+  // A goal chosen again as the robot arrived is driven to the end; it counts as visited when
+  // that path ends.
   if (arriving && same_again) held_goal_ = d.goal;
   if (!same_again) held_goal_.reset();
   mode_ = d.kind;

@@ -289,6 +289,8 @@ class ExplorationCore {
   // the live frontiers no window search reaches go to unreachable_live_.
   Pricing price_frontiers(std::optional<map::CellIndex> start, const control::Pose2& robot);
   bool open_frontier(const RememberedFrontier& f) const;
+  // Whether a live frontier open as a goal lies within the merge distance of `spot`.
+  bool open_frontier_near(map::Point2 spot) const;
   // Drives to `c`: the planner's path (a local goal) or the route (a travel).
   void drive_to(const PricedFrontier& c, const Pricing& pricing, const control::Pose2& robot,
                 std::optional<map::CellIndex> robot_cell, Decision& d);
@@ -360,10 +362,8 @@ class ExplorationCore {
   // Nearest, tour: a travel target approached because no window search reached it from its
   // anchor; the next decision gives up the live frontiers near it that still none reaches.
   std::optional<map::Point2> approach_proof_;
-  // Nearest, tour (ExplorerConfig::early_decision_m): the local goal the robot is about to
-  // reach, left out of the choice made before it stops there; and the goal that choice chose
-  // again (none other open), whose path is then driven to the end.
-  std::optional<map::Point2> leaving_goal_;
+  // Nearest, tour (ExplorerConfig::early_decision_m): a goal chosen again by the decision made
+  // as the robot arrived, whose path is then driven to the end.
   std::optional<map::Point2> held_goal_;
   // Nearest: the goal being driven to, its best cost so far and when that last improved.
   int nearest_goal_ = -1;

@@ -29,6 +29,14 @@ bool ExplorationCore::open_frontier(const RememberedFrontier& f) const {
          closed_.count_near(f.position) == 0;
 }
 
+bool ExplorationCore::open_frontier_near(map::Point2 spot) const {
+  return std::any_of(
+      memory_.frontiers().begin(), memory_.frontiers().end(), [&](const RememberedFrontier& f) {
+        return f.live && open_frontier(f) &&
+               distance(f.position, spot) <= config_.memory.frontier_merge_distance_m;
+      });
+}
+
 ExplorationCore::Pricing ExplorationCore::price_frontiers(std::optional<map::CellIndex> start,
                                                           const control::Pose2& robot) {
   Pricing p;
@@ -85,20 +93,8 @@ ExplorationCore::Pricing ExplorationCore::price_frontiers(std::optional<map::Cel
       });
     });
   };
-  // The goal the robot is about to reach is left out, unless nothing else is open
-  // (ExplorerConfig::early_decision_m).
-  const auto leave_goal = [&] {
-    if (!leaving_goal_) return;
-    std::vector<PricedFrontier> others = p.candidates;
-    std::erase_if(others, [&](const PricedFrontier& c) {
-      return distance(c.frontier->position, *leaving_goal_) <=
-             config_.memory.frontier_merge_distance_m;
-    });
-    if (!others.empty()) p.candidates = std::move(others);
-  };
   price();
   drop_unreached_twins();
-  leave_goal();
   if (p.candidates.empty() && !route_.cut_links().empty() && !p.route.sources.empty()) {
     // The graph is split where the robot was blocked: the cut links as a last resort, as for
     // the paper's travels (GlobalMemoryConfig::cut_link_penalty_m, max_link_cuts).
@@ -107,7 +103,6 @@ ExplorationCore::Pricing ExplorationCore::price_frontiers(std::optional<map::Cel
                                                          config_.memory.max_link_cuts);
     price();
     drop_unreached_twins();
-    leave_goal();
   }
   return p;
 }
