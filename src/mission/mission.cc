@@ -81,9 +81,6 @@ explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::Robot
   e.path_simplify_tolerance_m = std::max(e.path_simplify_tolerance_m, 2.0 * c.resolution);
   e.memory.enabled = c.global_memory;
   e.strategy = c.strategy;
-  // The next goal is chosen where the follower would begin to brake for the one ahead, half a
-  // second of driving early (a decision waits for the next terrain run).
-  e.early_decision_m = e.follower.slow_down_distance_m + 0.5 * p.max_speed_mps;
   if (c.tour_close_looks) e.tour.close_after_looks = *c.tour_close_looks;
   if (smooth_paths_of(c)) {
     // Corners cut by up to 0.5 m: a 90 degree corner of the paths through a mine's drifts is
