@@ -282,8 +282,9 @@ void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t 
     const double x = xs[k];
     const double y = ys[k];
     const double z = zs[k];
-    const int finite =
-        (std::abs(x) <= kFloatMax) & (std::abs(y) <= kFloatMax) & (std::abs(z) <= kFloatMax);
+    const int finite = static_cast<int>(std::abs(x) <= kFloatMax) &
+                       static_cast<int>(std::abs(y) <= kFloatMax) &
+                       static_cast<int>(std::abs(z) <= kFloatMax);
     const double h = std::sqrt(x * x + y * y);
     const double r = std::sqrt(h * h + z * z);
     const int ray = finite & (r >= min_range) & (h > 0.0);
@@ -395,7 +396,8 @@ void free_space_columns(const std::uint32_t* __restrict start, std::int32_t colu
       const float rj = r[j];
       const float sj = s[j];
       for (std::uint32_t i = 0; i < h; ++i) {
-        least[i] = (rj > bound[i]) & (sj < least[i]) ? sj : least[i];
+        const int lower = static_cast<int>(rj > bound[i]) & static_cast<int>(sj < least[i]);
+        least[i] = lower != 0 ? sj : least[i];
       }
     }
     for (std::uint32_t k = 0; k < h; ++k) {
