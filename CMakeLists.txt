@@ -58,6 +58,7 @@ find_package(lemon CONFIG REQUIRED)  # LEMON's TSP heuristics (header-only use)
 add_subdirectory(src/map)      # the elevation map and its storages (no I/O, no simulator)
 add_subdirectory(src/terrain)  # processes that run on the map (traversability, ...)
 add_subdirectory(src/sensor)   # point clouds, noise models, cloud -> measurements
+add_subdirectory(src/mapping)  # clouds + poses -> the elevation map (ElevationMapper)
 add_subdirectory(src/control)  # path following
 add_subdirectory(src/explore)  # exploration loop: goals, global memory, route graph
 add_subdirectory(src/io)       # .npy, PNG
@@ -78,6 +79,7 @@ if(BURROW_WITH_ROS)
 endif()
 add_subdirectory(bench)        # benchmarks (library for the CLI + Google Benchmark binary)
 add_subdirectory(apps/burrow)  # the CLI
+add_subdirectory(examples)     # the library used from a program of one's own
 include(cmake/BurrowInstall.cmake)  # make install, find_package(burrow)
 if(BURROW_WITH_ROS)
   add_subdirectory(apps/burrow_node)  # the ROS 1 node

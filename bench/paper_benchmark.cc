@@ -192,11 +192,10 @@ class Replayer {
   double cpu_s_ = 0.0;
 };
 
-template <map::ElevationStorage S>
-class ReplayerOf final : public Replayer {
+class ExplorerReplayer final : public Replayer {
  public:
-  ReplayerOf(std::string name, const explore::ExplorerConfig& config, S storage)
-      : Replayer(std::move(name)), explorer_(config, std::move(storage)) {}
+  ExplorerReplayer(std::string name, const explore::ExplorerConfig& config, map::StorageKind kind)
+      : Replayer(std::move(name)), explorer_(config, kind) {}
   std::uint64_t checksum() const override { return map::content_checksum(explorer_.map()); }
   std::size_t known_cells() const override { return explorer_.map().known_cells(); }
 
@@ -206,17 +205,12 @@ class ReplayerOf final : public Replayer {
     explorer_.integrate(cloud, sensor_pose, robot, t);
   }
   const explore::StepTimings& timings() const override { return explorer_.timings(); }
-  explore::Explorer<S> explorer_;
+  explore::Explorer explorer_;
 };
 
 std::unique_ptr<Replayer> make_replayer(map::StorageKind kind,
                                         const explore::ExplorerConfig& config) {
-  return map::with_storage(kind, map::MapGeometry(config.terrain.resolution), config.window,
-                           [&](auto& storage) -> std::unique_ptr<Replayer> {
-                             using S = std::remove_cvref_t<decltype(storage)>;
-                             return std::make_unique<ReplayerOf<S>>(
-                                 std::string(map::storage_name(kind)), config, std::move(storage));
-                           });
+  return std::make_unique<ExplorerReplayer>(std::string(map::storage_name(kind)), config, kind);
 }
 
 // OctoMap as its users run it: every cloud in the map frame, ray cast from the sensor origin

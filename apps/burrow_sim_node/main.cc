@@ -38,7 +38,7 @@ int run(const SimNodeParams& p) {
   config.perfect_localization = p.perfect_localization;
   burrow::mission::validate(config);
   burrow::mission::Simulation sim(config);
-  using Shadow = burrow::explore::Explorer<burrow::map::TiledTree>;
+  using Shadow = burrow::explore::Explorer;
   Shadow shadow(sim.explorer_config());
   burrow::mission::MissionLoop<Shadow> loop(sim, shadow);
   burrow::ros::SimRosBridge ros(p);

@@ -95,10 +95,9 @@ const Workload& workload() {
 }
 
 // An explorer that has mapped every cloud of the walk but the last.
-template <class S>
-explore::Explorer<S> walked_explorer() {
+explore::Explorer walked_explorer(map::StorageKind kind = map::StorageKind::kTiled) {
   const Workload& w = workload();
-  explore::Explorer<S> e(w.config);
+  explore::Explorer e(w.config, kind);
   for (std::size_t k = 0; k + 1 < w.scans.size(); ++k) {
     e.integrate(w.scans[k].cloud, w.scans[k].sensor_pose, w.scans[k].robot,
                 0.2 * static_cast<double>(k));
@@ -108,15 +107,16 @@ explore::Explorer<S> walked_explorer() {
 
 void BM_BuildMeasurements(benchmark::State& state) {
   const Workload& w = workload();
-  const auto e = walked_explorer<map::TiledTree>();
+  const auto e = walked_explorer();
+  const auto& tiled = e.map().as<map::TiledTree>();
   sensor::HeightMeasurementBuilder builder(e.map().geometry(), w.config.noise,
                                            w.config.surface_filter);
   const Scan& last = w.scans.back();
   for (auto _ : state) {
-    const auto& batch = builder.build(last.cloud, last.sensor_pose, e.map());
+    const auto& batch = builder.build(last.cloud, last.sensor_pose, tiled);
     benchmark::DoNotOptimize(batch.measurements.data());
   }
-  const sensor::MeasurementStats& st = builder.build(last.cloud, last.sensor_pose, e.map()).stats;
+  const sensor::MeasurementStats& st = builder.build(last.cloud, last.sensor_pose, tiled).stats;
   state.counters["points"] = static_cast<double>(last.cloud.size());
   state.counters["cells"] = static_cast<double>(st.cells_measured);
   // Where the points go, for reading the profile: each test is a branch in the binning loop.
@@ -205,7 +205,7 @@ void BM_InsertCloud(benchmark::State& state) {
     robot = scan.robot;
   }
   map::TiledTree storage =
-      arg == 0 ? walked_explorer<map::TiledTree>().map()
+      arg == 0 ? walked_explorer().map().as<map::TiledTree>()
                : map::TiledTree(map::MapGeometry(config.terrain.resolution), config.window);
   storage.update_window(storage.geometry().index_of(robot.x, robot.y));
   sensor::HeightMeasurementBuilder builder(storage.geometry(), config.noise, config.surface_filter);
@@ -222,7 +222,7 @@ BENCHMARK(BM_InsertCloud)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
 void BM_ClusterFrontiers(benchmark::State& state) {
   const Workload& w = workload();
-  auto e = walked_explorer<map::TiledTree>();
+  auto e = walked_explorer();
   const Scan& last = w.scans.back();
   e.integrate(last.cloud, last.sensor_pose, last.robot, 0.2 * kWalkClouds);
   const terrain::TerrainLayers& layers = e.core().layers();
@@ -241,7 +241,7 @@ BENCHMARK(BM_ClusterFrontiers)->Unit(benchmark::kMicrosecond);
 template <class S>
 void BM_Integrate(benchmark::State& state) {
   const Workload& w = workload();
-  auto e = walked_explorer<S>();
+  auto e = walked_explorer(map::ElevationMap(S{}).kind());
   const Scan& last = w.scans.back();
   double t = 0.2 * kWalkClouds;
   for (auto _ : state) {

@@ -44,6 +44,18 @@ std::optional<Strategy> parse_strategy(std::string_view name) {
   return std::nullopt;
 }
 
+mapping::MapperConfig mapper_config(const ExplorerConfig& c) {
+  mapping::MapperConfig m;
+  m.resolution_m = c.terrain.resolution;
+  m.window = c.window;
+  m.noise = c.noise;
+  m.surface_filter = c.surface_filter;
+  m.fusion = c.fusion;
+  m.pose_guard = c.pose_guard;
+  m.timing_clock = c.timing_clock;
+  return m;
+}
+
 void validate(const ExplorerConfig& c) {
   (void)strategy_name(c.strategy);  // throws for a value outside the enum
   if (c.strategy != Strategy::kPaper && !c.memory.enabled) {

@@ -7,6 +7,7 @@
 #include "explore/stats.h"
 #include "map/fusion.h"
 #include "map/storage.h"
+#include "mapping/elevation_mapper.h"
 #include "sensor/cloud_to_measurements.h"
 #include "sensor/noise_model.h"
 #include "sensor/pose_guard.h"
@@ -209,6 +210,10 @@ struct ExplorerConfig {
   double approach_wide_radius_m = 10.0;
   double approach_min_gain_m = 1.0;
 };
+
+// The mapping half of `config` (resolution, window, noise, surface filter, fusion, pose guard,
+// clock) as the explorer's mapping::ElevationMapper runs it.
+mapping::MapperConfig mapper_config(const ExplorerConfig& config);
 
 // Throws std::invalid_argument naming the field when a value is out of range (and validates the
 // terrain and follower configs).

@@ -2,7 +2,7 @@
 
 // The decision-making half of the explorer, independent of the storage: the terrain processes
 // over a view of the window, the paper's goal selection, the global memory (remembered frontiers,
-// route graph) and the path follower. Explorer<Storage> feeds it.
+// route graph) and the path follower. Explorer feeds it.
 
 #include <chrono>
 #include <cstdint>

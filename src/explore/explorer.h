@@ -10,7 +10,9 @@
 //                     in the window is reachable; the mission ends when none is reachable at all;
 //   command()         path following: the velocity command towards the current waypoint.
 //
-// Every storage gives the same map, hence the same layers and the same decisions.
+// Every storage gives the same map, hence the same layers and the same decisions. The map is
+// a map::ElevationMap: the storage is chosen at run time, the algorithms run on it as its own
+// type (map::ElevationMap::visit).
 
 #include <chrono>
 #include <cmath>
@@ -23,70 +25,55 @@
 #include "control/pose2.h"
 #include "explore/config.h"
 #include "explore/exploration_core.h"
+#include "map/elevation_map.h"
 #include "map/fusion.h"
 #include "map/storage.h"
 #include "map/storage_kind.h"
+#include "mapping/elevation_mapper.h"
 #include "sensor/cloud_to_measurements.h"
 #include "sensor/point_cloud.h"
 #include "sensor/pose_guard.h"
 
 namespace burrow::explore {
 
-template <map::ElevationStorage Storage>
 class Explorer {
  public:
-  // The explorer owns the map. Throws std::invalid_argument when the config is invalid or the
-  // storage's resolution differs from config.terrain.resolution.
-  Explorer(const ExplorerConfig& config, Storage storage)
-      : storage_(std::move(storage)),
-        builder_(storage_.geometry(), config.noise, config.surface_filter),
-        core_(config, storage_.geometry()),
-        guard_(config.pose_guard),
-        config_surface_height_m_(config.surface_filter.sensor_height_m) {}
-  // A fresh storage with the config's resolution and window.
-  explicit Explorer(const ExplorerConfig& config)
-      : Explorer(config, Storage(map::MapGeometry(config.terrain.resolution), config.window)) {}
+  // The explorer owns the map: `map` (any storage, map::ElevationMap), or a new one of kind
+  // `storage` with the config's resolution and window. Throws std::invalid_argument when the
+  // config is invalid or the map's resolution differs from config.terrain.resolution.
+  Explorer(const ExplorerConfig& config, map::ElevationMap map)
+      : core_(config, map.geometry()), mapper_(mapper_config(config), std::move(map)) {}
+  explicit Explorer(const ExplorerConfig& config,
+                    map::StorageKind storage = map::StorageKind::kTiled)
+      : Explorer(config, map::ElevationMap(storage, map::MapGeometry(config.terrain.resolution),
+                                           config.window)) {}
 
   // One cloud: `sensor_pose` is the estimated sensor pose in the map frame, `robot` the
-  // estimated robot pose (its cell centres the window), `time_s` the cloud's time. The pose
-  // guard judges the pose first: a rejected cloud changes nothing (map, window, layers, memory)
-  // and the returned check says why; it is counted in pose_guard().stats().
+  // estimated robot pose (its cell centres the window), `time_s` the cloud's time. The mapper
+  // maps it (mapping::ElevationMapper: pose guard, window, measurements, fusion); a refused
+  // pose changes nothing (map, window, layers, memory) and the returned check says why; it is
+  // counted in pose_guard().stats(). Then the terrain processes run over the window.
   sensor::PoseCheck integrate(const sensor::PointCloud& cloud, const sensor::Pose& sensor_pose,
                               const control::Pose2& robot, double time_s) {
-    last_measurements_ = {};
-    if (!(std::isfinite(robot.x) && std::isfinite(robot.y) && std::isfinite(robot.yaw))) {
-      // The sensor pose may be fine while the robot's is not: judge the pair as one.
-      sensor::Pose bad = sensor_pose;
-      bad.translation().x() = std::numeric_limits<double>::quiet_NaN();
-      return guard_.check(bad, time_s);
-    }
-    sensor::PoseCheck check = guard_.check(sensor_pose, time_s);
+    const map::Point2 centre = std::isfinite(robot.yaw)
+                                   ? map::Point2{robot.x, robot.y}
+                                   : map::Point2{std::numeric_limits<double>::quiet_NaN(), 0.0};
+    sensor::PoseCheck check = mapper_.integrate(cloud, sensor_pose, centre, time_s);
     if (!check.accepted()) return check;
-    const TimingClock clock = core_.config().timing_clock;
-    const double t0 = timing_stamp_ms(clock);
-    // The window first, so that the cloud's cells are written through the cache.
-    if (auto cell = storage_.geometry().try_index_of(robot.x, robot.y)) {
-      storage_.update_window(*cell);
-    } else {
-      throw std::invalid_argument("Explorer::integrate: robot position outside the map");
-    }
-    const double t1 = timing_stamp_ms(clock);
-    const sensor::MeasurementBatch& batch = builder_.build(cloud, sensor_pose, storage_);
-    fusion_conflicts_ += map::fuse_cloud(storage_, batch.measurements, core_.config().fusion);
-    const double t2 = timing_stamp_ms(clock);
-    last_stats_ = batch.stats;
-    last_measurements_ = batch.measurements;
-    core_.record_map_update(t1 - t0, t2 - t1);
-    const auto view = storage_.view(storage_.window());
-    // The base's height from the sensor's: what the surface filter takes it to be too.
-    core_.process(view, robot, time_s, sensor_pose.translation().z() - config_surface_height_m_);
+    core_.record_map_update(mapper_.last_timings().window_ms, mapper_.last_timings().insert_ms);
     // Only the cells this cloud wrote can have become known.
     map::CellBox written{};
-    for (const map::CellMeasurement& m : batch.measurements) {
+    for (const map::CellMeasurement& m : mapper_.last_measurements()) {
       written = written.united(map::CellBox::single(m.index));
     }
-    core_.forget_closed_frontiers([this](map::CellIndex c) { return storage_.is_known(c); },
-                                  written);
+    mapper_.map().visit([&](const auto& storage) {
+      const auto view = storage.view(storage.window());
+      // The base's height from the sensor's: what the surface filter takes it to be too.
+      core_.process(
+          view, robot, time_s,
+          sensor_pose.translation().z() - mapper_.config().surface_filter.sensor_height_m);
+      core_.forget_closed_frontiers([&](map::CellIndex c) { return storage.is_known(c); }, written);
+    });
     return check;
   }
 
@@ -103,16 +90,19 @@ class Explorer {
   void restore_memory(ExplorerMemory memory) { core_.restore_memory(std::move(memory)); }
 
   bool finished() const { return core_.finished(); }
-  const Storage& map() const { return storage_; }
+  const map::ElevationMap& map() const { return mapper_.map(); }
+  const mapping::ElevationMapper& mapper() const { return mapper_; }
   const ExplorationCore& core() const { return core_; }
-  const sensor::MeasurementStats& last_measurement_stats() const { return last_stats_; }
+  const sensor::MeasurementStats& last_measurement_stats() const { return mapper_.last_stats(); }
   // The measurements the last integrate() fused (none when it refused the pose), valid until
   // the next integrate().
-  std::span<const map::CellMeasurement> last_measurements() const { return last_measurements_; }
+  std::span<const map::CellMeasurement> last_measurements() const {
+    return mapper_.last_measurements();
+  }
   // Measurements fused under the conflict rule so far (map::FusionConfig).
-  std::int64_t fusion_conflicts() const { return fusion_conflicts_; }
-  const sensor::PoseGuard& pose_guard() const { return guard_; }
-  sensor::PoseGuard& pose_guard() { return guard_; }
+  std::int64_t fusion_conflicts() const { return mapper_.fusion_conflicts(); }
+  const sensor::PoseGuard& pose_guard() const { return mapper_.pose_guard(); }
+  sensor::PoseGuard& pose_guard() { return mapper_.pose_guard(); }
 
   // Shortcuts into core().
   const terrain::TerrainLayers& layers() const { return core_.layers(); }
@@ -127,26 +117,8 @@ class Explorer {
   const StepTimings& timings() const { return core_.timings(); }
 
  private:
-  Storage storage_;
-  sensor::HeightMeasurementBuilder builder_;
-  ExplorationCore core_;
-  sensor::MeasurementStats last_stats_;
-  std::span<const map::CellMeasurement> last_measurements_;
-  sensor::PoseGuard guard_;
-  std::int64_t fusion_conflicts_ = 0;
-  double config_surface_height_m_;
+  ExplorationCore core_;  // first: it validates the config
+  mapping::ElevationMapper mapper_;
 };
-
-// Builds the storage of kind `kind` (with config's resolution and window) and an explorer over
-// it, and returns f(explorer): run-time choice of storage, compile-time algorithms.
-template <class F>
-decltype(auto) with_explorer(map::StorageKind kind, const ExplorerConfig& config, F&& f) {
-  return map::with_storage(kind, map::MapGeometry(config.terrain.resolution), config.window,
-                           [&](auto& storage) -> decltype(auto) {
-                             using S = std::remove_cvref_t<decltype(storage)>;
-                             Explorer<S> explorer(config, std::move(storage));
-                             return f(explorer);
-                           });
-}
 
 }  // namespace burrow::explore

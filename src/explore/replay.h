@@ -28,8 +28,7 @@ inline control::Pose2 robot_pose_of(const sensor::StampedCloud& cloud) {
 }
 
 // One recorded cloud into the map (the per-cloud step of replay(), and of the ROS node).
-template <map::ElevationStorage S>
-void integrate_recorded(Explorer<S>& explorer, const sensor::StampedCloud& cloud) {
+inline void integrate_recorded(Explorer& explorer, const sensor::StampedCloud& cloud) {
   explorer.integrate(cloud.points, cloud.sensor_pose, robot_pose_of(cloud), cloud.stamp_s);
 }
 
@@ -39,8 +38,7 @@ struct ReplayStats {
 };
 
 // Integrates every cloud `source` yields, in order.
-template <map::ElevationStorage S>
-ReplayStats replay(Explorer<S>& explorer, sensor::CloudSource& source) {
+inline ReplayStats replay(Explorer& explorer, sensor::CloudSource& source) {
   ReplayStats stats;
   sensor::StampedCloud cloud;
   while (source.next(cloud)) {

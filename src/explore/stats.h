@@ -1,13 +1,13 @@
 #pragma once
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <ctime>
 #include <limits>
 #include <vector>
+
+#include "mapping/timing_clock.h"
 
 namespace burrow::explore {
 
@@ -117,22 +117,8 @@ class Stats {
   double last_ = 0.0;
 };
 
-// Which clock the step timings read. Wall time is what a robot waits for; the thread's CPU time
-// leaves out the time the thread was not running (preempted on a shared machine), so it measures
-// the work of a step on one core whatever else the machine does: benchmarks use it.
-enum class TimingClock { kWall, kThreadCpu };
-
-// A time stamp in milliseconds on `clock` (differences only: the origin is unspecified).
-inline double timing_stamp_ms(TimingClock clock) {
-  if (clock == TimingClock::kThreadCpu) {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-  }
-  return std::chrono::duration<double, std::milli>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
+using mapping::timing_stamp_ms;
+using mapping::TimingClock;
 
 // Time of every step of the exploration loop (wall time unless ExplorerConfig::timing_clock
 // says otherwise), milliseconds, one sample per run of the step.

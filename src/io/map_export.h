@@ -12,6 +12,7 @@
 
 #include "map/cell.h"
 #include "map/cell_index.h"
+#include "map/elevation_map.h"
 #include "map/storage.h"
 
 namespace burrow::io {
@@ -68,6 +69,14 @@ MapLayers extract_layers(const S& storage, const map::CellBox& box) {
 template <map::ElevationStorage S>
 MapLayers extract_layers(const S& storage) {
   return extract_layers(storage, storage.known_bounds().value_or(map::CellBox{}));
+}
+
+// The same for the map whatever its storage.
+inline MapLayers extract_layers(const map::ElevationMap& map, const map::CellBox& box) {
+  return map.visit([&](const auto& s) { return extract_layers(s, box); });
+}
+inline MapLayers extract_layers(const map::ElevationMap& map) {
+  return map.visit([&](const auto& s) { return extract_layers(s); });
 }
 
 // Writes the two arrays as float32 .npy files of shape (rows, cols), each atomically.

@@ -45,6 +45,7 @@
 #include "io/npy.h"  // FormatError
 #include "map/cell.h"
 #include "map/cell_index.h"
+#include "map/elevation_map.h"
 #include "map/storage.h"
 
 namespace burrow::io {
@@ -286,6 +287,14 @@ void load_map_into(const std::filesystem::path& path, S& storage) {
   map_file_detail::check_resolution(file.info(), storage.geometry().resolution());
   storage.clear();
   file.for_each_cell([&](map::CellIndex c, const map::Cell& v) { storage.set(c, v); });
+}
+
+// The same for the map whatever its storage.
+inline std::uint64_t save_map(const std::filesystem::path& path, const map::ElevationMap& map) {
+  return map.visit([&](const auto& s) { return save_map(path, s); });
+}
+inline void load_map_into(const std::filesystem::path& path, map::ElevationMap& map) {
+  map.visit([&](auto& s) { load_map_into(path, s); });
 }
 
 }  // namespace burrow::io

@@ -20,8 +20,14 @@ enum class StorageKind { kGrid, kQuadtree, kCachedQuadtree, kTiled, kTiledQuanti
 inline constexpr std::array<std::string_view, 5> kStorageNames = {
     "grid", "quadtree", "cached_quadtree", "tiled", "tiled_quantised"};
 
+// Throws std::invalid_argument for a value outside StorageKind.
 inline std::string_view storage_name(StorageKind k) {
-  return kStorageNames[static_cast<std::size_t>(k)];
+  const auto n = static_cast<std::size_t>(k);
+  if (n >= kStorageNames.size()) {
+    throw std::invalid_argument("storage kind " + std::to_string(static_cast<int>(k)) +
+                                " does not exist");
+  }
+  return kStorageNames[n];
 }
 
 // Throws std::invalid_argument naming the accepted values.
@@ -55,12 +61,13 @@ decltype(auto) with_storage(StorageKind k, const MapGeometry& geometry, const Wi
       TiledTree s(geometry, window);
       return f(s);
     }
-    case StorageKind::kTiledQuantised:
-    default: {
+    case StorageKind::kTiledQuantised: {
       TiledTree s(geometry, window, TiledTreeOptions{.quantised = true});
       return f(s);
     }
   }
+  throw std::invalid_argument("with_storage: storage kind " + std::to_string(static_cast<int>(k)) +
+                              " does not exist");
 }
 
 }  // namespace burrow::map

@@ -306,9 +306,8 @@ using Clock = std::chrono::steady_clock;
 
 // A resumed mission's map: validated completely (identity, size, checksum, every tile) before
 // the storage is touched; then it must be the map resume.json describes.
-template <map::ElevationStorage S>
 void load_resumed_map(const ResumeState& resume, const std::filesystem::path& resume_file,
-                      S& storage) {
+                      map::ElevationMap& storage) {
   try {
     io::load_map_into(resume.map_file, storage);
   } catch (const io::FormatError& e) {
@@ -594,37 +593,33 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
 
   MissionResult result;
   std::filesystem::create_directories(out_dir);
-  map::with_storage(
-      config.storage, map::MapGeometry(ecfg.terrain.resolution), ecfg.window,
-      [&](auto& fresh_storage) {
-        if (resume) load_resumed_map(*resume, *config.resume_from, fresh_storage);
-        using S = std::remove_cvref_t<decltype(fresh_storage)>;
-        explore::Explorer<S> explorer(ecfg, std::move(fresh_storage));
-        if (resume && resume->explorer) {
-          try {
-            explorer.restore_memory(explorer_memory_from_json(*resume->explorer));
-          } catch (const std::invalid_argument& e) {
-            throw std::invalid_argument("cannot resume from '" + config.resume_from->string() +
-                                        "': " + e.what());
-          }
-        }
-        LoopStart start;
-        if (resume) {
-          start = {resume->t,
-                   resume->next_scan,
-                   resume->next_coverage,
-                   resume->scans,
-                   resume->distance_m,
-                   true,
-                   resume->observed,
-                   resume->max_position_error_m,
-                   resume->efficiency};
-        }
-        MissionLoop<explore::Explorer<S>> loop(sim, explorer, start);
-        const MissionEnd end =
-            drive_mission(sim, explorer, loop, out_dir, result, progress, on_scan);
-        write_mission_outputs(sim, explorer, loop, end, resume, wall_start, out_dir, result);
-      });
+  map::ElevationMap fresh_map(config.storage, map::MapGeometry(ecfg.terrain.resolution),
+                              ecfg.window);
+  if (resume) load_resumed_map(*resume, *config.resume_from, fresh_map);
+  explore::Explorer explorer(ecfg, std::move(fresh_map));
+  if (resume && resume->explorer) {
+    try {
+      explorer.restore_memory(explorer_memory_from_json(*resume->explorer));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("cannot resume from '" + config.resume_from->string() +
+                                  "': " + e.what());
+    }
+  }
+  LoopStart start;
+  if (resume) {
+    start = {resume->t,
+             resume->next_scan,
+             resume->next_coverage,
+             resume->scans,
+             resume->distance_m,
+             true,
+             resume->observed,
+             resume->max_position_error_m,
+             resume->efficiency};
+  }
+  MissionLoop<explore::Explorer> loop(sim, explorer, start);
+  const MissionEnd end = drive_mission(sim, explorer, loop, out_dir, result, progress, on_scan);
+  write_mission_outputs(sim, explorer, loop, end, resume, wall_start, out_dir, result);
   return result;
 }
 

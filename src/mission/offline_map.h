@@ -1,7 +1,7 @@
 #pragma once
 
 // A map built offline from a recorded stream (`burrow map`): every frame of a
-// sensor::CloudSource goes through explore::Explorer<S>::integrate, the same mapping a mission
+// sensor::CloudSource goes through explore::Explorer::integrate, the same mapping a mission
 // runs (the window follows the sensor, the cloud is filtered, fused, and the terrain processes
 // run over the window), and the run writes the outputs of a mission (outputs.h).
 

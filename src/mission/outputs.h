@@ -31,8 +31,9 @@ struct MapPictureOverlay {
 void write_layer_outputs(const io::MapLayers& layers, const std::filesystem::path& out_dir,
                          const MapPictureOverlay& overlay = {});
 
-// The layers of the whole map and the saved map file map.burrow.
-template <map::ElevationStorage S>
+// The layers of the whole map and the saved map file map.burrow (any storage, or the
+// map::ElevationMap holding one).
+template <class S>
 void write_map_outputs(const S& storage, const std::filesystem::path& out_dir,
                        const MapPictureOverlay& overlay = {}) {
   write_layer_outputs(io::extract_layers(storage), out_dir, overlay);
@@ -43,7 +44,7 @@ void write_map_outputs(const S& storage, const std::filesystem::path& out_dir,
 std::string hex64(std::uint64_t v);
 
 // The report's "map" object: known cells, memory, bytes per known cell, content checksum.
-template <map::ElevationStorage S>
+template <class S>
 nlohmann::json map_summary_json(const S& storage) {
   const map::MemoryUsage mem = storage.memory();
   return {{"known_cells", storage.known_cells()},

@@ -494,99 +494,96 @@ SoakResult run_soak(const SoakConfig& requested, const std::filesystem::path& ou
   std::filesystem::create_directories(out_dir);
 
   SoakResult result;
-  explore::with_explorer(config.storage, ecfg, [&](auto& explorer) {
-    using E = std::remove_cvref_t<decltype(explorer)>;
-    MissionLoop<E> loop(sim, explorer);
-    BlockRecorder blocks(requested.distance_m);
-    const SoakEnd end =
-        drive_soak(sim, explorer, loop, tour, requested.distance_m, blocks, progress);
-    const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
-    const auto& rows = loop.series();
-    const auto& map = explorer.map();
+  explore::Explorer explorer(ecfg, config.storage);
+  MissionLoop<explore::Explorer> loop(sim, explorer);
+  BlockRecorder blocks(requested.distance_m);
+  const SoakEnd end = drive_soak(sim, explorer, loop, tour, requested.distance_m, blocks, progress);
+  const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  const auto& rows = loop.series();
+  const auto& map = explorer.map();
 
-    nlohmann::json& rep = result.report;
-    rep["config"] = {{"world", sim.world().name()},
-                     {"robot", sim.profile().name},
-                     {"storage", std::string(map::storage_name(config.storage))},
-                     {"seed", config.seed},
-                     {"perfect_localization", config.perfect_localization},
-                     {"drift", drift_json(config)},
-                     {"resolution", config.resolution},
-                     {"target_distance_m", requested.distance_m},
-                     {"max_sim_time_s", config.max_sim_time_s},
-                     {"control_period_s", config.control_period_s},
-                     {"series_period_s", config.coverage_period_s},
-                     {"tour",
-                      {{"candidates", tour_config.candidates},
-                       {"clearance_m", tour_config.clearance_m},
-                       {"wall_penalty", tour_config.wall_penalty},
-                       {"simplify_tolerance_m", tour_config.simplify_tolerance_m},
-                       {"min_segment_clearance_m", tour_config.min_segment_clearance_m}}}};
-    nlohmann::json totals = {
-        {"termination", end.termination},
-        {"sim_time_s", loop.t()},
-        {"wall_time_s", wall_s},
-        {"setup_wall_time_s", std::chrono::duration<double>(wall_setup - wall_start).count()},
-        {"distance_m", loop.distance_m()},
-        {"scans", loop.scans()},
-        {"decisions", explorer.decision_count()},
-        {"legs", end.legs},
-        {"replans", end.replans},
-        {"abandoned_legs", end.abandoned_legs},
-        {"planned_m", end.planned_m},
-        {"blocked_steps", loop.blocked_steps()},
-        {"coverage", loop.coverage()},
-        // As in a mission's report.json: what the sensor measured, placed with the true pose,
-        // and how far the estimate the map was drawn with had drifted.
-        {"observed_coverage", loop.observed_coverage()},
-        {"localization", loop.localization_json()},
-        {"reachable_area_m2", sim.truth().reachable_area_m2()},
-        {"reachable_cells", sim.truth().reachable_cells()},
-        {"map", map_summary_json(map)},
-        {"resident_bytes_first", rows.front().resident_bytes},
-        {"resident_bytes_last", rows.back().resident_bytes},
-        {"poses_rejected", explorer.pose_guard().stats().rejected()},
-        {"route_nodes", explorer.route_graph().nodes().size()},
-        {"remembered_frontiers", explorer.memory().frontiers().size()},
-        {"explorer_records_bytes",
-         {{"step_timings", end.records.back().step_timings},
-          {"route_graph", end.records.back().route_graph},
-          {"frontier_memory", end.records.back().frontier_memory},
-          {"decisions", end.records.back().decisions}}}};
-    totals["explorer_finished_at_s"] =
-        end.explorer_finished_at_s ? nlohmann::json(*end.explorer_finished_at_s) : nlohmann::json();
-    rep["totals"] = totals;
-    rep["criteria"] = {{"bytes_per_cell_rise", requested.criteria.bytes_per_cell_rise},
-                       {"unexplained_rss_mib", requested.criteria.unexplained_rss_mib},
-                       {"p99_ratio", requested.criteria.p99_ratio}};
-    rep["verdict"] =
-        judge(rows, end.records, blocks.blocks(), requested.criteria, result.verdict, result.flat);
-    rep["verdict_lines"] = result.verdict;
-    // Per tenth of the target distance: where it started, the state at its end, and the
-    // latency of its scans.
-    rep["tenths_fields"] = {
-        "tenth",       "from_m",      "from_s",         "to_m",        "to_s",
-        "known_cells", "map_bytes",   "resident_bytes", "route_nodes", "remembered_frontiers",
-        "scans",       "step_ms_p50", "step_ms_p99",    "step_ms_max", "cpu_ms_p50",
-        "cpu_ms_p99"};
-    nlohmann::json tenths = nlohmann::json::array();
-    for (const Block& b : blocks.blocks()) {
-      tenths.push_back({b.index, b.from_m, b.from_s, b.end.distance_m, b.end.t, b.end.known_cells,
-                        b.end.map_bytes, b.end.resident_bytes, b.end.route_nodes,
-                        b.end.remembered_frontiers, b.scans, b.wall_p50, b.wall_p99, b.wall_max,
-                        b.cpu_p50, b.cpu_p99});
-    }
-    rep["tenths"] = tenths;
-    rep["tenth_steps"] = tenth_steps_json(explorer, blocks.blocks());
-    rep["series_fields"] = kSeriesFields;
-    nlohmann::json series = nlohmann::json::array();
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-      series.push_back(series_row_json(rows[k], end.records[k]));
-    }
-    rep["series"] = series;
-    write_csv(out_dir / "soak.csv", rows,
-              end.records);  // the series again, for a spreadsheet or a plot
-  });
+  nlohmann::json& rep = result.report;
+  rep["config"] = {{"world", sim.world().name()},
+                   {"robot", sim.profile().name},
+                   {"storage", std::string(map::storage_name(config.storage))},
+                   {"seed", config.seed},
+                   {"perfect_localization", config.perfect_localization},
+                   {"drift", drift_json(config)},
+                   {"resolution", config.resolution},
+                   {"target_distance_m", requested.distance_m},
+                   {"max_sim_time_s", config.max_sim_time_s},
+                   {"control_period_s", config.control_period_s},
+                   {"series_period_s", config.coverage_period_s},
+                   {"tour",
+                    {{"candidates", tour_config.candidates},
+                     {"clearance_m", tour_config.clearance_m},
+                     {"wall_penalty", tour_config.wall_penalty},
+                     {"simplify_tolerance_m", tour_config.simplify_tolerance_m},
+                     {"min_segment_clearance_m", tour_config.min_segment_clearance_m}}}};
+  nlohmann::json totals = {
+      {"termination", end.termination},
+      {"sim_time_s", loop.t()},
+      {"wall_time_s", wall_s},
+      {"setup_wall_time_s", std::chrono::duration<double>(wall_setup - wall_start).count()},
+      {"distance_m", loop.distance_m()},
+      {"scans", loop.scans()},
+      {"decisions", explorer.decision_count()},
+      {"legs", end.legs},
+      {"replans", end.replans},
+      {"abandoned_legs", end.abandoned_legs},
+      {"planned_m", end.planned_m},
+      {"blocked_steps", loop.blocked_steps()},
+      {"coverage", loop.coverage()},
+      // As in a mission's report.json: what the sensor measured, placed with the true pose,
+      // and how far the estimate the map was drawn with had drifted.
+      {"observed_coverage", loop.observed_coverage()},
+      {"localization", loop.localization_json()},
+      {"reachable_area_m2", sim.truth().reachable_area_m2()},
+      {"reachable_cells", sim.truth().reachable_cells()},
+      {"map", map_summary_json(map)},
+      {"resident_bytes_first", rows.front().resident_bytes},
+      {"resident_bytes_last", rows.back().resident_bytes},
+      {"poses_rejected", explorer.pose_guard().stats().rejected()},
+      {"route_nodes", explorer.route_graph().nodes().size()},
+      {"remembered_frontiers", explorer.memory().frontiers().size()},
+      {"explorer_records_bytes",
+       {{"step_timings", end.records.back().step_timings},
+        {"route_graph", end.records.back().route_graph},
+        {"frontier_memory", end.records.back().frontier_memory},
+        {"decisions", end.records.back().decisions}}}};
+  totals["explorer_finished_at_s"] =
+      end.explorer_finished_at_s ? nlohmann::json(*end.explorer_finished_at_s) : nlohmann::json();
+  rep["totals"] = totals;
+  rep["criteria"] = {{"bytes_per_cell_rise", requested.criteria.bytes_per_cell_rise},
+                     {"unexplained_rss_mib", requested.criteria.unexplained_rss_mib},
+                     {"p99_ratio", requested.criteria.p99_ratio}};
+  rep["verdict"] =
+      judge(rows, end.records, blocks.blocks(), requested.criteria, result.verdict, result.flat);
+  rep["verdict_lines"] = result.verdict;
+  // Per tenth of the target distance: where it started, the state at its end, and the
+  // latency of its scans.
+  rep["tenths_fields"] = {
+      "tenth",       "from_m",      "from_s",         "to_m",        "to_s",
+      "known_cells", "map_bytes",   "resident_bytes", "route_nodes", "remembered_frontiers",
+      "scans",       "step_ms_p50", "step_ms_p99",    "step_ms_max", "cpu_ms_p50",
+      "cpu_ms_p99"};
+  nlohmann::json tenths = nlohmann::json::array();
+  for (const Block& b : blocks.blocks()) {
+    tenths.push_back({b.index, b.from_m, b.from_s, b.end.distance_m, b.end.t, b.end.known_cells,
+                      b.end.map_bytes, b.end.resident_bytes, b.end.route_nodes,
+                      b.end.remembered_frontiers, b.scans, b.wall_p50, b.wall_p99, b.wall_max,
+                      b.cpu_p50, b.cpu_p99});
+  }
+  rep["tenths"] = tenths;
+  rep["tenth_steps"] = tenth_steps_json(explorer, blocks.blocks());
+  rep["series_fields"] = kSeriesFields;
+  nlohmann::json series = nlohmann::json::array();
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    series.push_back(series_row_json(rows[k], end.records[k]));
+  }
+  rep["series"] = series;
+  write_csv(out_dir / "soak.csv", rows,
+            end.records);  // the series again, for a spreadsheet or a plot
   const std::string text = result.report.dump(1) + "\n";
   {
     std::ofstream out(out_dir / "soak.json");

@@ -44,10 +44,10 @@ Eigen::Vector2d xy(map::Point2 p) {
   return {p.x, p.y};
 }
 
-template <map::ElevationStorage S>
 class Backend final : public MappingBackend {
  public:
-  Backend(const NodeParams& params, const explore::ExplorerConfig& config, S storage)
+  Backend(const NodeParams& params, const explore::ExplorerConfig& config,
+          map::ElevationMap storage)
       : params_(params),
         explorer_(config, std::move(storage)),
         cost_weight_(config.terrain.cost_weight) {}
@@ -174,7 +174,7 @@ class Backend final : public MappingBackend {
 
  private:
   NodeParams params_;
-  explore::Explorer<S> explorer_;
+  explore::Explorer explorer_;
   double cost_weight_;
   std::optional<std::string> own_save_;
   static std::pair<std::int32_t, std::int32_t> tile_of(map::CellIndex c) {
@@ -225,38 +225,34 @@ std::unique_ptr<MappingBackend> make_mapping_backend(const NodeParams& params,
     if (saved) check_resumable(saved->state, params);
   }
   if (report) report->clear();
-  return map::with_storage(
-      storage_kind(params), map::MapGeometry(config.terrain.resolution), config.window,
-      [&](auto& storage) -> std::unique_ptr<MappingBackend> {
-        using S = std::remove_cvref_t<decltype(storage)>;
-        if (saved) {
-          io::load_map_into(saved->files.map, storage);
-          const std::uint64_t checksum = map::content_checksum(storage);
-          if (checksum != saved->state.content_checksum) {
-            throw std::runtime_error(quoted_path(saved->files.map) + " holds a map of checksum " +
-                                     mission::hex64(checksum) + ", its state says " +
-                                     mission::hex64(saved->state.content_checksum));
-          }
-        }
-        auto backend = std::make_unique<Backend<S>>(params, config, std::move(storage));
-        if (!saved) return backend;
-        const bool with_memory = saved->state.explorer && params.mode == "exploration";
-        if (with_memory) backend->restore(*saved->state.explorer);
-        backend->resume_counts(saved->state.clouds, saved->state.last_cloud_stamp_s);
-        // The pair resumed from is the current one at save_path: the next save keeps it.
-        const SaveFiles own = current_save(params.save_path);
-        if (saved->files.map == own.map && saved->files.state == own.state) {
-          backend->own_save_at(params.save_path);
-        }
-        if (report) {
-          *report = "resumed " + std::to_string(saved->state.known_cells) +
-                    " known cells (checksum " + mission::hex64(saved->state.content_checksum) +
-                    ", " + std::to_string(saved->state.clouds) + " clouds) from " +
-                    quoted_path(saved->files.map) +
-                    (with_memory ? " with the explorer's memory" : "");
-        }
-        return backend;
-      });
+  map::ElevationMap storage(storage_kind(params), map::MapGeometry(config.terrain.resolution),
+                            config.window);
+  if (saved) {
+    io::load_map_into(saved->files.map, storage);
+    const std::uint64_t checksum = map::content_checksum(storage);
+    if (checksum != saved->state.content_checksum) {
+      throw std::runtime_error(quoted_path(saved->files.map) + " holds a map of checksum " +
+                               mission::hex64(checksum) + ", its state says " +
+                               mission::hex64(saved->state.content_checksum));
+    }
+  }
+  auto backend = std::make_unique<Backend>(params, config, std::move(storage));
+  if (!saved) return backend;
+  const bool with_memory = saved->state.explorer && params.mode == "exploration";
+  if (with_memory) backend->restore(*saved->state.explorer);
+  backend->resume_counts(saved->state.clouds, saved->state.last_cloud_stamp_s);
+  // The pair resumed from is the current one at save_path: the next save keeps it.
+  const SaveFiles own = current_save(params.save_path);
+  if (saved->files.map == own.map && saved->files.state == own.state) {
+    backend->own_save_at(params.save_path);
+  }
+  if (report) {
+    *report = "resumed " + std::to_string(saved->state.known_cells) + " known cells (checksum " +
+              mission::hex64(saved->state.content_checksum) + ", " +
+              std::to_string(saved->state.clouds) + " clouds) from " +
+              quoted_path(saved->files.map) + (with_memory ? " with the explorer's memory" : "");
+  }
+  return backend;
 }
 
 }  // namespace burrow::ros

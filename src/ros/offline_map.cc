@@ -10,12 +10,11 @@ namespace burrow::ros {
 OfflineMapResult build_offline_map(const NodeParams& params, sensor::CloudSource& source,
                                    const std::filesystem::path& map_file) {
   validate(params);
-  return explore::with_explorer(storage_kind(params), explorer_config(params), [&](auto& ex) {
-    const explore::ReplayStats stats = explore::replay(ex, source);
-    if (!map_file.empty()) io::save_map(map_file, ex.map());
-    return OfflineMapResult{stats.clouds, stats.points, ex.map().known_cells(),
-                            map::content_checksum(ex.map())};
-  });
+  explore::Explorer ex(explorer_config(params), storage_kind(params));
+  const explore::ReplayStats stats = explore::replay(ex, source);
+  if (!map_file.empty()) io::save_map(map_file, ex.map());
+  return OfflineMapResult{stats.clouds, stats.points, ex.map().known_cells(),
+                          map::content_checksum(ex.map())};
 }
 
 }  // namespace burrow::ros

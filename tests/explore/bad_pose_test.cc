@@ -41,7 +41,7 @@ TEST(ExplorerPoseGuard, RejectedPosesLeaveTheMapUnchanged) {
   config.pose_guard.max_speed_mps = 1.0;
   config.pose_guard.jump_slack_m = 0.5;
   config.pose_guard.max_distance_m = 1000.0;
-  Explorer<map::TiledTree> ex(config);
+  Explorer ex(config);
   const sensor::PointCloud cloud = floor_cloud();
   ASSERT_TRUE(ex.integrate(cloud, sensor_at(0.0, 0.0), {0.0, 0.0, 0.0}, 0.0).accepted());
   ASSERT_GT(ex.map().known_cells(), 500u);
@@ -99,7 +99,7 @@ TEST(ExplorerPoseGuard, RejectedPosesLeaveTheMapUnchanged) {
 }
 
 TEST(ExplorerPoseGuard, EmptyAndAllNonFiniteCloudsChangeNothing) {
-  Explorer<map::TiledTree> ex(testing::test_config());
+  Explorer ex(testing::test_config());
   const sensor::PointCloud cloud = floor_cloud();
   ASSERT_TRUE(ex.integrate(cloud, sensor_at(0.0, 0.0), {0.0, 0.0, 0.0}, 0.0).accepted());
   const std::uint64_t good = map::content_checksum(ex.map());

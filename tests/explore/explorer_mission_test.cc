@@ -59,7 +59,6 @@ std::vector<double> reference_costs(const terrain::TerrainLayers& L, CellIndex s
 }
 
 // Checks every decision against the explorer's state at that moment.
-template <class Storage>
 struct DecisionChecker {
   const ExplorerConfig& config;
   int local_goals = 0;
@@ -67,7 +66,7 @@ struct DecisionChecker {
   int decisions_with_reachable_frontier = 0;
   int goal_decisions = 0;
 
-  void operator()(const Explorer<Storage>& ex, const Decision& d) {
+  void operator()(const Explorer& ex, const Decision& d) {
     const map::MapGeometry& g = ex.map().geometry();
     if (d.kind == DecisionKind::kLocalGoal || d.kind == DecisionKind::kTravel) {
       ++goal_decisions;
@@ -120,8 +119,9 @@ struct DecisionChecker {
   }
 };
 
-void expect_fully_explored(const map::DenseGrid& g, const GridWorld& world, const ExplorerConfig& c,
-                           CellIndex robot) {
+void expect_fully_explored(const map::ElevationMap& map, const GridWorld& world,
+                           const ExplorerConfig& c, CellIndex robot) {
+  const map::DenseGrid g = to_grid(map);
   const MapFrontiers mf =
       brute_force_frontiers(g, c.terrain.g_max, c.terrain.robot_radius, robot, 1.0);
   EXPECT_EQ(mf.frontiers.size(), 0u);
@@ -139,8 +139,8 @@ void expect_fully_explored(const map::DenseGrid& g, const GridWorld& world, cons
 TEST(ExplorerMission, ExploresBothBranchesAndEndsOnlyWhenNoFrontierIsLeft) {
   const ExplorerConfig config = test_config();
   const GridWorld world = t_junction_world();
-  Explorer<map::DenseGrid> ex(config);
-  DecisionChecker<map::DenseGrid> check{config};
+  Explorer ex(config, map::StorageKind::kGrid);
+  DecisionChecker check{config};
   const MissionLog log = run_mission(ex, world, t_junction_start(), MissionOptions{}, check);
 
   ASSERT_TRUE(log.finished);
@@ -175,7 +175,7 @@ TEST(ExplorerMission, PaperRuleAloneStopsAtTheFirstDeadEnd) {
   ExplorerConfig config = test_config();
   config.memory.enabled = false;
   const GridWorld world = t_junction_world();
-  Explorer<map::DenseGrid> ex(config);
+  Explorer ex(config, map::StorageKind::kGrid);
   const MissionLog log = run_mission(ex, world, t_junction_start(), MissionOptions{});
   ASSERT_TRUE(log.finished);
   for (const Decision& d : log.decisions) EXPECT_NE(d.kind, DecisionKind::kTravel);
@@ -189,7 +189,7 @@ TEST(ExplorerMission, PaperRuleAloneStopsAtTheFirstDeadEnd) {
 TEST(ExplorerMission, RobotDrivenByTheFollowersCommands) {
   const ExplorerConfig config = test_config();
   const GridWorld world = t_junction_world();
-  Explorer<map::DenseGrid> ex(config);
+  Explorer ex(config, map::StorageKind::kGrid);
   MissionOptions o;
   o.unicycle = true;
   o.max_time_s = 1500.0;
@@ -205,7 +205,7 @@ TEST(ExplorerMission, TinyBudgetIsCountedAndLiftedInsideTheWindow) {
   ExplorerConfig config = test_config();
   config.terrain.max_expansions = 30;
   const GridWorld world = t_junction_world();
-  Explorer<map::DenseGrid> ex(config);
+  Explorer ex(config, map::StorageKind::kGrid);
   const MissionLog log = run_mission(ex, world, t_junction_start(), MissionOptions{});
   ASSERT_TRUE(log.finished);
   EXPECT_GT(ex.local_budget_hits(), 0);
@@ -227,7 +227,7 @@ struct Trace {
 template <class Storage>
 Trace trace_mission(Storage storage) {
   const ExplorerConfig config = test_config();
-  Explorer<Storage> ex(config, std::move(storage));
+  Explorer ex(config, map::ElevationMap(std::move(storage)));
   const MissionLog log = run_mission(ex, t_junction_world(), t_junction_start(), MissionOptions{});
   return {log.decisions, log.trajectory, map::content_checksum(ex.map()), ex.local_budget_hits()};
 }
@@ -265,15 +265,14 @@ TEST(ExplorerMission, EveryStorageMakesTheSameDecisions) {
   expect_same(grid, trace_mission(map::TiledTree(g, c.window)), "tiled");
 }
 
-TEST(ExplorerMission, WithExplorerChoosesTheStorageAtRunTime) {
+TEST(ExplorerMission, TheStorageIsChosenAtRunTime) {
   const ExplorerConfig c = test_config();
-  const std::size_t known = with_explorer(map::StorageKind::kCachedQuadtree, c, [&](auto& ex) {
-    const MissionLog log =
-        run_mission(ex, t_junction_world(), t_junction_start(), MissionOptions{});
-    EXPECT_TRUE(log.finished);
-    return ex.map().known_cells();
-  });
-  EXPECT_GT(known, 4000u);
+  Explorer ex(c, map::StorageKind::kCachedQuadtree);
+  EXPECT_EQ(ex.map().kind(), map::StorageKind::kCachedQuadtree);
+  const MissionLog log = run_mission(ex, t_junction_world(), t_junction_start(), MissionOptions{});
+  EXPECT_TRUE(log.finished);
+  EXPECT_GT(ex.map().known_cells(), 4000u);
+  EXPECT_THROW(Explorer(c, static_cast<map::StorageKind>(9)), std::invalid_argument);
 }
 
 }  // namespace
@@ -296,7 +295,7 @@ ExplorerConfig strategy_config(Strategy strategy) {
 void expect_strategy_explores_everything(Strategy strategy) {
   const ExplorerConfig config = strategy_config(strategy);
   const GridWorld world = t_junction_world();
-  Explorer<map::DenseGrid> ex(config);
+  Explorer ex(config, map::StorageKind::kGrid);
   const MissionLog log = run_mission(ex, world, t_junction_start(), MissionOptions{});
   ASSERT_TRUE(log.finished) << strategy_name(strategy);
   EXPECT_EQ(log.decisions.back().kind, DecisionKind::kNoReachableGoal);
@@ -319,7 +318,7 @@ TEST(ExplorerStrategies, RoundedCornersStayClearOfTheWalls) {
   ExplorerConfig config = strategy_config(Strategy::kTour);
   config.corner_cut_m = 0.5;
   const GridWorld world = t_junction_world();
-  Explorer<map::DenseGrid> ex(config);
+  Explorer ex(config, map::StorageKind::kGrid);
   const MissionLog log = run_mission(ex, world, t_junction_start(), MissionOptions{});
   ASSERT_TRUE(log.finished);
   const control::Pose2 end = log.trajectory.back();
@@ -331,7 +330,7 @@ TEST(ExplorerStrategies, TourIsNoLongerThanThePapersOnTheTJunction) {
   const GridWorld world = t_junction_world();
   double distance[2] = {0.0, 0.0};
   for (const Strategy s : {Strategy::kPaper, Strategy::kTour}) {
-    Explorer<map::DenseGrid> ex(strategy_config(s));
+    Explorer ex(strategy_config(s), map::StorageKind::kGrid);
     const MissionLog log = run_mission(ex, world, t_junction_start(), MissionOptions{});
     ASSERT_TRUE(log.finished);
     distance[s == Strategy::kTour ? 1 : 0] = log.distance_m;
@@ -363,7 +362,7 @@ TEST(ExplorerStrategies, ALocalGoalIsLeftBeforeTheRobotStopsAtIt) {
   for (const bool early : {false, true}) {
     ExplorerConfig config = strategy_config(Strategy::kTour);
     config.early_decision_m = early ? 0.5 : 0.0;
-    Explorer<map::DenseGrid> ex(config);
+    Explorer ex(config, map::StorageKind::kGrid);
     const MissionLog log = run_mission(ex, world, t_junction_start(), o);
     ASSERT_TRUE(log.finished) << early;
     const control::Pose2 end = log.trajectory.back();
@@ -380,8 +379,8 @@ TEST(ExplorerStrategies, ALocalGoalIsLeftBeforeTheRobotStopsAtIt) {
 TEST(ExplorerStrategies, EveryStorageMakesTheSameTourDecisions) {
   const ExplorerConfig config = strategy_config(Strategy::kTour);
   const GridWorld world = t_junction_world();
-  Explorer<map::DenseGrid> dense(config);
-  Explorer<map::TiledTree> tiled(config);
+  Explorer dense(config, map::StorageKind::kGrid);
+  Explorer tiled(config);
   const MissionLog a = run_mission(dense, world, t_junction_start(), MissionOptions{});
   const MissionLog b = run_mission(tiled, world, t_junction_start(), MissionOptions{});
   EXPECT_EQ(a.decisions, b.decisions);

@@ -471,7 +471,7 @@ TEST(DecisionRules, UnreachableFrontierIsTriedOnceThenTheMissionEnds) {
     SCOPED_TRACE(wide);
     ExplorerConfig config = test_config();
     config.approach_wide_radius_m = wide;
-    Explorer<map::DenseGrid> ex(config);
+    Explorer ex(config, map::StorageKind::kGrid);
     const MissionLog log = run_mission(ex, world, {1.0, 0.6, 0.0}, MissionOptions{});
     ASSERT_TRUE(log.finished);
     EXPECT_EQ(log.decisions.back().kind, DecisionKind::kNoReachableGoal);
@@ -534,7 +534,7 @@ TEST(DecisionRules, ArrivalProvesOnlyItsOwnTargetUnreachable) {
   // The proof by travel only: the wide approach would give both rooms up from the corridor
   // (test above).
   config.approach_wide_radius_m = 0.0;
-  Explorer<map::DenseGrid> ex(config);
+  Explorer ex(config, map::StorageKind::kGrid);
   std::vector<Decision> travels;
   const MissionLog log = run_mission(ex, world, {1.0, 0.6, 0.0}, MissionOptions{},
                                      [&](const auto&, const Decision& d) {
@@ -968,7 +968,7 @@ TEST(ExplorerStrategies, TourGivesUpEachUnreachableRoomAndEnds) {
   config.tour.min_range_m = 0.5;
   config.tour.max_range_m = 1.5;
   config.approach_wide_radius_m = 0.0;
-  Explorer<map::DenseGrid> ex(config);
+  Explorer ex(config, map::StorageKind::kGrid);
   const MissionLog log = run_mission(ex, world, {1.0, 0.6, 0.0}, MissionOptions{});
   ASSERT_TRUE(log.finished);
   EXPECT_EQ(log.decisions.back().kind, DecisionKind::kNoReachableGoal);

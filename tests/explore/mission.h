@@ -70,8 +70,8 @@ inline control::Pose2 integrate_unicycle(const control::Pose2& p, const control:
 
 // on_decision(explorer, decision) is called right after every decision that chose a goal or
 // ended the mission, with the explorer in the state the decision was made in.
-template <class Storage, class OnDecision>
-MissionLog run_mission(Explorer<Storage>& ex, const GridWorld& world, control::Pose2 pose,
+template <class OnDecision>
+MissionLog run_mission(Explorer& ex, const GridWorld& world, control::Pose2 pose,
                        const MissionOptions& o, OnDecision&& on_decision) {
   MissionLog log;
   const control::PathFollower& follower = ex.core().follower();
@@ -123,10 +123,9 @@ MissionLog run_mission(Explorer<Storage>& ex, const GridWorld& world, control::P
   return log;
 }
 
-template <class Storage>
-MissionLog run_mission(Explorer<Storage>& ex, const GridWorld& world, control::Pose2 pose,
-                       const MissionOptions& o) {
-  return run_mission(ex, world, pose, o, [](const Explorer<Storage>&, const Decision&) {});
+inline MissionLog run_mission(Explorer& ex, const GridWorld& world, control::Pose2 pose,
+                              const MissionOptions& o) {
+  return run_mission(ex, world, pose, o, [](const Explorer&, const Decision&) {});
 }
 
 // A T-shaped tunnel at 0.1 m: a 20 m main corridor along x and a 10.8 m side branch along y

@@ -95,7 +95,7 @@ TEST(BagRoundTrip, CloudsAndPosesComeBackAndMapTheSame) {
   const OfflineMapResult offline = build_offline_map(params, again, dir.path() / "m.burrow");
   EXPECT_EQ(offline.clouds, 30);
   EXPECT_GT(offline.known_cells, 1000u);
-  explore::Explorer<map::TiledTree> reference(explorer_config(params));
+  explore::Explorer reference(explorer_config(params));
   for (const auto& r : read) explore::integrate_recorded(reference, r);
   EXPECT_EQ(offline.checksum, map::content_checksum(reference.map()));
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "m.burrow"));

@@ -466,10 +466,15 @@ TEST(NodeIntegration, ElevationTilesAndTheSnapshotRebuildTheNodesMap) {
       << "rosbag play failed" << tail(dir.path() / "play.log");
   std::string last;
   ASSERT_TRUE(node_received(clouds, last)) << last << tail(dir.path() / "node.log");
-  ASSERT_TRUE(
-      wait_until([&] { return tiles.received().size() == static_cast<std::size_t>(clouds); },
-                 std::chrono::seconds(30)))
-      << tiles.received().size() << " tile messages for " << clouds << " clouds";
+  // One message of each topic per cloud; the last ones may still be in flight.
+  ASSERT_TRUE(wait_until(
+      [&] {
+        return tiles.received().size() == static_cast<std::size_t>(clouds) &&
+               window.received().size() == static_cast<std::size_t>(clouds);
+      },
+      std::chrono::seconds(30)))
+      << tiles.received().size() << " tile and " << window.received().size()
+      << " window messages for " << clouds << " clouds";
   const auto snapshot = call_trigger("/burrow_node/elevation_snapshot", 10.0);
   ASSERT_TRUE(snapshot && snapshot->success);
   CloudRecorder full("/burrow_node/elevation_map");  // latched: the snapshot arrives

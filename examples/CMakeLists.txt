@@ -1,0 +1,4 @@
+# Short programs that use burrow as a library (README.md shows the first); built with the
+# project and run by the tests (tests/cli/examples_test.cc).
+add_executable(map_clouds map_clouds.cc)
+target_link_libraries(map_clouds PRIVATE burrow::mapping burrow::recording burrow::io burrow_warnings)
