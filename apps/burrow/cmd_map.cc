@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "io/npy.h"
+#include "map/fusion.h"
 #include "mission/offline_map.h"
 #include "progress.h"
 #include "recording/file_sources.h"
@@ -41,7 +42,7 @@ struct MapOptions {
   double resolution = map::kDefaultResolution;
   double g_max = 0.0;
   double robot_radius = -1.0;
-  double fusion_conflict_sigmas = 3.0;
+  double fusion_conflict_sigmas = map::kDefaultConflictSigmas;
   double sensor_height = std::numeric_limits<double>::quiet_NaN();
   double clearance = std::numeric_limits<double>::quiet_NaN();
   bool skip_bad = false;

@@ -21,6 +21,7 @@
 #include <string>
 
 #include "map/cell.h"
+#include "map/fusion_defaults.h"
 #include "map/storage.h"
 
 namespace burrow::map {
@@ -29,8 +30,9 @@ struct FusionConfig {
   // A measurement whose height differs from the known cell's by more than this many standard
   // deviations of the difference, sqrt(sigma_h^2 + sigma_z^2), while the cell's variance is the
   // smaller of the two, is a conflict: the cell's variance is raised to the measurement's
-  // before the update. 0 turns the rule off (the paper's update alone).
-  double conflict_sigmas = 0.0;
+  // before the update. 0 turns the rule off (the paper's update alone, as `bench paper`
+  // replays it).
+  double conflict_sigmas = kDefaultConflictSigmas;
 };
 
 // Throws std::invalid_argument naming the field when it is negative or not finite.

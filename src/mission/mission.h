@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "explore/config.h"
+#include "map/fusion.h"
 #include "map/storage_kind.h"
 #include "sensor/point_cloud.h"
 #include "sim/mesh_loader.h"
@@ -56,7 +57,7 @@ struct MissionConfig {
   // closed). Default: the explorer's.
   std::optional<int> tour_close_looks;
   // The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
-  double fusion_conflict_sigmas = 3.0;
+  double fusion_conflict_sigmas = map::kDefaultConflictSigmas;
   // How far from an unreachable representative an approach may end (ExplorerConfig::
   // approach_radius_m). Default: the explorer's.
   std::optional<double> approach_radius_m;

@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 
+#include "map/fusion.h"
 #include "map/geometry.h"
 #include "map/storage_kind.h"
 #include "sensor/noise_model.h"
@@ -30,7 +31,7 @@ struct OfflineMapConfig {
   std::optional<double> clearance_m;           // ceiling filter; default: the robot's
   std::optional<double> window_half_extent_m;  // default: as a mission (sensor range, <= 10, + 2)
   // The fusion's conflict rule, as a mission (map::FusionConfig); 0: the paper's update alone.
-  double fusion_conflict_sigmas = 3.0;
+  double fusion_conflict_sigmas = map::kDefaultConflictSigmas;
   // true: a frame whose files are missing or malformed is skipped and counted (with its
   // message in the report); false: the first one ends the run with its io::FormatError.
   bool skip_bad_frames = false;

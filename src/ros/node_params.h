@@ -8,6 +8,8 @@
 #include <optional>
 #include <string>
 
+#include "map/fusion_defaults.h"
+
 namespace burrow::ros {
 
 struct NodeParams {
@@ -33,9 +35,10 @@ struct NodeParams {
   std::optional<double> robot_radius;  // default: the robot profile's
   std::optional<double> window;        // window half extent, m; default: the mission's
   bool local_only = false;
-  std::string strategy = "paper";       // the CLI's --strategy: paper, nearest or tour
-  double fusion_conflict_sigmas = 3.0;  // map::FusionConfig::conflict_sigmas; 0: the paper's update
-  double control_rate_hz = 20.0;        // cmd_vel rate in exploration mode (the mission's 0.05 s)
+  std::string strategy = "paper";  // the CLI's --strategy: paper, nearest or tour
+  double fusion_conflict_sigmas =
+      map::kDefaultConflictSigmas;  // map::FusionConfig::conflict_sigmas; 0: the paper's update
+  double control_rate_hz = 20.0;    // cmd_vel rate in exploration mode (the mission's 0.05 s)
   // Outputs.
   int elevation_every = 10;  // publish the elevation cloud after every n-th integrated cloud
   std::string save_path = "map.burrow";  // ~save_map writes here (read at each call)
