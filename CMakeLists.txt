@@ -52,7 +52,12 @@ find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
-find_package(lemon CONFIG REQUIRED)  # LEMON's TSP heuristics (header-only use)
+# LEMON's TSP heuristics (header-only use). Its CMake config is in the native lib/<arch> only
+# and liblemon-dev does not install for a second architecture: a cross build takes the headers.
+find_package(lemon CONFIG QUIET)
+if(NOT lemon_FOUND)
+  find_path(LEMON_INCLUDE_DIRS lemon/opt2_tsp.h REQUIRED)
+endif()
 
 # Modules, lowest first: each depends only on those above it.
 add_subdirectory(src/map)      # the elevation map and its storages (no I/O, no simulator)

@@ -3,7 +3,7 @@ JOBS ?= $(shell nproc)
 PREFIX ?= /usr/local
 BURROW := build/release/bin/burrow
 
-.PHONY: all deps build debug asan test test-asan fuzz demo bench format clean install
+.PHONY: all deps build debug asan test test-asan build-arm64 test-arm64 fuzz demo bench format clean install
 
 all: build
 
@@ -27,6 +27,18 @@ test: build
 
 test-asan: asan
 	@ctest --preset asan -j $(JOBS)
+
+# The arm64 (aarch64) cross build, its tests under qemu-user, then the same jobs through the
+# x86-64 and the arm64 CLI, whose results must be the same bits (docs/arm64.md). Installs the
+# cross compiler, qemu and the arm64 libraries when missing (scripts/bootstrap --arm64).
+build-arm64: deps
+	@scripts/bootstrap --arm64
+	@cmake --preset arm64 >/dev/null
+	@cmake --build --preset arm64 -j $(JOBS)
+
+test-arm64: build build-arm64
+	@ctest --preset arm64 -j $(JOBS)
+	@scripts/compare-arm64
 
 # libFuzzer targets (clang): each runs FUZZ_SECONDS seconds (see scripts/fuzz, docs/reliability.md).
 FUZZ_SECONDS ?= 60

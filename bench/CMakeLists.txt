@@ -16,6 +16,18 @@ endif()
 # `burrow bench paper`: the paper's Tables 1-3 (a recorded mission replayed through every storage,
 # memory per world) with OctoMap as a peer.
 find_package(octomap REQUIRED)
+if(CMAKE_CROSSCOMPILING)
+  # octomap-config.cmake is in share/ and names the libraries of the architecture whose
+  # liboctomap-dev installed it (it cannot be installed for two: docs/arm64.md): the target's are
+  # looked up instead.
+  include(${PROJECT_SOURCE_DIR}/cmake/BurrowTargetLibrary.cmake)
+  burrow_find_library(BURROW_OCTOMAP_LIBRARY octomap)
+  burrow_find_library(BURROW_OCTOMATH_LIBRARY octomath)
+  if(NOT BURROW_OCTOMAP_LIBRARY OR NOT BURROW_OCTOMATH_LIBRARY)
+    message(FATAL_ERROR "The target's liboctomap and liboctomath were not found")
+  endif()
+  set(OCTOMAP_LIBRARIES ${BURROW_OCTOMAP_LIBRARY} ${BURROW_OCTOMATH_LIBRARY})
+endif()
 add_library(burrow_bench_paper paper_benchmark.cc paper_outputs.cc bar_chart.cc)
 target_include_directories(burrow_bench_paper PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(burrow_bench_paper SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

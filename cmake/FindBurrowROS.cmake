@@ -30,9 +30,12 @@ foreach(h IN LISTS _burrow_ros_headers)
     set(BurrowROS_MISSING "${BurrowROS_MISSING} ${h}")
   endif()
 endforeach()
+include(${CMAKE_CURRENT_LIST_DIR}/BurrowTargetLibrary.cmake)
 set(_burrow_ros_libraries "")
 foreach(l IN LISTS _burrow_ros_libs)
-  find_library(BurrowROS_${l}_LIBRARY NAMES ${l})
+  # A cross build links the target's runtime libraries by their versioned name (the ROS -dev
+  # packages do not install for a second architecture: docs/arm64.md).
+  burrow_find_library(BurrowROS_${l}_LIBRARY ${l})
   if(BurrowROS_${l}_LIBRARY)
     list(APPEND _burrow_ros_libraries ${BurrowROS_${l}_LIBRARY})
   else()

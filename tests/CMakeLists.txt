@@ -1,5 +1,24 @@
 include(GoogleTest)
 
+# The programs the tests start (the CLI, the ROS nodes). In a cross build they run through the
+# emulator (CMAKE_CROSSCOMPILING_EMULATOR, qemu-user): a test starts a small script that execs the
+# emulator on the program, so that the tests need no binfmt_misc registration to start them
+# (docs/arm64.md).
+function(burrow_test_program var target)
+  if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " emulator)
+    set(script ${PROJECT_BINARY_DIR}/emulated/${target})
+    file(GENERATE OUTPUT ${script}
+         CONTENT "#!/bin/sh\nexec ${emulator} \"$<TARGET_FILE:${target}>\" \"$@\"\n"
+         FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
+                          WORLD_READ WORLD_EXECUTE)
+    set(${var} ${script} PARENT_SCOPE)
+  else()
+    set(${var} $<TARGET_FILE:${target}> PARENT_SCOPE)
+  endif()
+endfunction()
+burrow_test_program(burrow_cli burrow)
+
 # One test binary per module: tests/<module>/*_test.cc linked against the module's libraries.
 function(burrow_module_tests module)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
@@ -15,7 +34,7 @@ function(burrow_module_tests module)
   target_compile_definitions(${module}_tests PRIVATE
     BURROW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     BURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    BURROW_CLI="$<TARGET_FILE:burrow>")
+    BURROW_CLI="${burrow_cli}")
   gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${module})
 endfunction()
 
@@ -37,6 +56,7 @@ add_test(NAME install.find_package
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/install_test -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
                  -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DSANITIZE=${BURROW_SANITIZE}
+                 -DTOOLCHAIN=${CMAKE_TOOLCHAIN_FILE} "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300)
 if(BURROW_WITH_ROS)
@@ -45,8 +65,10 @@ if(BURROW_WITH_ROS)
   set_target_properties(ros_bridge_tests PROPERTIES CXX_STANDARD 17)
   # Bag round trip, parameters, and the node against a real roscore and rosbag play.
   burrow_module_tests(ros burrow::ros burrow::io)
-  target_compile_definitions(ros_tests PRIVATE BURROW_NODE="$<TARGET_FILE:burrow_node>"
-                                               BURROW_SIM_NODE="$<TARGET_FILE:burrow_sim_node>")
+  burrow_test_program(burrow_node_program burrow_node)
+  burrow_test_program(burrow_sim_node_program burrow_sim_node)
+  target_compile_definitions(ros_tests PRIVATE BURROW_NODE="${burrow_node_program}"
+                                               BURROW_SIM_NODE="${burrow_sim_node_program}")
   add_dependencies(ros_tests burrow burrow_node burrow_sim_node)
 endif()
 
@@ -72,3 +94,7 @@ foreach(source ${fuzz_targets})
   set_tests_properties(FuzzReplay.${target} PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/fuzz/lsan.supp" TIMEOUT 120)
 endforeach()
+
+# The label `slow` on the tests that need more than 2 s natively, once ctest has read the
+# discovered ones (gtest_discover_tests adds its files to this list first).
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/slow_tests.cmake)
