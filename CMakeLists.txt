@@ -85,6 +85,26 @@ endif()
 add_subdirectory(bench)        # benchmarks (library for the CLI + Google Benchmark binary)
 add_subdirectory(apps/burrow)  # the CLI
 add_subdirectory(examples)     # the library used from a program of one's own
+# The Python module (pybind11, docs/python.md): built when Debian's pybind11 and python3 are
+# there; not under the sanitizers (python3 itself is not built with them).
+# Debian's python3, the one its python3-numpy and python3-pytest belong to (not another on PATH).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The python3 the module is built for")
+endif()
+set(burrow_python_default OFF)
+if(NOT BURROW_SANITIZE AND NOT BURROW_FUZZ AND NOT CMAKE_CROSSCOMPILING)
+  find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module)
+  if(Python_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+endif()
+if(Python_FOUND AND pybind11_FOUND)
+  set(burrow_python_default ON)
+endif()
+option(BURROW_WITH_PYTHON "Build the burrow Python module" ${burrow_python_default})
+if(BURROW_WITH_PYTHON)
+  add_subdirectory(python)
+endif()
 include(cmake/BurrowInstall.cmake)  # make install, find_package(burrow)
 if(BURROW_WITH_ROS)
   add_subdirectory(apps/burrow_node)  # the ROS 1 node

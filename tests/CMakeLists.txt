@@ -18,6 +18,7 @@ function(burrow_test_program var target)
   endif()
 endfunction()
 burrow_test_program(burrow_cli burrow)
+burrow_test_program(example_map_clouds map_clouds)
 
 # One test binary per module: tests/<module>/*_test.cc linked against the module's libraries.
 function(burrow_module_tests module)
@@ -50,7 +51,7 @@ burrow_module_tests(report burrow::report)
 burrow_module_tests(sim burrow::sim burrow::map)
 burrow_module_tests(mission burrow::mission)
 burrow_module_tests(cli burrow::io burrow::map nlohmann_json::nlohmann_json)
-target_compile_definitions(cli_tests PRIVATE BURROW_EXAMPLE_MAP_CLOUDS="$<TARGET_FILE:map_clouds>")
+target_compile_definitions(cli_tests PRIVATE BURROW_EXAMPLE_MAP_CLOUDS="${example_map_clouds}")
 add_dependencies(cli_tests map_clouds)
 burrow_module_tests(bench burrow_bench_paper)
 
@@ -101,3 +102,11 @@ endforeach()
 # The label `slow` on the tests that need more than 2 s natively, once ctest has read the
 # discovered ones (gtest_discover_tests adds its files to this list first).
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/slow_tests.cmake)
+
+# The Python module's pytest suite (tests/python), against the module in the build tree.
+if(BURROW_WITH_PYTHON)
+  add_test(NAME python.pytest
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 300 ENVIRONMENT
+                       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;BURROW_EXAMPLE_MAP_CLOUDS=$<TARGET_FILE:map_clouds>")
+endif()

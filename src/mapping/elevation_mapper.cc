@@ -57,7 +57,7 @@ ElevationMapper::ElevationMapper(const MapperConfig& config, map::ElevationMap m
   }
 }
 
-sensor::PoseCheck ElevationMapper::integrate(const sensor::PointCloud& cloud,
+sensor::PoseCheck ElevationMapper::integrate(sensor::PointSpan cloud,
                                              const sensor::Pose& sensor_pose,
                                              std::optional<map::Point2> robot_xy, double time_s) {
   last_measurements_ = {};

@@ -67,13 +67,18 @@ class ElevationMapper {
   // config().storage becomes its kind.
   ElevationMapper(const MapperConfig& config, map::ElevationMap map);
 
-  // One cloud, in the sensor frame, taken at `sensor_pose` (map frame) at `time_s`; the window
-  // is centred on `robot_xy` (the robot's position in the map frame; unset: under the sensor).
-  // Returns the pose guard's verdict: a refused cloud changes nothing and says why. Throws
-  // std::invalid_argument when the window's centre lies outside the map's index range.
-  sensor::PoseCheck integrate(const sensor::PointCloud& cloud, const sensor::Pose& sensor_pose,
+  // One cloud (its points, read in place), in the sensor frame, taken at `sensor_pose` (map frame)
+  // at `time_s`; the window is centred on `robot_xy` (the robot's position in the map frame; unset:
+  // under the sensor). Returns the pose guard's verdict: a refused cloud changes nothing and says
+  // why. Throws std::invalid_argument when the window's centre lies outside the map's index range.
+  sensor::PoseCheck integrate(sensor::PointSpan cloud, const sensor::Pose& sensor_pose,
                               std::optional<map::Point2> robot_xy = std::nullopt,
                               double time_s = 0.0);
+  sensor::PoseCheck integrate(const sensor::PointCloud& cloud, const sensor::Pose& sensor_pose,
+                              std::optional<map::Point2> robot_xy = std::nullopt,
+                              double time_s = 0.0) {
+    return integrate(sensor::PointSpan(cloud.points), sensor_pose, robot_xy, time_s);
+  }
 
   const map::ElevationMap& map() const { return map_; }
   // For what the mapper itself does not do (load a file into it, clear it).

@@ -90,7 +90,7 @@ HeightMeasurementBuilder::HeightMeasurementBuilder(map::MapGeometry geometry, No
   }
 }
 
-const MeasurementBatch& HeightMeasurementBuilder::build(const PointCloud& cloud, const Pose& pose,
+const MeasurementBatch& HeightMeasurementBuilder::build(PointSpan cloud, const Pose& pose,
                                                         MapHeightLookup map_height) {
   if (auto e = pose_error(pose)) throw std::invalid_argument("HeightMeasurementBuilder: " + *e);
   batch_.measurements.clear();
@@ -416,7 +416,7 @@ void free_space_columns(const std::uint32_t* __restrict start, std::int32_t colu
 // Test (d) without atan2 or sorting: the rays of a batch at a time (free_space_ray_batch), in
 // counting order by column, then each column's candidates against its rays
 // (free_space_columns).
-void HeightMeasurementBuilder::mark_over_free_space(const PointCloud& cloud) {
+void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud) {
   const FreeSpaceBelowTest& test = *filter_.free_space_below;
   const std::size_t n = cloud.size();
   over_free_space_.assign(n, 0);
@@ -435,9 +435,9 @@ void HeightMeasurementBuilder::mark_over_free_space(const PointCloud& cloud) {
   }
   for (std::size_t b = 0; b < n; b += kPointBatch) {
     const std::size_t m = std::min(kPointBatch, n - b);
-    free_space_ray_batch(cloud.points.data() + b, m, min_range, max_range, per_rad, columns,
-                         x_.data(), y_.data(), pz_.data(), ray_flags_.data() + b,
-                         ray_column_.data() + b, ray_reach_.data() + b, ray_slope_.data() + b);
+    free_space_ray_batch(cloud.data() + b, m, min_range, max_range, per_rad, columns, x_.data(),
+                         y_.data(), pz_.data(), ray_flags_.data() + b, ray_column_.data() + b,
+                         ray_reach_.data() + b, ray_slope_.data() + b);
   }
   // Counting order by column. A firing's points come one after another in most clouds, so runs
   // of one column are counted in a register: an increment in memory per point waits for the
@@ -449,7 +449,7 @@ void HeightMeasurementBuilder::mark_over_free_space(const PointCloud& cloud) {
     const std::int32_t flags = ray_flags_[k];
     if (flags == 0) continue;
     if ((flags & kColumnUnsure) != 0) {
-      const Eigen::Vector3f& p = cloud.points[k];
+      const Eigen::Vector3f& p = cloud[k];
       ray_column_[k] = exact_column(p.x(), p.y(), per_rad, columns);
     }
     if (ray_column_[k] != run_column) {
@@ -498,7 +498,7 @@ void HeightMeasurementBuilder::mark_over_free_space(const PointCloud& cloud) {
 }
 
 template <class F>
-void HeightMeasurementBuilder::for_each_point(const PointCloud& cloud, const Pose& pose, bool count,
+void HeightMeasurementBuilder::for_each_point(PointSpan cloud, const Pose& pose, bool count,
                                               F&& f) {
   MeasurementStats& st = batch_.stats;
   PointTests tests{};
@@ -520,10 +520,10 @@ void HeightMeasurementBuilder::for_each_point(const PointCloud& cloud, const Pos
     z_.resize(kPointBatch);
     range_sq_.resize(kPointBatch);
   }
-  const std::size_t size = cloud.points.size();
+  const std::size_t size = cloud.size();
   for (std::size_t b = 0; b < size; b += kPointBatch) {
     const std::size_t n = std::min(kPointBatch, size - b);
-    test_points(cloud.points.data() + b, n, tests);
+    test_points(cloud.data() + b, n, tests);
     for (std::size_t k = 0; k < n; ++k) {
       switch (static_cast<PointVerdict>(verdict_[k])) {
         case PointVerdict::kPass:
@@ -535,7 +535,7 @@ void HeightMeasurementBuilder::for_each_point(const PointCloud& cloud, const Pos
           break;
         case PointVerdict::kOutOfRange:
           if (count) {
-            if (cloud.points[b + k].allFinite()) {
+            if (cloud[b + k].allFinite()) {
               ++st.out_of_range;
             } else {
               ++st.non_finite;
@@ -562,7 +562,7 @@ void HeightMeasurementBuilder::for_each_point(const PointCloud& cloud, const Pos
 // the gap is the robot's clearance) are measured again from their points, in a second pass over
 // the cloud. The square must fit the scratch grid; false (nothing measured, stats reset) when it
 // does not, and build() takes the two-pass path that first finds the cells' bounding box.
-bool HeightMeasurementBuilder::measure_around_sensor(const PointCloud& cloud, const Pose& pose,
+bool HeightMeasurementBuilder::measure_around_sensor(PointSpan cloud, const Pose& pose,
                                                      const MapHeightLookup& map_height) {
   const double reach = noise_.max_range_m();
   const Eigen::Vector3d t = pose.translation();
@@ -690,7 +690,7 @@ bool HeightMeasurementBuilder::measure_around_sensor(const PointCloud& cloud, co
   return true;
 }
 
-void HeightMeasurementBuilder::bin_points(const PointCloud& cloud, const Pose& pose) {
+void HeightMeasurementBuilder::bin_points(PointSpan cloud, const Pose& pose) {
   binned_.clear();
   // Streamed clouds never get here unless their box is too large for the grid; then the copy
   // is the price of sorting.
@@ -713,7 +713,7 @@ void HeightMeasurementBuilder::bin_points(const PointCloud& cloud, const Pose& p
 
 // Huge clouds: see kDefaultStreamingPoints. False (nothing measured, stats reset) when the
 // cells' box is too large for the dense grid; build() then sorts copies as for any cloud.
-bool HeightMeasurementBuilder::measure_streaming(const PointCloud& cloud, const Pose& pose,
+bool HeightMeasurementBuilder::measure_streaming(PointSpan cloud, const Pose& pose,
                                                  const MapHeightLookup& map_height) {
   constexpr std::int64_t kLowest = std::numeric_limits<std::int64_t>::min();
   constexpr std::int64_t kHighest = std::numeric_limits<std::int64_t>::max();

@@ -10,6 +10,7 @@
 #include <limits>
 #include <optional>
 #include <stdexcept>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -20,6 +21,11 @@
 #include "sensor/point_cloud.h"
 
 namespace burrow::sensor {
+
+// A cloud's points without their owner: a PointCloud's, or another buffer of x y z floats laid
+// out as Vector3f (a numpy float32 array of shape (N, 3) in C order, say), read in place.
+using PointSpan = std::span<const Eigen::Vector3f>;
+
 
 // What counts as the top modelled surface. In a tunnel the sensor also sees the ceiling and
 // overhangs; those points would pull the cell heights up to the roof, so they are dropped.
@@ -156,12 +162,15 @@ class HeightMeasurementBuilder {
   // The measurements of `cloud` taken from `pose`, with `map_height` for test (c) (empty: the
   // map knows nothing yet). The result lives in this builder and stays valid until the next
   // build(). Throws std::invalid_argument, with pose_error's reason, for an invalid pose.
+  const MeasurementBatch& build(PointSpan cloud, const Pose& pose, MapHeightLookup map_height = {});
   const MeasurementBatch& build(const PointCloud& cloud, const Pose& pose,
-                                MapHeightLookup map_height = {});
+                                MapHeightLookup map_height = {}) {
+    return build(PointSpan(cloud.points), pose, std::move(map_height));
+  }
 
   // The same, reading test (c)'s heights from a storage with this builder's geometry.
   template <map::ElevationStorage Storage>
-  const MeasurementBatch& build(const PointCloud& cloud, const Pose& pose, const Storage& storage) {
+  const MeasurementBatch& build(PointSpan cloud, const Pose& pose, const Storage& storage) {
     if (!(storage.geometry() == geometry_)) {
       throw std::invalid_argument(
           "HeightMeasurementBuilder: the map's resolution differs from the builder's");
@@ -171,6 +180,10 @@ class HeightMeasurementBuilder {
       return std::nullopt;
     };
     return build(cloud, pose, MapHeightLookup(lookup));
+  }
+  template <map::ElevationStorage Storage>
+  const MeasurementBatch& build(const PointCloud& cloud, const Pose& pose, const Storage& storage) {
+    return build(PointSpan(cloud.points), pose, storage);
   }
 
   const map::MapGeometry& geometry() const { return geometry_; }
@@ -228,16 +241,14 @@ class HeightMeasurementBuilder {
   // test_point_batch (cloud_to_measurements.cc), so the same bits.
   void test_points(const Eigen::Vector3f* points, std::size_t n, const PointTests& tests);
   // Test (d) over the cloud: over_free_space_[k] = 1 for every point it drops.
-  void mark_over_free_space(const PointCloud& cloud);
+  void mark_over_free_space(PointSpan cloud);
   // Calls f(i, j, z, range_sq) for every point (in cell (i, j)) that passes the per-point tests,
   // counting the others in batch_.stats when `count` is set.
   template <class F>
-  void for_each_point(const PointCloud& cloud, const Pose& pose, bool count, F&& f);
-  bool measure_around_sensor(const PointCloud& cloud, const Pose& pose,
-                             const MapHeightLookup& map_height);
-  void bin_points(const PointCloud& cloud, const Pose& pose);
-  bool measure_streaming(const PointCloud& cloud, const Pose& pose,
-                         const MapHeightLookup& map_height);
+  void for_each_point(PointSpan cloud, const Pose& pose, bool count, F&& f);
+  bool measure_around_sensor(PointSpan cloud, const Pose& pose, const MapHeightLookup& map_height);
+  void bin_points(PointSpan cloud, const Pose& pose);
+  bool measure_streaming(PointSpan cloud, const Pose& pose, const MapHeightLookup& map_height);
   std::uint32_t dense_cell(std::int32_t i, std::int32_t j, std::int64_t offset, double z);
   void emit_dense(std::int64_t row0, std::int64_t rows, std::int64_t col0, std::int64_t cols,
                   std::int64_t stride);

@@ -1,0 +1,54 @@
+# Type stub of the `burrow` module (python/burrow_module.cc); tests/python/test_burrow.py checks
+# that it names what the module has.
+from os import PathLike
+from typing import Dict, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+default_resolution: float
+
+class ElevationMap:
+    def __init__(
+        self,
+        resolution: float = 0.075,
+        storage: str = "tiled",
+        window_half_extent: float = 12.0,
+        conflict_sigmas: float = 3.0,
+        timing_clock: str = "wall",
+    ) -> None: ...
+    def integrate(
+        self,
+        points: npt.NDArray[Union[np.float32, np.float64]],
+        sensor_pose: npt.NDArray[np.float64],
+        robot_xy: Optional[Tuple[float, float]] = None,
+        time: Optional[float] = None,
+    ) -> None: ...
+    def heights(
+        self, region: Optional[Tuple[float, float, float, float]] = None
+    ) -> Tuple[npt.NDArray[np.float32], Tuple[float, float]]: ...
+    def variances(
+        self, region: Optional[Tuple[float, float, float, float]] = None
+    ) -> Tuple[npt.NDArray[np.float32], Tuple[float, float]]: ...
+    @property
+    def known_cells(self) -> int: ...
+    @property
+    def memory_bytes(self) -> int: ...
+    @property
+    def checksum(self) -> int: ...
+    @property
+    def storage(self) -> str: ...
+    @property
+    def resolution(self) -> float: ...
+    @property
+    def clouds(self) -> int: ...
+    @property
+    def last_timings(self) -> Dict[str, float]: ...
+    def save(self, path: Union[str, PathLike[str]]) -> int: ...
+
+def load(
+    path: Union[str, PathLike[str]],
+    storage: str = "tiled",
+    window_half_extent: float = 12.0,
+    conflict_sigmas: float = 3.0,
+) -> ElevationMap: ...
