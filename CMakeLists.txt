@@ -19,6 +19,13 @@ option(BURROW_MICROBENCH "Build burrow_microbench (Google Benchmark)" ON)
 # CPU (or a clone of a row kernel, map/cpu_dispatch.h) has FMA. Baseline x86-64 has none, so
 # this changes nothing there and keeps every other build's maps bit for bit the same.
 add_compile_options(-ffp-contract=off)
+# The same for Eigen's own NEON code, which -ffp-contract does not reach: its packet
+# multiply-add is a fused vfmaq whenever __ARM_FEATURE_FMA is defined (every aarch64 core), and
+# separate multiplies and adds under SSE2. Without the macro it is the latter on arm64 too, so
+# poses composed by Eigen round as on x86-64 (docs/arm64.md).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
+  add_compile_options(-U__ARM_FEATURE_FMA)
+endif()
 # No floating-point exception is ever looked at (no <cfenv>), so the compiler may evaluate a
 # comparison or a select without keeping its traps: what lets loops with selects vectorise.
 # It changes no value.
