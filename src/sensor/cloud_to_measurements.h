@@ -9,8 +9,8 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
-#include <stdexcept>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -25,7 +25,6 @@ namespace burrow::sensor {
 // A cloud's points without their owner: a PointCloud's, or another buffer of x y z floats laid
 // out as Vector3f (a numpy float32 array of shape (N, 3) in C order, say), read in place.
 using PointSpan = std::span<const Eigen::Vector3f>;
-
 
 // What counts as the top modelled surface. In a tunnel the sensor also sees the ceiling and
 // overhangs; those points would pull the cell heights up to the roof, so they are dropped.
