@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "map/checksum.h"
+#include "map/elevation_map.h"
 #include "map/storage_kind.h"
 #include "scene_workload.h"
 #include "stencil.h"

@@ -18,6 +18,7 @@
 #include "explore/explorer.h"
 #include "explore/stats.h"
 #include "map/checksum.h"
+#include "map/elevation_map.h"
 #include "map/storage_kind.h"
 #include "mission/mission.h"
 #include "sim/builtin_worlds.h"

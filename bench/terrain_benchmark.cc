@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "map/checksum.h"
+#include "map/elevation_map.h"
 #include "map/storage_kind.h"
 #include "scene_workload.h"
 #include "terrain/pipeline.h"

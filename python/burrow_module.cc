@@ -214,16 +214,15 @@ class PyElevationMap {
 
 std::unique_ptr<PyElevationMap> load(const std::filesystem::path& path, const std::string& storage,
                                      double window_half_extent, double conflict_sigmas) {
-  double resolution = 0.0;
-  MapperConfig c;
-  ElevationMap m;
-  {
+  // The options are checked before the file is read; the resolution is the file's.
+  MapperConfig c = PyElevationMap::config(burrow::map::kDefaultResolution, storage,
+                                          window_half_extent, conflict_sigmas);
+  burrow::mapping::validate(c);
+  ElevationMap m = [&] {
     py::gil_scoped_release unlocked;
-    resolution = burrow::io::read_map_info(path).resolution;
-    c = PyElevationMap::config(resolution, storage, window_half_extent, conflict_sigmas);
-    m = ElevationMap(c.storage, burrow::map::MapGeometry(resolution), c.window);
-    burrow::io::load_map_into(path, m);
-  }
+    return burrow::io::load_map(path, c.storage, c.window);
+  }();
+  c.resolution_m = m.geometry().resolution();
   return std::make_unique<PyElevationMap>(c, std::move(m));
 }
 

@@ -87,15 +87,8 @@ void validate(const ExplorerConfig& c) {
           ">= 0");
   terrain::validate(c.terrain);
   control::validate(c.follower);
-  map::validate(c.fusion);
-  if (auto e = c.noise.validation_error()) throw std::invalid_argument("ExplorerConfig: " + *e);
-  if (auto e = c.surface_filter.validation_error()) {
-    throw std::invalid_argument("ExplorerConfig: " + *e);
-  }
-  if (auto e = c.pose_guard.validation_error())
-    throw std::invalid_argument("ExplorerConfig: " + *e);
-  require(non_negative(c.window.half_extent_m), "window.half_extent_m", c.window.half_extent_m,
-          "finite and >= 0");
+  // The mapping half (fusion, noise, surface filter, pose guard, window) as the mapper checks it.
+  mapping::validate(mapper_config(c));
   require(positive(c.exploration_period_s), "exploration_period_s", c.exploration_period_s,
           "finite and positive");
   require(non_negative(c.start_search_radius_m), "start_search_radius_m", c.start_search_radius_m,

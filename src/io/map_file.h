@@ -297,4 +297,16 @@ inline void load_map_into(const std::filesystem::path& path, map::ElevationMap& 
   map.visit([&](auto& s) { load_map_into(path, s); });
 }
 
+// The map in `path` as a new map of kind `kind` at the file's own resolution: the file is read
+// and validated once, and the errors are load_map_into's.
+inline map::ElevationMap load_map(const std::filesystem::path& path, map::StorageKind kind,
+                                  const map::WindowConfig& window = {}) {
+  const map_file_detail::LoadedMapFile file = map_file_detail::read_map_file(path);
+  map::ElevationMap m(kind, map::MapGeometry(file.info().resolution), window);
+  m.visit([&](auto& s) {
+    file.for_each_cell([&](map::CellIndex c, const map::Cell& v) { s.set(c, v); });
+  });
+  return m;
+}
+
 }  // namespace burrow::io

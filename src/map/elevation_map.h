@@ -121,4 +121,13 @@ class ElevationMap {
   Storage storage_;
 };
 
+// Builds an empty storage of kind `k` and returns f(storage) with the concrete storage, for code
+// that keeps the storage to itself (benchmarks). Throws std::invalid_argument as ElevationMap.
+template <class F>
+decltype(auto) with_storage(StorageKind k, const MapGeometry& geometry, const WindowConfig& window,
+                            F&& f) {
+  ElevationMap map(k, geometry, window);
+  return map.visit(std::forward<F>(f));
+}
+
 }  // namespace burrow::map

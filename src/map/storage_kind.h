@@ -1,17 +1,12 @@
 #pragma once
 
-// Choosing a storage by name at run time (CLI options, benchmarks) while the algorithms stay
-// templates: with_storage() builds the storage and calls a generic callable with it.
+// The storages by name, for choosing one at run time (CLI options, benchmarks); map::ElevationMap
+// (map/elevation_map.h) holds the one chosen.
 
 #include <array>
 #include <stdexcept>
 #include <string>
 #include <string_view>
-
-#include "map/cached_quadtree.h"
-#include "map/dense_grid.h"
-#include "map/quadtree.h"
-#include "map/tiled_tree.h"
 
 namespace burrow::map {
 
@@ -38,36 +33,6 @@ inline StorageKind parse_storage_kind(std::string_view name) {
   throw std::invalid_argument("unknown storage '" + std::string(name) +
                               "' (expected grid, quadtree, cached_quadtree, tiled or "
                               "tiled_quantised)");
-}
-
-// Builds the storage of kind `k` and returns f(storage).
-template <class F>
-decltype(auto) with_storage(StorageKind k, const MapGeometry& geometry, const WindowConfig& window,
-                            F&& f) {
-  switch (k) {
-    case StorageKind::kGrid: {
-      DenseGrid s(geometry, window);
-      return f(s);
-    }
-    case StorageKind::kQuadtree: {
-      Quadtree s(geometry, window);
-      return f(s);
-    }
-    case StorageKind::kCachedQuadtree: {
-      CachedQuadtree s(geometry, window);
-      return f(s);
-    }
-    case StorageKind::kTiled: {
-      TiledTree s(geometry, window);
-      return f(s);
-    }
-    case StorageKind::kTiledQuantised: {
-      TiledTree s(geometry, window, TiledTreeOptions{.quantised = true});
-      return f(s);
-    }
-  }
-  throw std::invalid_argument("with_storage: storage kind " + std::to_string(static_cast<int>(k)) +
-                              " does not exist");
 }
 
 }  // namespace burrow::map

@@ -266,6 +266,20 @@ TEST(MapFile, QuantisedTiledTreeRoundTripsExactly) {
   EXPECT_EQ(map::content_checksum(plain), map::content_checksum(q));
 }
 
+TEST(MapFile, LoadMapTakesTheFilesResolutionIntoTheStorageAsked) {
+  TempDir dir;
+  map::TiledTree original(map::MapGeometry(0.2));
+  fill(original, random_cells(12));
+  save_map(dir / "m.bmap", original);
+  for (const map::StorageKind kind : {map::StorageKind::kGrid, map::StorageKind::kTiled}) {
+    const map::ElevationMap loaded = load_map(dir / "m.bmap", kind);
+    EXPECT_EQ(loaded.kind(), kind);
+    EXPECT_EQ(loaded.geometry().resolution(), 0.2);
+    EXPECT_EQ(map::content_checksum(loaded), map::content_checksum(original));
+  }
+  EXPECT_THROW(load_map(dir / "none.bmap", map::StorageKind::kTiled), FormatError);
+}
+
 TEST(MapFile, CellsAtTheEndsOfTheIndexRange) {
   TempDir dir;
   constexpr std::int32_t lo = std::numeric_limits<std::int32_t>::min();
