@@ -75,7 +75,9 @@ add_subdirectory(src/control)  # path following
 add_subdirectory(src/explore)  # exploration loop: goals, global memory, route graph
 add_subdirectory(src/io)       # .npy, PNG
 add_subdirectory(src/recording)  # recorded data files (PCD, PLY, xyz, depth images) as cloud streams
-add_subdirectory(src/report)   # the mission report page (HTML)
+add_subdirectory(src/report)   # what a run writes: map outputs, report.json and its page
+add_subdirectory(src/robot)    # robot and sensor profiles, the explorer configuration they give
+add_subdirectory(src/offline)  # a map from a recorded stream (`burrow map`), without the simulator
 add_subdirectory(src/sim)      # the simulator: worlds, sensors, robots, drift; procedural scenes
 add_subdirectory(src/mission)  # a whole simulated mission and its outputs
 
@@ -119,6 +121,12 @@ if(BURROW_WITH_ROS)
 endif()
 if(BURROW_FUZZ)
   add_subdirectory(fuzz)       # libFuzzer targets, one per parser
+endif()
+# Mapping recorded data (`burrow map`'s library, the ROS node) does not link the simulator.
+include(cmake/BurrowLinkCheck.cmake)
+burrow_check_links_exclude(burrow_offline FORBIDDEN burrow_sim burrow_mission embree assimp::assimp)
+if(BURROW_WITH_ROS)
+  burrow_check_links_exclude(burrow_node FORBIDDEN burrow_sim burrow_mission embree assimp::assimp)
 endif()
 
 enable_testing()

@@ -21,10 +21,10 @@
 #include "map/elevation_map.h"
 #include "map/storage_kind.h"
 #include "mission/mission.h"
+#include "robot/robot_profile.h"
 #include "sim/builtin_worlds.h"
 #include "sim/ground_truth.h"
 #include "sim/mesh_loader.h"
-#include "sim/robot_profile.h"
 #include "sim/sim_sensors.h"
 
 namespace burrow::bench {
@@ -72,9 +72,9 @@ struct RecordedScan {
 struct RecordingComplete {};
 
 // The robot's sensor with the benchmark's camera mode.
-sim::SensorSpec sensor_spec(const PaperBenchConfig& c) {
-  sim::SensorSpec spec = sim::robot_profile(c.robot).sensor;
-  if (auto* camera = std::get_if<sim::RgbdCameraSpec>(&spec)) {
+robot::SensorSpec sensor_spec(const PaperBenchConfig& c) {
+  robot::SensorSpec spec = robot::robot_profile(c.robot).sensor;
+  if (auto* camera = std::get_if<robot::RgbdCameraSpec>(&spec)) {
     camera->columns = c.camera_columns;
     camera->rows = c.camera_rows;
   }
@@ -269,7 +269,7 @@ void replay(const PaperBenchConfig& c, const std::vector<RecordedScan>& scans,
   // Table 1 counts the work of each step on one core: the mapping thread's CPU time, which
   // other jobs on a shared machine do not inflate as they do wall time.
   ecfg.timing_clock = explore::TimingClock::kThreadCpu;
-  const sim::SensorSpec spec = sensor_spec(c);
+  const robot::SensorSpec spec = sensor_spec(c);
   const sim::World world = sim::make_builtin_world(c.world, c.seed);
   const sim::Scanner scanner(spec);
   const double max_range = std::visit([](const auto& s) { return s.max_range_m; }, spec);
@@ -350,7 +350,7 @@ struct FloorSurface {
 };
 
 FloorSurface floor_surface(const std::string& name, const sim::World& world, double resolution,
-                           const sim::RobotProfile& profile) {
+                           const robot::RobotProfile& profile) {
   sim::GroundTruthConfig gtc;
   gtc.resolution = resolution;
   gtc.g_max = profile.g_max_m;
@@ -432,7 +432,7 @@ bool is_mesh_file(const fs::path& p) {
 
 void memory_table(const PaperBenchConfig& c, double resolution, double window_half_m,
                   PaperBenchReport& report, const std::function<void(const std::string&)>& say) {
-  const sim::RobotProfile profile = sim::robot_profile(c.robot);
+  const robot::RobotProfile profile = robot::robot_profile(c.robot);
   for (const auto& name : c.memory_worlds) {
     if (say) say("memory: " + name);
     const sim::World world = sim::make_builtin_world(name, c.seed);

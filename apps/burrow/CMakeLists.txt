@@ -1,7 +1,7 @@
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(burrow ${sources})
 target_link_libraries(burrow PRIVATE burrow::map burrow::terrain burrow::sensor burrow::io
-                                     burrow::sim burrow::mission burrow::recording burrow_bench_access
+                                     burrow::sim burrow::mission burrow::offline burrow::recording burrow_bench_access
                                      burrow_bench_paper CLI11::CLI11
                                      nlohmann_json::nlohmann_json burrow_warnings)
 if(BURROW_WITH_ROS)

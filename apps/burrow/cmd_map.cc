@@ -1,5 +1,5 @@
 // `burrow map`: a map built offline from recorded data (clouds + poses, or depth images), with
-// the outputs of a mission (see src/mission/offline_map.h).
+// the outputs of a mission (see src/offline/offline_map.h).
 
 #include <cmath>
 #include <cstdio>
@@ -11,7 +11,7 @@
 #include "commands.h"
 #include "io/npy.h"
 #include "map/fusion.h"
-#include "mission/offline_map.h"
+#include "offline/offline_map.h"
 #include "progress.h"
 #include "recording/file_sources.h"
 #ifdef BURROW_WITH_ROS
@@ -118,7 +118,7 @@ Source open_source(const MapOptions& o) {
 }
 
 // The frame count and cells so far: a bar on a terminal, a line now and then in a log.
-void print_progress(ProgressPrinter& printer, const mission::OfflineMapProgress& p) {
+void print_progress(ProgressPrinter& printer, const offline::Progress& p) {
   char line[160];
   double fraction = 0.0;
   if (p.frames_total) {
@@ -136,7 +136,7 @@ void print_progress(ProgressPrinter& printer, const mission::OfflineMapProgress&
 
 void run_map(const MapOptions& o) {
   Source source = open_source(o);
-  mission::OfflineMapConfig c;
+  offline::MapConfig c;
   c.storage = map::parse_storage_kind(o.storage);
   c.resolution = o.resolution;
   c.robot = o.robot.empty() ? source.default_robot : o.robot;
@@ -151,9 +151,8 @@ void run_map(const MapOptions& o) {
   nlohmann::json rep;
   try {
     ProgressPrinter printer("map");
-    rep = mission::build_map_offline(
-        *source.stream, c, o.out, source.frames,
-        [&](const mission::OfflineMapProgress& p) { print_progress(printer, p); });
+    rep = offline::build_map(*source.stream, c, o.out, source.frames,
+                             [&](const offline::Progress& p) { print_progress(printer, p); });
   } catch (const io::FormatError& e) {
     throw UserError(e.what());
   }

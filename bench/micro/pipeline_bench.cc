@@ -28,9 +28,9 @@
 #include "map/quadtree.h"
 #include "map/tiled_tree.h"
 #include "mission/mission.h"
+#include "robot/robot_profile.h"
 #include "sim/builtin_worlds.h"
 #include "sim/robot_motion.h"
-#include "sim/robot_profile.h"
 #include "sim/sim_sensors.h"
 #include "terrain/frontiers.h"
 
@@ -64,8 +64,8 @@ struct Workload {
     mission::MissionConfig mc;
     mc.world = "outdoor";
     mc.robot = "hexapod";
-    sim::RobotProfile profile = sim::robot_profile(mc.robot);
-    auto& camera = std::get<sim::RgbdCameraSpec>(profile.sensor);
+    robot::RobotProfile profile = robot::robot_profile(mc.robot);
+    auto& camera = std::get<robot::RgbdCameraSpec>(profile.sensor);
     camera.columns = 424;
     camera.rows = 240;
     mc.sensor = profile.sensor;
@@ -140,9 +140,9 @@ LidarScan lidar_scan(bool dense, bool free_space_test) {
   mission::MissionConfig mc;
   mc.world = "network";
   mc.robot = "wheeled";
-  sim::RobotProfile profile = sim::robot_profile(mc.robot);
+  robot::RobotProfile profile = robot::robot_profile(mc.robot);
   if (dense) {
-    auto& lidar = std::get<sim::LidarSpec>(profile.sensor);
+    auto& lidar = std::get<robot::LidarSpec>(profile.sensor);
     lidar.beams = 64;
     lidar.vertical_fov_deg = 45.0;
     lidar.azimuth_steps = 2048;

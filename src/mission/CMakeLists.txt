@@ -1,7 +1,6 @@
 # burrow::mission: a whole simulated exploration mission (the paper's Figure 2): simulator,
-# mapping, exploration, path following, and what a mission writes; also the offline mapping of a
-# recorded stream (`burrow map`), which writes the same outputs.
-burrow_module(mission PUBLIC burrow::sim burrow::explore burrow::io burrow::report
+# mapping, exploration, path following, the soak, and what a mission writes.
+burrow_module(mission PUBLIC burrow::sim burrow::robot burrow::explore burrow::io burrow::report
               nlohmann_json::nlohmann_json)
 # Every file here instantiates the same nlohmann::json code: one translation unit generates it
 # once (see apps/burrow/CMakeLists.txt).

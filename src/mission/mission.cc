@@ -11,105 +11,40 @@
 #include "io/map_file.h"
 #include "map/checksum.h"
 #include "mission/efficiency.h"
-#include "mission/explorer_memory_json.h"
 #include "mission/goal_counts.h"
 #include "mission/missed_regions.h"
 #include "mission/mission_loop.h"
 #include "mission/observed_area.h"
-#include "mission/outputs.h"
 #include "mission/simulation.h"
-#include "sim/robot_profile.h"
+#include "report/explorer_memory_json.h"
+#include "report/outputs.h"
+#include "robot/explorer_config.h"
+#include "robot/robot_profile.h"
 #include "sim/sim_sensors.h"
 
 namespace burrow::mission {
-namespace {
 
-// The widest strip of unknown cells the explorer's planning bridges (TerrainConfig).
-constexpr double kBridgeGapM = 0.45;
-
-double window_half_extent(const sim::RobotProfile& p) {
-  // The window covers what the sensor sees plus a margin (capped: a 30 m lidar's full range
-  // would make every scan's processes 9 times the work for cells seen at grazing angles).
-  const double range = std::visit([](const auto& s) { return s.max_range_m; }, p.sensor);
-  return std::min(range, 10.0) + 2.0;
+robot::ExplorerOptions explorer_options(const MissionConfig& c) {
+  robot::ExplorerOptions o;
+  o.resolution = c.resolution;
+  o.g_max = c.g_max;
+  o.robot_radius = c.robot_radius;
+  o.fusion_conflict_sigmas = c.fusion_conflict_sigmas;
+  o.control_period_s = c.control_period_s;
+  o.waypoint_pass_radius_m = c.waypoint_pass_radius_m;
+  o.global_memory = c.global_memory;
+  o.strategy = c.strategy;
+  o.smooth_paths = c.smooth_paths;
+  o.tour_close_looks = c.tour_close_looks;
+  o.approach_radius_m = c.approach_radius_m;
+  o.approach_wide_radius_m = c.approach_wide_radius_m;
+  o.frontier_min_cells = c.frontier_min_cells;
+  o.travel_min_cells = c.travel_min_cells;
+  return o;
 }
 
-// Radius around the robot's centre inside which the sensor never sees the floor.
-double blind_radius(const sim::RobotProfile& p) {
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
-  // The lowest ray of a camera or the lowest beam of a lidar, degrees below the horizon.
-  const double down_deg =
-      p.sensor_pitch_deg +
-      std::visit([](const auto& s) { return s.vertical_fov_deg / 2.0; }, p.sensor);
-  if (down_deg <= 1.0) return 10.0;
-  return p.sensor_height_m / std::tan(std::min(down_deg, 89.0) * kDeg) +
-         std::abs(p.sensor_forward_m);
-}
-
-}  // namespace
-
-explore::ExplorerConfig explorer_config(const MissionConfig& c, const sim::RobotProfile& p) {
-  explore::ExplorerConfig e;
-  e.terrain.resolution = c.resolution;
-  e.terrain.g_max = c.g_max.value_or(p.g_max_m);
-  e.terrain.robot_radius = c.robot_radius.value_or(p.radius_m);
-  // The strip at the foot of a step down that the sensor cannot see from above: 3-5 cells at
-  // 7.5 cm below the built-in network's 0.08-0.14 m platforms, seen from the wheeled robot's
-  // lidar. Up to 0.45 m of it is bridged, and steps up to 2.5 g_max high (the map's heights
-  // around a step are a few centimetres off, so its rise there can exceed the truth's).
-  e.terrain.bridge_max_gap_cells =
-      std::max(1, static_cast<int>(std::floor(kBridgeGapM / c.resolution + 1e-6)));
-  e.terrain.bridge_max_rise = 2.5 * e.terrain.g_max;
-  e.window.half_extent_m = window_half_extent(p);
-  e.noise = sim::mapping_noise_model(p);
-  e.surface_filter.sensor_height_m = p.sensor_height_m;
-  e.surface_filter.clearance_m = p.clearance_m;
-  e.surface_filter.free_space_below = sim::free_space_test(p.sensor);
-  e.follower.max_speed_mps = p.max_speed_mps;
-  e.follower.max_angular_radps = p.max_angular_radps;
-  e.follower.control_period_s = c.control_period_s;
-  // Room to brake from full speed at the acceleration limit, so the 1 cm tolerance holds.
-  e.follower.slow_down_distance_m =
-      std::max(e.follower.slow_down_distance_m,
-               1.2 * p.max_speed_mps * p.max_speed_mps / (2.0 * p.max_accel_mps2));
-  e.follower.pass_radius_m = c.waypoint_pass_radius_m.value_or(
-      std::max(2.0 * c.resolution, 2.0 * p.max_speed_mps * c.control_period_s));
-  e.follower.max_angular_accel_radps2 = p.max_angular_accel_radps2;
-  // Waypoints where the path really bends: an 8-connected A* path is a staircase of one-cell
-  // steps, and keeping every step (a tolerance below half a cell) makes a 45 degree stop of each.
-  // Two cells still keep the path within a cell of what the planner found.
-  e.path_simplify_tolerance_m = std::max(e.path_simplify_tolerance_m, 2.0 * c.resolution);
-  e.memory.enabled = c.global_memory;
-  e.strategy = c.strategy;
-  if (c.tour_close_looks) e.tour.close_after_looks = *c.tour_close_looks;
-  if (smooth_paths_of(c)) {
-    // Corners cut by up to 0.5 m: a 90 degree corner of the paths through a mine's drifts is
-    // then driven as a curve of about 0.7 m radius instead of a stop and a turn on the spot.
-    e.corner_cut_m = 0.5;
-  }
-  // Frontier closing (tour): looks count from beyond the disc the sensor never sees, over the
-  // next 3 m, within the sensor's horizontal field of view.
-  e.tour.min_range_m = blind_radius(p) + 0.5;
-  e.tour.max_range_m = e.tour.min_range_m + 3.0;
-  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-  e.tour.field_of_view_rad = std::visit(
-      [&](const auto& s) {
-        if constexpr (requires { s.horizontal_fov_deg; }) {
-          return s.horizontal_fov_deg * kDegToRad;
-        } else {
-          return 2.0 * 3.14159265358979323846;
-        }
-      },
-      p.sensor);
-  e.fusion.conflict_sigmas = c.fusion_conflict_sigmas;
-  if (c.approach_radius_m) e.approach_radius_m = *c.approach_radius_m;
-  if (c.approach_wide_radius_m) e.approach_wide_radius_m = *c.approach_wide_radius_m;
-  if (c.frontier_min_cells) e.terrain.frontier_min_cells = *c.frontier_min_cells;
-  if (c.travel_min_cells) e.memory.travel_min_cells = *c.travel_min_cells;
-  // The sensor does not see the floor right around the robot (a level lidar's lowest beam meets
-  // it metres away); planning starts from the nearest known cell beyond that blind disc.
-  e.start_search_radius_m = std::max(e.start_search_radius_m, blind_radius(p) + 0.5);
-  return e;
+explore::ExplorerConfig explorer_config(const MissionConfig& c, const robot::RobotProfile& p) {
+  return robot::explorer_config(p, explorer_options(c));
 }
 
 namespace {
@@ -317,8 +252,9 @@ void load_resumed_map(const ResumeState& resume, const std::filesystem::path& re
       storage.known_cells() != resume.known_cells) {
     throw std::invalid_argument("cannot resume: '" + resume.map_file.string() +
                                 "' is not the map '" + resume_file.string() +
-                                "' describes (checksum " + hex64(map::content_checksum(storage)) +
-                                ", expected " + hex64(resume.map_checksum) + ")");
+                                "' describes (checksum " +
+                                report::hex64(map::content_checksum(storage)) + ", expected " +
+                                report::hex64(resume.map_checksum) + ")");
   }
 }
 
@@ -365,8 +301,8 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
       {"map",
        {{"file", "map.burrow"},
         {"known_cells", map_now.known_cells()},
-        {"checksum", hex64(map::content_checksum(map_now))}}},
-      {"explorer", explorer_memory_to_json(explorer.core().memory_state())}};
+        {"checksum", report::hex64(map::content_checksum(map_now))}}},
+      {"explorer", report::explorer_memory_to_json(explorer.core().memory_state())}};
   const std::string text = j.dump(2) + "\n";
   io::write_file_atomically(out_dir / "resume.json", text.data(), text.size(), "autosave");
 }
@@ -437,12 +373,12 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
                            const std::filesystem::path& out_dir, MissionResult& result) {
   const MissionConfig& config = sim.config();
   const auto& storage = explorer.map();
-  MapPictureOverlay overlay;
+  report::MapPictureOverlay overlay;
   overlay.trajectory.reserve(result.trajectory.size());
   for (const auto& s : result.trajectory) overlay.trajectory.push_back({s.est_x, s.est_y});
   for (const auto& f : explorer.memory().frontiers()) overlay.frontiers.push_back(f.position);
   for (const auto& g : explorer.goals()) overlay.goals.push_back(g.goal);
-  write_map_outputs(storage, out_dir, overlay);
+  report::write_map_outputs(storage, out_dir, overlay);
   {
     std::ofstream csv(out_dir / "trajectory.csv");
     csv << "t,x,y,z,yaw,est_x,est_y,est_yaw\n";
@@ -512,8 +448,8 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["goals_by_kind"] = goal_counts_json(explorer.goals());
   rep["blocked_steps"] = loop.blocked_steps();
   rep["blocked_reports"] = end.blocked_reports;
-  rep["map"] = map_summary_json(storage);
-  rep["steps"] = step_timings_json(explorer.timings());
+  rep["map"] = report::map_summary_json(storage);
+  rep["steps"] = report::step_timings_json(explorer.timings());
   rep["local_budget_hits"] = explorer.local_budget_hits();
   rep["remembered_frontiers"] = explorer.memory().frontiers().size();
   rep["given_up_retries"] = explorer.given_up_retries();
@@ -566,7 +502,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   }
   const sensor::PoseGuardStats& guard = explorer.pose_guard().stats();
   rep["poses_rejected"] = guard.rejected();
-  write_report(out_dir, rep);
+  report::write_report(out_dir, rep);
 }
 
 }  // namespace
@@ -599,7 +535,7 @@ MissionResult run_mission(const MissionConfig& requested, const std::filesystem:
   explore::Explorer explorer(ecfg, std::move(fresh_map));
   if (resume && resume->explorer) {
     try {
-      explorer.restore_memory(explorer_memory_from_json(*resume->explorer));
+      explorer.restore_memory(report::explorer_memory_from_json(*resume->explorer));
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("cannot resume from '" + config.resume_from->string() +
                                   "': " + e.what());

@@ -16,9 +16,10 @@
 #include "explore/config.h"
 #include "map/fusion.h"
 #include "map/storage_kind.h"
+#include "robot/explorer_config.h"
+#include "robot/robot_profile.h"
 #include "sensor/point_cloud.h"
 #include "sim/mesh_loader.h"
-#include "sim/robot_profile.h"
 #include "sim/world.h"
 
 namespace burrow::mission {
@@ -31,7 +32,7 @@ struct MissionConfig {
   double max_sim_time_s = 3600.0;
   bool perfect_localization = false;
   // The localization drift's own seed (default: `seed`), so that one world and sensor noise can
-  // be run with other drifts, and a factor on its coefficients (sim::LocalizationDrift: the
+  // be run with other drifts, and a factor on its coefficients (robot::LocalizationDrift: the
   // random walks and the heading scale error; 0 gives no drift, 2 a tracker twice as bad).
   std::optional<std::uint64_t> drift_seed;
   double drift_scale = 1.0;
@@ -75,7 +76,7 @@ struct MissionConfig {
   // cells, or two control periods at top speed if that is more.
   std::optional<double> waypoint_pass_radius_m;
   // The robot's sensor (default: the robot profile's), e.g. a denser camera mode for a benchmark.
-  std::optional<sim::SensorSpec> sensor;
+  std::optional<robot::SensorSpec> sensor;
   // Autosave: every this many seconds of WALL-CLOCK time (what a crash loses is real time), at
   // the end of a scan, the map goes to out_dir/map.burrow and the state a resume needs to
   // out_dir/resume.json (both written atomically). 0: no autosave.
@@ -140,16 +141,17 @@ inline std::uint64_t drift_seed_of(const MissionConfig& config) {
 // The "drift" object of report.json and soak.json: that seed and the drift scale.
 nlohmann::json drift_json(const MissionConfig& config);
 
-// The explorer configuration a mission runs with (the robot profile's terrain limits, sensor
-// noise, window and follower), so a replay of a recorded mission maps exactly as the mission did.
-// Throws std::invalid_argument for an unknown robot.
-explore::ExplorerConfig explorer_config(const MissionConfig& config);
+// What the config sets on top of the robot profile (resolution, terrain limits, follower,
+// strategy and the explorer's options), for robot::explorer_config.
+robot::ExplorerOptions explorer_options(const MissionConfig& config);
 
-// The explorer configuration a mission uses for this config and robot (window, noise model,
-// surface filter, follower limits): also what the ROS node and offline replays map with, so that
-// they compute the same map from the same clouds.
+// The explorer configuration a mission runs with: robot::explorer_config of the mission's robot
+// profile (mission_profile: the sensor option applied) and explorer_options, so a replay of a
+// recorded mission maps exactly as the mission did. Throws std::invalid_argument for an unknown
+// robot or options out of range.
+explore::ExplorerConfig explorer_config(const MissionConfig& config);
 explore::ExplorerConfig explorer_config(const MissionConfig& config,
-                                        const sim::RobotProfile& profile);
+                                        const robot::RobotProfile& profile);
 
 // Runs the mission and writes its outputs into out_dir (report.json, report.html, map.npy,
 // map_variance.npy, map.png, trajectory.csv, map.burrow). Throws std::invalid_argument for a

@@ -123,7 +123,7 @@ class MissionLoop {
   // The scan, when one is due: on_scan (if set) sees it before the map integrates it.
   std::optional<ScanLatency> scan_if_due(const ScanCallback& on_scan = {}) {
     if (!(t_ + 1e-9 >= next_scan_)) return std::nullopt;
-    const sim::RobotProfile& profile = sim_->profile();
+    const robot::RobotProfile& profile = sim_->profile();
     const sensor::Pose true_sensor = sim_->motion().sensor_pose();
     const sensor::Pose est_sensor = estimate_ * sim::sensor_mount(profile);
     const auto cloud = sim_->scanner().scan(

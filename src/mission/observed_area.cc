@@ -7,7 +7,7 @@
 #include <tuple>
 #include <vector>
 
-#include "mission/outputs.h"
+#include "report/outputs.h"
 
 namespace burrow::mission {
 
@@ -59,7 +59,7 @@ nlohmann::json ObservedArea::to_json() const {
   for (const auto& [ti, tj, tile] : sorted) {
     std::string hex;
     hex.reserve(kTileCells * 16);
-    for (const std::uint64_t row : *tile) hex += hex64(row);
+    for (const std::uint64_t row : *tile) hex += report::hex64(row);
     tiles.push_back({ti, tj, std::move(hex)});
   }
   return {{"tile_cells", kTileCells}, {"tiles", std::move(tiles)}};

@@ -28,7 +28,7 @@ sim::World make_world(const MissionConfig& c) {
   }
 }
 
-sim::GroundTruth make_truth(const MissionConfig& c, const sim::RobotProfile& profile,
+sim::GroundTruth make_truth(const MissionConfig& c, const robot::RobotProfile& profile,
                             const sim::World& world) {
   sim::GroundTruthConfig gtc;
   gtc.resolution = c.resolution;
@@ -52,11 +52,11 @@ control::Pose2 start_place(const MissionConfig& c, const sim::World& world) {
 
 }  // namespace
 
-sim::RobotProfile mission_profile(const MissionConfig& config) {
-  sim::RobotProfile p = sim::robot_profile(config.robot);
+robot::RobotProfile mission_profile(const MissionConfig& config) {
+  robot::RobotProfile p = robot::robot_profile(config.robot);
   if (config.sensor) p.sensor = *config.sensor;
   // What the tracker does, not what the mapping assumes of it: mapping_heading_sigma_rad stays.
-  sim::LocalizationDrift& d = p.drift;
+  robot::LocalizationDrift& d = p.drift;
   d.position_per_m *= config.drift_scale;
   d.yaw_per_rad *= config.drift_scale;
   d.yaw_per_m *= config.drift_scale;

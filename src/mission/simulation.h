@@ -10,10 +10,10 @@
 #include "control/pose2.h"
 #include "explore/config.h"
 #include "mission/mission.h"
+#include "robot/robot_profile.h"
 #include "sim/ground_truth.h"
 #include "sim/localization.h"
 #include "sim/robot_motion.h"
-#include "sim/robot_profile.h"
 #include "sim/sim_sensors.h"
 #include "sim/world.h"
 
@@ -35,7 +35,7 @@ class GroundTruthOracle final : public sim::TerrainOracle {
 
 // The robot's profile with the config's sensor when it sets one, and its drift scaled by the
 // config's drift_scale.
-sim::RobotProfile mission_profile(const MissionConfig& config);
+robot::RobotProfile mission_profile(const MissionConfig& config);
 
 // The seed of the mission's localization drift: the config's drift seed, else its seed.
 std::uint64_t localization_seed(const MissionConfig& config);
@@ -51,7 +51,7 @@ class Simulation {
   Simulation& operator=(const Simulation&) = delete;
 
   const MissionConfig& config() const { return config_; }
-  const sim::RobotProfile& profile() const { return profile_; }
+  const robot::RobotProfile& profile() const { return profile_; }
   const sim::World& world() const { return world_; }
   const sim::GroundTruth& truth() const { return truth_; }
   const sim::Scanner& scanner() const { return scanner_; }
@@ -63,7 +63,7 @@ class Simulation {
 
  private:
   MissionConfig config_;
-  sim::RobotProfile profile_;
+  robot::RobotProfile profile_;
   sim::World world_;
   sim::GroundTruth truth_;
   GroundTruthOracle oracle_;

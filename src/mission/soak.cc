@@ -12,8 +12,8 @@
 #include "explore/explorer.h"
 #include "map/checksum.h"
 #include "mission/mission_loop.h"
-#include "mission/outputs.h"
 #include "mission/simulation.h"
+#include "report/outputs.h"
 
 namespace burrow::mission {
 namespace {
@@ -540,7 +540,7 @@ SoakResult run_soak(const SoakConfig& requested, const std::filesystem::path& ou
       {"localization", loop.localization_json()},
       {"reachable_area_m2", sim.truth().reachable_area_m2()},
       {"reachable_cells", sim.truth().reachable_cells()},
-      {"map", map_summary_json(map)},
+      {"map", report::map_summary_json(map)},
       {"resident_bytes_first", rows.front().resident_bytes},
       {"resident_bytes_last", rows.back().resident_bytes},
       {"poses_rejected", explorer.pose_guard().stats().rejected()},

@@ -1,2 +1,3 @@
-# burrow::report: the self-contained HTML page of a mission's report.json.
-burrow_module(report PUBLIC burrow::io nlohmann_json::nlohmann_json)
+# burrow::report: what a run writes: the map outputs (map.burrow, .npy, map.png), report.json and
+# its self-contained HTML page, and the explorer memory as JSON (resume.json, the node's save).
+burrow_module(report PUBLIC burrow::io burrow::explore nlohmann_json::nlohmann_json)

@@ -3,4 +3,4 @@
 # node's parameters as an explorer config, the mapping behind the node, and the offline build
 # of a map from a recording. The core modules know nothing of ROS.
 add_subdirectory(bridge)
-burrow_module(ros PUBLIC burrow::mission burrow::explore burrow::sensor burrow::ros_bridge)
+burrow_module(ros PUBLIC burrow::robot burrow::report burrow::explore burrow::sensor burrow::ros_bridge)

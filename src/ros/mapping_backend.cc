@@ -9,7 +9,7 @@
 #include "io/atomic_file.h"
 #include "io/map_file.h"
 #include "map/checksum.h"
-#include "mission/outputs.h"
+#include "report/outputs.h"
 #include "ros/node_save.h"
 #include "ros/offline_map.h"
 
@@ -167,7 +167,7 @@ class Backend final : public MappingBackend {
     io::write_file_atomically(files.state, text.data(), text.size(), "save");
     own_save_ = path;
     return std::to_string(state.known_cells) + " known cells, checksum " +
-           mission::hex64(state.content_checksum);
+           report::hex64(state.content_checksum);
   }
   std::size_t known_cells() const override { return explorer_.map().known_cells(); }
   std::size_t memory_bytes() const override { return explorer_.map().memory().bytes; }
@@ -232,8 +232,8 @@ std::unique_ptr<MappingBackend> make_mapping_backend(const NodeParams& params,
     const std::uint64_t checksum = map::content_checksum(storage);
     if (checksum != saved->state.content_checksum) {
       throw std::runtime_error(quoted_path(saved->files.map) + " holds a map of checksum " +
-                               mission::hex64(checksum) + ", its state says " +
-                               mission::hex64(saved->state.content_checksum));
+                               report::hex64(checksum) + ", its state says " +
+                               report::hex64(saved->state.content_checksum));
     }
   }
   auto backend = std::make_unique<Backend>(params, config, std::move(storage));
@@ -248,7 +248,7 @@ std::unique_ptr<MappingBackend> make_mapping_backend(const NodeParams& params,
   }
   if (report) {
     *report = "resumed " + std::to_string(saved->state.known_cells) + " known cells (checksum " +
-              mission::hex64(saved->state.content_checksum) + ", " +
+              report::hex64(saved->state.content_checksum) + ", " +
               std::to_string(saved->state.clouds) + " clouds) from " +
               quoted_path(saved->files.map) + (with_memory ? " with the explorer's memory" : "");
   }

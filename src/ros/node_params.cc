@@ -5,10 +5,10 @@
 
 #include "map/geometry.h"
 #include "map/storage_kind.h"
-#include "mission/mission.h"
+#include "robot/explorer_config.h"
+#include "robot/robot_profile.h"
 #include "ros/cloud_queue.h"
 #include "ros/offline_map.h"
-#include "sim/robot_profile.h"
 
 namespace burrow::ros {
 
@@ -58,7 +58,7 @@ void validate(const NodeParams& p) {
   }
   try {
     (void)storage_kind(p);
-    (void)sim::robot_profile(p.robot);
+    (void)robot::robot_profile(p.robot);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("parameter ~storage or ~robot: ") + e.what());
   }
@@ -69,19 +69,16 @@ map::StorageKind storage_kind(const NodeParams& p) {
 }
 
 explore::ExplorerConfig explorer_config(const NodeParams& p) {
-  mission::MissionConfig m;
-  m.robot = p.robot;
-  m.resolution = p.resolution;
-  m.g_max = p.gmax;
-  m.robot_radius = p.robot_radius;
-  m.global_memory = !p.local_only;
-  m.strategy = explore::parse_strategy(p.strategy).value();  // validate() checked it
-  m.fusion_conflict_sigmas = p.fusion_conflict_sigmas;
-  m.control_period_s = 1.0 / p.control_rate_hz;
-  explore::ExplorerConfig e = mission::explorer_config(m, sim::robot_profile(p.robot));
-  if (p.window) e.window.half_extent_m = *p.window;
-  explore::validate(e);
-  return e;
+  robot::ExplorerOptions o;
+  o.resolution = p.resolution;
+  o.g_max = p.gmax;
+  o.robot_radius = p.robot_radius;
+  o.window_half_extent_m = p.window;
+  o.global_memory = !p.local_only;
+  o.strategy = explore::parse_strategy(p.strategy).value();  // validate() checked it
+  o.fusion_conflict_sigmas = p.fusion_conflict_sigmas;
+  o.control_period_s = 1.0 / p.control_rate_hz;
+  return robot::explorer_config(robot::robot_profile(p.robot), o);
 }
 
 }  // namespace burrow::ros

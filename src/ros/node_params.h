@@ -2,8 +2,8 @@
 
 // The node's parameters (private namespace ~, read from the parameter server at start-up by
 // bridge/node.h), with the names and defaults of the CLI's options. offline_map.h turns them into
-// the explorer configuration, which is the one a mission with the same options uses
-// (mission::explorer_config). Plain C++17: included by the ROS side too.
+// the explorer configuration through robot::explorer_config, as a mission with the same options
+// does. Plain C++17: included by the ROS side too.
 
 #include <optional>
 #include <string>

@@ -9,8 +9,8 @@
 #include <system_error>
 
 #include "io/map_file.h"
-#include "mission/explorer_memory_json.h"
-#include "mission/outputs.h"
+#include "report/explorer_memory_json.h"
+#include "report/outputs.h"
 
 namespace burrow::ros {
 namespace {
@@ -79,9 +79,9 @@ nlohmann::json node_state_json(const SavedState& s) {
   nlohmann::json j = {
       {"version", kNodeStateVersion},
       {"map",
-       {{"file_checksum", mission::hex64(s.map_file_checksum)},
+       {{"file_checksum", report::hex64(s.map_file_checksum)},
         {"known_cells", s.known_cells},
-        {"checksum", mission::hex64(s.content_checksum)}}},
+        {"checksum", report::hex64(s.content_checksum)}}},
       {"clouds", {{"integrated", s.clouds}, {"last_stamp_s", optional_json(s.last_cloud_stamp_s)}}},
       {"params",
        {{"mode", p.mode},
@@ -95,7 +95,7 @@ nlohmann::json node_state_json(const SavedState& s) {
         {"strategy", p.strategy},
         {"fusion_conflict_sigmas", p.fusion_conflict_sigmas}}},
       {"explorer", nullptr}};
-  if (s.explorer) j["explorer"] = mission::explorer_memory_to_json(*s.explorer);
+  if (s.explorer) j["explorer"] = report::explorer_memory_to_json(*s.explorer);
   return j;
 }
 
@@ -132,7 +132,7 @@ SavedState node_state_from_json(const nlohmann::json& j) {
     throw std::invalid_argument(std::string("state file: ") + e.what());
   }
   const nlohmann::json& e = j.at("explorer");
-  if (!e.is_null()) s.explorer = mission::explorer_memory_from_json(e);
+  if (!e.is_null()) s.explorer = report::explorer_memory_from_json(e);
   return s;
 }
 
@@ -158,13 +158,13 @@ std::optional<CheckedSave> check_save(const SaveFiles& files, std::string* probl
   }
   if (!info.checksum_ok) {
     return fail(quoted_path(files.map) + " is damaged: its checksum is " +
-                mission::hex64(info.computed_checksum) + ", it says " +
-                mission::hex64(info.stored_checksum));
+                report::hex64(info.computed_checksum) + ", it says " +
+                report::hex64(info.stored_checksum));
   }
   if (info.stored_checksum != state.map_file_checksum || info.known_cells != state.known_cells) {
     return fail(quoted_path(files.state) + " describes another map than " + quoted_path(files.map) +
-                " (map file checksum " + mission::hex64(state.map_file_checksum) + ", the file's " +
-                mission::hex64(info.stored_checksum) + ")");
+                " (map file checksum " + report::hex64(state.map_file_checksum) + ", the file's " +
+                report::hex64(info.stored_checksum) + ")");
   }
   return CheckedSave{files, std::move(state)};
 }

@@ -17,7 +17,7 @@ namespace burrow::ros {
 map::StorageKind storage_kind(const NodeParams& p);
 
 // The explorer configuration for these parameters: a mission's for the robot profile
-// (mission::explorer_config), with gmax, robot_radius, window, local_only, resolution and the
+// (robot::explorer_config), with gmax, robot_radius, window, local_only, resolution and the
 // control rate applied. Throws std::invalid_argument as validate() does.
 explore::ExplorerConfig explorer_config(const NodeParams& p);
 

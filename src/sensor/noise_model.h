@@ -48,7 +48,7 @@ struct RgbdNoiseModel {
 struct LidarNoiseModel {
   double sigma_c_m = 0.015;  // constant standard deviation, metres; >= 0
   // Standard deviation per metre of range (dimensionless); >= 0. A mapping that also weighs the
-  // pose's heading uncertainty folds it in here (sim::mapping_noise_model).
+  // pose's heading uncertainty folds it in here (robot::mapping_noise_model).
   double k = 0.001;
   double min_range_m = 0.5;   // closer returns are the robot itself or the near-field blind zone
   double max_range_m = 30.0;  // farther returns are too sparse for 7.5 cm cells

@@ -42,8 +42,8 @@ double draw_scale(double sd, std::uint64_t seed) {
 
 }  // namespace
 
-DriftingLocalization::DriftingLocalization(const LocalizationDrift& drift, std::uint64_t seed,
-                                           bool perfect)
+DriftingLocalization::DriftingLocalization(const robot::LocalizationDrift& drift,
+                                           std::uint64_t seed, bool perfect)
     : drift_(drift), perfect_(perfect), rng_(seed) {
   require_non_negative(drift.yaw_scale_sd, "yaw_scale_sd");
   yaw_scale_ = draw_scale(drift.yaw_scale_sd, seed);

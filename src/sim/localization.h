@@ -12,8 +12,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "robot/robot_profile.h"
 #include "sensor/point_cloud.h"
-#include "sim/robot_profile.h"
 
 namespace burrow::sim {
 
@@ -21,7 +21,8 @@ class DriftingLocalization {
  public:
   // `perfect` turns the drift off: the estimate is the true pose. Deterministic from the seed.
   // Throws std::invalid_argument when a drift coefficient is negative or not finite.
-  DriftingLocalization(const LocalizationDrift& drift, std::uint64_t seed, bool perfect = false);
+  DriftingLocalization(const robot::LocalizationDrift& drift, std::uint64_t seed,
+                       bool perfect = false);
 
   // Feeds the next true body pose and returns the estimate of it. The first call starts the
   // track (the estimate is the true pose there); each later call adds the drift of the increment
@@ -68,7 +69,7 @@ class DriftingLocalization {
   // The nearest anchor within `radius` of (x, y) laid before `stamp_before`; -1 if none.
   int nearest_anchor(double x, double y, double radius, double stamp_before) const;
 
-  LocalizationDrift drift_;
+  robot::LocalizationDrift drift_;
   bool perfect_;
   std::mt19937_64 rng_;
   bool started_ = false;

@@ -78,7 +78,7 @@ sensor::Pose body_pose(const RobotState& s) {
   return p;
 }
 
-sensor::Pose sensor_mount(const RobotProfile& profile) {
+sensor::Pose sensor_mount(const robot::RobotProfile& profile) {
   sensor::Pose m = sensor::Pose::Identity();
   m.translation() = Eigen::Vector3d(profile.sensor_forward_m, 0.0, profile.sensor_height_m);
   // A positive rotation about y turns the x axis toward -z: the sensor looks down.
@@ -88,11 +88,11 @@ sensor::Pose sensor_mount(const RobotProfile& profile) {
   return m;
 }
 
-sensor::Pose sensor_pose(const RobotState& s, const RobotProfile& profile) {
+sensor::Pose sensor_pose(const RobotState& s, const robot::RobotProfile& profile) {
   return body_pose(s) * sensor_mount(profile);
 }
 
-RobotMotion::RobotMotion(const RobotProfile& profile, const TerrainOracle& terrain, double x,
+RobotMotion::RobotMotion(const robot::RobotProfile& profile, const TerrainOracle& terrain, double x,
                          double y, double yaw)
     : profile_(profile), terrain_(&terrain), geometry_(terrain.geometry()) {
   require_positive(profile.max_speed_mps, "max_speed_mps");

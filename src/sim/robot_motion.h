@@ -9,8 +9,8 @@
 
 #include "map/cell_index.h"
 #include "map/geometry.h"
+#include "robot/robot_profile.h"
 #include "sensor/point_cloud.h"
-#include "sim/robot_profile.h"
 
 namespace burrow::sim {
 
@@ -48,9 +48,9 @@ struct RobotState {
 sensor::Pose body_pose(const RobotState& s);
 // The sensor in the body frame, from the profile's mount: sensor_forward_m ahead of the centre,
 // sensor_height_m above the floor, pitched down by sensor_pitch_deg.
-sensor::Pose sensor_mount(const RobotProfile& profile);
+sensor::Pose sensor_mount(const robot::RobotProfile& profile);
 // The sensor in the map frame: body_pose(s) * sensor_mount(profile).
-sensor::Pose sensor_pose(const RobotState& s, const RobotProfile& profile);
+sensor::Pose sensor_pose(const RobotState& s, const robot::RobotProfile& profile);
 
 struct StepResult {
   bool blocked = false;   // a move was refused during the step; the robot stopped (v = 0)
@@ -62,7 +62,7 @@ class RobotMotion {
   // Starts at rest at (x, y) with heading yaw, standing on the terrain. Throws
   // std::invalid_argument when the profile's limits are not positive and finite or the start
   // cell has no floor. The terrain must outlive the motion.
-  RobotMotion(const RobotProfile& profile, const TerrainOracle& terrain, double x, double y,
+  RobotMotion(const robot::RobotProfile& profile, const TerrainOracle& terrain, double x, double y,
               double yaw);
 
   // Advances by dt seconds under the commanded speed and yaw rate: each velocity moves toward its
@@ -78,7 +78,7 @@ class RobotMotion {
   StepResult step(double cmd_v, double cmd_w, double dt);
 
   const RobotState& state() const { return state_; }
-  const RobotProfile& profile() const { return profile_; }
+  const robot::RobotProfile& profile() const { return profile_; }
   sensor::Pose body_pose() const { return sim::body_pose(state_); }
   sensor::Pose sensor_pose() const { return sim::sensor_pose(state_, profile_); }
 
@@ -116,7 +116,7 @@ class RobotMotion {
   std::optional<double> height_at(double x, double y) const;
   void settle_on_terrain();
 
-  RobotProfile profile_;
+  robot::RobotProfile profile_;
   const TerrainOracle* terrain_;  // not owned; outlives the motion
   map::MapGeometry geometry_;
   RobotState state_;

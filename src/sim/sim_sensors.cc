@@ -7,6 +7,8 @@
 #include <string>
 #include <type_traits>
 
+#include "robot/sensor_models.h"
+
 namespace burrow::sim {
 namespace {
 
@@ -43,7 +45,7 @@ void check(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument(what);
 }
 
-std::vector<Eigen::Vector3f> camera_rays(const RgbdCameraSpec& c) {
+std::vector<Eigen::Vector3f> camera_rays(const robot::RgbdCameraSpec& c) {
   check(c.columns >= 1 && c.rows >= 1, "rgbd camera: columns and rows must be >= 1");
   check(c.horizontal_fov_deg > 0.0 && c.horizontal_fov_deg < 180.0 && c.vertical_fov_deg > 0.0 &&
             c.vertical_fov_deg < 180.0,
@@ -64,7 +66,7 @@ std::vector<Eigen::Vector3f> camera_rays(const RgbdCameraSpec& c) {
   return dirs;
 }
 
-std::vector<Eigen::Vector3f> lidar_rays(const LidarSpec& l) {
+std::vector<Eigen::Vector3f> lidar_rays(const robot::LidarSpec& l) {
   check(l.beams >= 1 && l.azimuth_steps >= 1, "lidar: beams and azimuth_steps must be >= 1");
   check(l.vertical_fov_deg > 0.0 && l.vertical_fov_deg <= 180.0,
         "lidar: vertical_fov_deg must lie in (0, 180]");
@@ -89,55 +91,12 @@ std::vector<Eigen::Vector3f> lidar_rays(const LidarSpec& l) {
 
 }  // namespace
 
-sensor::NoiseModel noise_model(const SensorSpec& spec) {
-  if (const auto* c = std::get_if<RgbdCameraSpec>(&spec)) {
-    sensor::RgbdNoiseModel m;
-    m.sigma0_m = c->sigma0_m;
-    m.k_per_m = c->k_per_m;
-    m.min_range_m = c->min_range_m;
-    m.max_range_m = c->max_range_m;
-    return m;
-  }
-  const auto& l = std::get<LidarSpec>(spec);
-  sensor::LidarNoiseModel m;
-  m.sigma_c_m = l.sigma_m;
-  m.k = 0.0;  // the simulated lidar's noise is constant over the range
-  m.min_range_m = l.min_range_m;
-  m.max_range_m = l.max_range_m;
-  return m;
-}
-
-sensor::NoiseModel mapping_noise_model(const RobotProfile& profile) {
-  const double heading = profile.mapping_heading_sigma_rad;
-  if (!(heading >= 0.0) || !std::isfinite(heading)) {
-    throw std::invalid_argument("robot profile " + profile.name +
-                                ": mapping_heading_sigma_rad must be a finite number >= 0");
-  }
-  sensor::NoiseModel noise = noise_model(profile.sensor);
-  if (heading == 0.0) return noise;
-  const sensor::LidarNoiseModel* lidar = noise.lidar();
-  if (lidar == nullptr) {
-    throw std::invalid_argument("robot profile " + profile.name +
-                                ": mapping_heading_sigma_rad is for a lidar; the camera's depth "
-                                "noise already grows with the square of the range");
-  }
-  sensor::LidarNoiseModel m = *lidar;
-  m.k = std::hypot(m.k, heading);
-  return m;
-}
-
-std::optional<sensor::FreeSpaceBelowTest> free_space_test(const SensorSpec& spec) {
-  if (const auto* lidar = std::get_if<LidarSpec>(&spec)) {
-    return sensor::FreeSpaceBelowTest{.azimuth_columns = lidar->azimuth_steps};
-  }
-  return std::nullopt;
-}
-
-Scanner::Scanner(const SensorSpec& spec) : spec_(spec) {
-  if (const auto error = noise_model(spec).validation_error()) throw std::invalid_argument(*error);
+Scanner::Scanner(const robot::SensorSpec& spec) : spec_(spec) {
+  if (const auto error = robot::noise_model(spec).validation_error())
+    throw std::invalid_argument(*error);
   directions_ = std::visit(
       [](const auto& s) {
-        if constexpr (std::is_same_v<std::decay_t<decltype(s)>, RgbdCameraSpec>) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(s)>, robot::RgbdCameraSpec>) {
           return camera_rays(s);
         } else {
           return lidar_rays(s);
@@ -152,7 +111,7 @@ double Scanner::rate_hz() const {
 
 sensor::PointCloud Scanner::scan(const World& world, const sensor::Pose& true_sensor_pose,
                                  std::uint64_t seed) const {
-  const sensor::NoiseModel noise = noise_model(spec_);
+  const sensor::NoiseModel noise = robot::noise_model(spec_);
   const double min_range = noise.min_range_m();
   const double max_range = noise.max_range_m();
 
@@ -166,7 +125,7 @@ sensor::PointCloud Scanner::scan(const World& world, const sensor::Pose& true_se
   cloud.points.reserve(directions_.size());
   GaussianPairs gauss(seed);
   const auto n = std::min(distances.size(), directions_.size());
-  const auto* lidar = std::get_if<LidarSpec>(&spec_);
+  const auto* lidar = std::get_if<robot::LidarSpec>(&spec_);
   const bool no_returns = lidar != nullptr && lidar->report_no_returns;
   const auto no_return_range = static_cast<float>(kNoReturnRangeM);
   for (std::size_t k = 0; k < n; ++k) {
@@ -186,7 +145,7 @@ sensor::PointCloud Scanner::scan(const World& world, const sensor::Pose& true_se
   return cloud;
 }
 
-sensor::PointCloud scan(const World& world, const SensorSpec& spec,
+sensor::PointCloud scan(const World& world, const robot::SensorSpec& spec,
                         const sensor::Pose& true_sensor_pose, std::uint64_t seed) {
   return Scanner(spec).scan(world, true_sensor_pose, seed);
 }

@@ -11,10 +11,10 @@
 #include <optional>
 #include <vector>
 
+#include "robot/robot_profile.h"
 #include "sensor/cloud_to_measurements.h"
 #include "sensor/noise_model.h"
 #include "sensor/point_cloud.h"
-#include "sim/robot_profile.h"
 #include "sim/world.h"
 
 namespace burrow::sim {
@@ -37,9 +37,9 @@ class Scanner {
   // Throws std::invalid_argument for a spec that cannot be sampled (counts < 1, a field of view
   // outside (0, 180) degrees for the camera or (0, 180] vertically for the lidar, or range and
   // noise values the matching noise model rejects).
-  explicit Scanner(const SensorSpec& spec);
+  explicit Scanner(const robot::SensorSpec& spec);
 
-  const SensorSpec& spec() const { return spec_; }
+  const robot::SensorSpec& spec() const { return spec_; }
   // Unit ray directions in the sensor frame, one per pixel or beam and azimuth.
   const std::vector<Eigen::Vector3f>& directions() const { return directions_; }
   std::size_t ray_count() const { return directions_.size(); }
@@ -51,27 +51,12 @@ class Scanner {
                           std::uint64_t seed) const;
 
  private:
-  SensorSpec spec_;
+  robot::SensorSpec spec_;
   std::vector<Eigen::Vector3f> directions_;
 };
 
 // A one-off scan (builds the ray directions every call: keep a Scanner for repeated scans).
-sensor::PointCloud scan(const World& world, const SensorSpec& spec,
+sensor::PointCloud scan(const World& world, const robot::SensorSpec& spec,
                         const sensor::Pose& true_sensor_pose, std::uint64_t seed);
-
-// The sensor's own noise: the same sigma as the simulator adds, and the same range limits. The
-// mapping weighs a robot's points with mapping_noise_model, which adds the pose's part.
-sensor::NoiseModel noise_model(const SensorSpec& spec);
-// The noise model the mapping weighs a robot's points with: the sensor's (noise_model) plus the
-// pose's heading uncertainty (RobotProfile::mapping_heading_sigma_rad), which for the lidar
-// adds to its per-metre term: k = hypot(k, sigma_heading). Throws std::invalid_argument for a
-// camera profile with a heading sigma (see RobotProfile) or a negative or non-finite one.
-sensor::NoiseModel mapping_noise_model(const RobotProfile& profile);
-
-// Test (d) of the surface filter for clouds of this sensor: a spinning lidar's firings are
-// vertical planes through it, one column per azimuth step, so the test drops the ceiling points
-// its shallow beams pass under (see sensor::FreeSpaceBelowTest). A camera's columns are not
-// such planes: nothing.
-std::optional<sensor::FreeSpaceBelowTest> free_space_test(const SensorSpec& spec);
 
 }  // namespace burrow::sim

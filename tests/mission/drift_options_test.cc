@@ -7,8 +7,8 @@
 
 #include "mission/mission.h"
 #include "mission/simulation.h"
+#include "robot/robot_profile.h"
 #include "sim/localization.h"
-#include "sim/robot_profile.h"
 
 namespace burrow::mission {
 namespace {
@@ -24,11 +24,11 @@ TEST(DriftOptions, ScaleMultipliesEveryDriftCoefficientAndNothingElse) {
   for (const char* robot : {"wheeled", "hexapod"}) {
     MissionConfig c;
     c.robot = robot;
-    const sim::RobotProfile plain = mission_profile(c);
+    const robot::RobotProfile plain = mission_profile(c);
     c.drift_scale = 2.5;
-    const sim::RobotProfile scaled = mission_profile(c);
-    const sim::LocalizationDrift& a = plain.drift;
-    const sim::LocalizationDrift& b = scaled.drift;
+    const robot::RobotProfile scaled = mission_profile(c);
+    const robot::LocalizationDrift& a = plain.drift;
+    const robot::LocalizationDrift& b = scaled.drift;
     EXPECT_GT(a.position_per_m, 0.0) << robot;
     EXPECT_DOUBLE_EQ(b.position_per_m, 2.5 * a.position_per_m) << robot;
     EXPECT_DOUBLE_EQ(b.yaw_per_rad, 2.5 * a.yaw_per_rad) << robot;

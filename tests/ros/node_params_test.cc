@@ -6,8 +6,8 @@
 
 #include "map/geometry.h"
 #include "mission/mission.h"
+#include "robot/robot_profile.h"
 #include "ros/offline_map.h"
-#include "sim/robot_profile.h"
 
 namespace burrow::ros {
 namespace {
@@ -20,7 +20,7 @@ TEST(NodeParams, DefaultsAreTheMissionDefaults) {
   EXPECT_EQ(storage_kind(p), m.storage);
   EXPECT_DOUBLE_EQ(1.0 / p.control_rate_hz, m.control_period_s);
   const explore::ExplorerConfig a = explorer_config(p);
-  const explore::ExplorerConfig b = mission::explorer_config(m, sim::robot_profile(m.robot));
+  const explore::ExplorerConfig b = mission::explorer_config(m, robot::robot_profile(m.robot));
   EXPECT_EQ(a.terrain.resolution, b.terrain.resolution);
   EXPECT_EQ(a.terrain.g_max, b.terrain.g_max);
   EXPECT_EQ(a.terrain.robot_radius, b.terrain.robot_radius);
@@ -50,7 +50,7 @@ TEST(NodeParams, OverridesApply) {
   EXPECT_EQ(e.window.half_extent_m, 5.0);
   EXPECT_EQ(e.terrain.resolution, 0.1);
   EXPECT_FALSE(e.memory.enabled);
-  EXPECT_EQ(e.surface_filter.sensor_height_m, sim::robot_profile("hexapod").sensor_height_m);
+  EXPECT_EQ(e.surface_filter.sensor_height_m, robot::robot_profile("hexapod").sensor_height_m);
 }
 
 TEST(NodeParams, StrategyIsTheMissionsChoice) {

@@ -10,6 +10,8 @@
 namespace burrow::sim {
 namespace {
 
+using robot::LocalizationDrift;
+
 using std::numbers::pi;
 
 sensor::Pose pose_at(double x, double y, double z, double yaw, double pitch = 0.0,

@@ -11,6 +11,9 @@
 namespace burrow::sim {
 namespace {
 
+using robot::hexapod_profile;
+using robot::RobotProfile;
+
 constexpr double kResolution = 0.075;
 using std::numbers::pi;
 

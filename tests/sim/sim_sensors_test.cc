@@ -9,11 +9,15 @@
 #include <stdexcept>
 #include <vector>
 
-#include "map/cell.h"
+#include "robot/sensor_models.h"
 #include "sim/world.h"
 
 namespace burrow::sim {
 namespace {
+
+using robot::LidarSpec;
+using robot::RgbdCameraSpec;
+using robot::SensorSpec;
 
 using std::numbers::pi;
 constexpr double kDeg = pi / 180.0;
@@ -106,7 +110,7 @@ TEST(Scanner, CameraCloudOfAWallHasTheStructuredLightNoise) {
   const sensor::PointCloud cloud = scanner.scan(world, sensor::Pose::Identity(), 17);
   // Every ray meets the wall within 5 / cos(corner angle) = 7.4 m, far inside the range.
   ASSERT_EQ(cloud.size(), scanner.ray_count());
-  const sensor::NoiseModel noise = noise_model(spec);
+  const sensor::NoiseModel noise = robot::noise_model(spec);
   std::vector<double> z_scores;
   for (const auto& p : cloud.points) {
     const double r = p.cast<double>().norm();
@@ -182,7 +186,7 @@ TEST(Scanner, CloudIsInTheSensorFrameOfThePose) {
                       .toRotationMatrix();
   const sensor::PointCloud cloud = scan(world, spec, pose, 5);
   ASSERT_GT(cloud.size(), 10000u);
-  const sensor::NoiseModel noise = noise_model(spec);
+  const sensor::NoiseModel noise = robot::noise_model(spec);
   for (const auto& p : cloud.points) {
     const Eigen::Vector3d q = pose * p.cast<double>();
     // On the wall, up to the noise along the ray (6 sigma).
@@ -274,71 +278,12 @@ TEST(Scanner, SameSeedSameCloudOtherSeedOtherNoise) {
   }
 }
 
-TEST(Scanner, NoiseModelMatchesTheSpec) {
-  RgbdCameraSpec camera;
-  camera.sigma0_m = 0.002;
-  camera.k_per_m = 0.003;
-  camera.min_range_m = 0.3;
-  camera.max_range_m = 8.0;
-  const sensor::NoiseModel rgbd = noise_model(camera);
-  ASSERT_EQ(rgbd.kind(), sensor::NoiseModel::Kind::kRgbd);
-  EXPECT_DOUBLE_EQ(rgbd.sigma(2.0), 0.002 + 0.003 * 4.0);
-  EXPECT_DOUBLE_EQ(rgbd.min_range_m(), 0.3);
-  EXPECT_DOUBLE_EQ(rgbd.max_range_m(), 8.0);
-  LidarSpec lidar;
-  lidar.sigma_m = 0.02;
-  const sensor::NoiseModel l = noise_model(lidar);
-  ASSERT_EQ(l.kind(), sensor::NoiseModel::Kind::kLidar);
-  EXPECT_DOUBLE_EQ(l.sigma(1.0), 0.02);
-  EXPECT_DOUBLE_EQ(l.sigma(30.0), 0.02);
-  EXPECT_DOUBLE_EQ(l.min_range_m(), lidar.min_range_m);
-  EXPECT_DOUBLE_EQ(l.max_range_m(), lidar.max_range_m);
-}
-
-TEST(MappingNoiseModel, AddsTheHeadingTermToTheLidarsPerMetreTerm) {
-  RobotProfile p = wheeled_profile();
-  LidarSpec lidar;
-  lidar.sigma_m = 0.02;
-  p.sensor = lidar;
-  p.mapping_heading_sigma_rad = 0.0;
-  EXPECT_DOUBLE_EQ(mapping_noise_model(p).sigma(30.0), 0.02);  // the sensor's alone
-  p.mapping_heading_sigma_rad = 0.03;
-  const sensor::NoiseModel m = mapping_noise_model(p);
-  ASSERT_EQ(m.kind(), sensor::NoiseModel::Kind::kLidar);
-  for (const double r : {0.5, 4.0, 30.0}) {
-    EXPECT_NEAR(m.variance(r), 0.02 * 0.02 + (0.03 * r) * (0.03 * r), 1e-12) << r;
+TEST(Scanner, SamplesEveryRobotProfilesSensor) {
+  for (const robot::RobotProfile& p : {robot::hexapod_profile(), robot::wheeled_profile()}) {
+    SCOPED_TRACE(p.name);
+    const Scanner scanner(p.sensor);
+    EXPECT_GT(scanner.ray_count(), 0u);
   }
-  EXPECT_DOUBLE_EQ(m.min_range_m(), lidar.min_range_m);
-  EXPECT_DOUBLE_EQ(m.max_range_m(), lidar.max_range_m);
-}
-
-TEST(MappingNoiseModel, RefusesAHeadingTermItCannotApply) {
-  RobotProfile camera = hexapod_profile();
-  EXPECT_DOUBLE_EQ(mapping_noise_model(camera).sigma(5.0), noise_model(camera.sensor).sigma(5.0));
-  camera.mapping_heading_sigma_rad = 0.01;
-  EXPECT_THROW(mapping_noise_model(camera), std::invalid_argument);
-  RobotProfile lidar = wheeled_profile();
-  for (const double bad : {-0.01, std::nan(""), std::numeric_limits<double>::infinity()}) {
-    lidar.mapping_heading_sigma_rad = bad;
-    EXPECT_THROW(mapping_noise_model(lidar), std::invalid_argument) << bad;
-  }
-}
-
-// Why the wheeled robot's map carries the heading term: a passage first seen from 30 m with the
-// walls drawn into it (the heading a little off) must open once the robot looks from 3 m. By
-// equations (1)-(2), 100 far scans of a 1 m high smear, then 30 near ones (3 s) of the floor.
-TEST(MappingNoiseModel, NearScansOfAPassageOutweighManyFarOnes) {
-  const auto fused = [](const sensor::NoiseModel& noise) {
-    const map::HeightMeasurement far{1.0f, static_cast<float>(noise.variance(30.0))};
-    const map::HeightMeasurement near{0.0f, static_cast<float>(noise.variance(3.0))};
-    map::Cell c = map::first_measurement(far);
-    for (int k = 1; k < 100; ++k) c = map::fuse(c, far);
-    for (int k = 0; k < 30; ++k) c = map::fuse(c, near);
-    return c.height;
-  };
-  const RobotProfile p = wheeled_profile();
-  EXPECT_LT(fused(mapping_noise_model(p)), 0.05f);  // within g_max of the floor: open
-  EXPECT_GT(fused(noise_model(p.sensor)), 0.7f);    // the sensor's noise alone keeps the smear
 }
 
 TEST(Scanner, RejectsSpecsItCannotSample) {

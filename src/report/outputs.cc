@@ -1,4 +1,4 @@
-#include "mission/outputs.h"
+#include "report/outputs.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -9,7 +9,7 @@
 #include "io/png_image.h"
 #include "report/report_html.h"
 
-namespace burrow::mission {
+namespace burrow::report {
 
 void write_layer_outputs(const io::MapLayers& layers, const std::filesystem::path& out_dir,
                          const MapPictureOverlay& overlay) {
@@ -72,4 +72,4 @@ void write_report(const std::filesystem::path& out_dir, const nlohmann::json& re
   report::write_report_html(out_dir / "report.html", report, png);
 }
 
-}  // namespace burrow::mission
+}  // namespace burrow::report

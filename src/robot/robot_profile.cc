@@ -1,8 +1,8 @@
-#include "sim/robot_profile.h"
+#include "robot/robot_profile.h"
 
 #include <stdexcept>
 
-namespace burrow::sim {
+namespace burrow::robot {
 
 RobotProfile hexapod_profile() {
   RobotProfile p;
@@ -119,4 +119,4 @@ RobotProfile robot_profile(const std::string& name) {
   throw std::invalid_argument("unknown robot '" + name + "': choose hexapod or wheeled");
 }
 
-}  // namespace burrow::sim
+}  // namespace burrow::robot

@@ -3,7 +3,7 @@
 // A map built offline from a recorded stream (`burrow map`): every frame of a
 // sensor::CloudSource goes through explore::Explorer::integrate, the same mapping a mission
 // runs (the window follows the sensor, the cloud is filtered, fused, and the terrain processes
-// run over the window), and the run writes the outputs of a mission (outputs.h).
+// run over the window), and the run writes the outputs of a mission (report/outputs.h).
 
 #include <cstddef>
 #include <filesystem>
@@ -18,18 +18,18 @@
 #include "sensor/noise_model.h"
 #include "sensor/stamped_cloud.h"
 
-namespace burrow::mission {
+namespace burrow::offline {
 
-struct OfflineMapConfig {
+struct MapConfig {
   map::StorageKind storage = map::StorageKind::kTiled;
   double resolution = map::kDefaultResolution;
-  std::string robot = "wheeled";       // a sim::robot_profile name: g_max, radius, mount, sensor
+  std::string robot = "wheeled";       // a robot::robot_profile name: g_max, radius, mount, sensor
   std::optional<double> g_max;         // default: the robot's
   std::optional<double> robot_radius;  // default: the robot's
-  std::optional<sensor::NoiseModel> noise;     // default: sim::mapping_noise_model of the robot
+  std::optional<sensor::NoiseModel> noise;     // default: robot::mapping_noise_model
   std::optional<double> sensor_height_m;       // above the ground contact; default: the robot's
   std::optional<double> clearance_m;           // ceiling filter; default: the robot's
-  std::optional<double> window_half_extent_m;  // default: as a mission (sensor range, <= 10, + 2)
+  std::optional<double> window_half_extent_m;  // default: robot::window_half_extent
   // The fusion's conflict rule, as a mission (map::FusionConfig); 0: the paper's update alone.
   double fusion_conflict_sigmas = map::kDefaultConflictSigmas;
   // true: a frame whose files are missing or malformed is skipped and counted (with its
@@ -37,20 +37,20 @@ struct OfflineMapConfig {
   bool skip_bad_frames = false;
 };
 
-struct OfflineMapProgress {
+struct Progress {
   std::size_t frames_done = 0;              // read or skipped
   std::optional<std::size_t> frames_total;  // when the source knows it
   std::size_t points = 0;                   // read so far
   std::size_t known_cells = 0;
 };
-using OfflineProgressCallback = std::function<void(const OfflineMapProgress&)>;
+using ProgressCallback = std::function<void(const Progress&)>;
 
 // Maps every frame of `source` and writes map.burrow, map.npy, map_variance.npy, map.png,
 // report.json and report.html into out_dir; returns the report. Throws std::invalid_argument
 // for a bad config and io::FormatError for a bad frame (unless skipped).
-nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapConfig& config,
-                                 const std::filesystem::path& out_dir,
-                                 std::optional<std::size_t> frames_total = std::nullopt,
-                                 const OfflineProgressCallback& progress = {});
+nlohmann::json build_map(sensor::CloudSource& source, const MapConfig& config,
+                         const std::filesystem::path& out_dir,
+                         std::optional<std::size_t> frames_total = std::nullopt,
+                         const ProgressCallback& progress = {});
 
-}  // namespace burrow::mission
+}  // namespace burrow::offline

@@ -17,7 +17,7 @@
 #include "map/geometry.h"
 #include "map/storage.h"
 
-namespace burrow::mission {
+namespace burrow::report {
 
 // Drawn over the map picture, map coordinates (metres).
 struct MapPictureOverlay {
@@ -59,4 +59,4 @@ nlohmann::json step_timings_json(const explore::StepTimings& timings);
 // report.json, and report.html with out_dir/map.png inlined (when it exists).
 void write_report(const std::filesystem::path& out_dir, const nlohmann::json& report);
 
-}  // namespace burrow::mission
+}  // namespace burrow::report

@@ -1,7 +1,7 @@
 // The explorer's memory through resume.json: restored exactly, and refused (naming what is
 // wrong, changing nothing) when it is not a state a mission can reach.
 
-#include "mission/explorer_memory_json.h"
+#include "report/explorer_memory_json.h"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 
 #include "explore/exploration_core.h"
 
-namespace burrow::mission {
+namespace burrow::report {
 namespace {
 
 using explore::ExplorerMemory;
@@ -205,4 +205,4 @@ TEST(ExplorerMemoryJson, UnreachableStatesAreRefusedAndChangeNothing) {
 }
 
 }  // namespace
-}  // namespace burrow::mission
+}  // namespace burrow::report

@@ -1,11 +1,11 @@
-#include "mission/explorer_memory_json.h"
+#include "report/explorer_memory_json.h"
 
 #include <array>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
-namespace burrow::mission {
+namespace burrow::report {
 namespace {
 
 using nlohmann::json;
@@ -199,4 +199,4 @@ explore::ExplorerMemory explorer_memory_from_json(const json& j) {
   return m;
 }
 
-}  // namespace burrow::mission
+}  // namespace burrow::report

@@ -1,4 +1,4 @@
-#include "mission/offline_map.h"
+#include "offline/offline_map.h"
 
 #include <algorithm>
 #include <chrono>
@@ -8,11 +8,11 @@
 #include "explore/explorer.h"
 #include "explore/replay.h"
 #include "io/npy.h"
-#include "mission/outputs.h"
-#include "sim/robot_profile.h"
-#include "sim/sim_sensors.h"
+#include "report/outputs.h"
+#include "robot/explorer_config.h"
+#include "robot/robot_profile.h"
 
-namespace burrow::mission {
+namespace burrow::offline {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -21,40 +21,29 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-explore::ExplorerConfig explorer_config(const OfflineMapConfig& c, const sim::RobotProfile& p) {
-  explore::ExplorerConfig e;
-  e.terrain.resolution = c.resolution;
-  e.terrain.g_max = c.g_max.value_or(p.g_max_m);
-  e.terrain.robot_radius = c.robot_radius.value_or(p.radius_m);
-  e.noise = c.noise.value_or(sim::mapping_noise_model(p));
-  // As a mission: what the sensor sees plus a margin, capped (see mission.cc).
-  e.window.half_extent_m =
-      c.window_half_extent_m.value_or(std::min(e.noise.max_range_m(), 10.0) + 2.0);
-  e.surface_filter.sensor_height_m = c.sensor_height_m.value_or(p.sensor_height_m);
-  e.surface_filter.clearance_m = c.clearance_m.value_or(p.clearance_m);
-  // As a mission (mission.cc), so that `burrow map --bag` gives the node's map.
-  e.surface_filter.free_space_below = sim::free_space_test(p.sensor);
-  e.fusion.conflict_sigmas = c.fusion_conflict_sigmas;
-  if (!(c.resolution > 0.0) || !std::isfinite(c.resolution)) {
-    throw std::invalid_argument("resolution must be a positive number of metres");
-  }
-  if (!(e.window.half_extent_m > 0.0) || !std::isfinite(e.window.half_extent_m)) {
-    throw std::invalid_argument("window half extent must be a positive number of metres");
-  }
-  if (const auto why = e.noise.validation_error()) throw std::invalid_argument(*why);
-  if (const auto why = e.surface_filter.validation_error()) throw std::invalid_argument(*why);
-  explore::validate(e);
-  return e;
+// The explorer configuration of a mission with this robot (robot::explorer_config), with the
+// config's mapping choices, so that `burrow map --bag` gives the node's map.
+explore::ExplorerConfig explorer_config(const MapConfig& c, const robot::RobotProfile& p) {
+  robot::ExplorerOptions o;
+  o.resolution = c.resolution;
+  o.g_max = c.g_max;
+  o.robot_radius = c.robot_radius;
+  o.noise = c.noise;
+  o.window_half_extent_m = c.window_half_extent_m;
+  o.sensor_height_m = c.sensor_height_m;
+  o.clearance_m = c.clearance_m;
+  o.fusion_conflict_sigmas = c.fusion_conflict_sigmas;
+  return robot::explorer_config(p, o);
 }
 
 }  // namespace
 
-nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapConfig& config,
-                                 const std::filesystem::path& out_dir,
-                                 std::optional<std::size_t> frames_total,
-                                 const OfflineProgressCallback& progress) {
+nlohmann::json build_map(sensor::CloudSource& source, const MapConfig& config,
+                         const std::filesystem::path& out_dir,
+                         std::optional<std::size_t> frames_total,
+                         const ProgressCallback& progress) {
   const auto wall_start = Clock::now();
-  const sim::RobotProfile profile = sim::robot_profile(config.robot);
+  const robot::RobotProfile profile = robot::robot_profile(config.robot);
   const explore::ExplorerConfig ecfg = explorer_config(config, profile);
   std::filesystem::create_directories(out_dir);
 
@@ -63,7 +52,7 @@ nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapCo
   sensor::MeasurementStats totals;
   nlohmann::json skipped_frames = nlohmann::json::array();
   explore::Stats read_ms;
-  MapPictureOverlay overlay;
+  report::MapPictureOverlay overlay;
   sensor::StampedCloud frame;
   for (std::size_t index = 0;; ++index) {
     const auto t0 = Clock::now();
@@ -102,7 +91,7 @@ nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapCo
 
   const auto& storage = explorer.map();
   for (const auto& f : explorer.memory().frontiers()) overlay.frontiers.push_back(f.position);
-  write_map_outputs(storage, out_dir, overlay);
+  report::write_map_outputs(storage, out_dir, overlay);
 
   nlohmann::json rep;
   rep["source"] = source.describe();
@@ -125,13 +114,13 @@ nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapCo
                    {"above_map_surface", totals.above_map_surface},
                    {"used", totals.points_used},
                    {"cell_measurements", totals.cells_measured}};
-  rep["map"] = map_summary_json(storage);
+  rep["map"] = report::map_summary_json(storage);
   rep["known_area_m2"] =
       static_cast<double>(storage.known_cells()) * config.resolution * config.resolution;
   if (const auto box = storage.known_bounds()) {
     rep["bounds_cells"] = {box->min.i, box->min.j, box->max.i, box->max.j};
   }
-  nlohmann::json steps = step_timings_json(explorer.timings());
+  nlohmann::json steps = report::step_timings_json(explorer.timings());
   steps["read"] = {{"mean_ms", read_ms.mean()},
                    {"p95_ms", read_ms.p95()},
                    {"max_ms", read_ms.max()},
@@ -139,8 +128,8 @@ nlohmann::json build_map_offline(sensor::CloudSource& source, const OfflineMapCo
   rep["steps"] = steps;
   rep["remembered_frontiers"] = explorer.memory().frontiers().size();
   rep["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  write_report(out_dir, rep);
+  report::write_report(out_dir, rep);
   return rep;
 }
 
-}  // namespace burrow::mission
+}  // namespace burrow::offline

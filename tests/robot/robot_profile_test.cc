@@ -1,4 +1,4 @@
-#include "sim/robot_profile.h"
+#include "robot/robot_profile.h"
 
 #include <gtest/gtest.h>
 
@@ -7,9 +7,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "sim/sim_sensors.h"
+#include "robot/sensor_models.h"
 
-namespace burrow::sim {
+namespace burrow::robot {
 namespace {
 
 void expect_sane(const RobotProfile& p) {
@@ -32,7 +32,6 @@ void expect_sane(const RobotProfile& p) {
   EXPECT_GT(p.drift.yaw_per_m, 0.0);
   EXPECT_GT(p.drift.height_per_m, 0.0);
   EXPECT_FALSE(noise_model(p.sensor).validation_error().has_value());
-  EXPECT_NO_THROW(Scanner{p.sensor});
 }
 
 TEST(RobotProfile, HexapodIsTheSmallSlowWalkerWithTheDepthCamera) {
@@ -118,9 +117,9 @@ TEST(RobotProfile, ByName) {
 }
 
 }  // namespace
-}  // namespace burrow::sim
+}  // namespace burrow::robot
 
-namespace burrow::sim {
+namespace burrow::robot {
 namespace {
 
 // Both trackers register against what they have just seen (ICP against the map, features in the
@@ -138,4 +137,4 @@ TEST(RobotProfile, TurningToAndFroKeepsTheHeadingWithinADegreeAndAHalf) {
 }
 
 }  // namespace
-}  // namespace burrow::sim
+}  // namespace burrow::robot

@@ -7,7 +7,7 @@
 
 #include "explore/exploration_core.h"
 
-namespace burrow::mission {
+namespace burrow::report {
 
 nlohmann::json explorer_memory_to_json(const explore::ExplorerMemory& memory);
 
@@ -16,4 +16,4 @@ nlohmann::json explorer_memory_to_json(const explore::ExplorerMemory& memory);
 // explore::ExplorationCore::restore_memory.
 explore::ExplorerMemory explorer_memory_from_json(const nlohmann::json& j);
 
-}  // namespace burrow::mission
+}  // namespace burrow::report

@@ -6,7 +6,7 @@
 #include <string>
 #include <variant>
 
-namespace burrow::sim {
+namespace burrow::robot {
 
 // A depth camera ray-cast against the world (the paper's Intel RealSense D435).
 struct RgbdCameraSpec {
@@ -32,7 +32,7 @@ struct LidarSpec {
   double rate_hz = 10.0;
   double sigma_m = 0.015;
   // A beam with no return within max_range (or whose noisy range falls beyond it) is delivered as
-  // a point 1000 km out along the beam (kNoReturnRangeM in sim_sensors.h), as drivers that keep
+  // a point 1000 km out along the beam (sim::kNoReturnRangeM), as drivers that keep
   // every beam can: the measurement builder takes a point beyond the maximum range as a ray free
   // up to it (test (d) of sensor::SurfaceFilterConfig), and no map, whatever range it is given,
   // takes one 1000 km out for a hit. false: such beams are left out of the cloud.
@@ -88,11 +88,12 @@ struct RobotProfile {
   // How far the mapping takes the heading of the pose it is given to be off the map already drawn
   // (radians, one standard deviation). A point at range r then lies about r times this to the
   // side of where it is drawn, and beside a wall that is a wall's height on the floor, so its
-  // height measurement gets (r x this)^2 more variance (mapping_noise_model in sim_sensors.h):
-  // the returns of a passage seen from close by outweigh the smeared ones drawn into it from
-  // afar. The drift is a slowly varying bias, not noise, so without this the many far scans
-  // of a passage fused into a variance no near scan could move (docs/exploration.md).
-  // Lidar only: a camera's own depth noise, k r^2, already grows faster with the range.
+  // height measurement gets (r x this)^2 more variance (mapping_noise_model in
+  // robot/sensor_models.h): the returns of a passage seen from close by outweigh the smeared ones
+  // drawn into it from afar. The drift is a slowly varying bias, not noise, so without this the
+  // many far scans of a passage fused into a variance no near scan could move
+  // (docs/exploration.md). Lidar only: a camera's own depth noise, k r^2, already grows faster with
+  // the range.
   double mapping_heading_sigma_rad = 0.0;
 };
 
@@ -103,4 +104,4 @@ RobotProfile wheeled_profile();
 // By name ("hexapod", "wheeled"); throws std::invalid_argument naming the choices.
 RobotProfile robot_profile(const std::string& name);
 
-}  // namespace burrow::sim
+}  // namespace burrow::robot
