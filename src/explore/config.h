@@ -56,11 +56,12 @@ struct GlobalMemoryConfig {
   int given_up_retries = 1;
   // Remembered frontiers of fewer cells than this are not travelled to over the route graph,
   // and do not keep the mission going (1: every one is). In the window every cluster is still a
-  // local goal or an approach. A lidar sprinkles single returns over floor it sees from afar,
-  // and a mission can spend its last hours crossing the map for them (network seed 1 with 3:
-  // done at 8 528 s instead of 16 771 s). But a gap of a cell or two can be all the map shows
-  // of a tunnel's far end (edgar_mine.dae seed 3 with 3 never entered 614 m²; docs/exploration.md,
-  // "A travel minimum"), hence the default.
+  // local goal or an approach
+  // (DecisionRules.RememberedFrontiersBelowTheTravelMinimumAreNotTravelledTo,
+  // tests/explore/explorer_rules_test.cc). A lidar sprinkles single returns over floor it sees
+  // from afar, and a mission can spend its last hours crossing the map for them. But a gap of a
+  // cell or two can be all the map shows of a tunnel's far end, and the tunnel is then never
+  // entered; hence the default (see docs/exploration.md, section 'The rules').
   int travel_min_cells = 1;
 };
 
@@ -192,9 +193,10 @@ struct ExplorerConfig {
   double blocked_mark_radius_m = 0.25;
   // Blocked driving forward, the robot first backs straight up this far (at this speed) the way
   // it came, then plans afresh (0: no backing up, it plans from where it stands). Where the map
-  // and the world disagree by a few centimetres (drift), the robot otherwise stood against the
-  // obstacle, every plan from there left the same way, and it was blocked at one spot thousands
-  // of times (pittsburgh_mine.dae seed 1: 2 985 reports from one pose).
+  // and the world disagree by a few centimetres (drift), a robot that plans from where it stands
+  // against the obstacle leaves the same way every time and is blocked at one spot again and
+  // again (DecisionRules.BlockedRobotMarksTheSpotAheadAndReplansAroundIt,
+  // tests/explore/explorer_rules_test.cc).
   double blocked_backup_m = 0.4;
   double blocked_backup_speed_mps = 0.2;
   // Approach (with the global memory on): when no representative in the window is reachable,
@@ -203,9 +205,11 @@ struct ExplorerConfig {
   // longer a goal. A representative no cell within approach_radius_m serves takes cells within
   // approach_wide_radius_m (0, or not above approach_radius_m: none): a passage whose frontiers
   // lie deep inside it, seen only from afar and closed in the map by far returns, is then driven
-  // up to and seen from near. 10 m: with it 16 of the 18 target missions meet coverage 0.99,
-  // against 14 without (docs/exploration.md, "A wide radius only where the approach radius finds
-  // nothing").
+  // up to and seen from near. A single wide radius instead would take cheaper cells on the
+  // robot's side of an obstacle where a near cell exists
+  // (DecisionRules.TheApproachRadiusBoundsHowFarFromAFrontierAnApproachMayEnd and
+  // DecisionRules.TheWideApproachRadiusServesOnlyRepresentativesTheRadiusDoesNot,
+  // tests/explore/explorer_rules_test.cc; see docs/exploration.md, section 'The rules').
   double approach_radius_m = 2.5;
   double approach_wide_radius_m = 10.0;
   double approach_min_gain_m = 1.0;

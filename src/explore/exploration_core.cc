@@ -265,7 +265,9 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   } else if (blocked && config_.count_blocked_as_visit && had_goal) {
     // A goal the robot was blocked on the way to counts as tried: where drift has shifted the
     // map, the next plan from that map leads into the same obstacle, and the blocked marks alone
-    // let the robot be blocked there thousands of times (entrance seed 3).
+    // let the robot be blocked there again and again
+    // (DecisionRules.GoalsTheRobotIsBlockedOnTheWayToAreGivenUp,
+    // tests/explore/explorer_rules_test.cc).
     visits_.add(goal_position_);
   } else if (blocked && config_.count_blocked_as_visit && mode_ == DecisionKind::kTravel) {
     visits_.add(travel_target_position_);  // choose_travel leaves it out after max_goal_visits
@@ -293,8 +295,10 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
       // any frontier in its window: the target is proved unreachable (it may since have merged into
       // one of this run's clusters, so its last position and the clusters within the merge
       // distance of it count). The window's other clusters are not: each was seen from its own
-      // anchor, and only from there does "not reachable" prove anything. Marking them all gave up
-      // up to 85 clusters at one arrival (edgar_mine.dae seed 1, network seed 2).
+      // anchor, and only from there does "not reachable" prove anything: marking them all would
+      // give up, at one arrival, clusters never tried from where they were seen
+      // (DecisionRules.ArrivalProvesOnlyItsOwnTargetUnreachable,
+      // tests/explore/explorer_rules_test.cc).
       if (arrived_at_target >= 0) {
         unreachable_.add(travel_target_position_);
         for (const map::Point2 p : unreachable_live_) {
@@ -307,8 +311,9 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
       }
       // A travel whose path is still being driven goes on along that path when the target stays
       // the same: planned afresh from where the robot now stands, the route may begin at an entry
-      // node behind it again, and the robot shuttled between that node and the point T_exp had
-      // brought it to (edgar_mine.dae seed 1: 0.9 m to and fro for 700 s).
+      // node behind it again, and the robot shuttles between that node and the point T_exp had
+      // brought it to (DecisionRules.TravelGoesOnAlongItsPathWhenTExpChoosesTheSameTarget,
+      // tests/explore/explorer_rules_test.cc).
       chosen = choose_travel(start, robot, robot_cell, continuing_travel, d);
     }
     return chosen;
@@ -335,11 +340,13 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     follower_.clear();
   }
   // A local goal or an approach cut short by T_exp and not chosen again (no goal of the same
-  // kind within the merge distance) counts as a visit. An approach brought the robot as close as
-  // the approach rule lets it come; without this the robot alternated between approaching a
-  // representative and travelling away from it for ever (entrance seed 1: 4 800 s at 0.996). A
-  // local goal whose path leads along the window's border flipped with a travel to a frontier
-  // a few metres from it every T_exp (pittsburgh_mine.dae seed 2: 3 500 s at 0.849).
+  // kind within the merge distance) counts as a visit. An approach cut short has brought the
+  // robot as close as the approach rule lets it come; without this the robot can alternate for
+  // ever between approaching a representative and travelling away from it. A local goal whose
+  // path leads along the window's border can flip with a travel to a frontier a few metres from
+  // it every T_exp (DecisionRules.AnApproachCutShortByTExpAndNotChosenAgainCountsAsAVisit,
+  // DecisionRules.ALocalGoalCutShortByTExpAndNotChosenAgainCountsAsAVisit,
+  // tests/explore/explorer_rules_test.cc).
   // The other strategies drive to one frontier as a local goal or as a travel, as the window
   // search reaches it or not: the same frontier whatever the kind.
   const bool same_kind = d.kind == previous_mode || (config_.strategy != Strategy::kPaper &&
@@ -463,7 +470,9 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
   // The frontier being travelled to, now in the window: the travel goes on to its anchor rather
   // than switch to the window's path, which may leave the other way (the route is often the
   // shorter way, partly outside the window) and flip back once the frontier leaves the window's
-  // interior again (pittsburgh_mine.dae seed 2: 9 000 s to and fro at 0.342).
+  // interior again, the robot going to and fro between the two
+  // (DecisionRules.TravelGoesOnWhenItsTargetComesIntoTheWindow,
+  // tests/explore/explorer_rules_test.cc).
   if (continuing &&
       keep_travel(geometry_.centre_of(clusters_[best].representative), costs[best], d)) {
     return true;
@@ -526,10 +535,13 @@ ExplorationCore::ApproachChoice ExplorationCore::best_approach(
   // The best: the lowest estimate of the whole way (path cost to the cell, then the straight
   // line to the representative). A representative with a cell within the radius is approached
   // only from such cells: a far cell scores lower than a near one whenever its path is cheaper by
-  // more than the straight line it leaves, and a single wide radius changed approaches that
-  // worked (with 10 m alone, pittsburgh_mine.dae seed 3 fell from 0.9960 to 0.9833). Only a
+  // more than the straight line it leaves, so a single wide radius would take a cheaper cell on
+  // the robot's side of an obstacle where a near cell exists
+  // (DecisionRules.TheWideApproachRadiusServesOnlyRepresentativesTheRadiusDoesNot). Only a
   // representative no near cell serves (a passage seen from afar, its frontiers deep inside)
-  // takes cells from the wide radius (pittsburgh_mine.dae seed 1).
+  // takes cells from the wide radius
+  // (DecisionRules.TheApproachRadiusBoundsHowFarFromAFrontierAnApproachMayEnd; both in
+  // tests/explore/explorer_rules_test.cc).
   for (std::size_t t = 0; t < candidates.size(); ++t) {
     if (!std::isfinite(remaining[t])) continue;
     if (!candidates[t].near && served_near[static_cast<std::size_t>(candidates[t].rep)]) continue;
@@ -602,9 +614,10 @@ bool ExplorationCore::choose_travel(std::optional<map::CellIndex> start,
 
   // A travel under way keeps its target while that is still a candidate reachable over the
   // graph, though another may now be cheaper: each route begins where the robot stood when it
-  // was planned, and from the point T_exp had brought it to along one route the other target's
-  // was the cheaper, and back again (pittsburgh_mine.dae seed 2: two frontiers 28 m apart, the
-  // robot turned back every 8 s from 2 370 s on, 0.283 when stopped at 6 236 s).
+  // was planned, and from a point between two frontiers each can be the cheaper in turn, so
+  // choosing afresh at every T_exp turns the robot back and forth between them
+  // (DecisionRules.TravelUnderWayKeepsItsTargetWhenAnotherBecomesCheaper,
+  // tests/explore/explorer_rules_test.cc).
   if (continuing) {
     const RememberedFrontier* kept = nullptr;
     double kept_gap = kInf;

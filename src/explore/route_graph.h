@@ -8,8 +8,10 @@
 //
 // Where the map has a wall where the robot stands (drift smears walls onto the floor it drives
 // on, so no line to it can be checked), nodes are laid no closer than the minimum separation to
-// the attached one; without that a node was laid every scan there. Nodes are kept in buckets of
-// the link radius, so the per-scan queries look at the nodes around the robot only.
+// the attached one; without that a node would be laid every scan there
+// (RouteGraph.DrivingOnAMappedWallLaysNodesTheSeparationApart, tests/explore/memory_test.cc).
+// Nodes are kept in buckets of the link radius, so the per-scan queries look at the nodes around
+// the robot only.
 
 #include <cstdint>
 #include <limits>
@@ -78,7 +80,8 @@ class RouteGraph {
   // cut fewer than `max_cuts` times is relaxed with its length plus `penalty_m` per cut. A cut
   // may have been the drift of a moment, not the way (the robot drove that link once), and
   // without it a graph split at one spot ends the mission with every frontier beyond the spot
-  // unreachable (edgar_mine.dae seed 1: 360 frontiers left, none reachable, after 579 s).
+  // unreachable (RouteGraph.CutLinksAreALastResortWithAPenaltyUntilCutMaxTimes,
+  // tests/explore/memory_test.cc).
   ShortestPaths shortest_paths_with_cut_links(std::span<const int> sources,
                                               std::span<const double> source_cost, double penalty_m,
                                               int max_cuts) const;

@@ -1,9 +1,10 @@
 #pragma once
 
 // What the explorer's goals were over a mission, for report.json's "goals_by_kind": how many
-// local goals, approaches and travels it chose, and when it last chose a local goal. A mission
+// local goals, approaches and travels it chose, and when it last chose a local goal
+// (GoalCounts.CountsEachKindAndTheLastLocalGoal, tests/mission/goal_counts_test.cc). A mission
 // that ends long after its last local goal spent its end approaching and travelling to what
-// its window could not reach (network seed 7: no local goal in its last 5 000 s).
+// its window could not reach.
 
 #include <nlohmann/json.hpp>
 #include <vector>

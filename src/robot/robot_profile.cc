@@ -41,10 +41,14 @@ RobotProfile hexapod_profile() {
   // view. Turning on the spot the cameras keep seeing the features mapped a moment before, and
   // the filter estimates the gyro's bias and scale from them: what remains is a scale error of
   // 0.2 % of the net turn (0.7 degrees per net full turn) and a residual random walk of
-  // 0.002 rad per sqrt(radian). Before, turning drew 0.01 rad per sqrt(radian) whatever its
-  // direction: a walker that turned to and fro 750 rad in an hour was 0.18 rad (10 degrees) off
-  // with a smeared map of the place it kept turning in. Height drifts a little less than x and y
-  // (gravity is observed).
+  // 0.002 rad per sqrt(radian). The walk is kept this small because it grows with every swing,
+  // whichever way: a walker turning to and fro in one place adds hundreds of radians an hour
+  // with no net turn, and a larger walk would smear its map of that place; the scale error
+  // cancels when it turns back (RobotProfile.TurningToAndFroKeepsTheHeadingWithinADegreeAndAHalf,
+  // tests/robot/robot_profile_test.cc;
+  // DriftingLocalization.ScaleErrorFollowsTheNetTurnAndCancelsWhenTurningBack,
+  // tests/sim/localization_test.cc). Height drifts a little less than x and y (gravity is
+  // observed).
   p.drift.position_per_m = 0.05;
   p.drift.yaw_per_rad = 0.002;
   p.drift.yaw_per_m = 0.002;
@@ -86,10 +90,11 @@ RobotProfile wheeled_profile() {
   // degrees after 100 m, in line with the rotation error of lidar odometry on the KITTI odometry
   // benchmark (LOAM class: a few thousandths of a degree per metre, turns included). Turning adds
   // a residual random walk of 0.001 rad per sqrt(radian) (0.7 degrees after 80 turns on the spot)
-  // and a scale error of 0.05 % of the net turn (0.2 degrees per net full turn). Before, turning
-  // drew 0.005 rad per sqrt(radian) whatever the turn's direction: a robot that turned to and fro
-  // 150 rad over 300 m of mine was 0.1 rad (6 degrees) off, a metre sideways at 10 m range,
-  // which no scan matcher working against its own map would let through.
+  // and a scale error of 0.05 % of the net turn (0.2 degrees per net full turn). The walk is kept
+  // this small because turning to and fro adds to it with no net turn, and a scan matcher
+  // working against its own map does not let the heading wander by degrees (6 degrees is a metre
+  // sideways at 10 m range) (RobotProfile.TurningToAndFroKeepsTheHeadingWithinADegreeAndAHalf,
+  // tests/robot/robot_profile_test.cc).
   p.drift.position_per_m = 0.02;
   p.drift.yaw_per_rad = 0.001;
   p.drift.yaw_per_m = 0.001;
@@ -97,18 +102,20 @@ RobotProfile wheeled_profile() {
   p.drift.yaw_scale_sd = 0.0005;
   // Back on ground it drove before, the scan matcher aligns each scan with the map built there,
   // so the pose returns to that map's frame (within 4 m of the old track, over 2 m of travel).
-  // Without this the error kept random-walking on known ground too: after 500 m in a mine the
-  // robot drove half a metre off the map it had drawn of a passage an hour before and was
-  // blocked by walls the map showed elsewhere (docs/exploration.md, edgar_mine.dae seed 1).
+  // Without it the error would go on random-walking on known ground too (0.02 x sqrt(500) =
+  // 0.45 m after 500 m), and the robot would drive off the map it drew of a passage earlier,
+  // blocked by walls the map shows elsewhere
+  // (DriftingLocalization.BackOnItsOwnTrackTheErrorReturnsToTheOneItHadThere and
+  // DriftingLocalization.RealignsOverTheConfiguredDistance, tests/sim/localization_test.cc).
   p.drift.revisit_radius_m = 4.0;
   p.drift.anchor_spacing_m = 1.0;
   p.drift.realign_m = 2.0;
-  // In the mine meshes the estimate's heading is 0.01-0.05 rad off (mission medians, at most
-  // 0.07-0.1), so the map weighs a return at range r as if it could lie 0.02 r to the side:
-  // 0.6 m at the lidar's 30 m, 6 cm at 3 m. Without it the edgar_mine.dae missions (seeds 1-3)
-  // ended at 0.24-0.82, passages closed by walls smeared into them from afar; with it at
-  // 0.988-0.997. 0.05 opened pittsburgh_mine.dae seed 1 too, but closed others
-  // (docs/exploration.md).
+  // With this drift the estimate's heading is typically 0.01-0.05 rad off the map already drawn,
+  // so the map weighs a return at range r as if it could lie 0.02 r to the side: 0.6 m at the
+  // lidar's 30 m, 6 cm at 3 m. Without the term, a wall smeared into a narrow passage by the
+  // many scans that see it from afar outweighs the near scans that would open it
+  // (MappingNoiseModel.NearScansOfAPassageOutweighManyFarOnes, tests/robot/sensor_models_test.cc;
+  // see docs/exploration.md, section 'The rules').
   p.mapping_heading_sigma_rad = 0.02;
   return p;
 }

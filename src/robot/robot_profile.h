@@ -91,9 +91,11 @@ struct RobotProfile {
   // height measurement gets (r x this)^2 more variance (mapping_noise_model in
   // robot/sensor_models.h): the returns of a passage seen from close by outweigh the smeared ones
   // drawn into it from afar. The drift is a slowly varying bias, not noise, so without this the
-  // many far scans of a passage fused into a variance no near scan could move
-  // (docs/exploration.md). Lidar only: a camera's own depth noise, k r^2, already grows faster with
-  // the range.
+  // many far scans of a passage fuse into a variance no near scan can move
+  // (MappingNoiseModel.NearScansOfAPassageOutweighManyFarOnes, tests/robot/sensor_models_test.cc).
+  // Lidar only: a camera's own depth noise, k r^2, already grows faster with the range, and a
+  // camera profile with this term is refused
+  // (MappingNoiseModel.RefusesAHeadingTermItCannotApply, same file).
   double mapping_heading_sigma_rad = 0.0;
 };
 

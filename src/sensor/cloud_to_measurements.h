@@ -36,11 +36,13 @@ using PointSpan = std::span<const Eigen::Vector3f>;
 // horizontal distance: there is free space under the point, so it is a ceiling or an overhang,
 // not the top of the ground. Tests (a)-(c) miss the ceiling of a tunnel that falls away beyond a
 // crest: there it lies below the robot's clearance, the floor under it is out of the sensor's
-// sight, and the ceiling alone was mapped as a surface that closed the tunnel. The rays that
-// prove the space free are the shallow downward beams that pass under it and return nothing
-// within the sensor's range; a point beyond the noise model's maximum range is taken as such a
-// ray (free up to the maximum range), as a driver that keeps its no-return beams can deliver
-// them. Every point with finite coordinates at least the minimum range from the sensor is a ray.
+// sight, and alone the ceiling would be mapped as a surface that closes the tunnel
+// (HeightMeasurementBuilder.CeilingBeyondACrestIsDroppedByTheRayBelowIt,
+// tests/sensor/cloud_to_measurements_test.cc). The rays that prove the space free are the
+// shallow downward beams that pass under it and return nothing within the sensor's range; a
+// point beyond the noise model's maximum range is taken as such a ray (free up to the maximum
+// range), as a driver that keeps its no-return beams can deliver them. Every point with finite
+// coordinates at least the minimum range from the sensor is a ray.
 struct FreeSpaceBelowTest {
   // Columns over 360 degrees: the lidar's azimuth steps, so each firing is one column. Points
   // are put in the nearest column.
@@ -52,8 +54,10 @@ struct FreeSpaceBelowTest {
   // a column, a lower beam measured a centimetre long "passes under" the beams more than gap_m
   // above it, and 0 lets the test drop those. It cannot drop the wall's points within gap_m of
   // its lowest point seen (a ray passing under them would have to pass through the wall), so a
-  // wall stays an obstacle at least that high. With 0.1 m (beyond the noise) `network` seed 1
-  // ended at 506 s with 0.081, with 0 it went on to 0.999 (docs/exploration.md).
+  // wall stays an obstacle at least that high
+  // (HeightMeasurementBuilder.FreeSpaceTestKeepsWallsAndFloor,
+  // tests/sensor/cloud_to_measurements_test.cc). A margin would instead leave ceilings standing
+  // over the sparse lidar rings on a slope, hence 0 (see docs/exploration.md, section 'The rules').
   double reach_margin_m = 0.0;
 };
 

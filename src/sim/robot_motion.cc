@@ -266,8 +266,9 @@ StepResult RobotMotion::step(double cmd_v, double cmd_w, double dt) {
     if (!next || !can_enter(cell_, *next, state_.x, state_.y, nx, ny)) {
       // Grazing a wall, the body slides along it: the move's part along the free axis is kept
       // when it is most of the move. Without sliding a robot that drove into a one-cell pocket
-      // at a shallow angle could not drive out of it at a shallow angle either
-      // (edgar_mine.dae seed 1: 764 blocked reports in one cell, 100.05-100.125 m).
+      // at a shallow angle could not drive out of it at a shallow angle either, and would be
+      // blocked there on every try (RobotMotion.SlidesAlongAWallItGrazesAndStopsAtOneItHits,
+      // RobotMotion.DrivesOutOfAOneCellPocketAtAShallowAngle, tests/sim/robot_motion_test.cc).
       if (const auto slid = slide(dx, dy)) {
         state_.v = lin.velocity;
         result.distance += std::hypot(slid->x - state_.x, slid->y - state_.y);

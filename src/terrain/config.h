@@ -29,9 +29,11 @@ struct TerrainConfig {
   int cluster_max_size = 20;
   // 8-connected groups of frontier cells smaller than this are no frontier clusters (>= 1; 1
   // keeps every group, as the paper does); explore_lite's min_frontier_size is the same rule in
-  // metres. It drops the gaps of a cell or two a lidar leaves between its rings, but the far end
-  // of a tunnel seen from afar can be such groups alone (network seed 7 with 7 lost 1 445 m²;
-  // docs/exploration.md, "Ten seeds"), hence the default.
+  // metres (Clustering.ComponentsBelowTheMinimumAreDroppedAndPartsOfLargerOnesKept,
+  // tests/terrain/clustering_test.cc). It drops the gaps of a cell or two a lidar leaves between
+  // its rings, but the far end of a tunnel seen from afar can be such groups alone, and the
+  // tunnel is then never driven to; hence the default (see docs/exploration.md, section
+  // 'The rules').
   int frontier_min_cells = 1;
   // A* expansion budget per search (the paper's 20 000); 0 means unlimited.
   int max_expansions = 20000;
