@@ -80,5 +80,6 @@ void add_plan_command(CLI::App& app);
 void add_map_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_export_command(CLI::App& app);
+void add_bound_command(CLI::App& app);
 
 }  // namespace burrow::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   burrow::cli::add_map_command(app);
   burrow::cli::add_info_command(app);
   burrow::cli::add_export_command(app);
+  burrow::cli::add_bound_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,8 +1,10 @@
 #include "mission/simulation.h"
 
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <variant>
 
 #include "sim/builtin_worlds.h"
 #include "sim/mesh_loader.h"
@@ -80,5 +82,17 @@ Simulation::Simulation(const MissionConfig& config, std::optional<control::Pose2
       localization_(profile_.drift, localization_seed(config_), config_.perfect_localization),
       scanner_(profile_.sensor),
       explorer_(mission::explorer_config(config_, profile_)) {}
+
+double sensor_reach_m(const robot::RobotProfile& profile) {
+  const double range = std::visit([](const auto& s) { return s.max_range_m; }, profile.sensor);
+  return range + std::abs(profile.sensor_forward_m);
+}
+
+sim::CoverageBound distance_bound(const Simulation& simulation, double coverage) {
+  sim::CoverageBoundConfig config;
+  config.sensor_reach_m = sensor_reach_m(simulation.profile());
+  config.coverage = coverage;
+  return sim::coverage_distance_bound(sim::coverage_raster(simulation.truth()), config);
+}
 
 }  // namespace burrow::mission

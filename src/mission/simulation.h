@@ -11,6 +11,7 @@
 #include "explore/config.h"
 #include "mission/mission.h"
 #include "robot/robot_profile.h"
+#include "sim/coverage_bound.h"
 #include "sim/ground_truth.h"
 #include "sim/localization.h"
 #include "sim/robot_motion.h"
@@ -73,5 +74,14 @@ class Simulation {
   sim::Scanner scanner_;
   explore::ExplorerConfig explorer_;
 };
+
+// How far from the robot's centre its sensor sees the floor at most: the maximum range plus the
+// mount's offset ahead of the centre.
+double sensor_reach_m(const robot::RobotProfile& profile);
+
+// The lower bound on the distance the robot drives before its sensor has seen `coverage` of the
+// reachable ground (sim::coverage_distance_bound) in this simulation's world, from its start,
+// with the robot's sensor_reach_m. Throws std::invalid_argument for a coverage outside (0, 1].
+sim::CoverageBound distance_bound(const Simulation& simulation, double coverage = 0.99);
 
 }  // namespace burrow::mission

@@ -1,6 +1,7 @@
 // scripts/targets as a user runs it: missions run and kept, the table's verdicts, bad input.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -333,6 +334,39 @@ TEST(TargetsScript, StrategiesPerWorldComparesTheirMediansOverTheSeeds) {
        }) {
     EXPECT_TRUE(has(t, part)) << part << "\n" << t;
   }
+}
+
+// --bounds: the world's `burrow bound` in two more columns, computed once and kept in
+// RUNS/bounds/ (a second run reads it back: the file is what the table shows).
+TEST(TargetsScript, BoundsAddTheDistanceBoundAndEachStrategysDistanceOverIt) {
+  const auto dir = fresh_dir("targets_bounds");
+  const auto runs = dir / "runs";
+  fake_mission(runs, {.world = "demo_tunnel", .seed = 1, .t99 = 200.0, .distance_t99 = 120.0});
+  fake_mission(runs, {.world = "demo_tunnel", .seed = 2, .t99 = 220.0, .distance_t99 = 140.0});
+  const auto doc = dir / "targets.md";
+  const std::string args =
+      "--table-only --bounds --runs " + runs.string() + " --doc " + doc.string();
+  auto r = run_targets(args);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const CommandResult b = run_burrow("bound --world demo_tunnel --robot wheeled --json");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const double bound = nlohmann::json::parse(b.out)["distance_bound_m"].get<double>();
+  ASSERT_GT(bound, 0.0);
+  char cells[64];
+  std::snprintf(cells, sizeof cells, "| %.0f | %.2f |", bound, 130.0 / bound);
+  std::string t = slurp(doc);
+  EXPECT_TRUE(has(t, "distance ÷ paper | bound m | distance ÷ bound | missing (seeds) |")) << t;
+  EXPECT_TRUE(has(t, std::string("| demo_tunnel | wheeled | 20000 | paper | 2 | 210 (n=2) | "
+                                 "130.0 (n=2) |")))
+      << t;
+  EXPECT_TRUE(has(t, cells)) << cells << "\n" << t;
+  std::size_t kept = 0;
+  for (const auto& e : fs::directory_iterator(runs / "bounds")) kept += e.is_regular_file();
+  EXPECT_EQ(kept, 1u);
+  // Without --bounds, no bound columns.
+  r = run_targets("--table-only --runs " + runs.string() + " --doc " + doc.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_FALSE(has(slurp(doc), "bound m"));
 }
 
 TEST(TargetsScript, EveryMissionRunsWithItsStrategyAndOldFoldersCountAsThePapers) {
