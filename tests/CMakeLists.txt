@@ -19,6 +19,8 @@ function(burrow_test_program var target)
 endfunction()
 burrow_test_program(burrow_cli burrow)
 burrow_test_program(example_map_clouds map_clouds)
+burrow_test_program(example_plan_path plan_path)
+burrow_test_program(example_small_mission small_mission)
 
 # One test binary per module: tests/<module>/*_test.cc linked against the module's libraries.
 function(burrow_module_tests module)
@@ -53,8 +55,10 @@ burrow_module_tests(robot burrow::robot)
 burrow_module_tests(sim burrow::sim burrow::map)
 burrow_module_tests(mission burrow::mission)
 burrow_module_tests(cli burrow::io burrow::map nlohmann_json::nlohmann_json)
-target_compile_definitions(cli_tests PRIVATE BURROW_EXAMPLE_MAP_CLOUDS="${example_map_clouds}")
-add_dependencies(cli_tests map_clouds)
+target_compile_definitions(cli_tests PRIVATE BURROW_EXAMPLE_MAP_CLOUDS="${example_map_clouds}"
+                                            BURROW_EXAMPLE_PLAN_PATH="${example_plan_path}"
+                                            BURROW_EXAMPLE_SMALL_MISSION="${example_small_mission}")
+add_dependencies(cli_tests map_clouds plan_path small_mission)
 burrow_module_tests(bench burrow_bench_paper)
 
 # `cmake --install` into a temporary prefix, then a downstream project built against it.

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <utility>
 
@@ -55,6 +56,55 @@ TEST(Examples, MapCloudsMapsEveryPointsCellAndSavesTheMap) {
                   (dir / "none.txt").string() + " " + file.string());
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_THAT(bad.err, HasSubstr("map_clouds:"));
+}
+
+// A flat floor of 53 x 40 cells (about 4 m x 3 m at 7.5 cm), with a wall across it at x = 2 m
+// when `wall`, saved as a map file.
+std::filesystem::path floor_map(const std::filesystem::path& dir, bool wall) {
+  map::TiledTree t;
+  for (int i = 0; i < 53; ++i) {
+    for (int j = 0; j < 40; ++j) {
+      const bool in_wall = wall && (i == 26 || i == 27);
+      t.set({i, j}, map::Cell{in_wall ? 1.0f : 0.0f, 1e-4f});
+    }
+  }
+  const auto file = dir / (wall ? "wall.burrow" : "floor.burrow");
+  io::save_map(file, t);
+  return file;
+}
+
+// Along a row of an open floor the A* path is the straight line: 40 cells, 3.00 m.
+TEST(Examples, PlanPathFindsTheStraightLineOnAnOpenFloorAndNoneThroughAWall) {
+  const auto dir = fresh_dir("example_plan_path");
+  const std::string program = BURROW_EXAMPLE_PLAN_PATH;
+  const CommandResult r =
+      run_command(program + " " + floor_map(dir, false).string() + " 0.5 1.5 3.5 1.5");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("path of 41 cells, 3.00 m"));
+  const CommandResult blocked =
+      run_command(program + " " + floor_map(dir, true).string() + " 0.5 1.5 3.5 1.5");
+  EXPECT_EQ(blocked.exit_code, 1);
+  EXPECT_THAT(blocked.out, HasSubstr("no path"));
+  const CommandResult bad =
+      run_command(program + " " + (dir / "none.burrow").string() + " 0 0 1 1");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("plan_path:"));
+}
+
+// The mission run from code is the CLI's: same map checksum for the same config.
+TEST(Examples, SmallMissionFromCodeGivesTheCLIsMission) {
+  const auto dir = fresh_dir("example_small_mission");
+  const CommandResult r =
+      run_command(std::string(BURROW_EXAMPLE_SMALL_MISSION) + " " + (dir / "lib").string() + " 30");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const CommandResult cli =
+      run_burrow("explore --strategy tour --max-sim-time 30 --out " + (dir / "cli").string());
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  const auto lib = nlohmann::json::parse(slurp(dir / "lib" / "report.json"));
+  const auto cli_report = nlohmann::json::parse(slurp(dir / "cli" / "report.json"));
+  EXPECT_EQ(lib["map"]["checksum"], cli_report["map"]["checksum"]);
+  EXPECT_EQ(lib["distance_m"], cli_report["distance_m"]);
+  EXPECT_THAT(r.out, HasSubstr("map checksum " + lib["map"]["checksum"].get<std::string>()));
 }
 
 }  // namespace
