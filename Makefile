@@ -3,7 +3,7 @@ JOBS ?= $(shell nproc)
 PREFIX ?= /usr/local
 BURROW := build/release/bin/burrow
 
-.PHONY: all deps build debug asan test test-asan build-arm64 test-arm64 fuzz demo bench format clean install
+.PHONY: all deps build debug asan test test-asan build-arm64 test-arm64 fuzz demo bench docs format clean install
 
 all: build
 
@@ -46,6 +46,12 @@ fuzz: deps
 	@cmake --preset fuzz >/dev/null
 	@cmake --build --preset fuzz -j $(JOBS)
 	@FUZZ_SECONDS=$(FUZZ_SECONDS) scripts/fuzz $(FUZZ_TARGETS)
+
+# The library's API reference from the headers' /// comments (Debian's doxygen, docs/Doxyfile):
+# build/docs/html/index.html. A doxygen warning fails it.
+docs: deps
+	@doxygen docs/Doxyfile
+	@echo "docs: build/docs/html/index.html"
 
 demo: build
 	@$(BURROW) explore --out out/demo

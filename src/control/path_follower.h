@@ -13,89 +13,89 @@
 namespace burrow::control {
 
 struct FollowerConfig {
-  // The robot has reached a waypoint when it is closer than this (the paper's 1 cm).
+  /// The robot has reached a waypoint when it is closer than this (the paper's 1 cm).
   double waypoint_tolerance_m = 0.01;
-  double max_speed_mps = 0.2;      // forward speed limit
-  double max_angular_radps = 0.6;  // yaw rate limit
-  // Heading gain (1/s): the heading error decays like exp(-gain t) while driving.
+  double max_speed_mps = 0.2;      ///< forward speed limit
+  double max_angular_radps = 0.6;  ///< yaw rate limit
+  /// Heading gain (1/s): the heading error decays like exp(-gain t) while driving.
   double angular_gain = 2.0;
-  // Speed falls to zero over this distance before a stop (the last waypoint, or one where the
-  // path turns by more than turn_in_place_angle_rad): a constant deceleration of
-  // max_speed^2 / (2 slow_down_distance), so the robot arrives in finite time and slowly enough
-  // to hit the tolerance instead of overshooting it.
+  /// Speed falls to zero over this distance before a stop (the last waypoint, or one where the
+  /// path turns by more than turn_in_place_angle_rad): a constant deceleration of
+  /// max_speed^2 / (2 slow_down_distance), so the robot arrives in finite time and slowly enough
+  /// to hit the tolerance instead of overshooting it.
   double slow_down_distance_m = 0.2;
-  // A heading error above this is first turned away on the spot (no forward motion): a robot
-  // driving while it turns hard would orbit a waypoint it cannot hit within the tolerance.
+  /// A heading error above this is first turned away on the spot (no forward motion): a robot
+  /// driving while it turns hard would orbit a waypoint it cannot hit within the tolerance.
   double turn_in_place_angle_rad = 0.5;
-  // The interval between command() calls. The speed is capped so that one interval never
-  // carries the robot past the current waypoint.
+  /// The interval between command() calls. The speed is capped so that one interval never
+  /// carries the robot past the current waypoint.
   double control_period_s = 0.05;
-  // Beyond the paper (0 keeps its rule alone): a waypoint is also reached within this distance
-  // when the path is passed there at speed (a bend below turn_in_place_angle_rad), and any
-  // waypoint within this distance that the robot would have to turn on the spot for (heading
-  // error above turn_in_place_angle_rad: it lies beside or behind the robot) is reached too. A real
-  // robot cannot brake within one control period and its pose estimate jitters by millimetres per
-  // period, so under the 1 cm rule alone it overshoots waypoints it passes at speed and turns round
-  // on the spot to come back to them.
+  /// Beyond the paper (0 keeps its rule alone): a waypoint is also reached within this distance
+  /// when the path is passed there at speed (a bend below turn_in_place_angle_rad), and any
+  /// waypoint within this distance that the robot would have to turn on the spot for (heading
+  /// error above turn_in_place_angle_rad: it lies beside or behind the robot) is reached too. A
+  /// real robot cannot brake within one control period and its pose estimate jitters by millimetres
+  /// per period, so under the 1 cm rule alone it overshoots waypoints it passes at speed and turns
+  /// round on the spot to come back to them.
   double pass_radius_m = 0.0;
-  // The robot's yaw acceleration limit (0: none, the robot turns at once at the commanded rate).
-  // With a limit, the yaw rate is kept low enough to stop turning at the bearing instead of
-  // swinging past it (|omega| <= sqrt(2 a |alpha|)).
+  /// The robot's yaw acceleration limit (0: none, the robot turns at once at the commanded rate).
+  /// With a limit, the yaw rate is kept low enough to stop turning at the bearing instead of
+  /// swinging past it (|omega| <= sqrt(2 a |alpha|)).
   double max_angular_accel_radps2 = 0.0;
 };
 
-// Throws std::invalid_argument naming the field when a value is not finite and positive
-// (turn_in_place_angle_rad must also be at most pi; pass_radius_m and
-// max_angular_accel_radps2 may be 0).
+/// Throws std::invalid_argument naming the field when a value is not finite and positive
+/// (turn_in_place_angle_rad must also be at most pi; pass_radius_m and
+/// max_angular_accel_radps2 may be 0).
 void validate(const FollowerConfig& config);
 
-// Steers a unicycle along a waypoint sequence.
-//
-// Control law for the current waypoint w at distance rho and heading error alpha:
-//  - |alpha| > turn_in_place_angle (or too large for the yaw-rate limit): v = 0 and
-//    omega = clamp(angular_gain * alpha), turning on the spot;
-//  - otherwise v = min(max_speed, the deceleration profile towards the next stop, rho / period)
-//    * cos(alpha), and omega = angular_gain * alpha + v sin(alpha) / rho. The second term cancels
-//    the change of the bearing that driving causes (rho' = -v cos alpha, alpha' = -omega +
-//    v sin(alpha) / rho), so the heading error decays exponentially and the distance shrinks
-//    monotonically: no orbit. When that omega would exceed the yaw-rate limit, v is lowered until
-//    it fits.
-// Waypoints where the path bends by less than turn_in_place_angle are passed at a speed that
-// falls linearly with the bend; sharper bends and the last waypoint are stops.
+/// Steers a unicycle along a waypoint sequence.
+///
+/// Control law for the current waypoint w at distance rho and heading error alpha:
+///  - |alpha| > turn_in_place_angle (or too large for the yaw-rate limit): v = 0 and
+///    omega = clamp(angular_gain * alpha), turning on the spot;
+///  - otherwise v = min(max_speed, the deceleration profile towards the next stop, rho / period)
+///    * cos(alpha), and omega = angular_gain * alpha + v sin(alpha) / rho. The second term cancels
+///    the change of the bearing that driving causes (rho' = -v cos alpha, alpha' = -omega +
+///    v sin(alpha) / rho), so the heading error decays exponentially and the distance shrinks
+///    monotonically: no orbit. When that omega would exceed the yaw-rate limit, v is lowered until
+///    it fits.
+/// Waypoints where the path bends by less than turn_in_place_angle are passed at a speed that
+/// falls linearly with the bend; sharper bends and the last waypoint are stops.
 class PathFollower {
  public:
   explicit PathFollower(const FollowerConfig& config = {});
 
-  // Replaces the path; the first waypoint becomes the current one. Consecutive duplicates (closer
-  // than 1e-9 m) are merged.
+  /// Replaces the path; the first waypoint becomes the current one. Consecutive duplicates (closer
+  /// than 1e-9 m) are merged.
   void set_path(std::vector<map::Point2> waypoints);
   void clear() { set_path({}); }
 
-  // The command for the robot at `estimate`. Advances past every waypoint within the tolerance
-  // first; returns a zero twist once the last waypoint is reached (or without a path).
+  /// The command for the robot at `estimate`. Advances past every waypoint within the tolerance
+  /// first; returns a zero twist once the last waypoint is reached (or without a path).
   Twist command(const Pose2& estimate);
 
-  // Every waypoint reached (true for an empty path).
+  /// Every waypoint reached (true for an empty path).
   bool finished() const { return current_ >= path_.size(); }
-  // The distance left to drive from `estimate`: to the current waypoint, then along the rest of
-  // the path (0 when finished).
+  /// The distance left to drive from `estimate`: to the current waypoint, then along the rest of
+  /// the path (0 when finished).
   double remaining_m(const Pose2& estimate) const;
-  // Index of the waypoint being approached (== path().size() when finished).
+  /// Index of the waypoint being approached (== path().size() when finished).
   std::size_t current_waypoint() const { return current_; }
   const std::vector<map::Point2>& path() const { return path_; }
   const FollowerConfig& config() const { return config_; }
 
  private:
-  // Speed allowed at distance `rho` from the current waypoint by the stops and bends ahead.
+  /// Speed allowed at distance `rho` from the current waypoint by the stops and bends ahead.
   double profile_speed(const Pose2& estimate, double rho) const;
-  // The speed at which waypoint k may be passed (0 for a stop).
+  /// The speed at which waypoint k may be passed (0 for a stop).
   double pass_speed(std::size_t k, const map::Point2& from) const;
-  // The largest yaw rate that turns by `alpha` without overshooting it: within one control
-  // period, and within the yaw acceleration limit's braking distance.
+  /// The largest yaw rate that turns by `alpha` without overshooting it: within one control
+  /// period, and within the yaw acceleration limit's braking distance.
   double yaw_rate_limit(double alpha) const;
-  // The path goes on almost straight at the current waypoint: it is passed at speed, not a stop.
+  /// The path goes on almost straight at the current waypoint: it is passed at speed, not a stop.
   bool passed_at_speed(const Pose2& estimate) const;
-  // Whether the current waypoint counts as reached from `estimate`.
+  /// Whether the current waypoint counts as reached from `estimate`.
   bool reached(const Pose2& estimate) const;
 
   FollowerConfig config_;

@@ -25,21 +25,21 @@
 
 namespace burrow::explore {
 
-// Width, in cells, of the ring along the box border where the layers may differ from those of
-// a run over the whole map: the growing radius plus one cell for equation (3)'s neighbours.
+/// Width, in cells, of the ring along the box border where the layers may differ from those of
+/// a run over the whole map: the growing radius plus one cell for equation (3)'s neighbours.
 inline std::int32_t unreliable_border_cells(const terrain::TerrainConfig& config) {
   const double radius_cells = std::sqrt(static_cast<double>(grow_limit_squared_cells(config)));
   return static_cast<std::int32_t>(std::floor(radius_cells + 1e-9)) + 1;
 }
 
-// The box without its outer ring of `margin` cells (empty when nothing is left).
+/// The box without its outer ring of `margin` cells (empty when nothing is left).
 inline map::CellBox interior_of(const map::CellBox& box, std::int32_t margin) {
   const map::CellBox inner{{box.min.i + margin, box.min.j + margin},
                            {box.max.i - margin, box.max.j - margin}};
   return inner.empty() ? map::CellBox{} : inner;
 }
 
-// Clears layers.frontier outside `interior`; returns the number of frontier cells cleared.
+/// Clears layers.frontier outside `interior`; returns the number of frontier cells cleared.
 inline std::size_t drop_frontiers_outside(terrain::TerrainLayers& layers,
                                           const map::CellBox& interior) {
   std::size_t dropped = 0;

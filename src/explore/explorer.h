@@ -38,9 +38,9 @@ namespace burrow::explore {
 
 class Explorer {
  public:
-  // The explorer owns the map: `map` (any storage, map::ElevationMap), or a new one of kind
-  // `storage` with the config's resolution and window. Throws std::invalid_argument when the
-  // config is invalid or the map's resolution differs from config.terrain.resolution.
+  /// The explorer owns the map: `map` (any storage, map::ElevationMap), or a new one of kind
+  /// `storage` with the config's resolution and window. Throws std::invalid_argument when the
+  /// config is invalid or the map's resolution differs from config.terrain.resolution.
   Explorer(const ExplorerConfig& config, map::ElevationMap map)
       : core_(config, map.geometry()), mapper_(mapper_config(config), std::move(map)) {}
   explicit Explorer(const ExplorerConfig& config,
@@ -48,11 +48,11 @@ class Explorer {
       : Explorer(config, map::ElevationMap(storage, map::MapGeometry(config.terrain.resolution),
                                            config.window)) {}
 
-  // One cloud: `sensor_pose` is the estimated sensor pose in the map frame, `robot` the
-  // estimated robot pose (its cell centres the window), `time_s` the cloud's time. The mapper
-  // maps it (mapping::ElevationMapper: pose guard, window, measurements, fusion); a refused
-  // pose changes nothing (map, window, layers, memory) and the returned check says why; it is
-  // counted in pose_guard().stats(). Then the terrain processes run over the window.
+  /// One cloud: `sensor_pose` is the estimated sensor pose in the map frame, `robot` the
+  /// estimated robot pose (its cell centres the window), `time_s` the cloud's time. The mapper
+  /// maps it (mapping::ElevationMapper: pose guard, window, measurements, fusion); a refused
+  /// pose changes nothing (map, window, layers, memory) and the returned check says why; it is
+  /// counted in pose_guard().stats(). Then the terrain processes run over the window.
   sensor::PoseCheck integrate(const sensor::PointCloud& cloud, const sensor::Pose& sensor_pose,
                               const control::Pose2& robot, double time_s) {
     const map::Point2 centre = std::isfinite(robot.yaw)
@@ -81,12 +81,12 @@ class Explorer {
     return core_.decide(robot, time_s);
   }
   control::Twist command(const control::Pose2& robot) { return core_.command(robot); }
-  // See ExplorationCore::report_blocked.
+  /// See ExplorationCore::report_blocked.
   void report_blocked(const control::Pose2& robot, bool forward = true) {
     core_.report_blocked(robot, forward);
   }
 
-  // See ExplorationCore::restore_memory.
+  /// See ExplorationCore::restore_memory.
   void restore_memory(ExplorerMemory memory) { core_.restore_memory(std::move(memory)); }
 
   bool finished() const { return core_.finished(); }
@@ -94,17 +94,17 @@ class Explorer {
   const mapping::ElevationMapper& mapper() const { return mapper_; }
   const ExplorationCore& core() const { return core_; }
   const sensor::MeasurementStats& last_measurement_stats() const { return mapper_.last_stats(); }
-  // The measurements the last integrate() fused (none when it refused the pose), valid until
-  // the next integrate().
+  /// The measurements the last integrate() fused (none when it refused the pose), valid until
+  /// the next integrate().
   std::span<const map::CellMeasurement> last_measurements() const {
     return mapper_.last_measurements();
   }
-  // Measurements fused under the conflict rule so far (map::FusionConfig).
+  /// Measurements fused under the conflict rule so far (map::FusionConfig).
   std::int64_t fusion_conflicts() const { return mapper_.fusion_conflicts(); }
   const sensor::PoseGuard& pose_guard() const { return mapper_.pose_guard(); }
   sensor::PoseGuard& pose_guard() { return mapper_.pose_guard(); }
 
-  // Shortcuts into core().
+  /// Shortcuts into core().
   const terrain::TerrainLayers& layers() const { return core_.layers(); }
   const std::vector<terrain::FrontierCluster>& clusters() const { return core_.clusters(); }
   const std::vector<map::Point2>& path() const { return core_.path(); }
@@ -117,7 +117,7 @@ class Explorer {
   const StepTimings& timings() const { return core_.timings(); }
 
  private:
-  ExplorationCore core_;  // first: it validates the config
+  ExplorationCore core_;  ///< first: it validates the config
   mapping::ElevationMapper mapper_;
 };
 

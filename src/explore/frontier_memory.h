@@ -16,14 +16,14 @@
 namespace burrow::explore {
 
 struct RememberedFrontier {
-  int id = 0;            // unique over the mission, kept while the frontier is seen again
-  map::Point2 position;  // the representative's cell centre
-  map::CellIndex cell;   // the representative
-  std::vector<map::CellIndex> cells;  // the cluster's frontier cells when last seen
-  int anchor = -1;                    // route node it was seen from that lies nearest to it
+  int id = 0;            ///< unique over the mission, kept while the frontier is seen again
+  map::Point2 position;  ///< the representative's cell centre
+  map::CellIndex cell;   ///< the representative
+  std::vector<map::CellIndex> cells;  ///< the cluster's frontier cells when last seen
+  int anchor = -1;                    ///< route node it was seen from that lies nearest to it
   double first_seen_s = 0.0;
   double last_seen_s = 0.0;
-  bool live = false;  // a cluster of the latest terrain run (inside the window)
+  bool live = false;  ///< a cluster of the latest terrain run (inside the window)
 
   friend bool operator==(const RememberedFrontier&, const RememberedFrontier&) = default;
 };
@@ -32,18 +32,18 @@ class FrontierMemory {
  public:
   explicit FrontierMemory(double merge_distance_m = 1.0) : merge_distance_m_(merge_distance_m) {}
 
-  // After a terrain run whose results are exact over `window` (the interior of the robot
-  // window): entries inside it are replaced by `clusters`; a cluster
-  // within the merge distance of a replaced entry continues it (id, first sighting, and the
-  // anchor: the one of `anchor_node` and the old anchor that lies nearer to the frontier).
-  // `node_positions` are the route graph's node positions.
+  /// After a terrain run whose results are exact over `window` (the interior of the robot
+  /// window): entries inside it are replaced by `clusters`; a cluster
+  /// within the merge distance of a replaced entry continues it (id, first sighting, and the
+  /// anchor: the one of `anchor_node` and the old anchor that lies nearer to the frontier).
+  /// `node_positions` are the route graph's node positions.
   void update(const map::CellBox& window, std::span<const terrain::FrontierCluster> clusters,
               const map::MapGeometry& geometry, int anchor_node,
               std::span<const map::Point2> node_positions, double time_s);
 
-  // Forgets a frontier (proved unreachable); false if no entry has this id.
+  /// Forgets a frontier (proved unreachable); false if no entry has this id.
   bool remove(int id);
-  // Forgets every entry for which pred(entry) holds; returns how many.
+  /// Forgets every entry for which pred(entry) holds; returns how many.
   template <class Pred>
   std::size_t remove_if(Pred&& pred) {
     const std::size_t before = frontiers_.size();
@@ -53,31 +53,31 @@ class FrontierMemory {
 
   const std::vector<RememberedFrontier>& frontiers() const { return frontiers_; }
   const RememberedFrontier* find(int id) const;
-  // The id the next new frontier gets.
+  /// The id the next new frontier gets.
   int next_id() const { return next_id_; }
-  // Replaces the entries (a resumed mission). Throws std::invalid_argument, changing nothing,
-  // unless ids ascend strictly below next_id, positions are finite and every entry has cells.
+  /// Replaces the entries (a resumed mission). Throws std::invalid_argument, changing nothing,
+  /// unless ids ascend strictly below next_id, positions are finite and every entry has cells.
   void restore(std::vector<RememberedFrontier> frontiers, int next_id);
 
  private:
   double merge_distance_m_;
   int next_id_ = 0;
-  std::vector<RememberedFrontier> frontiers_;  // by id, ascending
+  std::vector<RememberedFrontier> frontiers_;  ///< by id, ascending
 };
 
-// Places near which frontiers are no longer goals: spots where completed paths to goals kept
-// ending without clearing the frontier, and frontiers proved unreachable.
+/// Places near which frontiers are no longer goals: spots where completed paths to goals kept
+/// ending without clearing the frontier, and frontiers proved unreachable.
 class SpotList {
  public:
   explicit SpotList(double radius_m) : radius_m_(radius_m) {}
-  // Records a visit of p, merged into a spot within the radius; returns its visit count.
+  /// Records a visit of p, merged into a spot within the radius; returns its visit count.
   int add(map::Point2 p);
-  // The largest visit count of a spot within the radius of p (0 if none).
+  /// The largest visit count of a spot within the radius of p (0 if none).
   int count_near(map::Point2 p) const;
   std::span<const map::Point2> spots() const { return spots_; }
   std::span<const int> counts() const { return counts_; }
-  // Replaces the spots (a resumed mission). Throws std::invalid_argument, changing nothing,
-  // unless there is one count of at least 1 per spot and positions are finite.
+  /// Replaces the spots (a resumed mission). Throws std::invalid_argument, changing nothing,
+  /// unless there is one count of at least 1 per spot and positions are finite.
   void restore(std::vector<map::Point2> spots, std::vector<int> counts);
   void clear() {
     spots_.clear();

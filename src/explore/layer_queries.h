@@ -18,11 +18,11 @@
 
 namespace burrow::explore {
 
-// Calls visit(cell) for every cell the segment a -> b passes through, in order from a's cell to
-// b's cell, until visit returns false; returns false then, true otherwise. Where the segment goes
-// exactly through a cell corner, both cells beside the corner are visited too (the planner's
-// no-corner-cutting rule), so a straight 8-connected run of cell centres visits exactly what the
-// planner allowed.
+/// Calls visit(cell) for every cell the segment a -> b passes through, in order from a's cell to
+/// b's cell, until visit returns false; returns false then, true otherwise. Where the segment goes
+/// exactly through a cell corner, both cells beside the corner are visited too (the planner's
+/// no-corner-cutting rule), so a straight 8-connected run of cell centres visits exactly what the
+/// planner allowed.
 template <class Visit>
 bool for_each_cell_on_segment(const map::MapGeometry& geometry, map::Point2 a, map::Point2 b,
                               Visit&& visit) {
@@ -74,56 +74,56 @@ bool for_each_cell_on_segment(const map::MapGeometry& geometry, map::Point2 a, m
   return c == end || visit(end);
 }
 
-// A cell the planner can use: inside the layers' box and traversable after growing.
+/// A cell the planner can use: inside the layers' box and traversable after growing.
 inline bool is_planning_node(const terrain::TerrainLayers& layers, map::CellIndex c) {
   return layers.contains(c) && layers.grown[layers.offset(c)] == terrain::kTraversable;
 }
 
-// Every cell under the segment is a planning node (known, traversable after growing, inside the
-// box).
+/// Every cell under the segment is a planning node (known, traversable after growing, inside the
+/// box).
 bool segment_on_nodes(const terrain::TerrainLayers& layers, const map::MapGeometry& geometry,
                       map::Point2 a, map::Point2 b);
 
-// No cell under the segment is known to be untraversable after growing (unknown cells and cells
-// outside the box pass: for a stretch the robot has just driven, they are the ground under it).
+/// No cell under the segment is known to be untraversable after growing (unknown cells and cells
+/// outside the box pass: for a stretch the robot has just driven, they are the ground under it).
 bool segment_passable(const terrain::TerrainLayers& layers, const map::MapGeometry& geometry,
                       map::Point2 a, map::Point2 b);
 
-// The planning node nearest to `c` (Euclidean distance between cell centres, ties to the lower
-// layer offset) within `radius_cells`; `c` itself when it is a node.
+/// The planning node nearest to `c` (Euclidean distance between cell centres, ties to the lower
+/// layer offset) within `radius_cells`; `c` itself when it is a node.
 std::optional<map::CellIndex> nearest_planning_node(const terrain::TerrainLayers& layers,
                                                     map::CellIndex c, std::int32_t radius_cells);
-// The same among the planning nodes for which accept(cell) holds.
+/// The same among the planning nodes for which accept(cell) holds.
 std::optional<map::CellIndex> nearest_planning_node(
     const terrain::TerrainLayers& layers, map::CellIndex c, std::int32_t radius_cells,
     const std::function<bool(map::CellIndex)>& accept);
 
-// The waypoints for an A* cell path: the cell centres where the path bends, by Douglas-Peucker
-// with `tolerance_m` (a cell is dropped when it lies within the tolerance of the straight line
-// between the kept cells around it), and only where that straight line lies on planning nodes, so
-// a shortcut never leaves what the planner allowed. The first and last cells are always kept;
-// tolerance 0 keeps every cell.
+/// The waypoints for an A* cell path: the cell centres where the path bends, by Douglas-Peucker
+/// with `tolerance_m` (a cell is dropped when it lies within the tolerance of the straight line
+/// between the kept cells around it), and only where that straight line lies on planning nodes, so
+/// a shortcut never leaves what the planner allowed. The first and last cells are always kept;
+/// tolerance 0 keeps every cell.
 std::vector<map::Point2> simplify_path(const terrain::TerrainLayers& layers,
                                        const map::MapGeometry& geometry,
                                        std::span<const map::CellIndex> cells, double tolerance_m);
 
-// Rounds the path's corners for driving at speed: each interior waypoint whose bend exceeds
-// `min_bend_rad` is replaced by two points, on the segments before and after it, a quarter of
-// the shorter one's length away (at most `max_cut_m`), where the straight line between them lies on
-// planning nodes (segment_on_nodes); `rounds` times over (Chaikin's corner cutting). A 90 degree
-// corner becomes four bends of about 22 degrees. The first and last waypoints stay.
+/// Rounds the path's corners for driving at speed: each interior waypoint whose bend exceeds
+/// `min_bend_rad` is replaced by two points, on the segments before and after it, a quarter of
+/// the shorter one's length away (at most `max_cut_m`), where the straight line between them lies
+/// on planning nodes (segment_on_nodes); `rounds` times over (Chaikin's corner cutting). A 90
+/// degree corner becomes four bends of about 22 degrees. The first and last waypoints stay.
 std::vector<map::Point2> round_corners(const terrain::TerrainLayers& layers,
                                        const map::MapGeometry& geometry,
                                        std::vector<map::Point2> waypoints, double max_cut_m,
                                        int rounds, double min_bend_rad);
 
-// Where a robot standing at `robot` joins a path that was planned from another cell (its own
-// cell was unknown or inside the grown obstacles, so planning started from a node nearby): the
-// point of the path's first `max_arc_m` metres nearest to the robot, when the straight line to it
-// is passable (segment_passable). The waypoints are returned from that point on (it becomes the
-// first), so a robot whose planning start lies behind it does not drive back to it first. A
-// robot beside the path's first waypoint, or one that cannot join further on, gets the
-// waypoints as they are.
+/// Where a robot standing at `robot` joins a path that was planned from another cell (its own
+/// cell was unknown or inside the grown obstacles, so planning started from a node nearby): the
+/// point of the path's first `max_arc_m` metres nearest to the robot, when the straight line to it
+/// is passable (segment_passable). The waypoints are returned from that point on (it becomes the
+/// first), so a robot whose planning start lies behind it does not drive back to it first. A
+/// robot beside the path's first waypoint, or one that cannot join further on, gets the
+/// waypoints as they are.
 std::vector<map::Point2> join_path(const terrain::TerrainLayers& layers,
                                    const map::MapGeometry& geometry,
                                    std::vector<map::Point2> waypoints, map::Point2 robot,

@@ -13,17 +13,17 @@
 namespace burrow::explore {
 
 struct OpenTour {
-  std::vector<int> order;  // stop indices, first to visit first
-  double cost = 0.0;       // start -> order[0] -> ... -> order.back()
+  std::vector<int> order;  ///< stop indices, first to visit first
+  double cost = 0.0;       ///< start -> order[0] -> ... -> order.back()
 };
 
-// from_start[i]: the cost from the start to stop i; between[i * n + j]: from stop i to stop j
-// (n = from_start.size(), symmetric). A cost that is infinite or above 1e7 counts as 1e7 (10 000
-// km) (no way known). Throws std::invalid_argument for a matrix of the wrong size, a negative or
-// NaN cost, or an asymmetric one.
+/// from_start[i]: the cost from the start to stop i; between[i * n + j]: from stop i to stop j
+/// (n = from_start.size(), symmetric). A cost that is infinite or above 1e7 counts as 1e7 (10 000
+/// km) (no way known). Throws std::invalid_argument for a matrix of the wrong size, a negative or
+/// NaN cost, or an asymmetric one.
 OpenTour open_tour(std::span<const double> from_start, std::span<const double> between);
 
-// The cost of visiting the stops in `order` from the start, with the same rules.
+/// The cost of visiting the stops in `order` from the start, with the same rules.
 double open_tour_cost(std::span<const double> from_start, std::span<const double> between,
                       std::span<const int> order);
 

@@ -16,18 +16,18 @@
 
 namespace burrow::explore {
 
-// The planar pose (x, y, heading of the x axis) of a 3D pose.
+/// The planar pose (x, y, heading of the x axis) of a 3D pose.
 inline control::Pose2 planar_pose(const sensor::Pose& p) {
   const Eigen::Vector3d x = p.rotation().col(0);
   return {p.translation().x(), p.translation().y(), std::atan2(x.y(), x.x())};
 }
 
-// The pose the window and the terrain processes are centred on for a recorded cloud.
+/// The pose the window and the terrain processes are centred on for a recorded cloud.
 inline control::Pose2 robot_pose_of(const sensor::StampedCloud& cloud) {
   return planar_pose(cloud.sensor_pose);
 }
 
-// One recorded cloud into the map (the per-cloud step of replay(), and of the ROS node).
+/// One recorded cloud into the map (the per-cloud step of replay(), and of the ROS node).
 inline void integrate_recorded(Explorer& explorer, const sensor::StampedCloud& cloud) {
   explorer.integrate(cloud.points, cloud.sensor_pose, robot_pose_of(cloud), cloud.stamp_s);
 }
@@ -37,7 +37,7 @@ struct ReplayStats {
   std::int64_t points = 0;
 };
 
-// Integrates every cloud `source` yields, in order.
+/// Integrates every cloud `source` yields, in order.
 inline ReplayStats replay(Explorer& explorer, sensor::CloudSource& source) {
   ReplayStats stats;
   sensor::StampedCloud cloud;

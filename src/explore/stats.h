@@ -11,13 +11,13 @@
 
 namespace burrow::explore {
 
-// Summary of a series of measurements (step times in milliseconds): count, mean, maximum, the
-// last value and nearest-rank percentiles, in bounded memory. The first kExactSamples samples are
-// kept, so the percentiles of a mission of a few thousand clouds are exact; beyond that they are
-// folded into a histogram of logarithmic bins (kBinsPerOctave per power of two), whose
-// percentiles are the upper edge of the bin holding the rank, clamped to [min, max]: at most
-// 1/kBinsPerOctave above the exact value (0.8 %), never below it. A robot that runs for hours
-// keeps about 45 KB per series instead of 8 bytes per sample.
+/// Summary of a series of measurements (step times in milliseconds): count, mean, maximum, the
+/// last value and nearest-rank percentiles, in bounded memory. The first kExactSamples samples are
+/// kept, so the percentiles of a mission of a few thousand clouds are exact; beyond that they are
+/// folded into a histogram of logarithmic bins (kBinsPerOctave per power of two), whose
+/// percentiles are the upper edge of the bin holding the rank, clamped to [min, max]: at most
+/// 1/kBinsPerOctave above the exact value (0.8 %), never below it. A robot that runs for hours
+/// keeps about 45 KB per series instead of 8 bytes per sample.
 class Stats {
  public:
   static constexpr std::size_t kExactSamples = 8192;
@@ -47,12 +47,12 @@ class Stats {
   double max() const { return count_ == 0 ? 0.0 : max_; }
   double min() const { return count_ == 0 ? 0.0 : min_; }
   double last() const { return count_ == 0 ? 0.0 : last_; }
-  // Whether percentiles are exact (every sample is still kept).
+  /// Whether percentiles are exact (every sample is still kept).
   bool exact() const { return bins_.empty(); }
-  // The smallest sample that at least 95 % of the samples do not exceed (0 when empty).
+  /// The smallest sample that at least 95 % of the samples do not exceed (0 when empty).
   double p95() const { return percentile(0.95); }
-  // Nearest rank: the ceil(q n)-th smallest sample, q in (0, 1]; past kExactSamples, the upper
-  // edge of its histogram bin (see above).
+  /// Nearest rank: the ceil(q n)-th smallest sample, q in (0, 1]; past kExactSamples, the upper
+  /// edge of its histogram bin (see above).
   double percentile(double q) const {
     if (count_ == 0) return 0.0;
     const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(count_)));
@@ -69,15 +69,15 @@ class Stats {
     }
     return max_;
   }
-  // Bytes held for the samples or the histogram.
+  /// Bytes held for the samples or the histogram.
   std::size_t memory_bytes() const {
     return samples_.capacity() * sizeof(double) + bins_.capacity() * sizeof(std::uint64_t);
   }
 
  private:
-  // Bin 0 holds everything at or below 2^(kMinExponent - 1) (zero and negative values too); the
-  // last bin everything from 2^(kMaxExponent - 1) up. Between them, kBinsPerOctave bins of
-  // equal width per power of two. Milliseconds from 1e-6 to 1e7 fall between.
+  /// Bin 0 holds everything at or below 2^(kMinExponent - 1) (zero and negative values too); the
+  /// last bin everything from 2^(kMaxExponent - 1) up. Between them, kBinsPerOctave bins of
+  /// equal width per power of two. Milliseconds from 1e-6 to 1e7 fall between.
   static constexpr int kMinExponent = -20;
   static constexpr int kMaxExponent = 24;
   static constexpr std::size_t kBins =
@@ -108,8 +108,8 @@ class Stats {
     std::vector<double>().swap(samples_);
   }
 
-  std::vector<double> samples_;      // while exact
-  std::vector<std::uint64_t> bins_;  // after kExactSamples
+  std::vector<double> samples_;      ///< while exact
+  std::vector<std::uint64_t> bins_;  ///< after kExactSamples
   std::size_t count_ = 0;
   double sum_ = 0.0;
   double min_ = 0.0;
@@ -120,22 +120,22 @@ class Stats {
 using mapping::timing_stamp_ms;
 using mapping::TimingClock;
 
-// Time of every step of the exploration loop (wall time unless ExplorerConfig::timing_clock
-// says otherwise), milliseconds, one sample per run of the step.
-// The per-cloud steps (window update, insert, the terrain processes, memory) get one sample per
-// cloud; planning one per decision that chose a goal or ended the mission.
+/// Time of every step of the exploration loop (wall time unless ExplorerConfig::timing_clock
+/// says otherwise), milliseconds, one sample per run of the step.
+/// The per-cloud steps (window update, insert, the terrain processes, memory) get one sample per
+/// cloud; planning one per decision that chose a goal or ended the mission.
 struct StepTimings {
-  Stats window_update;   // storage.update_window: the cache / window follows the robot
-  Stats insert;          // cloud -> measurements (surface filter) + fuse_all into the storage
-  Stats traversability;  // equation (3)
-  Stats growing;         // distance transform + growing by the robot radius
+  Stats window_update;   ///< storage.update_window: the cache / window follows the robot
+  Stats insert;          ///< cloud -> measurements (surface filter) + fuse_all into the storage
+  Stats traversability;  ///< equation (3)
+  Stats growing;         ///< distance transform + growing by the robot radius
   Stats cost_map;
-  Stats frontiers;  // detection, including the window-border correction
+  Stats frontiers;  ///< detection, including the window-border correction
   Stats clustering;
-  Stats memory;    // global memory: remembered frontiers and route graph
-  Stats planning;  // goal selection (A* per representative) and route planning
+  Stats memory;    ///< global memory: remembered frontiers and route graph
+  Stats planning;  ///< goal selection (A* per representative) and route planning
 
-  // f(name, stats) for every step, in the order of the loop. Names are the report's keys.
+  /// f(name, stats) for every step, in the order of the loop. Names are the report's keys.
   template <class F>
   void for_each(F&& f) const {
     f("window_update", window_update);

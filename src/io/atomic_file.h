@@ -13,17 +13,17 @@ namespace burrow::io {
 
 class AtomicFileWriter {
  public:
-  // Creates the temporary file next to `path`. `what` names the caller in error messages
-  // (e.g. "write_npy"). Throws std::runtime_error naming `path` when it cannot.
+  /// Creates the temporary file next to `path`. `what` names the caller in error messages
+  /// (e.g. "write_npy"). Throws std::runtime_error naming `path` when it cannot.
   AtomicFileWriter(std::filesystem::path path, std::string what);
-  // Removes the temporary file unless commit() succeeded.
+  /// Removes the temporary file unless commit() succeeded.
   ~AtomicFileWriter();
   AtomicFileWriter(const AtomicFileWriter&) = delete;
   AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
 
-  // Appends bytes; throws std::runtime_error naming the file on failure (disk full, ...).
+  /// Appends bytes; throws std::runtime_error naming the file on failure (disk full, ...).
   void write(const void* data, std::size_t size);
-  // Flushes to disk and renames into place. After it the writer is spent.
+  /// Flushes to disk and renames into place. After it the writer is spent.
   void commit();
 
  private:
@@ -36,7 +36,7 @@ class AtomicFileWriter {
   bool committed_ = false;
 };
 
-// Convenience: the whole file from one buffer.
+/// Convenience: the whole file from one buffer.
 void write_file_atomically(const std::filesystem::path& path, const void* data, std::size_t size,
                            const std::string& what);
 

@@ -17,27 +17,27 @@
 
 namespace burrow::io {
 
-// The cells of `box` as two row-major float arrays. Element [r][c] (at r * cols + c) is cell
-// (box.min.i + r, box.min.j + c): rows run along the map's i (x) axis, columns along j (y).
-// Unknown cells are NaN in both arrays.
+/// The cells of `box` as two row-major float arrays. Element [r][c] (at r * cols + c) is cell
+/// (box.min.i + r, box.min.j + c): rows run along the map's i (x) axis, columns along j (y).
+/// Unknown cells are NaN in both arrays.
 struct MapLayers {
   map::CellBox box;
   std::size_t rows = 0;
   std::size_t cols = 0;
-  double resolution = map::kDefaultResolution;  // metres per cell
+  double resolution = map::kDefaultResolution;  ///< metres per cell
   std::vector<float> height;
   std::vector<float> variance;
-  std::size_t known = 0;  // number of known cells in the box
+  std::size_t known = 0;  ///< number of known cells in the box
 
   std::size_t offset(std::size_t r, std::size_t c) const { return r * cols + c; }
   bool is_known(std::size_t r, std::size_t c) const { return !std::isnan(height[offset(r, c)]); }
 };
 
-// An all-unknown MapLayers for `box` (an empty box gives 0 x 0). Throws std::length_error when
-// the box is too large to hold densely (more than 2^31 cells, 16 GiB).
+/// An all-unknown MapLayers for `box` (an empty box gives 0 x 0). Throws std::length_error when
+/// the box is too large to hold densely (more than 2^31 cells, 16 GiB).
 MapLayers make_unknown_layers(const map::CellBox& box, double resolution);
 
-// The cells of `box`, read from any storage.
+/// The cells of `box`, read from any storage.
 template <map::ElevationStorage S>
 MapLayers extract_layers(const S& storage, const map::CellBox& box) {
   MapLayers out = make_unknown_layers(box, storage.geometry().resolution());
@@ -65,13 +65,13 @@ MapLayers extract_layers(const S& storage, const map::CellBox& box) {
   return out;
 }
 
-// The whole map: the bounding box of its known cells (0 x 0 when nothing is known).
+/// The whole map: the bounding box of its known cells (0 x 0 when nothing is known).
 template <map::ElevationStorage S>
 MapLayers extract_layers(const S& storage) {
   return extract_layers(storage, storage.known_bounds().value_or(map::CellBox{}));
 }
 
-// The same for the map whatever its storage.
+/// The same for the map whatever its storage.
 inline MapLayers extract_layers(const map::ElevationMap& map, const map::CellBox& box) {
   return map.visit([&](const auto& s) { return extract_layers(s, box); });
 }
@@ -79,7 +79,7 @@ inline MapLayers extract_layers(const map::ElevationMap& map) {
   return map.visit([&](const auto& s) { return extract_layers(s); });
 }
 
-// Writes the two arrays as float32 .npy files of shape (rows, cols), each atomically.
+/// Writes the two arrays as float32 .npy files of shape (rows, cols), each atomically.
 void write_layers_npy(const MapLayers& layers, const std::filesystem::path& height_path,
                       const std::filesystem::path& variance_path);
 

@@ -52,15 +52,15 @@ namespace burrow::io {
 
 inline constexpr std::uint32_t kMapFileVersion = 1;
 
-// What a map file holds, from its header, and whether its checksum matches.
+/// What a map file holds, from its header, and whether its checksum matches.
 struct MapFileInfo {
   std::filesystem::path path;
   std::uint32_t version = 0;
   double resolution = 0.0;
   std::uint64_t known_cells = 0;
   std::uint64_t tiles = 0;
-  // Half-open box of the known cells (nothing when the map is empty). A cell at index INT32_MAX
-  // widens it only up to max = INT32_MAX, as the storages' known_bounds() do.
+  /// Half-open box of the known cells (nothing when the map is empty). A cell at index INT32_MAX
+  /// widens it only up to max = INT32_MAX, as the storages' known_bounds() do.
   std::optional<map::CellBox> bounds;
   std::uint64_t file_size = 0;
   std::uint64_t stored_checksum = 0;
@@ -68,12 +68,12 @@ struct MapFileInfo {
   bool checksum_ok = false;
 };
 
-// Reads the header and checksums the file in chunks (memory use is constant, whatever the file
-// size). Throws FormatError naming the file for anything wrong with the file's identity or size
-// (missing, wrong magic, wrong endianness, unsupported version, impossible counts, truncated,
-// trailing bytes); a checksum mismatch is reported in checksum_ok, not thrown, so that a tool
-// can say what a damaged file claims to hold. The tiles themselves are not validated here
-// (load_map_into does that).
+/// Reads the header and checksums the file in chunks (memory use is constant, whatever the file
+/// size). Throws FormatError naming the file for anything wrong with the file's identity or size
+/// (missing, wrong magic, wrong endianness, unsupported version, impossible counts, truncated,
+/// trailing bytes); a checksum mismatch is reported in checksum_ok, not thrown, so that a tool
+/// can say what a damaged file claims to hold. The tiles themselves are not validated here
+/// (load_map_into does that).
 MapFileInfo read_map_info(const std::filesystem::path& path);
 
 namespace map_file_detail {
@@ -82,7 +82,7 @@ inline constexpr int kTileShift = 3;
 inline constexpr int kTileSide = 1 << kTileShift;
 inline constexpr std::size_t kHeaderBytes = 64;
 inline constexpr std::size_t kTileHeaderBytes = 16;
-inline constexpr std::size_t kCellBytes = 8;  // float32 height + float32 variance
+inline constexpr std::size_t kCellBytes = 8;  ///< float32 height + float32 variance
 inline constexpr std::size_t kChecksumBytes = 8;
 
 inline std::uint64_t tile_key(std::int32_t ti, std::int32_t tj) {
@@ -119,8 +119,8 @@ inline std::uint64_t load_u64(const std::byte* p) {
   return load_u32(p) | (static_cast<std::uint64_t>(load_u32(p + 4)) << 32);
 }
 
-// A byte buffer that is not zero-filled: every byte of a map file is written (or read) once,
-// and zero-filling tens of megabytes first would cost as much again.
+/// A byte buffer that is not zero-filled: every byte of a map file is written (or read) once,
+/// and zero-filling tens of megabytes first would cost as much again.
 class ByteBuffer {
  public:
   ByteBuffer() = default;
@@ -135,20 +135,20 @@ class ByteBuffer {
   std::size_t size_ = 0;
 };
 
-// A finite height and a finite, non-negative variance: what a file may hold.
+/// A finite height and a finite, non-negative variance: what a file may hold.
 inline bool is_storable(const map::Cell& v) {
   return std::isfinite(v.height) && std::isfinite(v.variance) && v.variance >= 0.0f;
 }
 
-// Builds a map file in memory from two passes over the known cells: the first collects the
-// tiles and their known masks, layout() sorts them and places every tile in the file, the
-// second writes each cell's values straight to its final position. The buffer is the file
-// itself (72 + 16 T + 8 N bytes) plus a tile table of 24 bytes a tile and its hash index.
+/// Builds a map file in memory from two passes over the known cells: the first collects the
+/// tiles and their known masks, layout() sorts them and places every tile in the file, the
+/// second writes each cell's values straight to its final position. The buffer is the file
+/// itself (72 + 16 T + 8 N bytes) plus a tile table of 24 bytes a tile and its hash index.
 class MapFileWriter {
  public:
   explicit MapFileWriter(double resolution);
 
-  // Pass 1: every known cell exactly once, any order.
+  /// Pass 1: every known cell exactly once, any order.
   void count(map::CellIndex c) {
     const std::uint64_t key = tile_key(c.i >> kTileShift, c.j >> kTileShift);
     // Storages visit neighbouring cells together, so the last tile answers most calls.
@@ -159,11 +159,11 @@ class MapFileWriter {
     tiles_[last_].known |= std::uint64_t{1} << cell_bit(c);
   }
 
-  // Between the passes: sorts the tiles and allocates the file.
+  /// Between the passes: sorts the tiles and allocates the file.
   void layout();
 
-  // Pass 2: the same cells again, any order, with their values. Throws std::invalid_argument
-  // for a cell a file may not hold (see is_storable) or one pass 1 did not see.
+  /// Pass 2: the same cells again, any order, with their values. Throws std::invalid_argument
+  /// for a cell a file may not hold (see is_storable) or one pass 1 did not see.
   void put(map::CellIndex c, const map::Cell& v) {
     const std::uint64_t key = tile_key(c.i >> kTileShift, c.j >> kTileShift);
     if (key != last_key_) {
@@ -181,10 +181,10 @@ class MapFileWriter {
     ++written_;
   }
 
-  // Fills in the checksum and writes the file atomically (the old file, if any, stays intact
-  // unless the new one is complete on disk); returns the checksum (MapFileInfo::stored_checksum).
-  // Throws std::runtime_error naming the file, and std::logic_error when pass 2 did not put as
-  // many cells as pass 1 counted.
+  /// Fills in the checksum and writes the file atomically (the old file, if any, stays intact
+  /// unless the new one is complete on disk); returns the checksum (MapFileInfo::stored_checksum).
+  /// Throws std::runtime_error naming the file, and std::logic_error when pass 2 did not put as
+  /// many cells as pass 1 counted.
   std::uint64_t commit(const std::filesystem::path& path);
 
  private:
@@ -192,9 +192,9 @@ class MapFileWriter {
     std::int32_t ti = 0;
     std::int32_t tj = 0;
     std::uint64_t known = 0;
-    std::size_t offset = 0;  // of the tile's record in buffer_
+    std::size_t offset = 0;  ///< of the tile's record in buffer_
   };
-  // No real tile has coordinate INT32_MAX (tile coordinates are below 2^28).
+  /// No real tile has coordinate INT32_MAX (tile coordinates are below 2^28).
   static constexpr std::uint64_t kNoKey = std::uint64_t{0x7fffffff} << 32;
 
   std::uint32_t find_or_insert(std::uint64_t key);
@@ -204,24 +204,24 @@ class MapFileWriter {
 
   double resolution_;
   std::vector<Tile> tiles_;
-  // Open addressing, linear probing, power-of-two capacity, at most half full.
+  /// Open addressing, linear probing, power-of-two capacity, at most half full.
   std::vector<std::uint64_t> slot_key_;
   std::vector<std::uint32_t> slot_tile_;
   std::uint64_t last_key_ = kNoKey;
   std::uint32_t last_ = 0;
   std::uint64_t known_cells_ = 0;
-  std::uint64_t written_ = 0;  // cells put in pass 2
+  std::uint64_t written_ = 0;  ///< cells put in pass 2
   ByteBuffer buffer_;
 };
 
-// A map file read into memory and fully validated: identity, sizes, checksum, every tile
-// (coordinates in range and strictly increasing, non-empty masks, storable values) and the
-// header's counts and bounds against the tiles. Built by read_map_file().
+/// A map file read into memory and fully validated: identity, sizes, checksum, every tile
+/// (coordinates in range and strictly increasing, non-empty masks, storable values) and the
+/// header's counts and bounds against the tiles. Built by read_map_file().
 class LoadedMapFile {
  public:
   const MapFileInfo& info() const { return info_; }
 
-  // f(CellIndex, const Cell&) for every cell in the file, in file order (by tile).
+  /// f(CellIndex, const Cell&) for every cell in the file, in file order (by tile).
   template <class F>
   void for_each_cell(F&& f) const {
     const std::byte* p = bytes_.data() + kHeaderBytes;
@@ -254,19 +254,19 @@ class LoadedMapFile {
   ByteBuffer bytes_;
 };
 
-// Throws FormatError naming the file and what is wrong (a checksum mismatch included). Never
-// allocates more than the file's size.
+/// Throws FormatError naming the file and what is wrong (a checksum mismatch included). Never
+/// allocates more than the file's size.
 LoadedMapFile read_map_file(const std::filesystem::path& path);
 
-// Throws std::invalid_argument when the file's resolution is not the storage's.
+/// Throws std::invalid_argument when the file's resolution is not the storage's.
 void check_resolution(const MapFileInfo& info, double storage_resolution);
 
 }  // namespace map_file_detail
 
-// Saves every known cell of `storage` (any storage) to `path`, atomically, and returns the file's
-// checksum (what read_map_info reports as stored_checksum). Throws std::invalid_argument (before
-// touching the file) when a cell holds a non-finite height or a negative or non-finite variance,
-// std::runtime_error naming the file on I/O failure.
+/// Saves every known cell of `storage` (any storage) to `path`, atomically, and returns the file's
+/// checksum (what read_map_info reports as stored_checksum). Throws std::invalid_argument (before
+/// touching the file) when a cell holds a non-finite height or a negative or non-finite variance,
+/// std::runtime_error naming the file on I/O failure.
 template <map::ElevationStorage S>
 std::uint64_t save_map(const std::filesystem::path& path, const S& storage) {
   map_file_detail::MapFileWriter writer(storage.geometry().resolution());
@@ -276,11 +276,11 @@ std::uint64_t save_map(const std::filesystem::path& path, const S& storage) {
   return writer.commit(path);
 }
 
-// Replaces the content of `storage` (any storage) with the map in `path`: the storage is
-// cleared, then every cell of the file is set(). The file is validated completely before the
-// storage is touched, so on any error the storage is unchanged. Throws FormatError naming the
-// file and what is wrong with it, std::invalid_argument when the file's resolution differs
-// from the storage's geometry.
+/// Replaces the content of `storage` (any storage) with the map in `path`: the storage is
+/// cleared, then every cell of the file is set(). The file is validated completely before the
+/// storage is touched, so on any error the storage is unchanged. Throws FormatError naming the
+/// file and what is wrong with it, std::invalid_argument when the file's resolution differs
+/// from the storage's geometry.
 template <map::ElevationStorage S>
 void load_map_into(const std::filesystem::path& path, S& storage) {
   const map_file_detail::LoadedMapFile file = map_file_detail::read_map_file(path);
@@ -289,7 +289,7 @@ void load_map_into(const std::filesystem::path& path, S& storage) {
   file.for_each_cell([&](map::CellIndex c, const map::Cell& v) { storage.set(c, v); });
 }
 
-// The same for the map whatever its storage.
+/// The same for the map whatever its storage.
 inline std::uint64_t save_map(const std::filesystem::path& path, const map::ElevationMap& map) {
   return map.visit([&](const auto& s) { return save_map(path, s); });
 }
@@ -297,8 +297,8 @@ inline void load_map_into(const std::filesystem::path& path, map::ElevationMap& 
   map.visit([&](auto& s) { load_map_into(path, s); });
 }
 
-// The map in `path` as a new map of kind `kind` at the file's own resolution: the file is read
-// and validated once, and the errors are load_map_into's.
+/// The map in `path` as a new map of kind `kind` at the file's own resolution: the file is read
+/// and validated once, and the errors are load_map_into's.
 inline map::ElevationMap load_map(const std::filesystem::path& path, map::StorageKind kind,
                                   const map::WindowConfig& window = {}) {
   const map_file_detail::LoadedMapFile file = map_file_detail::read_map_file(path);

@@ -10,11 +10,11 @@
 
 namespace burrow::io {
 
-// Lines of a text, '\n' separated; a trailing '\r' is dropped (files written on Windows).
+/// Lines of a text, `\n` separated; a trailing `\r` is dropped (files written on Windows).
 class LineReader {
  public:
   explicit LineReader(std::string_view text) : text_(text) {}
-  // The next line (without its end), or nothing at the end of the text.
+  /// The next line (without its end), or nothing at the end of the text.
   std::optional<std::string_view> next() {
     if (pos_ >= text_.size()) return std::nullopt;
     const std::size_t end = text_.find('\n', pos_);
@@ -25,9 +25,9 @@ class LineReader {
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     return line;
   }
-  // 1-based number of the line next() returned last.
+  /// 1-based number of the line next() returned last.
   std::size_t line_number() const { return line_number_; }
-  // Offset of the first byte after the line next() returned last.
+  /// Offset of the first byte after the line next() returned last.
   std::size_t offset() const { return pos_; }
 
  private:
@@ -40,7 +40,7 @@ inline bool is_space(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
 }
 
-// Words separated by blanks (spaces, tabs).
+/// Words separated by blanks (spaces, tabs).
 inline void split_words(std::string_view line, std::vector<std::string_view>& out) {
   out.clear();
   std::size_t k = 0;

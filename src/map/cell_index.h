@@ -6,17 +6,17 @@
 
 namespace burrow::map {
 
-// Integer address of a map cell. Signed 32-bit: at 7.5 cm that spans +-161 000 km, so
-// the map is unbounded for any real mission, negative coordinates included.
+/// Integer address of a map cell. Signed 32-bit: at 7.5 cm that spans +-161 000 km, so
+/// the map is unbounded for any real mission, negative coordinates included.
 struct CellIndex {
-  std::int32_t i = 0;  // along the map x axis
-  std::int32_t j = 0;  // along the map y axis
+  std::int32_t i = 0;  ///< along the map x axis
+  std::int32_t j = 0;  ///< along the map y axis
 
   friend constexpr bool operator==(CellIndex, CellIndex) = default;
   friend constexpr auto operator<=>(CellIndex, CellIndex) = default;
 };
 
-// Half-open rectangle of cells [min.i, max.i) x [min.j, max.j).
+/// Half-open rectangle of cells [min.i, max.i) x [min.j, max.j).
 struct CellBox {
   CellIndex min;
   CellIndex max;
@@ -32,7 +32,7 @@ struct CellBox {
     return b.empty() ||
            (b.min.i >= min.i && b.max.i <= max.i && b.min.j >= min.j && b.max.j <= max.j);
   }
-  // Smallest box holding both (an empty box is the identity).
+  /// Smallest box holding both (an empty box is the identity).
   constexpr CellBox united(const CellBox& b) const {
     if (empty()) return b;
     if (b.empty()) return *this;
@@ -44,7 +44,7 @@ struct CellBox {
               {std::min(max.i, b.max.i), std::min(max.j, b.max.j)}};
     return r.empty() ? CellBox{} : r;
   }
-  // The (2 * half + 1)^2 box centred on `c`.
+  /// The (2 * half + 1)^2 box centred on `c`.
   static constexpr CellBox around(CellIndex c, std::int32_t half) {
     return {{c.i - half, c.j - half}, {c.i + half + 1, c.j + half + 1}};
   }

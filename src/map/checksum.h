@@ -7,7 +7,7 @@
 
 namespace burrow::map {
 
-// 64-bit mixing (splitmix64 finaliser).
+/// 64-bit mixing (splitmix64 finaliser).
 constexpr std::uint64_t mix64(std::uint64_t x) {
   x ^= x >> 30;
   x *= 0xbf58476d1ce4e5b9ULL;
@@ -26,8 +26,8 @@ inline std::uint64_t cell_hash(CellIndex c, const Cell& v) {
   return mix64(mix64(key) ^ (val + 0x9e3779b97f4a7c15ULL));
 }
 
-// Order-independent digest of a map's content (every known cell, its index and the exact bits
-// of its height and variance), so storages that iterate in different orders can be compared.
+/// Order-independent digest of a map's content (every known cell, its index and the exact bits
+/// of its height and variance), so storages that iterate in different orders can be compared.
 template <class Storage>
 std::uint64_t content_checksum(const Storage& s) {
   std::uint64_t sum = 0;

@@ -9,11 +9,11 @@
 
 namespace burrow::map {
 
-// The paper's "grid based representation": one uniform grid over the bounding box of what is
-// known, 9 bytes a cell (float height, float variance, one byte known), struct of arrays.
-// Grows by reallocation when a cell outside the box becomes known; growth is amortised (the box
-// grows by at least half its size in the direction it has to), and shrink_to_fit() trims it to
-// the tight bounding box of the known cells.
+/// The paper's "grid based representation": one uniform grid over the bounding box of what is
+/// known, 9 bytes a cell (float height, float variance, one byte known), struct of arrays.
+/// Grows by reallocation when a cell outside the box becomes known; growth is amortised (the box
+/// grows by at least half its size in the direction it has to), and shrink_to_fit() trims it to
+/// the tight bounding box of the known cells.
 class DenseGrid {
  public:
   class View;
@@ -40,7 +40,7 @@ class DenseGrid {
   std::optional<CellBox> known_bounds() const;
   MemoryUsage memory() const;
 
-  // The grid has no cache: the window is only remembered, for view(window()).
+  /// The grid has no cache: the window is only remembered, for view(window()).
   void update_window(CellIndex robot);
   CellBox window() const { return window_; }
   const WindowConfig& window_config() const { return window_config_; }
@@ -61,14 +61,14 @@ class DenseGrid {
     }
   }
 
-  // Reallocate to the tight bounding box of the known cells (the size Table 3 reports).
+  /// Reallocate to the tight bounding box of the known cells (the size Table 3 reports).
   void shrink_to_fit();
   void clear();
 
-  // The allocated box (at least the known bounds).
+  /// The allocated box (at least the known bounds).
   CellBox allocated_box() const { return allocated_; }
 
-  // Raw access for code that wants dense rows (the view, benchmarks).
+  /// Raw access for code that wants dense rows (the view, benchmarks).
   const float* height_data() const { return height_.data(); }
   const float* variance_data() const { return variance_.data(); }
   const std::uint8_t* known_data() const { return known_.data(); }
@@ -78,7 +78,7 @@ class DenseGrid {
     if (!allocated_.contains(c)) return -1;
     return (std::int64_t{c.i} - allocated_.min.i) * allocated_.cols() + (c.j - allocated_.min.j);
   }
-  // Make sure `c` lies in the allocated box; returns its offset.
+  /// Make sure `c` lies in the allocated box; returns its offset.
   std::int64_t ensure(CellIndex c);
   void reallocate(const CellBox& box);
 

@@ -25,11 +25,11 @@ class ElevationMap {
  public:
   using Storage = std::variant<TiledTree, DenseGrid, Quadtree, CachedQuadtree>;
 
-  // An empty map of kind `kind`. Throws std::invalid_argument for a value outside StorageKind.
+  /// An empty map of kind `kind`. Throws std::invalid_argument for a value outside StorageKind.
   explicit ElevationMap(StorageKind kind = StorageKind::kTiled,
                         MapGeometry geometry = MapGeometry{}, WindowConfig window = {})
       : kind_(kind), storage_(make(kind, geometry, window)) {}
-  // Takes over a storage built elsewhere (a loaded map, a test's).
+  /// Takes over a storage built elsewhere (a loaded map, a test's).
   ElevationMap(TiledTree s)  // NOLINT(google-explicit-constructor): a storage is a map
       : kind_(s.options().quantised ? StorageKind::kTiledQuantised : StorageKind::kTiled),
         storage_(std::move(s)) {}
@@ -40,7 +40,7 @@ class ElevationMap {
 
   StorageKind kind() const { return kind_; }
 
-  // f(storage) with the concrete storage (TiledTree&, DenseGrid&, ...).
+  /// f(storage) with the concrete storage (TiledTree&, DenseGrid&, ...).
   template <class F>
   decltype(auto) visit(F&& f) {
     return std::visit(std::forward<F>(f), storage_);
@@ -50,7 +50,7 @@ class ElevationMap {
     return std::visit(std::forward<F>(f), storage_);
   }
 
-  // The storage as type S (TiledTree, ...); throws std::bad_variant_access when it is another.
+  /// The storage as type S (TiledTree, ...); throws std::bad_variant_access when it is another.
   template <class S>
   const S& as() const {
     return std::get<S>(storage_);
@@ -77,7 +77,7 @@ class ElevationMap {
   CellBox window() const {
     return visit([](const auto& s) { return s.window(); });
   }
-  // The robot is at `robot`: the window (and a cache over it) follows.
+  /// The robot is at `robot`: the window (and a cache over it) follows.
   void update_window(CellIndex robot) {
     visit([&](auto& s) { s.update_window(robot); });
   }
@@ -93,7 +93,7 @@ class ElevationMap {
   void clear() {
     visit([](auto& s) { s.clear(); });
   }
-  // f(CellIndex, const Cell&) for every known cell, in the storage's order.
+  /// f(CellIndex, const Cell&) for every known cell, in the storage's order.
   template <class F>
   void for_each_known(F&& f) const {
     visit([&](const auto& s) { s.for_each_known(f); });
@@ -121,8 +121,8 @@ class ElevationMap {
   Storage storage_;
 };
 
-// Builds an empty storage of kind `k` and returns f(storage) with the concrete storage, for code
-// that keeps the storage to itself (benchmarks). Throws std::invalid_argument as ElevationMap.
+/// Builds an empty storage of kind `k` and returns f(storage) with the concrete storage, for code
+/// that keeps the storage to itself (benchmarks). Throws std::invalid_argument as ElevationMap.
 template <class F>
 decltype(auto) with_storage(StorageKind k, const MapGeometry& geometry, const WindowConfig& window,
                             F&& f) {

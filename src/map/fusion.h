@@ -27,15 +27,15 @@
 namespace burrow::map {
 
 struct FusionConfig {
-  // A measurement whose height differs from the known cell's by more than this many standard
-  // deviations of the difference, sqrt(sigma_h^2 + sigma_z^2), while the cell's variance is the
-  // smaller of the two, is a conflict: the cell's variance is raised to the measurement's
-  // before the update. 0 turns the rule off (the paper's update alone, as `bench paper`
-  // replays it).
+  /// A measurement whose height differs from the known cell's by more than this many standard
+  /// deviations of the difference, sqrt(sigma_h^2 + sigma_z^2), while the cell's variance is the
+  /// smaller of the two, is a conflict: the cell's variance is raised to the measurement's
+  /// before the update. 0 turns the rule off (the paper's update alone, as `bench paper`
+  /// replays it).
   double conflict_sigmas = kDefaultConflictSigmas;
 };
 
-// Throws std::invalid_argument naming the field when it is negative or not finite.
+/// Throws std::invalid_argument naming the field when it is negative or not finite.
 inline void validate(const FusionConfig& f) {
   if (!(std::isfinite(f.conflict_sigmas) && f.conflict_sigmas >= 0.0)) {
     throw std::invalid_argument("fusion.conflict_sigmas must be a finite number >= 0, got " +
@@ -43,8 +43,8 @@ inline void validate(const FusionConfig& f) {
   }
 }
 
-// Whether `z` conflicts with the known cell `prior` under `k` sigmas (k > 0), evaluated in
-// double so that every storage decides alike.
+/// Whether `z` conflicts with the known cell `prior` under `k` sigmas (k > 0), evaluated in
+/// double so that every storage decides alike.
 inline bool is_conflict(const Cell& prior, const HeightMeasurement& z, double k) {
   const double vh = prior.variance;
   const double vz = z.variance;
@@ -52,20 +52,20 @@ inline bool is_conflict(const Cell& prior, const HeightMeasurement& z, double k)
   return k > 0.0 && vh < vz && d > k * std::sqrt(vh + vz);
 }
 
-// What a conflict makes of the cell before the update: its height with the measurement's
-// variance (the update then lands halfway between the two heights).
+/// What a conflict makes of the cell before the update: its height with the measurement's
+/// variance (the update then lands halfway between the two heights).
 inline Cell conflict_reset(const Cell& prior, const HeightMeasurement& z) {
   return {prior.height, z.variance};
 }
 
-// The prior the update starts from: `prior` itself, or conflict_reset() for a conflict.
+/// The prior the update starts from: `prior` itself, or conflict_reset() for a conflict.
 inline Cell conflict_prior(const Cell& prior, const HeightMeasurement& z, double k) {
   return is_conflict(prior, z, k) ? conflict_reset(prior, z) : prior;
 }
 
-// Fuses one cloud's measurements (one per cell, as sensor::HeightMeasurementBuilder makes them)
-// into `storage` under `config`; returns how many were conflicts. Every prior is judged against
-// the map as it was before the cloud, then the batch is fused as storage.fuse_all() fuses it.
+/// Fuses one cloud's measurements (one per cell, as sensor::HeightMeasurementBuilder makes them)
+/// into `storage` under `config`; returns how many were conflicts. Every prior is judged against
+/// the map as it was before the cloud, then the batch is fused as storage.fuse_all() fuses it.
 template <ElevationStorage S>
 std::size_t fuse_cloud(S& storage, std::span<const CellMeasurement> batch,
                        const FusionConfig& config) {

@@ -5,8 +5,8 @@
 
 namespace burrow::map {
 
-// The conflict rule's default (FusionConfig::conflict_sigmas), everywhere burrow maps: the
-// library, missions, `burrow map` and the ROS node. 0 would be the paper's update alone.
+/// The conflict rule's default (FusionConfig::conflict_sigmas), everywhere burrow maps: the
+/// library, missions, `burrow map` and the ROS node. 0 would be the paper's update alone.
 inline constexpr double kDefaultConflictSigmas = 3.0;
 
 }  // namespace burrow::map

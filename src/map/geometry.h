@@ -11,7 +11,7 @@
 
 namespace burrow::map {
 
-inline constexpr double kDefaultResolution = 0.075;  // metres, the paper's cell size
+inline constexpr double kDefaultResolution = 0.075;  ///< metres, the paper's cell size
 
 struct Point2 {
   double x = 0.0;
@@ -20,13 +20,14 @@ struct Point2 {
   friend bool operator==(const Point2&, const Point2&) = default;
 };
 
-// Euclidean distance between two map-frame points, metres.
+/// Euclidean distance between two map-frame points, metres.
 inline double distance(Point2 a, Point2 b) {
   return std::hypot(b.x - a.x, b.y - a.y);
 }
 
-// Conversion between map-frame positions (metres, doubles) and cell indices.
-// Cell (i, j) covers [i r, (i + 1) r) x [j r, (j + 1) r); its centre is ((i + 0.5) r, (j + 0.5) r).
+/// Conversion between map-frame positions (metres, doubles) and cell indices.
+/// Cell (i, j) covers [i r, (i + 1) r) x [j r, (j + 1) r); its centre is ((i + 0.5) r, (j + 0.5)
+/// r).
 class MapGeometry {
  public:
   explicit MapGeometry(double resolution = kDefaultResolution) : resolution_(resolution) {
@@ -39,16 +40,16 @@ class MapGeometry {
 
   double resolution() const { return resolution_; }
 
-  // The cell holding (x, y), or nothing when the position is not finite or beyond the
-  // signed 32-bit index range.
+  /// The cell holding (x, y), or nothing when the position is not finite or beyond the
+  /// signed 32-bit index range.
   std::optional<CellIndex> try_index_of(double x, double y) const {
     CellIndex c;
     if (!try_index_of(x, y, c.i, c.j)) return std::nullopt;
     return c;
   }
-  // The same cell through i and j (untouched when there is none), for loops over every point of
-  // a cloud: an optional's CellIndex is put together in memory from its two halves and read back
-  // whole, which stalls such a loop on the failed store forward.
+  /// The same cell through i and j (untouched when there is none), for loops over every point of
+  /// a cloud: an optional's CellIndex is put together in memory from its two halves and read back
+  /// whole, which stalls such a loop on the failed store forward.
   bool try_index_of(double x, double y, std::int32_t& i, std::int32_t& j) const {
     const double qi = x / resolution_;
     const double qj = y / resolution_;
@@ -63,7 +64,7 @@ class MapGeometry {
   }
   std::optional<CellIndex> try_index_of(Point2 p) const { return try_index_of(p.x, p.y); }
 
-  // As try_index_of, but a position outside the addressable range is an error.
+  /// As try_index_of, but a position outside the addressable range is an error.
   CellIndex index_of(double x, double y) const {
     if (auto c = try_index_of(x, y)) return *c;
     throw std::out_of_range("position (" + std::to_string(x) + ", " + std::to_string(y) +
@@ -76,8 +77,8 @@ class MapGeometry {
             (static_cast<double>(c.j) + 0.5) * resolution_};
   }
 
-  // Number of whole cells in `metres` (rounded up), for windows and radii; saturated to the
-  // 32-bit range (a fine resolution read from a file can make the quotient huge), 0 for NaN.
+  /// Number of whole cells in `metres` (rounded up), for windows and radii; saturated to the
+  /// 32-bit range (a fine resolution read from a file can make the quotient huge), 0 for NaN.
   std::int32_t cells_for(double metres) const {
     const double cells = std::ceil(metres / resolution_ - 1e-9);
     if (!(cells == cells)) return 0;
@@ -87,10 +88,10 @@ class MapGeometry {
   friend bool operator==(const MapGeometry&, const MapGeometry&) = default;
 
  private:
-  // floor(q) for q in [kMinIndex, kMaxIndex + 1): truncation, one less for a negative
-  // non-integer. The same value as std::floor, without the library call or the long inline
-  // sequence that targets lacking a rounding instruction (baseline x86-64) get for it; binning
-  // every point of every cloud goes through here.
+  /// floor(q) for q in [kMinIndex, kMaxIndex + 1): truncation, one less for a negative
+  /// non-integer. The same value as std::floor, without the library call or the long inline
+  /// sequence that targets lacking a rounding instruction (baseline x86-64) get for it; binning
+  /// every point of every cloud goes through here.
   static std::int32_t floor_in_range(double q) {
     const auto t = static_cast<std::int64_t>(q);
     return static_cast<std::int32_t>(t - static_cast<std::int64_t>(static_cast<double>(t) > q));

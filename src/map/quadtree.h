@@ -10,8 +10,8 @@
 
 namespace burrow::map {
 
-// CellBox::around(robot, half) with the centre clamped so the whole box stays inside the signed
-// 32-bit index range (the box would not be representable otherwise). Needs 2 half + 1 <= 2^32.
+/// CellBox::around(robot, half) with the centre clamped so the whole box stays inside the signed
+/// 32-bit index range (the box would not be representable otherwise). Needs 2 half + 1 <= 2^32.
 inline CellBox clamped_window_around(CellIndex robot, std::int32_t half) {
   if (half < 0) return {};
   auto clamp_centre = [half](std::int32_t v) {
@@ -22,38 +22,38 @@ inline CellBox clamped_window_around(CellIndex robot, std::int32_t half) {
   return CellBox::around({clamp_centre(robot.i), clamp_centre(robot.j)}, half);
 }
 
-// The paper's "proposed quadtree representation" (section 3.1) without its cache: a pointer
-// quadtree whose leaves are the finest cells. Unknown space has no nodes at all, so the memory
-// follows the explored area, not its bounding box; access is a descent from the root, O(log n).
-//
-// Shape. The root covers a square of 2^depth() x 2^depth() cells whose minimum corner is
-// (origin_i, origin_j) (64-bit, so it may reach beyond the 32-bit index range). A node at level
-// l covers 2^l x 2^l cells and its child q in 0..3 covers the half selected by bit l-1 of the
-// offset from the root corner, q = bit_i | bit_j << 1; level 0 nodes are the leaves. The first
-// cell is a lone leaf as root. When a cell outside the root's square is written, a new root with
-// the old one as one of its four children is made, on each axis extending towards the cell (or
-// upwards when that axis already fits, see grow_to_cover), until the cell fits. The depth never
-// exceeds 33 (kMaxDepth); it passes 32 only for maps spanning about the whole int32 range.
-//
-// Nodes. ONE node type for inner nodes and leaves, each allocated individually with `new` (the
-// paper's 64 B a cell: 48 bytes of node, which glibc serves from a 64-byte chunk). A leaf is
-// never freed or moved before clear() or destruction, so leaf pointers are stable: the cached
-// variant keeps them in its reference grid.
-//
-// Memory. memory() counts sizeof(*this) plus, for every node, malloc_usable_size(node) + 8 (the
-// glibc chunk header), added when the node is allocated and removed when it is freed (no walk).
-// A leaf is 64 B; the inner nodes add about a third in explored areas (a 40-cell-wide tunnel
-// comes to about 86 B per known cell).
-//
-// Known bounds. A half-open CellBox cannot hold INT32_MAX + 1, so a cell at index INT32_MAX
-// widens known_bounds() only up to max = INT32_MAX (the box then misses that last row/column).
+/// The paper's "proposed quadtree representation" (section 3.1) without its cache: a pointer
+/// quadtree whose leaves are the finest cells. Unknown space has no nodes at all, so the memory
+/// follows the explored area, not its bounding box; access is a descent from the root, O(log n).
+///
+/// Shape. The root covers a square of 2^depth() x 2^depth() cells whose minimum corner is
+/// (origin_i, origin_j) (64-bit, so it may reach beyond the 32-bit index range). A node at level
+/// l covers 2^l x 2^l cells and its child q in 0..3 covers the half selected by bit l-1 of the
+/// offset from the root corner, q = bit_i | bit_j << 1; level 0 nodes are the leaves. The first
+/// cell is a lone leaf as root. When a cell outside the root's square is written, a new root with
+/// the old one as one of its four children is made, on each axis extending towards the cell (or
+/// upwards when that axis already fits, see grow_to_cover), until the cell fits. The depth never
+/// exceeds 33 (kMaxDepth); it passes 32 only for maps spanning about the whole int32 range.
+///
+/// Nodes. ONE node type for inner nodes and leaves, each allocated individually with `new` (the
+/// paper's 64 B a cell: 48 bytes of node, which glibc serves from a 64-byte chunk). A leaf is
+/// never freed or moved before clear() or destruction, so leaf pointers are stable: the cached
+/// variant keeps them in its reference grid.
+///
+/// Memory. memory() counts sizeof(*this) plus, for every node, malloc_usable_size(node) + 8 (the
+/// glibc chunk header), added when the node is allocated and removed when it is freed (no walk).
+/// A leaf is 64 B; the inner nodes add about a third in explored areas (a 40-cell-wide tunnel
+/// comes to about 86 B per known cell).
+///
+/// Known bounds. A half-open CellBox cannot hold INT32_MAX + 1, so a cell at index INT32_MAX
+/// widens known_bounds() only up to max = INT32_MAX (the box then misses that last row/column).
 class Quadtree {
  public:
   struct Node {
     Node* child[4] = {nullptr, nullptr, nullptr, nullptr};
-    float height = 0.0f;    // leaves only
-    float variance = 0.0f;  // leaves only
-    bool known = false;     // true exactly for leaves (every leaf is a measured cell)
+    float height = 0.0f;    ///< leaves only
+    float variance = 0.0f;  ///< leaves only
+    bool known = false;     ///< true exactly for leaves (every leaf is a measured cell)
   };
   class View;
 
@@ -61,7 +61,7 @@ class Quadtree {
 
   explicit Quadtree(MapGeometry geometry = MapGeometry{}, WindowConfig window = {});
   ~Quadtree();
-  Quadtree(const Quadtree& other);  // deep copy
+  Quadtree(const Quadtree& other);  ///< deep copy
   Quadtree& operator=(const Quadtree& other);
   Quadtree(Quadtree&& other) noexcept;
   Quadtree& operator=(Quadtree&& other) noexcept;
@@ -83,8 +83,8 @@ class Quadtree {
   std::optional<CellBox> known_bounds() const;
   MemoryUsage memory() const;
 
-  // No cache: the window is only remembered, for view(window()). The centre is clamped so the
-  // window stays inside the 32-bit index range.
+  /// No cache: the window is only remembered, for view(window()). The centre is clamped so the
+  /// window stays inside the 32-bit index range.
   void update_window(CellIndex robot);
   CellBox window() const { return window_; }
   const WindowConfig& window_config() const { return window_config_; }
@@ -98,7 +98,7 @@ class Quadtree {
 
   void clear();
 
-  // The leaf of `c`, or nullptr when the cell is unknown. One descent from the root.
+  /// The leaf of `c`, or nullptr when the cell is unknown. One descent from the root.
   Node* find_leaf(CellIndex c) const {
     const std::uint64_t di = static_cast<std::uint64_t>(std::int64_t{c.i} - origin_i_);
     const std::uint64_t dj = static_cast<std::uint64_t>(std::int64_t{c.j} - origin_j_);
@@ -112,12 +112,12 @@ class Quadtree {
     return n;
   }
 
-  // The leaf of `c`, created (with value `initial`, growing the root and making the inner nodes
-  // on the way) when the cell is unknown; `second` tells whether it was created.
+  /// The leaf of `c`, created (with value `initial`, growing the root and making the inner nodes
+  /// on the way) when the cell is unknown; `second` tells whether it was created.
   std::pair<Node*, bool> leaf_for_write(CellIndex c, const Cell& initial);
 
-  // Every leaf whose cell lies in `box`, as f(CellIndex, Node*); visits only the nodes that
-  // overlap the box, so it costs the known cells in the box, not the box's area.
+  /// Every leaf whose cell lies in `box`, as f(CellIndex, Node*); visits only the nodes that
+  /// overlap the box, so it costs the known cells in the box, not the box's area.
   template <class F>
   void for_each_leaf_in(const CellBox& box, F&& f) const {
     if (root_ == nullptr || box.empty()) return;
@@ -129,7 +129,7 @@ class Quadtree {
     visit_box(root_, depth_, origin_i_, origin_j_, box, f);
   }
 
-  // Nodes allocated (inner nodes and leaves) and the root's level (0 for a lone leaf).
+  /// Nodes allocated (inner nodes and leaves) and the root's level (0 for a lone leaf).
   std::size_t node_count() const { return node_count_; }
   int depth() const { return depth_; }
 
@@ -187,11 +187,11 @@ class Quadtree {
   std::size_t known_count_ = 0;
   std::size_t node_count_ = 0;
   std::size_t node_bytes_ = 0;
-  // Inclusive bounds of the known cells, 64-bit so INT32_MAX needs no special case here.
+  /// Inclusive bounds of the known cells, 64-bit so INT32_MAX needs no special case here.
   std::int64_t known_min_i_ = 0, known_min_j_ = 0, known_max_i_ = -1, known_max_j_ = -1;
 };
 
-// The paper's "no cache" case: every sample is a plain descent from the root.
+/// The paper's "no cache" case: every sample is a plain descent from the root.
 class Quadtree::View {
  public:
   View(const Quadtree& tree, const CellBox& box) : tree_(&tree), box_(box) {}

@@ -17,15 +17,15 @@
 
 namespace burrow::map {
 
-// One fused measurement addressed to a cell.
+/// One fused measurement addressed to a cell.
 struct CellMeasurement {
   CellIndex index;
   HeightMeasurement measurement;
 };
 
-// Bytes a storage uses. Counted as: the storage object itself, plus every heap block it owns at
-// the size the allocator really hands out (glibc: malloc_usable_size plus the 8-byte chunk
-// header), plus container capacity (not size) for vectors and hash tables.
+/// Bytes a storage uses. Counted as: the storage object itself, plus every heap block it owns at
+/// the size the allocator really hands out (glibc: malloc_usable_size plus the 8-byte chunk
+/// header), plus container capacity (not size) for vectors and hash tables.
 struct MemoryUsage {
   std::size_t bytes = 0;
   std::size_t known_cells = 0;
@@ -35,25 +35,25 @@ struct MemoryUsage {
   }
 };
 
-// The robot-centric window: the square of cells around the robot that the per-scan processes
-// work on. Storages with a cache keep it for this square; the others only remember it.
+/// The robot-centric window: the square of cells around the robot that the per-scan processes
+/// work on. Storages with a cache keep it for this square; the others only remember it.
 struct WindowConfig {
-  // Half the side of the square, metres. The default covers the 10 m range of the paper's
-  // RGB-D camera plus a 2 m margin, so every cell a cloud can touch is inside.
+  /// Half the side of the square, metres. The default covers the 10 m range of the paper's
+  /// RGB-D camera plus a 2 m margin, so every cell a cloud can touch is inside.
   double half_extent_m = 12.0;
 };
 
-// Sample of a cell read through a view: `known` false means the cell was never measured (and
-// `height`/`variance` are then 0).
+/// Sample of a cell read through a view: `known` false means the cell was never measured (and
+/// `height`/`variance` are then 0).
 struct CellSample {
   float height = 0.0f;
   float variance = 0.0f;
   bool known = false;
 };
 
-// A read view of a rectangle of the map. The terrain processes go through it; each storage
-// provides the fastest honest implementation it has (plain tree access for Quadtree, the
-// reference grid for CachedQuadtree, the tile list for TiledTree).
+/// A read view of a rectangle of the map. The terrain processes go through it; each storage
+/// provides the fastest honest implementation it has (plain tree access for Quadtree, the
+/// reference grid for CachedQuadtree, the tile list for TiledTree).
 template <class V>
 concept MapView = requires(const V& v, CellIndex c, std::int32_t i, std::int32_t j0, std::int32_t n,
                            float* h, std::uint8_t* known) {

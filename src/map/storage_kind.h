@@ -15,7 +15,7 @@ enum class StorageKind { kGrid, kQuadtree, kCachedQuadtree, kTiled, kTiledQuanti
 inline constexpr std::array<std::string_view, 5> kStorageNames = {
     "grid", "quadtree", "cached_quadtree", "tiled", "tiled_quantised"};
 
-// Throws std::invalid_argument for a value outside StorageKind.
+/// Throws std::invalid_argument for a value outside StorageKind.
 inline std::string_view storage_name(StorageKind k) {
   const auto n = static_cast<std::size_t>(k);
   if (n >= kStorageNames.size()) {
@@ -25,7 +25,7 @@ inline std::string_view storage_name(StorageKind k) {
   return kStorageNames[n];
 }
 
-// Throws std::invalid_argument naming the accepted values.
+/// Throws std::invalid_argument naming the accepted values.
 inline StorageKind parse_storage_kind(std::string_view name) {
   for (std::size_t k = 0; k < kStorageNames.size(); ++k) {
     if (kStorageNames[k] == name) return static_cast<StorageKind>(k);

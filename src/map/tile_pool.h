@@ -19,21 +19,21 @@
 
 namespace burrow::map {
 
-// Bytes glibc really spends on a heap block: its usable size plus the 8-byte chunk header (the
-// same rule as Quadtree's accounting, so the storages' memory() figures compare).
+/// Bytes glibc really spends on a heap block: its usable size plus the 8-byte chunk header (the
+/// same rule as Quadtree's accounting, so the storages' memory() figures compare).
 inline std::size_t heap_block_bytes(const void* p) {
   constexpr std::size_t kChunkHeader = 8;
   return p == nullptr ? 0 : malloc_usable_size(const_cast<void*>(p)) + kChunkHeader;
 }
 
-// Objects of a trivially copyable T, addressed by a dense 32-bit index (0, 1, 2, ... in order of
-// allocation), stored in chunks that never move, so a T* stays valid until clear().
-//
-// Chunk sizes grow geometrically and then stay fixed: chunk 0 and chunk 1 hold 2^kFirstShift
-// objects, chunk k (k <= kFullShift - kFirstShift) holds 2^(kFirstShift + k - 1), every later
-// chunk 2^kFullShift. A small map therefore does not pay for a big chunk, and a big one wastes at
-// most one partly used chunk of 2^kFullShift objects. Index -> (chunk, offset) is a few integer
-// operations, no search. Objects are never freed one by one (cells are never erased).
+/// Objects of a trivially copyable T, addressed by a dense 32-bit index (0, 1, 2, ... in order of
+/// allocation), stored in chunks that never move, so a T* stays valid until clear().
+///
+/// Chunk sizes grow geometrically and then stay fixed: chunk 0 and chunk 1 hold 2^kFirstShift
+/// objects, chunk k (k <= kFullShift - kFirstShift) holds 2^(kFirstShift + k - 1), every later
+/// chunk 2^kFullShift. A small map therefore does not pay for a big chunk, and a big one wastes at
+/// most one partly used chunk of 2^kFullShift objects. Index -> (chunk, offset) is a few integer
+/// operations, no search. Objects are never freed one by one (cells are never erased).
 template <class T, unsigned kFirstShift, unsigned kFullShift>
 class ChunkedPool {
   static_assert(std::is_trivially_copyable_v<T>);
@@ -53,7 +53,7 @@ class ChunkedPool {
     }
     return *this;
   }
-  // Deep copy (same chunk layout, so indices keep their meaning).
+  /// Deep copy (same chunk layout, so indices keep their meaning).
   ChunkedPool(const ChunkedPool& o) : size_(o.size_) {
     chunks_.reserve(o.chunks_.size());
     for (std::size_t c = 0; c < o.chunks_.size(); ++c) {
@@ -69,7 +69,7 @@ class ChunkedPool {
 
   std::uint32_t size() const { return size_; }
 
-  // A new value-initialised (all zero) object; its index is size() before the call.
+  /// A new value-initialised (all zero) object; its index is size() before the call.
   std::uint32_t allocate() {
     const std::uint32_t index = size_;
     const Location at = locate(index);
@@ -95,7 +95,7 @@ class ChunkedPool {
     size_ = 0;
   }
 
-  // Chunk blocks plus the chunk pointer array, as glibc hands them out.
+  /// Chunk blocks plus the chunk pointer array, as glibc hands them out.
   std::size_t heap_bytes() const {
     std::size_t bytes = chunks_.capacity() == 0 ? 0 : heap_block_bytes(chunks_.data());
     for (const auto& c : chunks_) bytes += heap_block_bytes(c.get());
@@ -107,7 +107,7 @@ class ChunkedPool {
     if (chunk <= kFullShift - kFirstShift) return std::size_t{1} << (kFirstShift + chunk - 1);
     return std::size_t{1} << kFullShift;
   }
-  // Index of the first object of a chunk.
+  /// Index of the first object of a chunk.
   static constexpr std::size_t first_index(std::size_t chunk) {
     if (chunk == 0) return 0;
     if (chunk <= kFullShift - kFirstShift) return std::size_t{1} << (kFirstShift + chunk - 1);
@@ -132,8 +132,8 @@ class ChunkedPool {
   std::uint32_t size_ = 0;
 };
 
-// Map from 64-bit keys to 32-bit values with open addressing (linear probing, load <= 1/2,
-// power-of-two capacity, no erase). Small and flat: one 16-byte slot per entry of capacity.
+/// Map from 64-bit keys to 32-bit values with open addressing (linear probing, load <= 1/2,
+/// power-of-two capacity, no erase). Small and flat: one 16-byte slot per entry of capacity.
 class IndexTable {
  public:
   static constexpr std::uint32_t kAbsent = UINT32_MAX;
@@ -158,7 +158,7 @@ class IndexTable {
     }
   }
 
-  // Inserts a key that is not in the table.
+  /// Inserts a key that is not in the table.
   void insert(std::uint64_t key, std::uint32_t value) {
     if (2 * (size_ + 1) > slots_.size()) grow();
     place(key, value);
@@ -172,7 +172,7 @@ class IndexTable {
   }
   std::size_t heap_bytes() const { return slots_.empty() ? 0 : heap_block_bytes(slots_.data()); }
 
-  // f(key, value) for every entry, in table order.
+  /// f(key, value) for every entry, in table order.
   template <class F>
   void for_each(F&& f) const {
     for (const Slot& s : slots_) {

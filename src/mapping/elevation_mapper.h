@@ -33,44 +33,45 @@
 namespace burrow::mapping {
 
 struct MapperConfig {
-  // The map's cell size, metres.
+  /// The map's cell size, metres.
   double resolution_m = map::kDefaultResolution;
-  // Which storage holds the map (map/storage_kind.h). TiledTree: the smallest and fastest.
+  /// Which storage holds the map (map/storage_kind.h). TiledTree: the smallest and fastest.
   map::StorageKind storage = map::StorageKind::kTiled;
-  // The robot-centric window the storage caches.
+  /// The robot-centric window the storage caches.
   map::WindowConfig window;
-  // Cloud -> per-cell measurements: the sensor's noise and the surface filter.
+  /// Cloud -> per-cell measurements: the sensor's noise and the surface filter.
   sensor::NoiseModel noise;
   sensor::SurfaceFilterConfig surface_filter;
-  // How measurements are fused (the conflict rule).
+  /// How measurements are fused (the conflict rule).
   map::FusionConfig fusion;
-  // Poses refused (non-finite, not rigid, too far, jumping, going back in time).
+  /// Poses refused (non-finite, not rigid, too far, jumping, going back in time).
   sensor::PoseGuardConfig pose_guard;
-  // The clock of last_timings().
+  /// The clock of last_timings().
   TimingClock timing_clock = TimingClock::kWall;
 };
 
-// Throws std::invalid_argument naming the first unusable field.
+/// Throws std::invalid_argument naming the first unusable field.
 void validate(const MapperConfig& config);
 
-// What one integrate() took, milliseconds on the config's clock (0 for a refused cloud).
+/// What one integrate() took, milliseconds on the config's clock (0 for a refused cloud).
 struct MappingTimings {
   double window_ms = 0.0;
-  double insert_ms = 0.0;  // measurements built and fused
+  double insert_ms = 0.0;  ///< measurements built and fused
 };
 
 class ElevationMapper {
  public:
-  // An empty map. Throws std::invalid_argument for an unusable config.
+  /// An empty map. Throws std::invalid_argument for an unusable config.
   explicit ElevationMapper(const MapperConfig& config = {});
-  // Goes on mapping into `map` (a loaded one, say); its resolution must be the config's, and
-  // config().storage becomes its kind.
+  /// Goes on mapping into `map` (a loaded one, say); its resolution must be the config's, and
+  /// config().storage becomes its kind.
   ElevationMapper(const MapperConfig& config, map::ElevationMap map);
 
-  // One cloud (its points, read in place), in the sensor frame, taken at `sensor_pose` (map frame)
-  // at `time_s`; the window is centred on `robot_xy` (the robot's position in the map frame; unset:
-  // under the sensor). Returns the pose guard's verdict: a refused cloud changes nothing and says
-  // why. Throws std::invalid_argument when the window's centre lies outside the map's index range.
+  /// One cloud (its points, read in place), in the sensor frame, taken at `sensor_pose` (map frame)
+  /// at `time_s`; the window is centred on `robot_xy` (the robot's position in the map frame;
+  /// unset: under the sensor). Returns the pose guard's verdict: a refused cloud changes nothing
+  /// and says why. Throws std::invalid_argument when the window's centre lies outside the map's
+  /// index range.
   sensor::PoseCheck integrate(sensor::PointSpan cloud, const sensor::Pose& sensor_pose,
                               std::optional<map::Point2> robot_xy = std::nullopt,
                               double time_s = 0.0);
@@ -81,16 +82,16 @@ class ElevationMapper {
   }
 
   const map::ElevationMap& map() const { return map_; }
-  // For what the mapper itself does not do (load a file into it, clear it).
+  /// For what the mapper itself does not do (load a file into it, clear it).
   map::ElevationMap& map() { return map_; }
   const MapperConfig& config() const { return config_; }
 
-  // The last integrate(): its measurements (none when it refused the pose; valid until the next
-  // integrate()), the builder's counts and the time it took.
+  /// The last integrate(): its measurements (none when it refused the pose; valid until the next
+  /// integrate()), the builder's counts and the time it took.
   std::span<const map::CellMeasurement> last_measurements() const { return last_measurements_; }
   const sensor::MeasurementStats& last_stats() const { return last_stats_; }
   const MappingTimings& last_timings() const { return last_timings_; }
-  // Measurements fused under the conflict rule so far (map::FusionConfig).
+  /// Measurements fused under the conflict rule so far (map::FusionConfig).
   std::int64_t fusion_conflicts() const { return fusion_conflicts_; }
   const sensor::PoseGuard& pose_guard() const { return guard_; }
   sensor::PoseGuard& pose_guard() { return guard_; }

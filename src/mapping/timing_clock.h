@@ -7,12 +7,12 @@
 
 namespace burrow::mapping {
 
-// Wall time is what a robot waits for; the thread's CPU time leaves out the time the thread was
-// not running (preempted on a shared machine), so it measures the work of a step on one core
-// whatever else the machine does: benchmarks use it.
+/// Wall time is what a robot waits for; the thread's CPU time leaves out the time the thread was
+/// not running (preempted on a shared machine), so it measures the work of a step on one core
+/// whatever else the machine does: benchmarks use it.
 enum class TimingClock { kWall, kThreadCpu };
 
-// A time stamp in milliseconds on `clock` (differences only: the origin is unspecified).
+/// A time stamp in milliseconds on `clock` (differences only: the origin is unspecified).
 inline double timing_stamp_ms(TimingClock clock) {
   if (clock == TimingClock::kThreadCpu) {
     timespec ts{};

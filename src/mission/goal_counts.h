@@ -13,9 +13,9 @@
 
 namespace burrow::mission {
 
-// {"local_goal": n, "approach": n, "travel": n, "last_local_goal_s": t} over `goals` (the
-// explorer's goals(): every decision that chose a goal or ended the mission);
-// last_local_goal_s is null when there was none.
+/// {"local_goal": n, "approach": n, "travel": n, "last_local_goal_s": t} over `goals` (the
+/// explorer's goals(): every decision that chose a goal or ended the mission);
+/// last_local_goal_s is null when there was none.
 nlohmann::json goal_counts_json(const std::vector<explore::Decision>& goals);
 
 }  // namespace burrow::mission

@@ -31,61 +31,61 @@ struct MissionConfig {
   std::uint64_t seed = 1;
   double max_sim_time_s = 3600.0;
   bool perfect_localization = false;
-  // The localization drift's own seed (default: `seed`), so that one world and sensor noise can
-  // be run with other drifts, and a factor on its coefficients (robot::LocalizationDrift: the
-  // random walks and the heading scale error; 0 gives no drift, 2 a tracker twice as bad).
+  /// The localization drift's own seed (default: `seed`), so that one world and sensor noise can
+  /// be run with other drifts, and a factor on its coefficients (robot::LocalizationDrift: the
+  /// random walks and the heading scale error; 0 gives no drift, 2 a tracker twice as bad).
   std::optional<std::uint64_t> drift_seed;
   double drift_scale = 1.0;
   double resolution = map::kDefaultResolution;
-  std::optional<double> g_max;          // default: the robot profile's
-  std::optional<double> robot_radius;   // default: the robot profile's
-  sim::UpAxis up = sim::UpAxis::kAuto;  // mesh files only
-  std::optional<sim::StartPose> start;  // default: the world's
+  std::optional<double> g_max;          ///< default: the robot profile's
+  std::optional<double> robot_radius;   ///< default: the robot profile's
+  sim::UpAxis up = sim::UpAxis::kAuto;  ///< mesh files only
+  std::optional<sim::StartPose> start;  ///< default: the world's
   double control_period_s = 0.05;
-  double coverage_period_s = 2.0;  // how often coverage is measured (sim time)
-  double stuck_after_s = 30.0;     // blocked this long while commanded: stuck
-  // Blocked this long while commanded: the robot tells the explorer, which marks the spot
-  // ahead untraversable and replans (again after each further period of being blocked).
+  double coverage_period_s = 2.0;  ///< how often coverage is measured (sim time)
+  double stuck_after_s = 30.0;     ///< blocked this long while commanded: stuck
+  /// Blocked this long while commanded: the robot tells the explorer, which marks the spot
+  /// ahead untraversable and replans (again after each further period of being blocked).
   double report_blocked_after_s = 1.0;
-  bool global_memory = true;  // false: the paper's local-only explorer
-  // How the explorer chooses its goals (explore::Strategy).
+  bool global_memory = true;  ///< false: the paper's local-only explorer
+  /// How the explorer chooses its goals (explore::Strategy).
   explore::Strategy strategy = explore::Strategy::kPaper;
-  // Paths driven at speed: corners rounded (ExplorerConfig::corner_cut_m), so that the follower
-  // passes them instead of stopping to turn on the spot. Default: on for the nearest and tour
-  // strategies, off for the paper's (its missions as they were).
+  /// Paths driven at speed: corners rounded (ExplorerConfig::corner_cut_m), so that the follower
+  /// passes them instead of stopping to turn on the spot. Default: on for the nearest and tour
+  /// strategies, off for the paper's (its missions as they were).
   std::optional<bool> smooth_paths;
-  // Tour: looks that close a frontier (explore::TourConfig::close_after_looks; 0: never
-  // closed). Default: the explorer's.
+  /// Tour: looks that close a frontier (explore::TourConfig::close_after_looks; 0: never
+  /// closed). Default: the explorer's.
   std::optional<int> tour_close_looks;
-  // The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
+  /// The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
   double fusion_conflict_sigmas = map::kDefaultConflictSigmas;
-  // How far from an unreachable representative an approach may end (ExplorerConfig::
-  // approach_radius_m). Default: the explorer's.
+  /// How far from an unreachable representative an approach may end (ExplorerConfig::
+  /// approach_radius_m). Default: the explorer's.
   std::optional<double> approach_radius_m;
-  // A representative that no cell within that radius serves is approached from cells within
-  // this one (ExplorerConfig::approach_wide_radius_m; 0: none). Default: the explorer's.
+  /// A representative that no cell within that radius serves is approached from cells within
+  /// this one (ExplorerConfig::approach_wide_radius_m; 0: none). Default: the explorer's.
   std::optional<double> approach_wide_radius_m;
-  // Frontier groups of fewer cells are no goals (terrain::TerrainConfig::frontier_min_cells).
-  // Default: the explorer's.
+  /// Frontier groups of fewer cells are no goals (terrain::TerrainConfig::frontier_min_cells).
+  /// Default: the explorer's.
   std::optional<int> frontier_min_cells;
-  // Remembered frontiers of fewer cells are not travelled to (explore::GlobalMemoryConfig::
-  // travel_min_cells). Default: the explorer's.
+  /// Remembered frontiers of fewer cells are not travelled to (explore::GlobalMemoryConfig::
+  /// travel_min_cells). Default: the explorer's.
   std::optional<int> travel_min_cells;
-  // Waypoints passed at speed, or overshot, count as reached within this distance (see
-  // control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two map
-  // cells, or two control periods at top speed if that is more.
+  /// Waypoints passed at speed, or overshot, count as reached within this distance (see
+  /// control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two map
+  /// cells, or two control periods at top speed if that is more.
   std::optional<double> waypoint_pass_radius_m;
-  // The robot's sensor (default: the robot profile's), e.g. a denser camera mode for a benchmark.
+  /// The robot's sensor (default: the robot profile's), e.g. a denser camera mode for a benchmark.
   std::optional<robot::SensorSpec> sensor;
-  // Autosave: every this many seconds of WALL-CLOCK time (what a crash loses is real time), at
-  // the end of a scan, the map goes to out_dir/map.burrow and the state a resume needs to
-  // out_dir/resume.json (both written atomically). 0: no autosave.
+  /// Autosave: every this many seconds of WALL-CLOCK time (what a crash loses is real time), at
+  /// the end of a scan, the map goes to out_dir/map.burrow and the state a resume needs to
+  /// out_dir/resume.json (both written atomically). 0: no autosave.
   double autosave_period_s = 0.0;
-  // Continue the mission an autosave described (out_dir/resume.json of the killed run): its
-  // world, robot, seed, storage, resolution, localization mode and drift, time limit, fusion
-  // conflict rule, approach radii, frontier and travel minimums and strategy replace this
-  // config's; see
-  // docs/reliability.md for what is restored exactly and what starts afresh.
+  /// Continue the mission an autosave described (out_dir/resume.json of the killed run): its
+  /// world, robot, seed, storage, resolution, localization mode and drift, time limit, fusion
+  /// conflict rule, approach radii, frontier and travel minimums and strategy replace this
+  /// config's; see
+  /// docs/reliability.md for what is restored exactly and what starts afresh.
   std::optional<std::filesystem::path> resume_from;
 };
 
@@ -100,64 +100,64 @@ struct MissionProgress {
 
 struct TrajectorySample {
   double t = 0.0;
-  double x = 0.0, y = 0.0, z = 0.0, yaw = 0.0;     // true pose
-  double est_x = 0.0, est_y = 0.0, est_yaw = 0.0;  // what the mapping saw
+  double x = 0.0, y = 0.0, z = 0.0, yaw = 0.0;     ///< true pose
+  double est_x = 0.0, est_y = 0.0, est_yaw = 0.0;  ///< what the mapping saw
 };
 
 struct MissionResult {
-  nlohmann::json report;  // the fields of report.json
+  nlohmann::json report;  ///< the fields of report.json
   std::vector<TrajectorySample> trajectory;
 };
 
 using ProgressCallback = std::function<void(const MissionProgress&)>;
 
-// What the robot's sensor produced at one scan, as a recorder sees it (for example to write a
-// rosbag): the cloud in the sensor frame and the poses the mapping used and the simulator knew.
+/// What the robot's sensor produced at one scan, as a recorder sees it (for example to write a
+/// rosbag): the cloud in the sensor frame and the poses the mapping used and the simulator knew.
 struct ScanRecord {
-  double t = 0.0;                             // sim time, s
-  std::int64_t index = 0;                     // 0, 1, 2, ... in scan order
-  const sensor::PointCloud* cloud = nullptr;  // sensor frame
-  sensor::Pose est_sensor_pose;               // map <- sensor, as localization estimated it
-  sensor::Pose true_sensor_pose;              // map <- sensor, ground truth
-  sensor::Pose est_body_pose;                 // map <- robot base, estimated
-  sensor::Pose sensor_mount;                  // robot base <- sensor (fixed)
+  double t = 0.0;                             ///< sim time, s
+  std::int64_t index = 0;                     ///< 0, 1, 2, ... in scan order
+  const sensor::PointCloud* cloud = nullptr;  ///< sensor frame
+  sensor::Pose est_sensor_pose;               ///< map <- sensor, as localization estimated it
+  sensor::Pose true_sensor_pose;              ///< map <- sensor, ground truth
+  sensor::Pose est_body_pose;                 ///< map <- robot base, estimated
+  sensor::Pose sensor_mount;                  ///< robot base <- sensor (fixed)
 };
 using ScanCallback = std::function<void(const ScanRecord&)>;
 
-// Whether the mission drives smoothed paths (MissionConfig::smooth_paths, else its default).
+/// Whether the mission drives smoothed paths (MissionConfig::smooth_paths, else its default).
 inline bool smooth_paths_of(const MissionConfig& config) {
   return config.smooth_paths.value_or(config.strategy != explore::Strategy::kPaper);
 }
 
-// Throws std::invalid_argument naming the value when one is out of range (time limit, control,
-// coverage and blocked periods, g_max, radii, autosave period).
+/// Throws std::invalid_argument naming the value when one is out of range (time limit, control,
+/// coverage and blocked periods, g_max, radii, autosave period).
 void validate(const MissionConfig& config);
 
-// The seed the localization drift is drawn from: the config's drift seed, else its seed.
+/// The seed the localization drift is drawn from: the config's drift seed, else its seed.
 inline std::uint64_t drift_seed_of(const MissionConfig& config) {
   return config.drift_seed.value_or(config.seed);
 }
 
-// The "drift" object of report.json and soak.json: that seed and the drift scale.
+/// The "drift" object of report.json and soak.json: that seed and the drift scale.
 nlohmann::json drift_json(const MissionConfig& config);
 
-// What the config sets on top of the robot profile (resolution, terrain limits, follower,
-// strategy and the explorer's options), for robot::explorer_config.
+/// What the config sets on top of the robot profile (resolution, terrain limits, follower,
+/// strategy and the explorer's options), for robot::explorer_config.
 robot::ExplorerOptions explorer_options(const MissionConfig& config);
 
-// The explorer configuration a mission runs with: robot::explorer_config of the mission's robot
-// profile (mission_profile: the sensor option applied) and explorer_options, so a replay of a
-// recorded mission maps exactly as the mission did. Throws std::invalid_argument for an unknown
-// robot or options out of range.
+/// The explorer configuration a mission runs with: robot::explorer_config of the mission's robot
+/// profile (mission_profile: the sensor option applied) and explorer_options, so a replay of a
+/// recorded mission maps exactly as the mission did. Throws std::invalid_argument for an unknown
+/// robot or options out of range.
 explore::ExplorerConfig explorer_config(const MissionConfig& config);
 explore::ExplorerConfig explorer_config(const MissionConfig& config,
                                         const robot::RobotProfile& profile);
 
-// Runs the mission and writes its outputs into out_dir (report.json, report.html, map.npy,
-// map_variance.npy, map.png, trajectory.csv, map.burrow). Throws std::invalid_argument for a
-// bad config (unknown world or robot, out-of-range values) and std::runtime_error for a world
-// file that cannot be read.
-// `on_scan`, when set, is called for every scan before the map integrates it.
+/// Runs the mission and writes its outputs into out_dir (report.json, report.html, map.npy,
+/// map_variance.npy, map.png, trajectory.csv, map.burrow). Throws std::invalid_argument for a
+/// bad config (unknown world or robot, out-of-range values) and std::runtime_error for a world
+/// file that cannot be read.
+/// `on_scan`, when set, is called for every scan before the map integrates it.
 MissionResult run_mission(const MissionConfig& config, const std::filesystem::path& out_dir,
                           const ProgressCallback& progress = {}, const ScanCallback& on_scan = {});
 

@@ -39,7 +39,7 @@
 
 namespace burrow::mission {
 
-// Resident set size of this process (Linux /proc/self/statm), or 0 where there is none.
+/// Resident set size of this process (Linux /proc/self/statm), or 0 where there is none.
 inline std::size_t resident_bytes() {
   std::ifstream statm("/proc/self/statm");
   std::size_t pages_total = 0, pages_resident = 0;
@@ -47,26 +47,26 @@ inline std::size_t resident_bytes() {
   return pages_resident * static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
 }
 
-// CPU time of the calling thread, ms: what a scan cost, whatever else the machine ran.
+/// CPU time of the calling thread, ms: what a scan cost, whatever else the machine ran.
 inline double thread_cpu_ms() {
   timespec ts{};
   ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
-// The per-scan work's latency: integrate + decide.
+/// The per-scan work's latency: integrate + decide.
 struct ScanLatency {
   double wall_ms = 0.0;
   double cpu_ms = 0.0;
 };
 
-// Nearest-rank percentile (the ceil(q n)-th smallest) of a sorted, non-empty sequence.
+/// Nearest-rank percentile (the ceil(q n)-th smallest) of a sorted, non-empty sequence.
 inline double sorted_percentile(const std::vector<double>& sorted, double q) {
   const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
   return sorted[std::clamp<std::size_t>(rank, 1, sorted.size()) - 1];
 }
 
-// One row of the time series.
+/// One row of the time series.
 struct SeriesRow {
   double sim_time_s = 0.0;
   double distance_m = 0.0;
@@ -74,29 +74,29 @@ struct SeriesRow {
   std::size_t map_bytes = 0;
   std::size_t resident_bytes = 0;
   double coverage = 0.0;
-  // The scans since the previous row (0 for none: the latencies are then 0): wall ms p50, p99,
-  // max, and thread CPU ms p99.
+  /// The scans since the previous row (0 for none: the latencies are then 0): wall ms p50, p99,
+  /// max, and thread CPU ms p99.
   std::size_t window_scans = 0;
   double step_ms_p50 = 0.0;
   double step_ms_p99 = 0.0;
   double step_ms_max = 0.0;
   double cpu_ms_p99 = 0.0;
-  // The explorer's global memory, which grows with what the robot has driven and seen.
+  /// The explorer's global memory, which grows with what the robot has driven and seen.
   std::size_t route_nodes = 0;
   std::size_t remembered_frontiers = 0;
 };
 
-// Where a loop starts: a fresh mission, or the state an autosave recorded.
+/// Where a loop starts: a fresh mission, or the state an autosave recorded.
 struct LoopStart {
   double t = 0.0;
   double next_scan = 0.0;
   double next_coverage = 0.0;
   std::int64_t scans = 0;
-  double distance_m = 0.0;            // driven before this process started
-  bool resumed = false;               // the localization continues from its restored estimate
-  ObservedArea observed;              // measured before this process started
-  double max_position_error_m = 0.0;  // the localization's, before this process started
-  EfficiencyTracker efficiency;       // the coverage crossings before this process started
+  double distance_m = 0.0;            ///< driven before this process started
+  bool resumed = false;               ///< the localization continues from its restored estimate
+  ObservedArea observed;              ///< measured before this process started
+  double max_position_error_m = 0.0;  ///< the localization's, before this process started
+  EfficiencyTracker efficiency;       ///< the coverage crossings before this process started
 };
 
 template <class Explorer>
@@ -115,12 +115,12 @@ class MissionLoop {
         observed_(start.observed),
         max_position_error_m_(start.max_position_error_m),
         efficiency_(start.efficiency),
-        // A resumed localization continues from its saved estimate (the robot stands where it
-        // stood), without a drift increment.
+        /// A resumed localization continues from its saved estimate (the robot stands where it
+        /// stood), without a drift increment.
         estimate_(start.resumed ? sim.localization().estimate()
                                 : sim.localization().update(sim.motion().body_pose())) {}
 
-  // The scan, when one is due: on_scan (if set) sees it before the map integrates it.
+  /// The scan, when one is due: on_scan (if set) sees it before the map integrates it.
   std::optional<ScanLatency> scan_if_due(const ScanCallback& on_scan = {}) {
     if (!(t_ + 1e-9 >= next_scan_)) return std::nullopt;
     const robot::RobotProfile& profile = sim_->profile();
@@ -147,7 +147,7 @@ class MissionLoop {
     return latency;
   }
 
-  // A coverage sample and a series row, when one is due.
+  /// A coverage sample and a series row, when one is due.
   bool sample_if_due() {
     if (!(t_ + 1e-9 >= next_coverage_)) return false;
     sample();
@@ -155,7 +155,7 @@ class MissionLoop {
     return true;
   }
 
-  // A coverage sample and a series row now.
+  /// A coverage sample and a series row now.
   void sample() {
     const sim::GroundTruth& truth = sim_->truth();
     explored_cells_ = 0;
@@ -194,14 +194,14 @@ class MissionLoop {
     series_.push_back(row);
   }
 
-  // The robot's motion for one control period; counts the steps where a move was refused.
+  /// The robot's motion for one control period; counts the steps where a move was refused.
   sim::StepResult move(const control::Twist& cmd) {
     const sim::StepResult step = sim_->motion().step(cmd.linear, cmd.angular, dt_);
     if (step.blocked) ++blocked_steps_;
     return step;
   }
 
-  // The localization follows the motion; time advances by one control period.
+  /// The localization follows the motion; time advances by one control period.
   void end_tick() {
     estimate_ = sim_->localization().update(sim_->motion().body_pose());
     max_position_error_m_ =
@@ -219,24 +219,24 @@ class MissionLoop {
   double next_coverage_s() const { return next_coverage_; }
   std::int64_t scans() const { return scans_; }
   double distance_m() const { return distance_before_ + sim_->motion().distance_travelled(); }
-  // The pose the mapping sees (map <- robot base) and its planar part.
+  /// The pose the mapping sees (map <- robot base) and its planar part.
   const sensor::Pose& estimate() const { return estimate_; }
   control::Pose2 estimate_planar() const { return explore::planar_pose(estimate_); }
-  // The robot's true planar pose.
+  /// The robot's true planar pose.
   control::Pose2 true_planar() const {
     const sim::RobotState& s = sim_->motion().state();
     return {s.x, s.y, s.yaw};
   }
   double coverage() const { return coverage_; }
   std::int64_t explored_cells() const { return explored_cells_; }
-  // The share of the reachable area the sensor measured, each measurement placed with the true
-  // pose (see ObservedArea), at the last sample.
+  /// The share of the reachable area the sensor measured, each measurement placed with the true
+  /// pose (see ObservedArea), at the last sample.
   double observed_coverage() const { return observed_coverage_; }
   const ObservedArea& observed() const { return observed_; }
-  // The largest horizontal error of the localization's estimate so far.
+  /// The largest horizontal error of the localization's estimate so far.
   double max_position_error_m() const { return max_position_error_m_; }
-  // The report's "localization" object: the estimate's horizontal error now and its largest so
-  // far (metres), and its yaw error now (radians).
+  /// The report's "localization" object: the estimate's horizontal error now and its largest so
+  /// far (metres), and its yaw error now (radians).
   nlohmann::json localization_json() const {
     const sim::DriftingLocalization& loc = sim_->localization();
     return {{"position_error_m", loc.position_error().head<2>().norm()},
@@ -246,20 +246,20 @@ class MissionLoop {
   std::int64_t blocked_steps() const { return blocked_steps_; }
   const std::vector<SeriesRow>& series() const { return series_; }
   const std::vector<std::array<double, 2>>& coverage_curve() const { return coverage_curve_; }
-  // observed_coverage() at the same samples.
+  /// observed_coverage() at the same samples.
   const std::vector<std::array<double, 2>>& observed_curve() const { return observed_curve_; }
-  // distance_m() at the same samples.
+  /// distance_m() at the same samples.
   const std::vector<std::array<double, 2>>& distance_curve() const { return distance_curve_; }
-  // When coverage and observed coverage first reached 50, 90 and 99 % (over the whole mission,
-  // a resumed one included).
+  /// When coverage and observed coverage first reached 50, 90 and 99 % (over the whole mission,
+  /// a resumed one included).
   const EfficiencyTracker& efficiency() const { return efficiency_; }
 
  private:
   using Clock = std::chrono::steady_clock;
 
-  // The cells the map just measured, each moved by `to_true` (the true sensor pose times the
-  // inverse of the estimated one) to where its measurement lies in the world. Outside the timed
-  // work: the simulator's bookkeeping, not the robot's.
+  /// The cells the map just measured, each moved by `to_true` (the true sensor pose times the
+  /// inverse of the estimated one) to where its measurement lies in the world. Outside the timed
+  /// work: the simulator's bookkeeping, not the robot's.
   void mark_observed(const sensor::Pose& to_true) {
     const map::MapGeometry& g = explorer_->map().geometry();
     for (const map::CellMeasurement& m : explorer_->last_measurements()) {

@@ -22,15 +22,15 @@ namespace burrow::mission {
 
 class ObservedArea {
  public:
-  // Adds the cell (again: no change).
+  /// Adds the cell (again: no change).
   void mark(map::CellIndex c);
   bool contains(map::CellIndex c) const;
-  // Distinct cells marked.
+  /// Distinct cells marked.
   std::size_t cells() const { return cells_; }
 
-  // The set as JSON, for the autosave: {"tile_cells": 64, "tiles": [[ti, tj, "hex"], ...]},
-  // tiles sorted by (ti, tj), each a 64 x 64 bitmap (row i - 64 ti, column j - 64 tj) as 1024
-  // hex digits. from_json throws std::invalid_argument naming what is wrong.
+  /// The set as JSON, for the autosave: {"tile_cells": 64, "tiles": [[ti, tj, "hex"], ...]},
+  /// tiles sorted by (ti, tj), each a 64 x 64 bitmap (row i - 64 ti, column j - 64 tj) as 1024
+  /// hex digits. from_json throws std::invalid_argument naming what is wrong.
   nlohmann::json to_json() const;
   static ObservedArea from_json(const nlohmann::json& j);
 
@@ -39,7 +39,7 @@ class ObservedArea {
   }
 
  private:
-  static constexpr int kTileShift = 6;  // 64 x 64 cells a tile, one 64-bit word a row
+  static constexpr int kTileShift = 6;  ///< 64 x 64 cells a tile, one 64-bit word a row
   static constexpr std::int32_t kTileCells = std::int32_t{1} << kTileShift;
   using Tile = std::array<std::uint64_t, kTileCells>;
   static std::uint64_t key_of(std::int32_t ti, std::int32_t tj);

@@ -23,27 +23,27 @@
 
 namespace burrow::mission {
 
-// What "flat" means. The half-way row is the first series row at or beyond half the distance
-// driven; the tenths are tenths of the target distance.
+/// What "flat" means. The half-way row is the first series row at or beyond half the distance
+/// driven; the tenths are tenths of the target distance.
 struct SoakCriteria {
-  // Bytes per known cell (map memory / known cells) in every row of the last half at most this
-  // fraction above its value at the half-way row.
+  /// Bytes per known cell (map memory / known cells) in every row of the last half at most this
+  /// fraction above its value at the half-way row.
   double bytes_per_cell_rise = 0.10;
-  // Resident memory growth minus map memory growth from the half-way row to the last row, MiB.
+  /// Resident memory growth minus map memory growth from the half-way row to the last row, MiB.
   double unexplained_rss_mib = 16.0;
-  // p99 step latency (wall) of the scans in the last tenth at most this many times the median
-  // of the tenths' p99 (the first tenth, from an empty map, is no reference on its own).
+  /// p99 step latency (wall) of the scans in the last tenth at most this many times the median
+  /// of the tenths' p99 (the first tenth, from an empty map, is no reference on its own).
   double p99_ratio = 1.5;
 };
 
 struct SoakConfig {
-  // World, robot, storage, seed, localization, resolution, periods. Its max_sim_time_s is
-  // replaced by max_sim_time_s below; autosave and resume do not apply.
+  /// World, robot, storage, seed, localization, resolution, periods. Its max_sim_time_s is
+  /// replaced by max_sim_time_s below; autosave and resume do not apply.
   MissionConfig mission;
-  double distance_m = 10'000.0;  // the run ends when the robot has driven this far
-  // Sim time limit; default: five times the distance at the robot's top speed.
+  double distance_m = 10'000.0;  ///< the run ends when the robot has driven this far
+  /// Sim time limit; default: five times the distance at the robot's top speed.
   std::optional<double> max_sim_time_s;
-  // The tour; its seed is derived from mission.seed.
+  /// The tour; its seed is derived from mission.seed.
   sim::TourConfig tour;
   SoakCriteria criteria;
 };
@@ -59,13 +59,13 @@ struct SoakProgress {
 using SoakProgressCallback = std::function<void(const SoakProgress&)>;
 
 struct SoakResult {
-  nlohmann::json report;             // soak.json
-  std::vector<std::string> verdict;  // one line per criterion, then the overall line
-  bool flat = false;                 // every criterion met
+  nlohmann::json report;             ///< soak.json
+  std::vector<std::string> verdict;  ///< one line per criterion, then the overall line
+  bool flat = false;                 ///< every criterion met
 };
 
-// Runs the soak and writes out_dir/soak.json and out_dir/soak.csv (the series). Throws
-// std::invalid_argument for a bad config (as run_mission, and a distance that is not positive).
+/// Runs the soak and writes out_dir/soak.json and out_dir/soak.csv (the series). Throws
+/// std::invalid_argument for a bad config (as run_mission, and a distance that is not positive).
 SoakResult run_soak(const SoakConfig& config, const std::filesystem::path& out_dir,
                     const SoakProgressCallback& progress = {});
 

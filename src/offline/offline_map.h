@@ -24,30 +24,30 @@ struct MapConfig {
   map::StorageKind storage = map::StorageKind::kTiled;
   double resolution = map::kDefaultResolution;
   std::string robot = "wheeled";       // a robot::robot_profile name: g_max, radius, mount, sensor
-  std::optional<double> g_max;         // default: the robot's
-  std::optional<double> robot_radius;  // default: the robot's
-  std::optional<sensor::NoiseModel> noise;     // default: robot::mapping_noise_model
-  std::optional<double> sensor_height_m;       // above the ground contact; default: the robot's
-  std::optional<double> clearance_m;           // ceiling filter; default: the robot's
-  std::optional<double> window_half_extent_m;  // default: robot::window_half_extent
-  // The fusion's conflict rule, as a mission (map::FusionConfig); 0: the paper's update alone.
+  std::optional<double> g_max;         ///< default: the robot's
+  std::optional<double> robot_radius;  ///< default: the robot's
+  std::optional<sensor::NoiseModel> noise;     ///< default: robot::mapping_noise_model
+  std::optional<double> sensor_height_m;       ///< above the ground contact; default: the robot's
+  std::optional<double> clearance_m;           ///< ceiling filter; default: the robot's
+  std::optional<double> window_half_extent_m;  ///< default: robot::window_half_extent
+  /// The fusion's conflict rule, as a mission (map::FusionConfig); 0: the paper's update alone.
   double fusion_conflict_sigmas = map::kDefaultConflictSigmas;
-  // true: a frame whose files are missing or malformed is skipped and counted (with its
-  // message in the report); false: the first one ends the run with its io::FormatError.
+  /// true: a frame whose files are missing or malformed is skipped and counted (with its
+  /// message in the report); false: the first one ends the run with its io::FormatError.
   bool skip_bad_frames = false;
 };
 
 struct Progress {
-  std::size_t frames_done = 0;              // read or skipped
-  std::optional<std::size_t> frames_total;  // when the source knows it
-  std::size_t points = 0;                   // read so far
+  std::size_t frames_done = 0;              ///< read or skipped
+  std::optional<std::size_t> frames_total;  ///< when the source knows it
+  std::size_t points = 0;                   ///< read so far
   std::size_t known_cells = 0;
 };
 using ProgressCallback = std::function<void(const Progress&)>;
 
-// Maps every frame of `source` and writes map.burrow, map.npy, map_variance.npy, map.png,
-// report.json and report.html into out_dir; returns the report. Throws std::invalid_argument
-// for a bad config and io::FormatError for a bad frame (unless skipped).
+/// Maps every frame of `source` and writes map.burrow, map.npy, map_variance.npy, map.png,
+/// report.json and report.html into out_dir; returns the report. Throws std::invalid_argument
+/// for a bad config and io::FormatError for a bad frame (unless skipped).
 nlohmann::json build_map(sensor::CloudSource& source, const MapConfig& config,
                          const std::filesystem::path& out_dir,
                          std::optional<std::size_t> frames_total = std::nullopt,

@@ -40,15 +40,15 @@ sensor::PointCloud parse_xyz(std::span<const std::uint8_t> bytes, const std::str
 
 enum class CloudFormat { kPcd, kPly, kXyz };
 
-// By extension (case-insensitive): .pcd, .ply, and .xyz, .txt or .dat for plain text. Nothing
-// for any other extension.
+/// By extension (case-insensitive): .pcd, .ply, and .xyz, .txt or .dat for plain text. Nothing
+/// for any other extension.
 std::optional<CloudFormat> cloud_format_of(const std::filesystem::path& path);
 
-// The whole file. Throws io::FormatError naming the file when it cannot be opened or read.
+/// The whole file. Throws io::FormatError naming the file when it cannot be opened or read.
 std::vector<std::uint8_t> read_file_bytes(const std::filesystem::path& path);
 
-// Reads the file with the parser its extension names. Throws io::FormatError naming the file
-// (an unknown extension included).
+/// Reads the file with the parser its extension names. Throws io::FormatError naming the file
+/// (an unknown extension included).
 sensor::PointCloud read_cloud_file(const std::filesystem::path& path);
 
 }  // namespace burrow::recording

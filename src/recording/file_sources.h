@@ -19,10 +19,10 @@
 
 namespace burrow::recording {
 
-// A folder of PCD, PLY or x y z clouds and a poses file naming them (poses_file.h); the clouds
-// are read in the poses file's order. The constructor reads and checks the poses file (throws
-// io::FormatError naming it) and checks that every cloud it names exists with a known
-// extension, so that a wrong folder is reported before any mapping.
+/// A folder of PCD, PLY or x y z clouds and a poses file naming them (poses_file.h); the clouds
+/// are read in the poses file's order. The constructor reads and checks the poses file (throws
+/// io::FormatError naming it) and checks that every cloud it names exists with a known
+/// extension, so that a wrong folder is reported before any mapping.
 class CloudFolderSource final : public sensor::CloudSource {
  public:
   CloudFolderSource(std::filesystem::path folder, const std::filesystem::path& poses_file);
@@ -36,10 +36,10 @@ class CloudFolderSource final : public sensor::CloudSource {
   std::size_t next_ = 0;
 };
 
-// The 3DMatch layout: camera-intrinsics.txt, frame-NNNNNN.depth.png (16-bit grey) and
-// frame-NNNNNN.pose.txt (4x4 camera-to-world) per frame, frames in name order. The constructor
-// reads the intrinsics and lists the frames (throws io::FormatError when the intrinsics are
-// missing or malformed, a depth image has no pose file, or there is no frame at all).
+/// The 3DMatch layout: camera-intrinsics.txt, frame-NNNNNN.depth.png (16-bit grey) and
+/// frame-NNNNNN.pose.txt (4x4 camera-to-world) per frame, frames in name order. The constructor
+/// reads the intrinsics and lists the frames (throws io::FormatError when the intrinsics are
+/// missing or malformed, a depth image has no pose file, or there is no frame at all).
 class DepthFolderSource final : public sensor::CloudSource {
  public:
   DepthFolderSource(std::filesystem::path folder, const DepthConversion& conversion = {});
@@ -56,12 +56,12 @@ class DepthFolderSource final : public sensor::CloudSource {
   std::size_t next_ = 0;
 };
 
-// The rotation that makes the recording's up axis the map's +z: "+z" (the identity), "-z",
-// "+x", "-x", "+y", "-y" ("x" is "+x"). Nothing for any other text.
+/// The rotation that makes the recording's up axis the map's +z: "+z" (the identity), "-z",
+/// "+x", "-x", "+y", "-y" ("x" is "+x"). Nothing for any other text.
 std::optional<sensor::Pose> up_axis_rotation(std::string_view up);
 
-// Another source's frames with every sensor pose premultiplied by `world` (map <- recording
-// frame), e.g. up_axis_rotation("+y") for a dataset whose world frame has y up.
+/// Another source's frames with every sensor pose premultiplied by `world` (map <- recording
+/// frame), e.g. up_axis_rotation("+y") for a dataset whose world frame has y up.
 class ReframedSource final : public sensor::CloudSource {
  public:
   ReframedSource(std::unique_ptr<sensor::CloudSource> inner, const sensor::Pose& world)

@@ -19,11 +19,11 @@ namespace burrow::recording {
 
 struct PoseEntry {
   std::string file;
-  sensor::Pose pose = sensor::Pose::Identity();  // map <- sensor
-  std::size_t line = 0;                          // 1-based, in the poses file
+  sensor::Pose pose = sensor::Pose::Identity();  ///< map <- sensor
+  std::size_t line = 0;                          ///< 1-based, in the poses file
 };
 
-// Throws io::FormatError starting with `name` and the line number.
+/// Throws io::FormatError starting with `name` and the line number.
 std::vector<PoseEntry> parse_poses(std::span<const std::uint8_t> bytes, const std::string& name);
 
 }  // namespace burrow::recording

@@ -27,8 +27,8 @@ using io::is_space;
 using io::LineReader;
 using io::split_words;
 
-// The whole word as a number, or nothing ("1.5x", "", "0x10" are not numbers). "nan" and "inf"
-// are numbers (point clouds mark missing returns with them).
+/// The whole word as a number, or nothing ("1.5x", "", "0x10" are not numbers). "nan" and "inf"
+/// are numbers (point clouds mark missing returns with them).
 template <class T>
 std::optional<T> parse_number(std::string_view word) {
   if (!word.empty() && word.front() == '+') word.remove_prefix(1);  // from_chars refuses '+'
@@ -39,7 +39,7 @@ std::optional<T> parse_number(std::string_view word) {
   return value;
 }
 
-// Sizes from headers, multiplied without wrapping: nothing on overflow.
+/// Sizes from headers, multiplied without wrapping: nothing on overflow.
 inline std::optional<std::uint64_t> checked_mul(std::uint64_t a, std::uint64_t b) {
   if (a != 0 && b > UINT64_MAX / a) return std::nullopt;
   return a * b;

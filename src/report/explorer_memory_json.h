@@ -11,9 +11,9 @@ namespace burrow::report {
 
 nlohmann::json explorer_memory_to_json(const explore::ExplorerMemory& memory);
 
-// Throws std::invalid_argument naming the field for missing fields, wrong types, unknown
-// decision kinds or sizes that do not match; the values' consistency is checked by
-// explore::ExplorationCore::restore_memory.
+/// Throws std::invalid_argument naming the field for missing fields, wrong types, unknown
+/// decision kinds or sizes that do not match; the values' consistency is checked by
+/// explore::ExplorationCore::restore_memory.
 explore::ExplorerMemory explorer_memory_from_json(const nlohmann::json& j);
 
 }  // namespace burrow::report

@@ -19,20 +19,20 @@
 
 namespace burrow::report {
 
-// Drawn over the map picture, map coordinates (metres).
+/// Drawn over the map picture, map coordinates (metres).
 struct MapPictureOverlay {
-  std::vector<map::Point2> trajectory;  // a red line
-  std::vector<map::Point2> frontiers;   // orange dots
-  std::vector<map::Point2> goals;       // white dots
+  std::vector<map::Point2> trajectory;  ///< a red line
+  std::vector<map::Point2> frontiers;   ///< orange dots
+  std::vector<map::Point2> goals;       ///< white dots
 };
 
-// map.npy and map_variance.npy (float32, rows along x, NaN unknown) and map.png (hillshade,
-// at most 2048 pixels a side, magnified up to about 1024 for small maps) of `layers`.
+/// map.npy and map_variance.npy (float32, rows along x, NaN unknown) and map.png (hillshade,
+/// at most 2048 pixels a side, magnified up to about 1024 for small maps) of `layers`.
 void write_layer_outputs(const io::MapLayers& layers, const std::filesystem::path& out_dir,
                          const MapPictureOverlay& overlay = {});
 
-// The layers of the whole map and the saved map file map.burrow (any storage, or the
-// map::ElevationMap holding one).
+/// The layers of the whole map and the saved map file map.burrow (any storage, or the
+/// map::ElevationMap holding one).
 template <class S>
 void write_map_outputs(const S& storage, const std::filesystem::path& out_dir,
                        const MapPictureOverlay& overlay = {}) {
@@ -40,10 +40,10 @@ void write_map_outputs(const S& storage, const std::filesystem::path& out_dir,
   io::save_map(out_dir / "map.burrow", storage);
 }
 
-// 16 lower-case hex digits.
+/// 16 lower-case hex digits.
 std::string hex64(std::uint64_t v);
 
-// The report's "map" object: known cells, memory, bytes per known cell, content checksum.
+/// The report's "map" object: known cells, memory, bytes per known cell, content checksum.
 template <class S>
 nlohmann::json map_summary_json(const S& storage) {
   const map::MemoryUsage mem = storage.memory();
@@ -53,10 +53,10 @@ nlohmann::json map_summary_json(const S& storage) {
           {"checksum", hex64(map::content_checksum(storage))}};
 }
 
-// The report's "steps" object: mean, p95, max and count of every step's time, ms.
+/// The report's "steps" object: mean, p95, max and count of every step's time, ms.
 nlohmann::json step_timings_json(const explore::StepTimings& timings);
 
-// report.json, and report.html with out_dir/map.png inlined (when it exists).
+/// report.json, and report.html with out_dir/map.png inlined (when it exists).
 void write_report(const std::filesystem::path& out_dir, const nlohmann::json& report);
 
 }  // namespace burrow::report

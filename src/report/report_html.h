@@ -32,19 +32,19 @@
 
 namespace burrow::report {
 
-// The page. `map_png` is the bytes of a PNG file (empty: the map part says there is none).
+/// The page. `map_png` is the bytes of a PNG file (empty: the map part says there is none).
 std::string render_report_html(const nlohmann::json& report,
                                const std::vector<std::uint8_t>& map_png);
 
-// Renders and writes the page atomically (io::AtomicFileWriter). Throws std::runtime_error
-// naming the file on I/O failure.
+/// Renders and writes the page atomically (io::AtomicFileWriter). Throws std::runtime_error
+/// naming the file on I/O failure.
 void write_report_html(const std::filesystem::path& path, const nlohmann::json& report,
                        const std::vector<std::uint8_t>& map_png);
 
-// Building blocks, exposed for tests.
-// & < > " ' replaced by entities: safe in text and in quoted attribute values.
+/// Building blocks, exposed for tests.
+/// & < > " ' replaced by entities: safe in text and in quoted attribute values.
 std::string escape_html(std::string_view text);
-// RFC 4648 base64 with padding.
+/// RFC 4648 base64 with padding.
 std::string base64_encode(std::span<const std::uint8_t> bytes);
 
 }  // namespace burrow::report

@@ -15,58 +15,58 @@
 
 namespace burrow::robot {
 
-// What a user sets on top of the robot profile. Every unset optional takes the profile's value
-// or the rule named beside it.
+/// What a user sets on top of the robot profile. Every unset optional takes the profile's value
+/// or the rule named beside it.
 struct ExplorerOptions {
   double resolution = map::kDefaultResolution;
-  std::optional<double> g_max;         // default: the profile's
-  std::optional<double> robot_radius;  // default: the profile's
-  // Default: the robot's mapping_noise_model.
+  std::optional<double> g_max;         ///< default: the profile's
+  std::optional<double> robot_radius;  ///< default: the profile's
+  /// Default: the robot's mapping_noise_model.
   std::optional<sensor::NoiseModel> noise;
-  // Default: window_half_extent(noise's maximum range).
+  /// Default: window_half_extent(noise's maximum range).
   std::optional<double> window_half_extent_m;
-  std::optional<double> sensor_height_m;  // above the ground contact; default: the profile's
-  std::optional<double> clearance_m;      // ceiling filter; default: the profile's
-  // The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
+  std::optional<double> sensor_height_m;  ///< above the ground contact; default: the profile's
+  std::optional<double> clearance_m;      ///< ceiling filter; default: the profile's
+  /// The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
   double fusion_conflict_sigmas = map::kDefaultConflictSigmas;
   double control_period_s = 0.05;
-  // control::FollowerConfig::pass_radius_m. Default: two map cells, or two control periods at
-  // top speed if that is more.
+  /// control::FollowerConfig::pass_radius_m. Default: two map cells, or two control periods at
+  /// top speed if that is more.
   std::optional<double> waypoint_pass_radius_m;
-  bool global_memory = true;  // false: the paper's local-only explorer
+  bool global_memory = true;  ///< false: the paper's local-only explorer
   explore::Strategy strategy = explore::Strategy::kPaper;
-  // Corners rounded (ExplorerConfig::corner_cut_m). Default: on for the nearest and tour
-  // strategies, off for the paper's.
+  /// Corners rounded (ExplorerConfig::corner_cut_m). Default: on for the nearest and tour
+  /// strategies, off for the paper's.
   std::optional<bool> smooth_paths;
-  std::optional<int> tour_close_looks;           // explore::TourConfig::close_after_looks
-  std::optional<double> approach_radius_m;       // ExplorerConfig::approach_radius_m
-  std::optional<double> approach_wide_radius_m;  // ExplorerConfig::approach_wide_radius_m
-  std::optional<int> frontier_min_cells;         // terrain::TerrainConfig::frontier_min_cells
-  std::optional<int> travel_min_cells;           // explore::GlobalMemoryConfig::travel_min_cells
+  std::optional<int> tour_close_looks;           ///< explore::TourConfig::close_after_looks
+  std::optional<double> approach_radius_m;       ///< ExplorerConfig::approach_radius_m
+  std::optional<double> approach_wide_radius_m;  ///< ExplorerConfig::approach_wide_radius_m
+  std::optional<int> frontier_min_cells;         ///< terrain::TerrainConfig::frontier_min_cells
+  std::optional<int> travel_min_cells;           ///< explore::GlobalMemoryConfig::travel_min_cells
 };
 
-// Whether paths are smoothed for these options (ExplorerOptions::smooth_paths, else its default).
+/// Whether paths are smoothed for these options (ExplorerOptions::smooth_paths, else its default).
 inline bool smooth_paths_of(const ExplorerOptions& options) {
   return options.smooth_paths.value_or(options.strategy != explore::Strategy::kPaper);
 }
 
-// The window's half extent for a sensor that sees this far: what it sees plus a 2 m margin,
-// capped at 10 m of range (a 30 m lidar's full range would make every scan's processes 9 times
-// the work for cells seen at grazing angles).
+/// The window's half extent for a sensor that sees this far: what it sees plus a 2 m margin,
+/// capped at 10 m of range (a 30 m lidar's full range would make every scan's processes 9 times
+/// the work for cells seen at grazing angles).
 double window_half_extent(double sensor_max_range_m);
 
-// Radius around the robot's centre inside which the profile's sensor never sees the floor (the
-// lowest ray of a camera, the lowest beam of a lidar).
+/// Radius around the robot's centre inside which the profile's sensor never sees the floor (the
+/// lowest ray of a camera, the lowest beam of a lidar).
 double blind_radius(const RobotProfile& profile);
 
-// The explorer configuration for this robot and these options: terrain limits, the window, the
-// noise model, the surface filter (with the lidar's free-space test), the follower's limits,
-// frontier closing and the strategy. Throws std::invalid_argument naming the value for options
-// out of range (explore::validate).
+/// The explorer configuration for this robot and these options: terrain limits, the window, the
+/// noise model, the surface filter (with the lidar's free-space test), the follower's limits,
+/// frontier closing and the strategy. Throws std::invalid_argument naming the value for options
+/// out of range (explore::validate).
 explore::ExplorerConfig explorer_config(const RobotProfile& profile,
                                         const ExplorerOptions& options = {});
 
-// The mapping half of it (explore::mapper_config of explorer_config), with this storage.
+/// The mapping half of it (explore::mapper_config of explorer_config), with this storage.
 mapping::MapperConfig mapper_config(const RobotProfile& profile,
                                     const ExplorerOptions& options = {},
                                     map::StorageKind storage = map::StorageKind::kTiled);

@@ -29,7 +29,7 @@ namespace burrow::ros {
 
 enum class OverflowPolicy { kDropOldest, kKeepEvery };
 
-// "drop_oldest" or "keep_every"; nothing for another name.
+/// "drop_oldest" or "keep_every"; nothing for another name.
 inline std::optional<OverflowPolicy> parse_overflow_policy(const std::string& name) {
   if (name == "drop_oldest") return OverflowPolicy::kDropOldest;
   if (name == "keep_every") return OverflowPolicy::kKeepEvery;
@@ -37,18 +37,18 @@ inline std::optional<OverflowPolicy> parse_overflow_policy(const std::string& na
 }
 
 struct QueueCounts {
-  std::int64_t pushed = 0;              // every cloud offered
-  std::int64_t dropped_oldest = 0;      // dropped because the queue was full
-  std::int64_t dropped_keep_every = 0;  // not kept by kKeepEvery
-  std::size_t depth = 0;                // waiting now
-  std::size_t max_depth = 0;            // the most that ever waited
+  std::int64_t pushed = 0;              ///< every cloud offered
+  std::int64_t dropped_oldest = 0;      ///< dropped because the queue was full
+  std::int64_t dropped_keep_every = 0;  ///< not kept by kKeepEvery
+  std::size_t depth = 0;                ///< waiting now
+  std::size_t max_depth = 0;            ///< the most that ever waited
   std::size_t capacity = 0;
 };
 
 template <class T>
 class CloudQueue {
  public:
-  // Throws std::invalid_argument for a capacity below 1 or keep_every below 1.
+  /// Throws std::invalid_argument for a capacity below 1 or keep_every below 1.
   CloudQueue(std::size_t capacity, OverflowPolicy policy, int keep_every = 2)
       : capacity_(capacity), policy_(policy), keep_every_(keep_every) {
     if (capacity < 1) throw std::invalid_argument("CloudQueue: capacity must be >= 1");
@@ -76,7 +76,7 @@ class CloudQueue {
     ready_.notify_one();
   }
 
-  // The oldest waiting cloud, waiting up to `timeout` for one; nothing if none came.
+  /// The oldest waiting cloud, waiting up to `timeout` for one; nothing if none came.
   std::optional<T> pop(std::chrono::milliseconds timeout) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (!ready_.wait_for(lock, timeout, [this] { return !items_.empty(); })) return std::nullopt;

@@ -23,17 +23,17 @@
 namespace burrow::sensor {
 
 struct PoseGuardConfig {
-  // Fastest the sensor can really move, m/s (a wheeled robot 1-2 m/s; margin for estimate
-  // corrections is in jump_slack_m).
+  /// Fastest the sensor can really move, m/s (a wheeled robot 1-2 m/s; margin for estimate
+  /// corrections is in jump_slack_m).
   double max_speed_mps = 5.0;
-  // Always allowed on top of the speed limit: localization corrections, loop closures.
+  /// Always allowed on top of the speed limit: localization corrections, loop closures.
   double jump_slack_m = 2.0;
-  // Farthest a pose may be from the map origin, m (a mine is kilometres, not thousands).
+  /// Farthest a pose may be from the map origin, m (a mine is kilometres, not thousands).
   double max_distance_m = 100'000.0;
-  // Tolerance of the rotation's orthonormality (see pose_error).
+  /// Tolerance of the rotation's orthonormality (see pose_error).
   double rotation_tolerance = kPoseTolerance;
 
-  // Why the values are unusable, or nothing.
+  /// Why the values are unusable, or nothing.
   std::optional<std::string> validation_error() const;
 };
 
@@ -42,11 +42,11 @@ const char* verdict_name(PoseVerdict v);
 
 struct PoseCheck {
   PoseVerdict verdict = PoseVerdict::kAccepted;
-  std::string reason;  // empty when accepted
+  std::string reason;  ///< empty when accepted
   bool accepted() const { return verdict == PoseVerdict::kAccepted; }
 };
 
-// Counts of what the guard decided, by verdict.
+/// Counts of what the guard decided, by verdict.
 struct PoseGuardStats {
   std::int64_t accepted = 0;
   std::int64_t invalid_pose = 0;
@@ -62,16 +62,16 @@ struct PoseGuardStats {
 
 class PoseGuard {
  public:
-  // Throws std::invalid_argument for an unusable config.
+  /// Throws std::invalid_argument for an unusable config.
   explicit PoseGuard(PoseGuardConfig config = {});
 
-  // Judges the pose at `time_s`; an accepted pose becomes the reference for the next check.
+  /// Judges the pose at `time_s`; an accepted pose becomes the reference for the next check.
   PoseCheck check(const Pose& pose, double time_s);
 
-  // Forgets the reference (after a deliberate relocalisation: the next pose is only checked on
-  // its own).
+  /// Forgets the reference (after a deliberate relocalisation: the next pose is only checked on
+  /// its own).
   void reset() { last_.reset(); }
-  // Makes `pose` at `time_s` the reference without judging it (a resumed mission's last pose).
+  /// Makes `pose` at `time_s` the reference without judging it (a resumed mission's last pose).
   void set_reference(const Pose& pose, double time_s) { last_ = Reference{pose, time_s}; }
 
   const PoseGuardStats& stats() const { return stats_; }

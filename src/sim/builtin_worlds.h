@@ -31,14 +31,14 @@ std::vector<std::string> builtin_world_names();
 
 bool is_builtin_world(const std::string& name);
 
-// Throws std::invalid_argument naming the choices for an unknown name.
+/// Throws std::invalid_argument naming the choices for an unknown name.
 World make_builtin_world(const std::string& name, std::uint64_t seed);
 
-// The mesh and start pose alone (what make_builtin_world wraps into a World).
+/// The mesh and start pose alone (what make_builtin_world wraps into a World).
 struct BuiltinMesh {
   TriangleMesh mesh;
   StartPose start;
-  double centreline_length_m = 0.0;  // tunnels' total (0 for outdoor)
+  double centreline_length_m = 0.0;  ///< tunnels' total (0 for outdoor)
 };
 BuiltinMesh make_builtin_mesh(const std::string& name, std::uint64_t seed);
 

@@ -30,35 +30,35 @@
 
 namespace burrow::sim {
 
-// The world on coarse cells, row-major (index = row * cols + col; row along x, col along y).
+/// The world on coarse cells, row-major (index = row * cols + col; row along x, col along y).
 struct CoverageRaster {
   int rows = 0;
   int cols = 0;
   double cell_m = 0.6;
-  double origin_x = 0.0, origin_y = 0.0;  // the corner of cell (0, 0)
-  std::vector<std::uint8_t> floor;        // the world has floor in the cell (sight lines cross)
-  std::vector<std::int64_t> reachable;    // reachable fine cells in the cell (0: none)
-  std::size_t start = 0;                  // the cell of the robot's start
+  double origin_x = 0.0, origin_y = 0.0;  ///< the corner of cell (0, 0)
+  std::vector<std::uint8_t> floor;        ///< the world has floor in the cell (sight lines cross)
+  std::vector<std::int64_t> reachable;    ///< reachable fine cells in the cell (0: none)
+  std::size_t start = 0;                  ///< the cell of the robot's start
 
   std::int64_t reachable_cells() const;
 };
 
-// The ground truth's floor and reachable cells on cells of `cells_per_side` x `cells_per_side`
-// of its own. Throws std::invalid_argument when cells_per_side < 1 or the truth has no start.
+/// The ground truth's floor and reachable cells on cells of `cells_per_side` x `cells_per_side`
+/// of its own. Throws std::invalid_argument when cells_per_side < 1 or the truth has no start.
 CoverageRaster coverage_raster(const GroundTruth& truth, int cells_per_side = 8);
 
 struct CoverageBoundConfig {
-  double sensor_reach_m = 10.0;  // the sensor's range plus its mount's offset from the centre
-  double coverage = 0.99;        // the share of the reachable cells to be seen, in (0, 1]
+  double sensor_reach_m = 10.0;  ///< the sensor's range plus its mount's offset from the centre
+  double coverage = 0.99;        ///< the share of the reachable cells to be seen, in (0, 1]
   int max_witnesses = 200;
 };
 
 struct CoverageBound {
   double distance_m = 0.0;
-  std::vector<std::size_t> witnesses;  // the raster cell each witness set grew from
+  std::vector<std::size_t> witnesses;  ///< the raster cell each witness set grew from
 };
 
-// Throws std::invalid_argument for a config out of range or a start that is not reachable.
+/// Throws std::invalid_argument for a config out of range or a start that is not reachable.
 CoverageBound coverage_distance_bound(const CoverageRaster& raster,
                                       const CoverageBoundConfig& config);
 

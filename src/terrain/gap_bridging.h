@@ -24,20 +24,20 @@ namespace burrow::terrain {
 
 namespace detail {
 
-// Whether a gap of `unknown` cells between known traversable cells at heights a and b is
-// bridged: 1 <= unknown <= bridge_max_gap_cells and |a - b| <= min(bridge_max_rise,
-// g_max * (unknown + 1)), the difference taken in double.
+/// Whether a gap of `unknown` cells between known traversable cells at heights a and b is
+/// bridged: 1 <= unknown <= bridge_max_gap_cells and |a - b| <= min(bridge_max_rise,
+/// g_max * (unknown + 1)), the difference taken in double.
 bool bridges(float a, float b, std::int32_t unknown, const TerrainConfig& config);
 
-// Gaps along one row: `h` and `known` the view's row, `traversable` the row's codes from
-// equation (3); unknown cells of bridged gaps become kBridged. Cells beyond the row's ends
-// count as unknown, so a run that reaches an end is not bridged.
+/// Gaps along one row: `h` and `known` the view's row, `traversable` the row's codes from
+/// equation (3); unknown cells of bridged gaps become kBridged. Cells beyond the row's ends
+/// count as unknown, so a run that reaches an end is not bridged.
 void bridge_row(const float* h, const std::uint8_t* known, std::uint8_t* traversable,
                 std::int32_t n, const TerrainConfig& config);
 
-// Gaps along the columns, fed one row at a time from the first: remembers each column's last
-// known cell and, when row r closes a gap of unknown cells below it, writes kBridged into
-// those rows of `traversable` (the whole layer, row-major, n columns).
+/// Gaps along the columns, fed one row at a time from the first: remembers each column's last
+/// known cell and, when row r closes a gap of unknown cells below it, writes kBridged into
+/// those rows of `traversable` (the whole layer, row-major, n columns).
 class ColumnGaps {
  public:
   explicit ColumnGaps(std::int32_t n)
@@ -49,10 +49,10 @@ class ColumnGaps {
                const TerrainConfig& config);
 
  private:
-  std::vector<std::int32_t> last_row_;  // -1: no known cell yet
+  std::vector<std::int32_t> last_row_;  ///< -1: no known cell yet
   std::vector<float> last_h_;
-  std::vector<std::uint8_t> last_ok_;  // the last known cell is kTraversable
-  std::vector<std::uint8_t> closes_;   // scratch: the known cell ends a gap in its column
+  std::vector<std::uint8_t> last_ok_;  ///< the last known cell is kTraversable
+  std::vector<std::uint8_t> closes_;   ///< scratch: the known cell ends a gap in its column
 };
 
 }  // namespace detail

@@ -14,14 +14,14 @@
 
 namespace burrow::terrain {
 
-// Wall time of each step of the last run, milliseconds (std::chrono::steady_clock).
+/// Wall time of each step of the last run, milliseconds (std::chrono::steady_clock).
 struct StepTimes {
-  double traversability_ms = 0.0;  // equation (3), with gap bridging when enabled
-  double growing_ms = 0.0;         // distance transform + growing
+  double traversability_ms = 0.0;  ///< equation (3), with gap bridging when enabled
+  double growing_ms = 0.0;         ///< distance transform + growing
   double cost_map_ms = 0.0;
-  double frontiers_ms = 0.0;  // detection
+  double frontiers_ms = 0.0;  ///< detection
   double clustering_ms = 0.0;
-  double goal_selection_ms = 0.0;  // select_goal(), when called after run()
+  double goal_selection_ms = 0.0;  ///< select_goal(), when called after run()
 
   double total_ms() const {
     return traversability_ms + growing_ms + cost_map_ms + frontiers_ms + clustering_ms +
@@ -30,20 +30,20 @@ struct StepTimes {
 };
 
 enum class GoalMethod {
-  kAStarPerRepresentative,  // the paper's: one A* per representative
-  kSingleDijkstra,          // one Dijkstra from the robot prices them all
+  kAStarPerRepresentative,  ///< the paper's: one A* per representative
+  kSingleDijkstra,          ///< one Dijkstra from the robot prices them all
 };
 
-// All processes of one scan over one view, in order, each timed on its own. Keeps the layers and
-// the buffers of the distance transform and the planner between runs, so a run after the first
-// allocates nothing for a box of the same size (besides the clusters).
+/// All processes of one scan over one view, in order, each timed on its own. Keeps the layers and
+/// the buffers of the distance transform and the planner between runs, so a run after the first
+/// allocates nothing for a box of the same size (besides the clusters).
 class TerrainPipeline {
  public:
   explicit TerrainPipeline(const TerrainConfig& config = {}) : config_(config), planner_(config) {
     validate(config);
   }
 
-  // Traversability, growing, cost map, frontier detection and clustering over view.box().
+  /// Traversability, growing, cost map, frontier detection and clustering over view.box().
   template <map::MapView V>
   const StepTimes& run(const V& view) {
     times_ = {};
@@ -66,8 +66,8 @@ class TerrainPipeline {
     return times_;
   }
 
-  // The next goal from the robot's cell with config.max_expansions, timed into
-  // times().goal_selection_ms. Needs run() first.
+  /// The next goal from the robot's cell with config.max_expansions, timed into
+  /// times().goal_selection_ms. Needs run() first.
   GoalSelection select_goal(map::CellIndex robot,
                             GoalMethod method = GoalMethod::kAStarPerRepresentative) {
     const auto t0 = Clock::now();

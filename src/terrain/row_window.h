@@ -11,8 +11,8 @@
 
 namespace burrow::terrain::detail {
 
-// One row of the box with one unknown cell of padding on each side: h(r)[-1] and h(r)[cols]
-// are valid and unknown, so stencils need no edge cases.
+/// One row of the box with one unknown cell of padding on each side: h(r)[-1] and h(r)[cols]
+/// are valid and unknown, so stencils need no edge cases.
 template <map::MapView V>
 class PaddedRow {
  public:
@@ -23,11 +23,11 @@ class PaddedRow {
         h_(static_cast<std::size_t>(n_) + 2, 0.0f),
         known_(static_cast<std::size_t>(n_) + 2, 0) {}
 
-  // Reads row r (0-based within the box).
+  /// Reads row r (0-based within the box).
   void read(std::int32_t r) {
     view_->read_row(box_.min.i + r, box_.min.j, n_, h_.data() + 1, known_.data() + 1);
   }
-  // Reads only the known flags of row r (h() is then stale): for processes that need no heights.
+  /// Reads only the known flags of row r (h() is then stale): for processes that need no heights.
   void read_known(std::int32_t r) {
     view_->read_row(box_.min.i + r, box_.min.j, n_, nullptr, known_.data() + 1);
   }
@@ -42,9 +42,9 @@ class PaddedRow {
   std::vector<std::uint8_t> known_;
 };
 
-// Rows r - 1, r, r + 1 around the current row r, each read from the map exactly once while r
-// walks 0, 1, ..., rows - 1. Rows outside the box read as unknown (the box is all the
-// processes see of the map).
+/// Rows r - 1, r, r + 1 around the current row r, each read from the map exactly once while r
+/// walks 0, 1, ..., rows - 1. Rows outside the box read as unknown (the box is all the
+/// processes see of the map).
 template <map::MapView V>
 class RollingRows {
  public:
@@ -53,8 +53,8 @@ class RollingRows {
         slots_{PaddedRow<V>(view), PaddedRow<V>(view), PaddedRow<V>(view)},
         outside_(view) {}
 
-  // Makes r the current row; call with r = 0, 1, 2, ... in order. With known_only, rows are
-  // read without heights.
+  /// Makes r the current row; call with r = 0, 1, 2, ... in order. With known_only, rows are
+  /// read without heights.
   void advance(std::int32_t r, bool known_only = false) {
     auto fetch = [&](PaddedRow<V>& row, std::int32_t k) {
       if (known_only) {
@@ -76,7 +76,7 @@ class RollingRows {
  private:
   std::int32_t rows_;
   PaddedRow<V> slots_[3];
-  PaddedRow<V> outside_;  // never read: all unknown
+  PaddedRow<V> outside_;  ///< never read: all unknown
   const PaddedRow<V>* prev_ = nullptr;
   const PaddedRow<V>* cur_ = nullptr;
   const PaddedRow<V>* next_ = nullptr;

@@ -15,14 +15,14 @@ namespace burrow::terrain {
 
 namespace detail {
 
-// Equation (3) on one row, a 4-neighbour pair at a time: a pair of known cells is steep when
-// their absolute height difference exceeds g_max (|a - b| and |b - a| are the same number, so
-// each pair is judged once, not from both sides). `h`, `known` and `down_h`, `down_known` are
-// padded rows (index -1 and n valid and unknown), `down` the row below. Fills steep_down[j]
-// (cell j with the cell below) and, with steep_up (the row above's steep_down, or zeros),
-// writes kUnknown for unknown cells, else kUntraversable when any of the cell's four pairs is
-// steep (none without known neighbours). `steep_right` is scratch of n + 1 entries.
-// Differences are taken in double, so they are exact for the stored float heights.
+/// Equation (3) on one row, a 4-neighbour pair at a time: a pair of known cells is steep when
+/// their absolute height difference exceeds g_max (|a - b| and |b - a| are the same number, so
+/// each pair is judged once, not from both sides). `h`, `known` and `down_h`, `down_known` are
+/// padded rows (index -1 and n valid and unknown), `down` the row below. Fills steep_down[j]
+/// (cell j with the cell below) and, with steep_up (the row above's steep_down, or zeros),
+/// writes kUnknown for unknown cells, else kUntraversable when any of the cell's four pairs is
+/// steep (none without known neighbours). `steep_right` is scratch of n + 1 entries.
+/// Differences are taken in double, so they are exact for the stored float heights.
 void classify_row(const float* h, const std::uint8_t* known, const float* down_h,
                   const std::uint8_t* down_known, std::int32_t n, double g_max,
                   const std::uint8_t* steep_up, std::uint8_t* steep_down, std::uint8_t* steep_right,
@@ -30,10 +30,10 @@ void classify_row(const float* h, const std::uint8_t* known, const float* down_h
 
 }  // namespace detail
 
-// Traversability assessment over view.box(): fills layers.traversable (and sets layers.box).
-// Reads every row of the box once through the view; cells outside the box count as unknown.
-// With config.bridge_max_gap_cells > 0 it also marks bridged gaps kBridged (gap_bridging.h),
-// from the same rows.
+/// Traversability assessment over view.box(): fills layers.traversable (and sets layers.box).
+/// Reads every row of the box once through the view; cells outside the box count as unknown.
+/// With config.bridge_max_gap_cells > 0 it also marks bridged gaps kBridged (gap_bridging.h),
+/// from the same rows.
 template <map::MapView V>
 void assess_traversability(const V& view, const TerrainConfig& config, TerrainLayers& layers) {
   const map::CellBox box = view.box();
