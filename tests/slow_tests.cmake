@@ -6,6 +6,8 @@
 set_tests_properties(
   BenchPaperCli.QuickRunWritesCompleteConsistentTables
   BenchTerrainCli.QuickRunGivesTheSameResultsOnEveryStorage
+  BoundCli.NoMoreThanTheDemoMissionDroveToT99
+  Examples.SmallMissionFromCodeGivesTheCLIsMission
   ExploreCli.ApproachRadiiAreTheExplorersUnlessGiven
   ExploreCli.DriftSeedAndScaleChangeTheDriftAlone
   ExploreCli.EachStrategyExploresTheDemoAndReportsItsEfficiency
@@ -13,6 +15,7 @@ set_tests_properties(
   ExploreCli.SameSeedSameReportAndEveryStorageTheSameMap
   ExploreCli.WithoutDriftTheObservedCoverageIsTheCoverage
   ExploreCli.WritesEveryOutputWithTheReportFields
+  PaperResultsScript.ThePageHoldsTheRunsResultsAndTheCommand
   ResumeCli.KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd
   SoakCli.PerfectLocalizationObservesWhatTheMapKnows
   SoakCli.SameSeedSameRun
