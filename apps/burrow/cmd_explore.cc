@@ -31,6 +31,7 @@ struct ExploreOptions {
   int frontier_min_cells = 0;
   int travel_min_cells = 0;
   int tour_close_looks = -1;
+  double early_decision = -1.0;
   bool local_only = false;
   std::string record;  // rosbag of the sensor stream, when set
   std::string resume;
@@ -59,6 +60,7 @@ void run_explore(ExploreOptions& o) {
   if (o.frontier_min_cells > 0) c.frontier_min_cells = o.frontier_min_cells;
   if (o.travel_min_cells > 0) c.travel_min_cells = o.travel_min_cells;
   if (o.tour_close_looks >= 0) c.tour_close_looks = o.tour_close_looks;
+  if (o.early_decision >= 0.0) c.early_decision_m = o.early_decision;
   c.global_memory = !o.local_only;
   mission::ScanCallback on_scan;
 #ifdef BURROW_WITH_ROS
@@ -145,6 +147,11 @@ void add_explore_command(CLI::App& app) {
                   "tour: a frontier looked at this many times in clear sight from within range "
                   "and still open is closed (0: never; default: 16)")
       ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--early-decision", o->early_decision,
+                  "nearest, tour: with this many metres of path left to a local goal whose "
+                  "frontier the sensor has resolved, the next goal is chosen and the robot runs "
+                  "on into it (0: it stops at the goal; default: 0)")
+      ->check(finite_number() & CLI::Range(0.0, 1000.0));
   cmd->add_option("--seed", o->config.seed, "World, sensor noise and drift seed")
       ->capture_default_str()
       ->check(unsigned_integer());

@@ -36,6 +36,7 @@ robot::ExplorerOptions explorer_options(const MissionConfig& c) {
   o.strategy = c.strategy;
   o.smooth_paths = c.smooth_paths;
   o.tour_close_looks = c.tour_close_looks;
+  o.early_decision_m = c.early_decision_m;
   o.approach_radius_m = c.approach_radius_m;
   o.approach_wide_radius_m = c.approach_wide_radius_m;
   o.frontier_min_cells = c.frontier_min_cells;
@@ -137,6 +138,15 @@ ResumeState read_resume(const std::filesystem::path& path, MissionConfig& c) {
       }
       c.tour_close_looks = looks.get<int>();
     }
+    // Written since the option; older files come from missions that chose at the goal.
+    c.early_decision_m.reset();
+    if (m.contains("early_decision_m")) {
+      const nlohmann::json& early = m.at("early_decision_m");
+      if (!early.is_number() || !std::isfinite(early.get<double>()) || early.get<double>() < 0.0) {
+        throw fail("early_decision_m is not a distance >= 0");
+      }
+      c.early_decision_m = early.get<double>();
+    }
     const auto& st = j.at("state");
     r.t = st.at("sim_time_s").get<double>();
     r.scans = st.at("scans").get<std::int64_t>();
@@ -216,6 +226,9 @@ void validate(const MissionConfig& c) {
   if (c.tour_close_looks && *c.tour_close_looks < 0) {
     throw std::invalid_argument("tour close looks must be >= 0");
   }
+  if (c.early_decision_m && !(std::isfinite(*c.early_decision_m) && *c.early_decision_m >= 0.0)) {
+    throw std::invalid_argument("early decision distance must be a finite number >= 0");
+  }
   if (c.travel_min_cells && *c.travel_min_cells < 1) {
     throw std::invalid_argument("travel min cells must be at least 1");
   }
@@ -286,7 +299,8 @@ void autosave(const std::filesystem::path& out_dir, const Simulation& sim,
         {"travel_min_cells", sim.explorer_config().memory.travel_min_cells},
         {"strategy", std::string(explore::strategy_name(config.strategy))},
         {"smooth_paths", smooth_paths_of(config)},
-        {"tour_close_looks", sim.explorer_config().tour.close_after_looks}}},
+        {"tour_close_looks", sim.explorer_config().tour.close_after_looks},
+        {"early_decision_m", sim.explorer_config().early_decision_m}}},
       {"state",
        {{"sim_time_s", loop.t()},
         {"scans", loop.scans()},
@@ -399,6 +413,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   rep["strategy"] = std::string(explore::strategy_name(config.strategy));
   rep["smooth_paths"] = smooth_paths_of(config);
   rep["tour_close_looks"] = sim.explorer_config().tour.close_after_looks;
+  rep["early_decision_m"] = sim.explorer_config().early_decision_m;
   rep["sim_time_s"] = loop.t();
   rep["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
   rep["distance_m"] = loop.distance_m();

@@ -57,6 +57,9 @@ struct MissionConfig {
   /// Tour: looks that close a frontier (explore::TourConfig::close_after_looks; 0: never
   /// closed). Default: the explorer's.
   std::optional<int> tour_close_looks;
+  /// Nearest and tour: path left to a local goal, its frontier resolved, at which the next goal
+  /// is chosen (ExplorerConfig::early_decision_m; 0: at the goal). Default: the explorer's.
+  std::optional<double> early_decision_m;
   /// The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
   double fusion_conflict_sigmas = map::kDefaultConflictSigmas;
   /// How far from an unreachable representative an approach may end (ExplorerConfig::
@@ -83,8 +86,8 @@ struct MissionConfig {
   double autosave_period_s = 0.0;
   /// Continue the mission an autosave described (out_dir/resume.json of the killed run): its
   /// world, robot, seed, storage, resolution, localization mode and drift, time limit, fusion
-  /// conflict rule, approach radii, frontier and travel minimums and strategy replace this
-  /// config's; see
+  /// conflict rule, approach radii, frontier and travel minimums, strategy, smoothed paths,
+  /// tour close looks and early decision distance replace this config's; see
   /// docs/reliability.md for what is restored exactly and what starts afresh.
   std::optional<std::filesystem::path> resume_from;
 };

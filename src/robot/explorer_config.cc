@@ -76,6 +76,7 @@ explore::ExplorerConfig explorer_config(const RobotProfile& p, const ExplorerOpt
   e.memory.enabled = o.global_memory;
   e.strategy = o.strategy;
   if (o.tour_close_looks) e.tour.close_after_looks = *o.tour_close_looks;
+  if (o.early_decision_m) e.early_decision_m = *o.early_decision_m;
   if (smooth_paths_of(o)) {
     // Corners cut by up to 0.5 m: a 90 degree corner of the paths through a mine's drifts is
     // then driven as a curve of about 0.7 m radius instead of a stop and a turn on the spot.

@@ -39,6 +39,7 @@ struct ExplorerOptions {
   /// strategies, off for the paper's.
   std::optional<bool> smooth_paths;
   std::optional<int> tour_close_looks;           ///< explore::TourConfig::close_after_looks
+  std::optional<double> early_decision_m;        ///< ExplorerConfig::early_decision_m
   std::optional<double> approach_radius_m;       ///< ExplorerConfig::approach_radius_m
   std::optional<double> approach_wide_radius_m;  ///< ExplorerConfig::approach_wide_radius_m
   std::optional<int> frontier_min_cells;         ///< terrain::TerrainConfig::frontier_min_cells

@@ -255,7 +255,8 @@ TEST(ExploreCli, EachStrategyExploresTheDemoAndReportsItsEfficiency) {
     EXPECT_EQ(rep["strategy"], strategy);
     // Paths are driven round their corners by default except for the paper's rule.
     EXPECT_EQ(rep["smooth_paths"].get<bool>(), std::string(strategy) != "paper");
-    EXPECT_EQ(rep["tour_close_looks"].get<int>(), 16);  // the explorer's default
+    EXPECT_EQ(rep["tour_close_looks"].get<int>(), 16);      // the explorer's default
+    EXPECT_EQ(rep["early_decision_m"].get<double>(), 0.0);  // a stop at every local goal
     EXPECT_EQ(rep["termination"], "no_reachable_goal") << strategy;
     EXPECT_GE(rep["observed_coverage"].get<double>(), 0.99) << strategy;
     // The efficiency object against the curves it summarises.
@@ -298,6 +299,20 @@ TEST(ExploreCli, EachStrategyExploresTheDemoAndReportsItsEfficiency) {
   r = run_burrow("explore --max-sim-time 5 --strategy tour --local-only");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--local-only"), std::string::npos) << r.err;
+  // --early-decision reaches the explorer (report.json); a negative or non-finite distance is
+  // a usage error.
+  const auto early = fresh_dir("explore_early_decision");
+  r = run_burrow(
+      "explore --max-sim-time 20 --autosave-period 0 --strategy tour "
+      "--early-decision 1.1 --out " +
+      early.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_json(early / "report.json")["early_decision_m"].get<double>(), 1.1);
+  for (const char* bad : {"-1", "nan", "inf"}) {
+    r = run_burrow(std::string("explore --max-sim-time 5 --early-decision ") + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.err.find("--early-decision"), std::string::npos) << bad << ": " << r.err;
+  }
 }
 
 TEST(ExploreCli, BadOptionsAreUsageErrors) {

@@ -189,6 +189,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     v1["mission"].erase("strategy");
     v1["mission"].erase("smooth_paths");
     v1["mission"].erase("tour_close_looks");
+    v1["mission"].erase("early_decision_m");
     v1["map"]["file"] = (out / "map.burrow").string();
     std::ofstream(dir / "v1.json") << v1.dump();
     const auto old = run_burrow("explore --resume " + (dir / "v1.json").string() +
@@ -207,6 +208,7 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
     // saved: they are counted from the resume.
     EXPECT_EQ(rep["strategy"], "paper");
     EXPECT_FALSE(rep["smooth_paths"].get<bool>());
+    EXPECT_EQ(rep["early_decision_m"].get<double>(), 0.0);  // before the option: at the goal
     EXPECT_EQ(rep["efficiency"]["counted_from_s"].get<double>(), saved_t);
   }
   // Damaged strategy fields and crossings are refused, naming the file and the field.
@@ -217,6 +219,8 @@ TEST(ResumeCli, KilledMissionsLastAutosaveLoadsMatchesAndResumesToTheEnd) {
            {"smooth", [](nlohmann::json& j) { j["mission"]["smooth_paths"] = 3; }, "smooth_paths"},
            {"looks", [](nlohmann::json& j) { j["mission"]["tour_close_looks"] = -2; },
             "tour_close_looks"},
+           {"early", [](nlohmann::json& j) { j["mission"]["early_decision_m"] = -1.0; },
+            "early_decision_m"},
            {"crossings", [](nlohmann::json& j) { j["state"]["efficiency"]["last_t_s"] = 1e9; },
             "state.efficiency"}}) {
     nlohmann::json broken = saved;

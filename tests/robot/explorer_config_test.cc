@@ -62,6 +62,16 @@ TEST(ExplorerConfig, TakesTheProfilesLimitsUnlessTheOptionsSetThem) {
   EXPECT_EQ(f.fusion.conflict_sigmas, 0.0);
 }
 
+TEST(ExplorerConfig, EarlyDecisionOnlyWhenAsked) {
+  ExplorerOptions o;
+  o.strategy = explore::Strategy::kTour;
+  EXPECT_EQ(explorer_config(wheeled_profile(), o).early_decision_m, 0.0);
+  o.early_decision_m = 1.1;
+  EXPECT_EQ(explorer_config(wheeled_profile(), o).early_decision_m, 1.1);
+  o.early_decision_m = -1.0;
+  EXPECT_THROW(explorer_config(wheeled_profile(), o), std::invalid_argument);
+}
+
 TEST(ExplorerConfig, SmoothPathsByDefaultForEveryStrategyButThePapers) {
   ExplorerOptions o;
   EXPECT_EQ(explorer_config(wheeled_profile(), o).corner_cut_m, 0.0);
