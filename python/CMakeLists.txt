@@ -6,9 +6,15 @@ find_package(pybind11 CONFIG REQUIRED)
 
 # A shared object needs position-independent code: the module compiles its own copy of the
 # libraries it binds, so the static libraries every other target links keep their code.
+# The robot profiles come with the derivation of their mapper configuration (src/robot), which
+# validates through the explorer's, terrain's and follower's configurations: their config files
+# only, not the processes.
 file(GLOB core_sources CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/map/*.cc ${PROJECT_SOURCE_DIR}/src/sensor/*.cc
-     ${PROJECT_SOURCE_DIR}/src/mapping/*.cc ${PROJECT_SOURCE_DIR}/src/io/*.cc)
+     ${PROJECT_SOURCE_DIR}/src/mapping/*.cc ${PROJECT_SOURCE_DIR}/src/io/*.cc
+     ${PROJECT_SOURCE_DIR}/src/robot/*.cc)
+list(APPEND core_sources ${PROJECT_SOURCE_DIR}/src/explore/config.cc
+     ${PROJECT_SOURCE_DIR}/src/terrain/config.cc ${PROJECT_SOURCE_DIR}/src/control/path_follower.cc)
 add_library(burrow_python_core STATIC ${core_sources})
 set_target_properties(burrow_python_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(burrow_python_core PUBLIC ${PROJECT_SOURCE_DIR}/src)

@@ -13,9 +13,10 @@ class ElevationMap:
         self,
         resolution: float = 0.075,
         storage: str = "tiled",
-        window_half_extent: float = 12.0,
+        window_half_extent: Optional[float] = None,
         conflict_sigmas: float = 3.0,
         timing_clock: str = "wall",
+        robot: Optional[str] = None,
     ) -> None: ...
     def integrate(
         self,
@@ -49,6 +50,7 @@ class ElevationMap:
 def load(
     path: Union[str, PathLike[str]],
     storage: str = "tiled",
-    window_half_extent: float = 12.0,
+    window_half_extent: Optional[float] = None,
     conflict_sigmas: float = 3.0,
+    robot: Optional[str] = None,
 ) -> ElevationMap: ...

@@ -23,6 +23,8 @@
 #include "map/elevation_map.h"
 #include "map/storage_kind.h"
 #include "mapping/elevation_mapper.h"
+#include "robot/explorer_config.h"
+#include "robot/robot_profile.h"
 
 namespace py = pybind11;
 
@@ -112,15 +114,28 @@ class PyElevationMap {
   }
 
  public:
-  PyElevationMap(double resolution, const std::string& storage, double window_half_extent,
-                 double conflict_sigmas, const std::string& timing_clock)
-      : mapper_(config(resolution, storage, window_half_extent, conflict_sigmas, timing_clock)) {}
+  PyElevationMap(double resolution, const std::string& storage,
+                 std::optional<double> window_half_extent, double conflict_sigmas,
+                 const std::string& timing_clock, std::optional<std::string> robot)
+      : mapper_(config(resolution, storage, window_half_extent, conflict_sigmas, timing_clock,
+                       robot)) {}
   PyElevationMap(const MapperConfig& c, ElevationMap map) : mapper_(c, std::move(map)) {}
 
+  // With a robot, the configuration `burrow map --robot R` maps with (robot::mapper_config:
+  // its noise model, surface filter, window); without, the library's defaults.
   static MapperConfig config(double resolution, const std::string& storage,
-                             double window_half_extent, double conflict_sigmas,
-                             const std::string& timing_clock = "wall") {
+                             std::optional<double> window_half_extent, double conflict_sigmas,
+                             const std::string& timing_clock = "wall",
+                             const std::optional<std::string>& robot = std::nullopt) {
     MapperConfig c;
+    if (robot) {
+      burrow::robot::ExplorerOptions o;
+      o.resolution = resolution;
+      o.window_half_extent_m = window_half_extent;
+      o.fusion_conflict_sigmas = conflict_sigmas;
+      c = burrow::robot::mapper_config(burrow::robot::robot_profile(*robot), o,
+                                       burrow::map::parse_storage_kind(storage));
+    }
     if (timing_clock == "wall") {
       c.timing_clock = burrow::mapping::TimingClock::kWall;
     } else if (timing_clock == "thread_cpu") {
@@ -131,7 +146,7 @@ class PyElevationMap {
     }
     c.resolution_m = resolution;
     c.storage = burrow::map::parse_storage_kind(storage);
-    c.window.half_extent_m = window_half_extent;
+    if (window_half_extent) c.window.half_extent_m = *window_half_extent;
     c.fusion.conflict_sigmas = conflict_sigmas;
     return c;
   }
@@ -213,10 +228,11 @@ class PyElevationMap {
 };
 
 std::unique_ptr<PyElevationMap> load(const std::filesystem::path& path, const std::string& storage,
-                                     double window_half_extent, double conflict_sigmas) {
+                                     std::optional<double> window_half_extent,
+                                     double conflict_sigmas, std::optional<std::string> robot) {
   // The options are checked before the file is read; the resolution is the file's.
   MapperConfig c = PyElevationMap::config(burrow::map::kDefaultResolution, storage,
-                                          window_half_extent, conflict_sigmas);
+                                          window_half_extent, conflict_sigmas, "wall", robot);
   burrow::mapping::validate(c);
   ElevationMap m = [&] {
     py::gil_scoped_release unlocked;
@@ -258,15 +274,20 @@ PYBIND11_MODULE(burrow, m) {
       "Per cloud: the pose is checked, the robot-centric window follows the\n"
       "robot, the points become one height measurement per cell (the noise\n"
       "model, the surface filter) and are Kalman-fused into the map.")
-      .def(py::init<double, const std::string&, double, double, const std::string&>(),
+      .def(py::init<double, const std::string&, std::optional<double>, double, const std::string&,
+                    std::optional<std::string>>(),
            py::arg("resolution") = defaults.resolution_m, py::arg("storage") = "tiled",
-           py::arg("window_half_extent") = defaults.window.half_extent_m,
+           py::arg("window_half_extent") = py::none(),
            py::arg("conflict_sigmas") = defaults.fusion.conflict_sigmas,
-           py::arg("timing_clock") = "wall",
+           py::arg("timing_clock") = "wall", py::arg("robot") = py::none(),
            "An empty map. resolution: cell size in metres. storage: tiled, tiled_quantised, "
            "grid, quadtree or cached_quadtree (every one holds the same map but "
            "tiled_quantised). window_half_extent: the robot-centric window's half side, metres. "
-           "conflict_sigmas: the fusion's conflict rule, 0 for the paper's update alone. "
+           "(default: the library's 12 m, or with a robot its rule: the sensor's range up to "
+           "10 m, plus 2 m). conflict_sigmas: the fusion's conflict rule, 0 for the paper's "
+           "update alone. robot: 'wheeled' or 'hexapod' maps with that robot profile's noise "
+           "model, surface filter and window, as `burrow map --robot` does (default: none, the "
+           "library's defaults). "
            "timing_clock: what last_timings measures, 'wall' or 'thread_cpu' (the calling "
            "thread's CPU time, for benchmarks on a shared machine). Raises ValueError for a "
            "bad value.")
@@ -313,8 +334,8 @@ PYBIND11_MODULE(burrow, m) {
            "file's checksum. Raises OSError when it cannot be written.");
 
   m.def("load", &load, py::arg("path"), py::arg("storage") = "tiled",
-        py::arg("window_half_extent") = defaults.window.half_extent_m,
-        py::arg("conflict_sigmas") = defaults.fusion.conflict_sigmas,
+        py::arg("window_half_extent") = py::none(),
+        py::arg("conflict_sigmas") = defaults.fusion.conflict_sigmas, py::arg("robot") = py::none(),
         "An ElevationMap holding the .burrow file at path (its resolution), to map on into or to "
         "read. Raises OSError when the file is missing or damaged.");
   m.attr("default_resolution") = defaults.resolution_m;

@@ -114,5 +114,5 @@ if(BURROW_WITH_PYTHON)
   add_test(NAME python.pytest
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 300 ENVIRONMENT
-                       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;BURROW_EXAMPLE_MAP_CLOUDS=$<TARGET_FILE:map_clouds>")
+                       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;BURROW_EXAMPLE_MAP_CLOUDS=$<TARGET_FILE:map_clouds>;BURROW_CLI=$<TARGET_FILE:burrow>")
 endif()

@@ -2,6 +2,7 @@
 C++ library's own program on the same clouds (examples/map_clouds.cc), and the type stub."""
 
 import ast
+import json
 import os
 import pathlib
 import subprocess
@@ -99,6 +100,27 @@ def test_the_map_is_the_cpp_librarys(tmp_path):
     a, oa = loaded.heights()
     b, ob = m.heights()
     assert oa == ob and np.array_equal(a, b, equal_nan=True)
+
+
+@pytest.mark.parametrize("robot", ["wheeled", "hexapod"])
+def test_a_robots_map_is_burrow_maps(tmp_path, robot):
+    cli = os.environ.get("BURROW_CLI")
+    if not cli:
+        pytest.skip("BURROW_CLI not set (ctest sets it)")
+    (tmp_path / "clouds").mkdir()
+    pts = floor_points()
+    for k in range(2):
+        np.savetxt(tmp_path / "clouds" / f"scan{k}.xyz", pts.astype(np.float64), fmt="%.17g")
+    (tmp_path / "poses.txt").write_text("scan0.xyz 1 2 0.5 0 0 0 1\nscan1.xyz 1.5 2 0.5 0 0 0 1\n")
+    subprocess.run([cli, "map", "--clouds", str(tmp_path / "clouds"), "--poses",
+                    str(tmp_path / "poses.txt"), "--robot", robot, "--out", str(tmp_path / "out")],
+                   capture_output=True, text=True, check=True)
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    m = floor_map(robot=robot)
+    assert f"{m.checksum:016x}" == report["map"]["checksum"]
+    assert m.known_cells == report["map"]["known_cells"]
+    with pytest.raises(ValueError, match="tracked"):
+        burrow.ElevationMap(robot="tracked")
 
 
 def test_save_and_load_round_trip(tmp_path):
