@@ -391,10 +391,13 @@ std::string key_numbers(const json& r) {
   return s;
 }
 
-std::string map_part(const std::vector<std::uint8_t>& png) {
-  std::string s =
-      "<section class=\"card\" id=\"map\"><h2>Map</h2><div class=\"note\">Hillshaded elevation "
-      "with the trajectory, frontiers and goals</div>";
+std::string map_part(const std::vector<std::uint8_t>& png,
+                     const char* note =
+                         "Hillshaded elevation with the trajectory, frontiers and "
+                         "goals") {
+  std::string s = "<section class=\"card\" id=\"map\"><h2>Map</h2><div class=\"note\">";
+  s += note;
+  s += "</div>";
   if (png.empty()) {
     s += "<div class=\"empty\">no map picture</div></section>";
     return s;
@@ -804,7 +807,7 @@ std::string memory_part(const json& r) {
   const auto per_cell = number_at(map, "bytes_per_known_cell");
   std::string s =
       "<section class=\"card\" id=\"memory\"><h2>Memory</h2><div class=\"note\">What the map "
-      "storage holds at the end of the mission</div><div class=\"memgrid\">";
+      "storage holds at the end</div><div class=\"memgrid\">";
   auto box = [&](const char* label, const std::string& value, const char* unit) {
     s += std::string("<div><div class=\"label\">") + label + "</div><div class=\"value\">" + value;
     if (unit != nullptr && value != kDash)
@@ -900,9 +903,151 @@ std::string missed_part(const json& r) {
   return s;
 }
 
+// A mapping run's page (`burrow map`: the report has a source and counts of clouds read): what
+// was read, what the points became, the map's extent and the sensor's path on it.
+std::string mapping_header_part(const json& r) {
+  const auto source = text_at(r, "source");
+  std::string s = "<header class=\"top\" id=\"summary\"><div class=\"wrap\">";
+  s += "<div class=\"eyebrow\">burrow &#183; mapping report</div>";
+  s += "<h1>" + (source ? escape_html(*source) : std::string("unnamed source")) + "</h1>";
+  s += "<div class=\"chips\">";
+  s += chip("robot", text_at(r, "robot"));
+  s += chip("storage", text_at(r, "storage"));
+  const auto resolution = number_at(r, "resolution_m");
+  s += chip("resolution", resolution
+                              ? std::optional<std::string>(quantity(*resolution * 100.0) + " cm")
+                              : std::nullopt);
+  s += chip("noise", text_at(r, "noise"));
+  s += "</div></div></header>";
+  return s;
+}
+
+std::string mapping_key_numbers(const json& r) {
+  const auto read = number_at(r, "clouds_read");
+  const auto skipped = number_at(r, "clouds_skipped");
+  const json empty = json::object();
+  const json* p = field(r, "points");
+  const json& points = p != nullptr && p->is_object() ? *p : empty;
+  const auto points_read = number_at(points, "read");
+  const auto used = number_at(points, "used");
+  const auto area = number_at(r, "known_area_m2");
+  const auto wall = number_at(r, "wall_time_s");
+  const auto count = [](const std::optional<double>& v) {
+    return v ? grouped(static_cast<std::uint64_t>(std::max(0.0, *v))) : std::string(kDash);
+  };
+  std::string s = "<div class=\"wrap\"><div class=\"kpis\">";
+  s += kpi("Frames read", count(read), nullptr,
+           skipped ? count(skipped) + " skipped" : std::string());
+  s += kpi("Points", count(points_read), nullptr,
+           used && points_read && *points_read > 0.0
+               ? fixed(*used / *points_read * 100.0, 1) + " % used"
+               : std::string());
+  s += kpi("Known area", or_dash(area, quantity), "m&#178;", "");
+  s += kpi("Wall time", or_dash(wall, duration_html), nullptr,
+           wall && read && *read > 0.0 ? milliseconds(*wall * 1000.0 / *read) + " ms a frame"
+                                       : std::string());
+  s += "</div>";
+  return s;
+}
+
+std::string extent_part(const json& r) {
+  std::string s =
+      "<section class=\"card\" id=\"extent\"><h2>Extent</h2><div class=\"note\">The box of "
+      "the known cells, map frame</div>";
+  const json* b = field(r, "bounds_cells");
+  const auto resolution = number_at(r, "resolution_m");
+  if (b == nullptr || !b->is_array() || b->size() != 4 || !resolution) {
+    return s + "<div class=\"empty\">no known cell</div></section>";
+  }
+  double v[4];
+  for (std::size_t k = 0; k < 4; ++k) {
+    if (!(*b)[k].is_number()) return s + "<div class=\"empty\">no known cell</div></section>";
+    v[k] = (*b)[k].get<double>() * *resolution;
+  }
+  s += "<table><tr><th>x from</th><th>x to</th><th>y from</th><th>y to</th><th>size</th></tr>";
+  s += "<tr><td>" + fixed(v[0], 2) + " m</td><td>" + fixed(v[2], 2) + " m</td><td>" +
+       fixed(v[1], 2) + " m</td><td>" + fixed(v[3], 2) + " m</td><td>" + fixed(v[2] - v[0], 2) +
+       " &#215; " + fixed(v[3] - v[1], 2) + " m</td></tr></table></section>";
+  return s;
+}
+
+std::string points_part(const json& r) {
+  const json* p = field(r, "points");
+  std::string s =
+      "<section class=\"card\" id=\"points\"><h2>Points</h2><div class=\"note\">What the "
+      "surface filter made of the points read (each point counted once, by the first test it "
+      "failed)</div>";
+  if (p == nullptr || !p->is_object()) return s + "<div class=\"empty\">no counts</div></section>";
+  static constexpr std::pair<const char*, const char*> kRows[] = {
+      {"read", "read"},
+      {"non_finite", "not finite"},
+      {"out_of_range", "outside the sensor's range"},
+      {"above_clearance", "above the robot's clearance (ceiling)"},
+      {"outside_map", "outside the map"},
+      {"over_free_space", "over free space (the lidar's test)"},
+      {"above_cell_floor", "above the cell's lowest point"},
+      {"above_map_surface", "above the map's surface"},
+      {"used", "used"},
+      {"cell_measurements", "cell measurements fused"}};
+  s += "<table><tr><th style=\"text-align:left\">points</th><th>count</th></tr>";
+  for (const auto& [key, label] : kRows) {
+    const auto v = number_at(*p, key);
+    s += std::string("<tr><td style=\"text-align:left\">") + label + "</td><td>" +
+         (v ? grouped(static_cast<std::uint64_t>(std::max(0.0, *v))) : std::string(kDash)) +
+         "</td></tr>";
+  }
+  s += "</table></section>";
+  return s;
+}
+
+std::string skipped_part(const json& r) {
+  const json* list = field(r, "skipped");
+  if (list == nullptr || !list->is_array() || list->empty()) return "";
+  std::string s =
+      "<section class=\"card\" id=\"skipped\"><h2>Skipped frames</h2><table><tr><th>frame</"
+      "th><th style=\"text-align:left\">why</th></tr>";
+  for (const json& e : *list) {
+    if (!e.is_object()) continue;
+    s += "<tr><td>" + text_at(e, "frame").value_or(kDash) +
+         "</td><td style=\"text-align:left;"
+         "white-space:normal\">" +
+         escape_html(text_at(e, "error").value_or("")) + "</td></tr>";
+  }
+  s += "</table></section>";
+  return s;
+}
+
+bool is_mapping_report(const json& r) {
+  return field(r, "source") != nullptr && field(r, "clouds_read") != nullptr;
+}
+
+std::string render_mapping_html(const json& report, const std::vector<std::uint8_t>& map_png) {
+  std::string title = "burrow map";
+  if (const auto source = text_at(report, "source")) title += " · " + *source;
+  std::string s;
+  s.reserve(map_png.size() * 4 / 3 + 32 * 1024);
+  s += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+       "<meta name=\"viewport\" content=\"width=device-width,initial-scale=1\">"
+       "<title>" +
+       escape_html(title) + "</title><style>" + kStyle + "</style></head><body>";
+  s += mapping_header_part(report);
+  s += mapping_key_numbers(report);
+  s += map_part(map_png,
+                "Hillshaded elevation with the sensor's positions (red) and the "
+                "frontiers left (orange)");
+  s += "<div class=\"row\">" + extent_part(report) + memory_part(report) + "</div>";
+  s += points_part(report);
+  s += skipped_part(report);
+  s += timing_part(report);
+  s += "<footer>Generated by burrow from report.json &#183; self-contained page, no external "
+       "resources</footer></div></body></html>\n";
+  return s;
+}
+
 }  // namespace
 
 std::string render_report_html(const json& report, const std::vector<std::uint8_t>& map_png) {
+  if (is_mapping_report(report)) return render_mapping_html(report, map_png);
   const auto world = text_at(report, "world");
   const auto robot = text_at(report, "robot");
   std::string title = "burrow mission";

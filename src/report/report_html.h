@@ -17,6 +17,13 @@
 //   id="timing"    per-process timing: bar chart (SVG) and table
 //   id="memory"    known cells, bytes, bytes per known cell, checksum
 //
+// A mapping run's report (`burrow map`: it has `source` and `clouds_read`) gets a mapping page
+// instead, with the parts id="summary" (source, robot, storage, resolution, noise model and the
+// frames, points, known area and time per frame), id="map" (the sensor's positions drawn on
+// it), id="extent" (the known cells' box in metres), id="memory", id="points" (what the surface
+// filter made of the points), id="skipped" (frames skipped and why; only when there are any)
+// and id="timing".
+//
 // The report is read leniently: a missing or mistyped field shows as a dash, so that a page can
 // always be written, even for a mission that ended early. Every string taken from the report is
 // HTML-escaped.

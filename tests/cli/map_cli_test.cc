@@ -73,6 +73,11 @@ TEST(MapCli, CloudsGiveTheBruteForceCellsOnEveryStorage) {
     EXPECT_EQ(rep["points"]["used"], 2 * 65 * 65);  // all in range, on the floor
     EXPECT_EQ(rep["map"]["known_cells"], scene.cells.size()) << storage;
     EXPECT_EQ(rep["storage"], storage);
+    // The page is a mapping report: the source and what was read, not an empty mission's.
+    const std::string page = slurp(out / "report.html");
+    EXPECT_THAT(page, HasSubstr("mapping report"));
+    EXPECT_THAT(page, HasSubstr("id=\"points\""));
+    EXPECT_THAT(page, ::testing::Not(HasSubstr("unnamed world")));
     for (const char* step : {"read", "insert", "window_update", "traversability"}) {
       EXPECT_EQ(rep["steps"][step]["count"], 2) << step;
     }

@@ -227,6 +227,45 @@ TEST(ReportHtml, HasEveryPartAndTheNumbers) {
   }
 }
 
+// A `burrow map` report: a mapping page, with what was read and what the points became, the
+// extent in metres and the sensor's path on the map; none of a mission's parts.
+TEST(ReportHtml, AMappingRunGetsAMappingPage) {
+  TempDir dir;
+  const std::vector<std::uint8_t> png = sample_png(dir.path());
+  const nlohmann::json r = {
+      {"source", "depth folder frames/ (5 frames)"},
+      {"robot", "hexapod"},
+      {"storage", "tiled"},
+      {"resolution_m", 0.05},
+      {"noise", "rgbd"},
+      {"clouds_read", 4},
+      {"clouds_skipped", 1},
+      {"skipped", {{{"frame", 3}, {"error", "frame-3.png: <bad> header"}}}},
+      {"points",
+       {{"read", 2000000}, {"non_finite", 10}, {"above_clearance", 20000}, {"used", 1500000}}},
+      {"known_area_m2", 22.5},
+      {"bounds_cells", {-100, -40, 60, 80}},
+      {"wall_time_s", 0.2},
+      {"map", {{"known_cells", 9000}, {"checksum", "c6eca1c62568a084"}}},
+      {"steps", {{"read", {{"mean_ms", 7.0}, {"p95_ms", 9.0}, {"max_ms", 9.5}, {"count", 5}}}}}};
+  const std::string html = render_report_html(r, png);
+  for (const char* id : {"summary", "map", "extent", "memory", "points", "skipped", "timing"}) {
+    EXPECT_EQ(count_of(html, std::string("id=\"") + id + "\""), 1u) << id;
+  }
+  for (const char* id : {"coverage", "efficiency", "termination"}) {
+    EXPECT_EQ(count_of(html, std::string("id=\"") + id + "\""), 0u) << id;
+  }
+  for (const char* s :
+       {"mapping report", "depth folder frames/ (5 frames)", "hexapod", "5.00 cm", "rgbd",
+        "1 skipped", "2,000,000", "75.0 % used", "50.0 ms a frame", "-5.00 m", "3.00 m", "-2.00 m",
+        "4.00 m", "8.00 &#215; 6.00 m", "20,000", "1,500,000", "sensor's positions",
+        "frame-3.png: &lt;bad&gt; header", "c6eca1c62568a084"}) {
+    EXPECT_NE(html.find(s), std::string::npos) << s;
+  }
+  EXPECT_EQ(html.find("unnamed world"), std::string::npos);
+  EXPECT_EQ(html.find("<bad>"), std::string::npos);  // escaped
+}
+
 // The header says how the map's pose came about: the true pose, the seed's drift or another.
 TEST(ReportHtml, TheHeaderNamesTheLocalization) {
   auto chip_of = [](const json& r) {
