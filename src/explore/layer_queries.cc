@@ -4,20 +4,9 @@
 #include <cmath>
 #include <utility>
 
+#include "map/polyline.h"
+
 namespace burrow::explore {
-
-namespace {
-
-// Distance from p to the segment a-b.
-double distance_to_segment(map::Point2 p, map::Point2 a, map::Point2 b) {
-  const double dx = b.x - a.x, dy = b.y - a.y;
-  const double len2 = dx * dx + dy * dy;
-  double t = len2 > 0.0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / len2 : 0.0;
-  t = std::clamp(t, 0.0, 1.0);
-  return std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
-}
-
-}  // namespace
 
 bool segment_on_nodes(const terrain::TerrainLayers& layers, const map::MapGeometry& geometry,
                       map::Point2 a, map::Point2 b) {
@@ -68,32 +57,10 @@ std::vector<map::Point2> simplify_path(const terrain::TerrainLayers& layers,
   for (const map::CellIndex c : cells) centres.push_back(geometry.centre_of(c));
   if (cells.size() <= 2 || !(tolerance_m > 0.0)) return centres;
 
-  std::vector<char> keep(cells.size(), 0);
-  keep.front() = keep.back() = 1;
-  std::vector<std::pair<std::size_t, std::size_t>> stack{{0, cells.size() - 1}};
-  while (!stack.empty()) {
-    const auto [a, b] = stack.back();
-    stack.pop_back();
-    if (b - a < 2) continue;
-    std::size_t farthest = a + 1;
-    double max_d = -1.0;
-    for (std::size_t k = a + 1; k < b; ++k) {
-      const double d = distance_to_segment(centres[k], centres[a], centres[b]);
-      if (d > max_d) {
-        max_d = d;
-        farthest = k;
-      }
-    }
-    if (max_d <= tolerance_m && segment_on_nodes(layers, geometry, centres[a], centres[b])) {
-      continue;  // the straight line replaces cells a + 1 .. b - 1
-    }
-    // Too far from the line: split where it is farthest. Close enough but the line leaves the
-    // nodes: split in the middle.
-    const std::size_t split = max_d > tolerance_m ? farthest : (a + b) / 2;
-    keep[split] = 1;
-    stack.push_back({a, split});
-    stack.push_back({split, b});
-  }
+  const std::vector<char> keep =
+      map::douglas_peucker(centres, tolerance_m, [&](std::size_t a, std::size_t b) {
+        return segment_on_nodes(layers, geometry, centres[a], centres[b]);
+      });
   std::vector<map::Point2> out;
   for (std::size_t k = 0; k < cells.size(); ++k) {
     if (keep[k]) out.push_back(centres[k]);

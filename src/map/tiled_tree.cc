@@ -104,15 +104,15 @@ TiledTree::TiledTree(const TiledTree& o)
       options_(o.options_),
       quantised_(o.quantised_),
       leaves_(o.leaves_),
-      qleaves_(o.qleaves_),
+      quantised_leaves_(o.quantised_leaves_),
       lowers_(o.lowers_),
       uppers_(o.uppers_),
       root_(o.root_),
       known_count_(o.known_count_),
-      kmin_i_(o.kmin_i_),
-      kmin_j_(o.kmin_j_),
-      kmax_i_(o.kmax_i_),
-      kmax_j_(o.kmax_j_),
+      known_min_i_(o.known_min_i_),
+      known_min_j_(o.known_min_j_),
+      known_max_i_(o.known_max_i_),
+      known_max_j_(o.known_max_j_),
       quant_stats_(o.quant_stats_),
       half_cells_(o.half_cells_),
       list_side_(o.list_side_),
@@ -120,9 +120,9 @@ TiledTree::TiledTree(const TiledTree& o)
       has_robot_(o.has_robot_),
       robot_(o.robot_),
       window_(o.window_),
-      wt0i_(o.wt0i_),
-      wt0j_(o.wt0j_),
-      wtiles_(o.wtiles_.size(), nullptr) {
+      window_tile0_i_(o.window_tile0_i_),
+      window_tile0_j_(o.window_tile0_j_),
+      window_tiles_(o.window_tiles_.size(), nullptr) {
   // The list points into the other tree's pools: look the tiles up again in ours.
   refill_window_rows(0, active_side_, 0, active_side_);
 }
@@ -158,23 +158,23 @@ TiledTree& TiledTree::operator=(TiledTree&& o) noexcept {
 void TiledTree::steal(TiledTree& o) {
   // Chunks move with their pools, so the window list's pointers stay valid.
   leaves_ = std::move(o.leaves_);
-  qleaves_ = std::move(o.qleaves_);
+  quantised_leaves_ = std::move(o.quantised_leaves_);
   lowers_ = std::move(o.lowers_);
   uppers_ = std::move(o.uppers_);
   root_ = std::move(o.root_);
   known_count_ = std::exchange(o.known_count_, 0);
-  kmin_i_ = std::exchange(o.kmin_i_, INT32_MAX);
-  kmin_j_ = std::exchange(o.kmin_j_, INT32_MAX);
-  kmax_i_ = std::exchange(o.kmax_i_, INT32_MIN);
-  kmax_j_ = std::exchange(o.kmax_j_, INT32_MIN);
+  known_min_i_ = std::exchange(o.known_min_i_, INT32_MAX);
+  known_min_j_ = std::exchange(o.known_min_j_, INT32_MAX);
+  known_max_i_ = std::exchange(o.known_max_i_, INT32_MIN);
+  known_max_j_ = std::exchange(o.known_max_j_, INT32_MIN);
   quant_stats_ = std::exchange(o.quant_stats_, {});
   active_side_ = std::exchange(o.active_side_, 0);
   has_robot_ = std::exchange(o.has_robot_, false);
   robot_ = std::exchange(o.robot_, {});
   window_ = std::exchange(o.window_, {});
-  wt0i_ = std::exchange(o.wt0i_, 0);
-  wt0j_ = std::exchange(o.wt0j_, 0);
-  wtiles_ = std::exchange(o.wtiles_, {});
+  window_tile0_i_ = std::exchange(o.window_tile0_i_, 0);
+  window_tile0_j_ = std::exchange(o.window_tile0_j_, 0);
+  window_tiles_ = std::exchange(o.window_tiles_, {});
   // Accessors of either tree must drop their pointers.
   generation_ = std::max(generation_, o.generation_) + 1;
   o.generation_ = generation_ + 1;
@@ -233,12 +233,12 @@ TiledTree::TileHeader* TiledTree::descend(TileCache* cache, std::int32_t ti, std
     if constexpr (!kCreate) {
       return nullptr;
     } else {
-      const std::uint32_t index = quantised_ ? qleaves_.allocate() : leaves_.allocate();
+      const std::uint32_t index = quantised_ ? quantised_leaves_.allocate() : leaves_.allocate();
       lower->child[q] = index;
       lower->mask[q >> 6] |= std::uint64_t{1} << (q & 63);
       TileHeader* t = tile_ptr(index);
       // Keep the window list complete: a tile in its range is entered the moment it exists.
-      if (TileHeader* const* w = window_slot(ti, tj)) wtiles_[w - wtiles_.data()] = t;
+      if (TileHeader* const* w = window_slot(ti, tj)) window_tiles_[w - window_tiles_.data()] = t;
       return t;
     }
   }
@@ -402,14 +402,14 @@ void TiledTree::place_height(QuantTile* q, unsigned k, std::int64_t mm) {
 std::optional<CellBox> TiledTree::known_bounds() const {
   if (known_count_ == 0) return std::nullopt;
   auto past = [](std::int32_t v) { return v == INT32_MAX ? INT32_MAX : v + 1; };
-  return CellBox{{kmin_i_, kmin_j_}, {past(kmax_i_), past(kmax_j_)}};
+  return CellBox{{known_min_i_, known_min_j_}, {past(known_max_i_), past(known_max_j_)}};
 }
 
 MemoryUsage TiledTree::memory() const {
   MemoryUsage m;
-  m.bytes = sizeof(*this) + leaves_.heap_bytes() + qleaves_.heap_bytes() + lowers_.heap_bytes() +
-            uppers_.heap_bytes() + root_.heap_bytes() +
-            (wtiles_.capacity() == 0 ? 0 : heap_block_bytes(wtiles_.data()));
+  m.bytes = sizeof(*this) + leaves_.heap_bytes() + quantised_leaves_.heap_bytes() +
+            lowers_.heap_bytes() + uppers_.heap_bytes() + root_.heap_bytes() +
+            (window_tiles_.capacity() == 0 ? 0 : heap_block_bytes(window_tiles_.data()));
   m.known_cells = known_count_;
   return m;
 }
@@ -421,8 +421,9 @@ void TiledTree::refill_window_rows(std::int64_t r0, std::int64_t r1, std::int64_
   const std::int64_t side = active_side_;
   for (std::int64_t r = r0; r < r1; ++r) {
     for (std::int64_t c = c0; c < c1; ++c) {
-      wtiles_[r * side + c] = descend<false>(&cache, static_cast<std::int32_t>(wt0i_ + r),
-                                             static_cast<std::int32_t>(wt0j_ + c));
+      window_tiles_[r * side + c] =
+          descend<false>(&cache, static_cast<std::int32_t>(window_tile0_i_ + r),
+                         static_cast<std::int32_t>(window_tile0_j_ + c));
     }
   }
 }
@@ -437,25 +438,25 @@ void TiledTree::update_window(CellIndex robot) {
   const std::int32_t t0j = window_.min.j >> kTileShift;
   const std::int64_t side = list_side_;
   if (active_side_ == 0) {
-    wtiles_.assign(static_cast<std::size_t>(side * side), nullptr);
+    window_tiles_.assign(static_cast<std::size_t>(side * side), nullptr);
     active_side_ = list_side_;
-    wt0i_ = t0i;
-    wt0j_ = t0j;
+    window_tile0_i_ = t0i;
+    window_tile0_j_ = t0j;
     refill_window_rows(0, side, 0, side);
     return;
   }
-  const std::int64_t di = std::int64_t{t0i} - wt0i_;
-  const std::int64_t dj = std::int64_t{t0j} - wt0j_;
+  const std::int64_t di = std::int64_t{t0i} - window_tile0_i_;
+  const std::int64_t dj = std::int64_t{t0j} - window_tile0_j_;
   if (di == 0 && dj == 0) return;  // the robot moved within the same tile range
-  wt0i_ = t0i;
-  wt0j_ = t0j;
+  window_tile0_i_ = t0i;
+  window_tile0_j_ = t0j;
   if (di >= side || -di >= side || dj >= side || -dj >= side) {
     refill_window_rows(0, side, 0, side);
     return;
   }
   // Shift in place: entry (r, c) takes (r + di, c + dj). Rows are walked so that a source row is
   // read before it is overwritten; memmove handles the overlap within a row when di == 0.
-  TileHeader** list = wtiles_.data();
+  TileHeader** list = window_tiles_.data();
   const std::int64_t keep = side - (dj < 0 ? -dj : dj);
   const std::int64_t dst_c = dj < 0 ? -dj : 0;
   const std::int64_t src_c = dj > 0 ? dj : 0;
@@ -491,8 +492,9 @@ void TiledTree::View::read_row(std::int32_t i, std::int32_t j0, std::int32_t n, 
   const unsigned row_first = static_cast<unsigned>(i & (kTileSide - 1)) << kTileShift;
   // The window list's row of tile row ti, when it has one.
   TileHeader* const* list_row = nullptr;
-  const auto di = static_cast<std::uint32_t>(ti - tree.wt0i_);
-  if (di < tree.active_side_) list_row = tree.wtiles_.data() + std::size_t{di} * tree.active_side_;
+  const auto di = static_cast<std::uint32_t>(ti - tree.window_tile0_i_);
+  if (di < tree.active_side_)
+    list_row = tree.window_tiles_.data() + std::size_t{di} * tree.active_side_;
 
   const std::int64_t end = std::int64_t{j0} + n;
   for (std::int64_t j = j0; j < end;) {
@@ -500,7 +502,7 @@ void TiledTree::View::read_row(std::int32_t i, std::int32_t j0, std::int32_t n, 
     const std::int32_t tj = jj >> kTileShift;
     const unsigned col = static_cast<unsigned>(jj & (kTileSide - 1));
     const int len = static_cast<int>(std::min<std::int64_t>(kTileSide - col, end - j));
-    const auto dj = static_cast<std::uint32_t>(tj - tree.wt0j_);
+    const auto dj = static_cast<std::uint32_t>(tj - tree.window_tile0_j_);
     const TileHeader* t =
         list_row != nullptr && dj < tree.active_side_ ? list_row[dj] : tree.lookup(cache_, ti, tj);
     float* hd = h != nullptr ? h + (j - j0) : nullptr;
@@ -532,15 +534,15 @@ void TiledTree::View::read_row(std::int32_t i, std::int32_t j0, std::int32_t n, 
 
 void TiledTree::clear() {
   leaves_.clear();
-  qleaves_.clear();
+  quantised_leaves_.clear();
   lowers_.clear();
   uppers_.clear();
   root_.clear();
   known_count_ = 0;
-  kmin_i_ = kmin_j_ = INT32_MAX;
-  kmax_i_ = kmax_j_ = INT32_MIN;
+  known_min_i_ = known_min_j_ = INT32_MAX;
+  known_max_i_ = known_max_j_ = INT32_MIN;
   quant_stats_ = {};
-  std::fill(wtiles_.begin(), wtiles_.end(), nullptr);  // the window itself stays
+  std::fill(window_tiles_.begin(), window_tiles_.end(), nullptr);  // the window itself stays
   ++generation_;
   cache_.reset(generation_);
 }

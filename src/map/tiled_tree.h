@@ -138,7 +138,7 @@ class TiledTree {
   /// index INT32_MAX widens it only up to max = INT32_MAX (as Quadtree does).
   std::optional<CellBox> known_bounds() const;
   MemoryUsage memory() const;
-  std::size_t tile_count() const { return quantised_ ? qleaves_.size() : leaves_.size(); }
+  std::size_t tile_count() const { return quantised_ ? quantised_leaves_.size() : leaves_.size(); }
   const QuantisationStats& quantisation_stats() const { return quant_stats_; }
 
   /// No-op when the robot cell is unchanged; otherwise moves the window and its tile list.
@@ -240,10 +240,10 @@ class TiledTree {
 
   /// The window list entry of tile (ti, tj), or nullptr when the tile is outside its range.
   TileHeader* const* window_slot(std::int32_t ti, std::int32_t tj) const {
-    const auto di = static_cast<std::uint32_t>(ti - wt0i_);
-    const auto dj = static_cast<std::uint32_t>(tj - wt0j_);
+    const auto di = static_cast<std::uint32_t>(ti - window_tile0_i_);
+    const auto dj = static_cast<std::uint32_t>(tj - window_tile0_j_);
     if (di >= active_side_ || dj >= active_side_) return nullptr;
-    return wtiles_.data() + std::size_t{di} * active_side_ + dj;
+    return window_tiles_.data() + std::size_t{di} * active_side_ + dj;
   }
   /// Window list, else a descent without cache (thread-safe for concurrent readers).
   const TileHeader* find_tile(std::int32_t ti, std::int32_t tj) const {
@@ -285,11 +285,11 @@ class TiledTree {
   TileHeader* descend(TileCache* cache, std::int32_t ti, std::int32_t tj);
 
   const TileHeader* tile_ptr(std::uint32_t index) const {
-    if (quantised_) return qleaves_.get(index);
+    if (quantised_) return quantised_leaves_.get(index);
     return leaves_.get(index);
   }
   TileHeader* tile_ptr(std::uint32_t index) {
-    if (quantised_) return qleaves_.get(index);
+    if (quantised_) return quantised_leaves_.get(index);
     return leaves_.get(index);
   }
 
@@ -308,10 +308,10 @@ class TiledTree {
 
   void note_known(CellIndex c) {
     ++known_count_;
-    kmin_i_ = std::min(kmin_i_, c.i);
-    kmin_j_ = std::min(kmin_j_, c.j);
-    kmax_i_ = std::max(kmax_i_, c.i);
-    kmax_j_ = std::max(kmax_j_, c.j);
+    known_min_i_ = std::min(known_min_i_, c.i);
+    known_min_j_ = std::min(known_min_j_, c.j);
+    known_max_i_ = std::max(known_max_i_, c.i);
+    known_max_j_ = std::max(known_max_j_, c.j);
   }
   void set_in(TileHeader* t, CellIndex c, const Cell& value);
   template <bool kQuantised>
@@ -331,26 +331,27 @@ class TiledTree {
   Options options_;
   bool quantised_ = false;
 
-  ChunkedPool<LeafTile, 3, 6> leaves_;    ///< full chunks of 64 tiles (33 KB)
-  ChunkedPool<QuantTile, 3, 7> qleaves_;  ///< full chunks of 128 tiles (27 KB)
-  ChunkedPool<LowerNode, 0, 4> lowers_;   ///< full chunks of 16 nodes (17 KB)
-  ChunkedPool<UpperNode, 0, 2> uppers_;   ///< full chunks of 4 nodes (17 KB)
-  IndexTable root_;                       ///< upper-node coordinate -> upper pool index
+  ChunkedPool<LeafTile, 3, 6> leaves_;             ///< full chunks of 64 tiles (33 KB)
+  ChunkedPool<QuantTile, 3, 7> quantised_leaves_;  ///< full chunks of 128 tiles (27 KB)
+  ChunkedPool<LowerNode, 0, 4> lowers_;            ///< full chunks of 16 nodes (17 KB)
+  ChunkedPool<UpperNode, 0, 2> uppers_;            ///< full chunks of 4 nodes (17 KB)
+  IndexTable root_;                                ///< upper-node coordinate -> upper pool index
 
   std::size_t known_count_ = 0;
-  std::int32_t kmin_i_ = INT32_MAX, kmin_j_ = INT32_MAX;  ///< inclusive known bounds
-  std::int32_t kmax_i_ = INT32_MIN, kmax_j_ = INT32_MIN;
+  std::int32_t known_min_i_ = INT32_MAX, known_min_j_ = INT32_MAX;  ///< inclusive known bounds
+  std::int32_t known_max_i_ = INT32_MIN, known_max_j_ = INT32_MIN;
   QuantisationStats quant_stats_;
 
-  /// Window and its tile list: tiles [wt0i_, wt0i_ + side) x [wt0j_, wt0j_ + side), row-major.
+  /// Window and its tile list: tiles [window_tile0_i_, window_tile0_i_ + side) x [window_tile0_j_,
+  /// window_tile0_j_ + side), row-major.
   std::int32_t half_cells_ = 0;
   std::uint32_t list_side_ = 0;    ///< side of the list for this window size (0: none)
   std::uint32_t active_side_ = 0;  ///< list_side_ once a window is set, else 0
   bool has_robot_ = false;
   CellIndex robot_{};
   CellBox window_{};
-  std::int32_t wt0i_ = 0, wt0j_ = 0;
-  std::vector<TileHeader*> wtiles_;
+  std::int32_t window_tile0_i_ = 0, window_tile0_j_ = 0;
+  std::vector<TileHeader*> window_tiles_;
 
   /// Bumped by clear() and assignment: caches of an older generation drop their pointers.
   std::uint64_t generation_ = 1;

@@ -787,11 +787,11 @@ BuiltinMesh network(std::uint64_t seed) {
   Rng rng(seed);
   const std::uint64_t ns = rng.next();
   // Nodes on a jittered 5 x 5 grid, 130 m apart; the entrance node at the origin.
-  constexpr int kN = 5;
+  constexpr int kGridSide = 5;
   constexpr double kSpacing = 130.0;
   std::vector<Point2> nodes;
-  for (int j = 0; j < kN; ++j) {
-    for (int i = 0; i < kN; ++i) {
+  for (int j = 0; j < kGridSide; ++j) {
+    for (int i = 0; i < kGridSide; ++i) {
       const bool origin = i == 0 && j == 0;
       nodes.push_back({i * kSpacing + (origin ? 0.0 : rng.uniform(-20.0, 20.0)),
                        j * kSpacing + (origin ? 0.0 : rng.uniform(-20.0, 20.0))});
@@ -801,10 +801,10 @@ BuiltinMesh network(std::uint64_t seed) {
     int a, b;
   };
   std::vector<Edge> candidates;
-  for (int j = 0; j < kN; ++j) {
-    for (int i = 0; i < kN; ++i) {
-      if (i + 1 < kN) candidates.push_back({j * kN + i, j * kN + i + 1});
-      if (j + 1 < kN) candidates.push_back({j * kN + i, (j + 1) * kN + i});
+  for (int j = 0; j < kGridSide; ++j) {
+    for (int i = 0; i < kGridSide; ++i) {
+      if (i + 1 < kGridSide) candidates.push_back({j * kGridSide + i, j * kGridSide + i + 1});
+      if (j + 1 < kGridSide) candidates.push_back({j * kGridSide + i, (j + 1) * kGridSide + i});
     }
   }
   for (std::size_t k = candidates.size(); k > 1; --k) {  // Fisher-Yates

@@ -8,6 +8,8 @@
 #include <string>
 #include <utility>
 
+#include "map/polyline.h"
+
 namespace burrow::sim {
 namespace {
 
@@ -18,15 +20,6 @@ std::uint64_t splitmix64(std::uint64_t& state) {
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
-}
-
-// Distance from p to the segment a-b.
-double distance_to_segment(map::Point2 p, map::Point2 a, map::Point2 b) {
-  const double dx = b.x - a.x, dy = b.y - a.y;
-  const double len2 = dx * dx + dy * dy;
-  if (len2 <= 0.0) return distance(p, a);
-  const double s = std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0);
-  return distance(p, {a.x + s * dx, a.y + s * dy});
 }
 
 constexpr std::int32_t kDi[8] = {-1, 1, 0, 0, -1, -1, 1, 1};
@@ -276,29 +269,9 @@ std::vector<map::Point2> Tour::simplify(const std::vector<map::CellIndex>& path)
   p.reserve(path.size());
   for (const map::CellIndex c : path) p.push_back(geometry_.centre_of(c));
   if (p.size() <= 1) return {};
-  std::vector<char> keep(p.size(), 0);
-  keep.front() = keep.back() = 1;
-  std::vector<std::pair<std::size_t, std::size_t>> todo{{0, p.size() - 1}};
-  while (!todo.empty()) {
-    const auto [a, b] = todo.back();
-    todo.pop_back();
-    if (b <= a + 1) continue;
-    std::size_t worst = a + 1;
-    double worst_d = -1.0;
-    for (std::size_t k = a + 1; k < b; ++k) {
-      const double d = distance_to_segment(p[k], p[a], p[b]);
-      if (d > worst_d) {
-        worst_d = d;
-        worst = k;
-      }
-    }
-    if (worst_d <= config_.simplify_tolerance_m && segment_clear(p[a], p[b])) continue;
-    // Within the tolerance but not clear (a straight line through a narrow spot): halve.
-    if (worst_d <= config_.simplify_tolerance_m) worst = a + (b - a) / 2;
-    keep[worst] = 1;
-    todo.emplace_back(a, worst);
-    todo.emplace_back(worst, b);
-  }
+  const std::vector<char> keep =
+      map::douglas_peucker(p, config_.simplify_tolerance_m,
+                           [&](std::size_t a, std::size_t b) { return segment_clear(p[a], p[b]); });
   std::vector<map::Point2> out;
   for (std::size_t k = 1; k < p.size(); ++k) {
     if (keep[k]) out.push_back(p[k]);
