@@ -212,10 +212,10 @@ CachedQuadtree::View CachedQuadtree::view(const CellBox& box) const {
   return View(*this, box);
 }
 
-void CachedQuadtree::View::read_row(std::int32_t i, std::int32_t j0, std::int32_t n, float* h,
-                                    std::uint8_t* known) const {
+void CachedQuadtree::read_row(std::int32_t i, std::int32_t j0, std::int32_t n, float* h,
+                              std::uint8_t* known) const {
   if (n <= 0) return;
-  const CachedQuadtree& m = *map_;
+  const CachedQuadtree& m = *this;
   const CellBox& w = m.window_;
   const std::int64_t end = std::int64_t{j0} + n;
   // [lo, hi) is the part of the row inside the window; the rest goes to the tree.

@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "map/leaf_view.h"
 #include "map/quadtree.h"
 #include "map/storage.h"
 
@@ -33,7 +34,7 @@ namespace burrow::map {
 class CachedQuadtree {
  public:
   using Node = Quadtree::Node;
-  class View;
+  using View = LeafView<CachedQuadtree>;
 
   /// Throws std::invalid_argument unless 0 <= half_extent_m and the window has at most 8192
   /// cells each side of the robot.
@@ -68,6 +69,10 @@ class CachedQuadtree {
   const WindowConfig& window_config() const { return tree_.window_config(); }
 
   View view(const CellBox& box) const;
+  /// Cells j0 .. j0 + n - 1 of row i (the MapView row read): the part inside the window from
+  /// the reference grid, the rest by tree descents.
+  void read_row(std::int32_t i, std::int32_t j0, std::int32_t n, float* h,
+                std::uint8_t* known) const;
 
   template <class F>
   void for_each_known(F&& f) const {
@@ -125,23 +130,6 @@ class CachedQuadtree {
 
 /// Reads through the reference grid inside the window and through the tree outside it; a box
 /// inside window() never searches the tree.
-class CachedQuadtree::View {
- public:
-  View(const CachedQuadtree& map, const CellBox& box) : map_(&map), box_(box) {}
-  CellBox box() const { return box_; }
-  CellSample sample(CellIndex c) const {
-    const Node* n = map_->find_leaf(c);
-    if (n == nullptr) return {};
-    return {n->height, n->variance, true};
-  }
-  void read_row(std::int32_t i, std::int32_t j0, std::int32_t n, float* h,
-                std::uint8_t* known) const;
-
- private:
-  const CachedQuadtree* map_;
-  CellBox box_;
-};
-
 static_assert(ElevationStorage<CachedQuadtree>);
 
 }  // namespace burrow::map

@@ -206,10 +206,10 @@ Quadtree::View Quadtree::view(const CellBox& box) const {
   return View(*this, box);
 }
 
-void Quadtree::View::read_row(std::int32_t i, std::int32_t j0, std::int32_t n, float* h,
-                              std::uint8_t* known) const {
+void Quadtree::read_row(std::int32_t i, std::int32_t j0, std::int32_t n, float* h,
+                        std::uint8_t* known) const {
   for (std::int32_t t = 0; t < n; ++t) {
-    const Node* leaf = tree_->find_leaf({i, static_cast<std::int32_t>(std::int64_t{j0} + t)});
+    const Node* leaf = find_leaf({i, static_cast<std::int32_t>(std::int64_t{j0} + t)});
     if (h != nullptr) h[t] = leaf != nullptr ? leaf->height : 0.0f;
     known[t] = leaf != nullptr ? 1 : 0;
   }

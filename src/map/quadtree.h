@@ -6,6 +6,7 @@
 #include <span>
 #include <utility>
 
+#include "map/leaf_view.h"
 #include "map/storage.h"
 
 namespace burrow::map {
@@ -55,7 +56,7 @@ class Quadtree {
     float variance = 0.0f;  ///< leaves only
     bool known = false;     ///< true exactly for leaves (every leaf is a measured cell)
   };
-  class View;
+  using View = LeafView<Quadtree>;
 
   static constexpr int kMaxDepth = 33;
 
@@ -90,6 +91,10 @@ class Quadtree {
   const WindowConfig& window_config() const { return window_config_; }
 
   View view(const CellBox& box) const;
+  /// Cells j0 .. j0 + n - 1 of row i: heights into h (when not null, 0 where unknown) and
+  /// known flags (the MapView row read; a descent per cell).
+  void read_row(std::int32_t i, std::int32_t j0, std::int32_t n, float* h,
+                std::uint8_t* known) const;
 
   template <class F>
   void for_each_known(F&& f) const {
@@ -192,23 +197,6 @@ class Quadtree {
 };
 
 /// The paper's "no cache" case: every sample is a plain descent from the root.
-class Quadtree::View {
- public:
-  View(const Quadtree& tree, const CellBox& box) : tree_(&tree), box_(box) {}
-  CellBox box() const { return box_; }
-  CellSample sample(CellIndex c) const {
-    const Node* n = tree_->find_leaf(c);
-    if (n == nullptr) return {};
-    return {n->height, n->variance, true};
-  }
-  void read_row(std::int32_t i, std::int32_t j0, std::int32_t n, float* h,
-                std::uint8_t* known) const;
-
- private:
-  const Quadtree* tree_;
-  CellBox box_;
-};
-
 static_assert(ElevationStorage<Quadtree>);
 
 }  // namespace burrow::map
