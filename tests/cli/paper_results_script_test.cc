@@ -40,7 +40,11 @@ TEST(PaperResultsScript, ThePageHoldsTheRunsResultsAndTheCommand) {
   const std::string results = read_text(out / "results.md");
   ASSERT_FALSE(results.empty());
   EXPECT_NE(text.find(results), std::string::npos) << "results.md is not in the page verbatim";
-  EXPECT_NE(text.find("bench paper --out " + out.string() + " --quick"), std::string::npos);
+  // The command as run (the out folder is shown relative to the repository when it lies beside
+  // it, so only its last part is checked).
+  const auto command = text.find("bench paper --out ");
+  ASSERT_NE(command, std::string::npos);
+  EXPECT_NE(text.find("/run --quick", command), std::string::npos) << text.substr(command, 200);
   // The replay checksum the script reports is the one every storage wrote.
   std::ifstream csv(out / "checksums.csv");
   std::string line, replay;
