@@ -368,7 +368,9 @@ RouteGraph::ShortestPaths RouteGraph::shortest_paths_with_cut_links(
     }
   }
   while (!open.empty()) {
-    const auto [d, n] = open.top();
+    // Copies, not a structured binding: clang 14 (the fuzz build's) cannot capture a binding.
+    const double d = open.top().first;
+    const auto n = open.top().second;
     open.pop();
     if (d > sp.dist[n]) continue;
     auto relax = [&](int m, double w) {
