@@ -64,7 +64,7 @@ class RasterDistances {
 };
 
 // The length of the minimum spanning tree (Prim) over the nodes `keep` marks, node 0 always
-// among them; edge[a][b] and edge[b][a] may differ on the raster: the smaller counts.
+// among them; `edge` is symmetric.
 double spanning_tree_length(const std::vector<std::vector<double>>& edge,
                             const std::vector<char>& keep) {
   const std::size_t n = edge.size();
@@ -81,8 +81,7 @@ double spanning_tree_length(const std::vector<std::vector<double>>& edge,
     in_tree[next] = 1;
     length += link[next];
     for (std::size_t v = 0; v < n; ++v) {
-      if (keep[v] && !in_tree[v])
-        link[v] = std::min(link[v], std::min(edge[next][v], edge[v][next]));
+      if (keep[v] && !in_tree[v]) link[v] = std::min(link[v], edge[next][v]);
     }
   }
   return length;
@@ -156,6 +155,10 @@ CoverageBound coverage_distance_bound(const CoverageRaster& r, const CoverageBou
 
   CoverageBound bound;
   std::vector<std::vector<std::size_t>> sets;  // S_i: reachable cells within reach of Q_i
+  // The tree's edges, taken when a set is added from the distances out of it (the raster graph
+  // is undirected, so one direction serves both): earlier[i - 1][j] is between set i and node
+  // j < i (node 0 the start), the lower bound of the raster distance between the two.
+  std::vector<std::vector<double>> earlier;
   std::vector<double> from_known = distances.from({r.start}, reachable);
   std::vector<std::size_t> q;
   while (static_cast<int>(sets.size()) < config.max_witnesses) {
@@ -197,25 +200,20 @@ CoverageBound coverage_distance_bound(const CoverageRaster& r, const CoverageBou
     sets.push_back(std::move(s));
     const std::vector<double> from_set = distances.from(sets.back(), reachable);
     for (std::size_t c = 0; c < n; ++c) from_known[c] = std::min(from_known[c], from_set[c]);
+    std::vector<double> row{from_set[r.start]};
+    for (std::size_t j = 0; j + 1 < sets.size(); ++j) {
+      double best = kInf;
+      for (const std::size_t c : sets[j]) best = std::min(best, from_set[c]);
+      row.push_back(best);
+    }
+    for (double& e : row) e = std::isfinite(e) ? lower(e) : 0.0;
+    earlier.push_back(std::move(row));
   }
 
-  // The edges of the tree over the start (node 0) and the sets (1..k): the lower bound of the
-  // raster distance between the two.
   const std::size_t k = sets.size();
   std::vector<std::vector<double>> edge(k + 1, std::vector<double>(k + 1, 0.0));
-  for (std::size_t a = 0; a <= k; ++a) {
-    const std::vector<double> d =
-        distances.from(a == 0 ? std::vector<std::size_t>{r.start} : sets[a - 1], reachable);
-    for (std::size_t b = 0; b <= k; ++b) {
-      if (b == a) continue;
-      double best = kInf;
-      if (b == 0) {
-        best = d[r.start];
-      } else {
-        for (const std::size_t c : sets[b - 1]) best = std::min(best, d[c]);
-      }
-      edge[a][b] = std::isfinite(best) ? lower(best) : 0.0;
-    }
+  for (std::size_t i = 1; i <= k; ++i) {
+    for (std::size_t j = 0; j < i; ++j) edge[i][j] = edge[j][i] = earlier[i - 1][j];
   }
   // The tree over a subset of the sets is a bound too, and a set in the middle of a corridor
   // shortens the tree (it splits a long edge and adds two shorter ones): drop every set whose
