@@ -9,7 +9,6 @@
 #include "commands.h"
 #include "mission/mission.h"
 #include "mission/simulation.h"
-#include "sim/builtin_worlds.h"
 
 namespace burrow::cli {
 namespace {
@@ -23,9 +22,7 @@ struct BoundOptions {
 
 void run_bound(const BoundOptions& o) {
   mission::MissionConfig c = o.config;
-  const auto up = sim::parse_up_axis(o.up);
-  if (!up) throw UserError("--up must be auto, +x, -x, +y, -y, +z or -z, got '" + o.up + "'");
-  c.up = *up;
+  c.up = mesh_up_axis(o.up);
   mission::validate(c);
   const auto t0 = std::chrono::steady_clock::now();
   const mission::Simulation simulation(c);
@@ -58,8 +55,7 @@ void run_bound(const BoundOptions& o) {
 
 void add_bound_command(CLI::App& app) {
   auto o = std::make_shared<BoundOptions>();
-  std::string worlds;
-  for (const auto& n : sim::builtin_world_names()) worlds += (worlds.empty() ? "" : ", ") + n;
+  const std::string worlds = builtin_worlds_text();
   auto* cmd = app.add_subcommand(
       "bound",
       "A lower bound on the distance any exploration drives before its sensor has seen a share "

@@ -42,9 +42,7 @@ void run_explore(ExploreOptions& o) {
   c.storage = map::parse_storage_kind(o.storage);
   c.strategy = explore::parse_strategy(o.strategy).value();  // CLI11 checked the name
   if (!o.smooth_paths.empty()) c.smooth_paths = o.smooth_paths == "on";
-  const auto up = sim::parse_up_axis(o.up);
-  if (!up) throw UserError("--up must be auto, +x, -x, +y, -y, +z or -z, got '" + o.up + "'");
-  c.up = *up;
+  c.up = mesh_up_axis(o.up);
   if (!o.start.empty()) {
     if (o.start.size() < 2 || o.start.size() > 3) throw UserError("--start takes X,Y[,YAW]");
     sim::StartPose start;
@@ -120,8 +118,7 @@ void run_explore(ExploreOptions& o) {
 
 void add_explore_command(CLI::App& app) {
   auto o = std::make_shared<ExploreOptions>();
-  std::string worlds;
-  for (const auto& n : sim::builtin_world_names()) worlds += (worlds.empty() ? "" : ", ") + n;
+  const std::string worlds = builtin_worlds_text();
   auto* cmd = app.add_subcommand("explore", "Autonomous exploration mission in simulation");
   cmd->add_option("--world", o->config.world, "Built-in world (" + worlds + ") or a mesh file")
       ->capture_default_str();

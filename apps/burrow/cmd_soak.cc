@@ -107,8 +107,7 @@ void run_soak(SoakOptions& o) {
 void add_soak_command(CLI::App& app) {
   auto o = std::make_shared<SoakOptions>();
   o->config.mission.world = "network";
-  std::string worlds;
-  for (const auto& n : sim::builtin_world_names()) worlds += (worlds.empty() ? "" : ", ") + n;
+  const std::string worlds = builtin_worlds_text();
   auto* cmd = app.add_subcommand(
       "soak", "Long run on a scripted tour: memory and per-scan latency over time, and a verdict");
   cmd->add_option("--world", o->config.mission.world,

@@ -7,6 +7,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "sim/builtin_worlds.h"
+#include "sim/mesh_loader.h"
+
 namespace burrow::cli {
 
 // Thrown for anything the user got wrong (bad file, bad value): the CLI prints the message and
@@ -67,6 +70,20 @@ inline void add_drift_options(CLI::App* cmd, std::optional<std::uint64_t>& seed,
                   "and heading scale error)")
       ->capture_default_str()
       ->check(finite_number() & CLI::Range(0.0, 1e3));
+}
+
+// The built-in worlds' names, comma separated, for an option's help.
+inline std::string builtin_worlds_text() {
+  std::string worlds;
+  for (const auto& n : sim::builtin_world_names()) worlds += (worlds.empty() ? "" : ", ") + n;
+  return worlds;
+}
+
+// `--up` of a mesh world (`explore`, `bound`): auto or an axis.
+inline sim::UpAxis mesh_up_axis(const std::string& text) {
+  const auto up = sim::parse_up_axis(text);
+  if (!up) throw UserError("--up must be auto, +x, -x, +y, -y, +z or -z, got '" + text + "'");
+  return *up;
 }
 
 // Each subcommand lives in its own file and registers itself on the root app. The callback it
