@@ -135,6 +135,11 @@ class PyElevationMap {
       o.fusion_conflict_sigmas = conflict_sigmas;
       c = burrow::robot::mapper_config(burrow::robot::robot_profile(*robot), o,
                                        burrow::map::parse_storage_kind(storage));
+    } else {
+      c.resolution_m = resolution;
+      c.storage = burrow::map::parse_storage_kind(storage);
+      if (window_half_extent) c.window.half_extent_m = *window_half_extent;
+      c.fusion.conflict_sigmas = conflict_sigmas;
     }
     if (timing_clock == "wall") {
       c.timing_clock = burrow::mapping::TimingClock::kWall;
@@ -144,10 +149,6 @@ class PyElevationMap {
       throw std::invalid_argument("timing_clock must be 'wall' or 'thread_cpu', got '" +
                                   timing_clock + "'");
     }
-    c.resolution_m = resolution;
-    c.storage = burrow::map::parse_storage_kind(storage);
-    if (window_half_extent) c.window.half_extent_m = *window_half_extent;
-    c.fusion.conflict_sigmas = conflict_sigmas;
     return c;
   }
 
