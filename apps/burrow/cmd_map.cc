@@ -138,16 +138,16 @@ void run_map(const MapOptions& o) {
   Source source = open_source(o);
   offline::MapConfig c;
   c.storage = map::parse_storage_kind(o.storage);
-  c.resolution = o.resolution;
+  c.options.resolution = o.resolution;
   c.robot = o.robot.empty() ? source.default_robot : o.robot;
-  if (o.g_max > 0.0) c.g_max = o.g_max;
-  if (o.robot_radius >= 0.0) c.robot_radius = o.robot_radius;
-  if (o.noise == "rgbd") c.noise = sensor::RgbdNoiseModel{};
-  if (o.noise == "lidar") c.noise = sensor::LidarNoiseModel{};
-  if (!std::isnan(o.sensor_height)) c.sensor_height_m = o.sensor_height;
-  if (!std::isnan(o.clearance)) c.clearance_m = o.clearance;
+  if (o.g_max > 0.0) c.options.g_max = o.g_max;
+  if (o.robot_radius >= 0.0) c.options.robot_radius = o.robot_radius;
+  if (o.noise == "rgbd") c.options.noise = sensor::RgbdNoiseModel{};
+  if (o.noise == "lidar") c.options.noise = sensor::LidarNoiseModel{};
+  if (!std::isnan(o.sensor_height)) c.options.sensor_height_m = o.sensor_height;
+  if (!std::isnan(o.clearance)) c.options.clearance_m = o.clearance;
   c.skip_bad_frames = o.skip_bad;
-  c.fusion_conflict_sigmas = o.fusion_conflict_sigmas;
+  c.options.fusion_conflict_sigmas = o.fusion_conflict_sigmas;
   nlohmann::json rep;
   try {
     ProgressPrinter printer("map");

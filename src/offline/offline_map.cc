@@ -21,21 +21,6 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// The explorer configuration of a mission with this robot (robot::explorer_config), with the
-// config's mapping choices, so that `burrow map --bag` gives the node's map.
-explore::ExplorerConfig explorer_config(const MapConfig& c, const robot::RobotProfile& p) {
-  robot::ExplorerOptions o;
-  o.resolution = c.resolution;
-  o.g_max = c.g_max;
-  o.robot_radius = c.robot_radius;
-  o.noise = c.noise;
-  o.window_half_extent_m = c.window_half_extent_m;
-  o.sensor_height_m = c.sensor_height_m;
-  o.clearance_m = c.clearance_m;
-  o.fusion_conflict_sigmas = c.fusion_conflict_sigmas;
-  return robot::explorer_config(p, o);
-}
-
 }  // namespace
 
 nlohmann::json build_map(sensor::CloudSource& source, const MapConfig& config,
@@ -44,7 +29,7 @@ nlohmann::json build_map(sensor::CloudSource& source, const MapConfig& config,
                          const ProgressCallback& progress) {
   const auto wall_start = Clock::now();
   const robot::RobotProfile profile = robot::robot_profile(config.robot);
-  const explore::ExplorerConfig ecfg = explorer_config(config, profile);
+  const explore::ExplorerConfig ecfg = robot::explorer_config(profile, config.options);
   std::filesystem::create_directories(out_dir);
 
   explore::Explorer explorer(ecfg, config.storage);
@@ -97,7 +82,7 @@ nlohmann::json build_map(sensor::CloudSource& source, const MapConfig& config,
   rep["source"] = source.describe();
   rep["robot"] = profile.name;
   rep["storage"] = std::string(map::storage_name(config.storage));
-  rep["resolution_m"] = config.resolution;
+  rep["resolution_m"] = config.options.resolution;
   rep["noise"] = std::string(ecfg.noise.name());
   rep["fusion"] = {{"conflict_sigmas", ecfg.fusion.conflict_sigmas},
                    {"conflicts", explorer.fusion_conflicts()}};
@@ -115,8 +100,8 @@ nlohmann::json build_map(sensor::CloudSource& source, const MapConfig& config,
                    {"used", totals.points_used},
                    {"cell_measurements", totals.cells_measured}};
   rep["map"] = report::map_summary_json(storage);
-  rep["known_area_m2"] =
-      static_cast<double>(storage.known_cells()) * config.resolution * config.resolution;
+  rep["known_area_m2"] = static_cast<double>(storage.known_cells()) * config.options.resolution *
+                         config.options.resolution;
   if (const auto box = storage.known_bounds()) {
     rep["bounds_cells"] = {box->min.i, box->min.j, box->max.i, box->max.j};
   }

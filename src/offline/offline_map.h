@@ -12,26 +12,20 @@
 #include <optional>
 #include <string>
 
-#include "map/fusion.h"
 #include "map/geometry.h"
 #include "map/storage_kind.h"
-#include "sensor/noise_model.h"
+#include "robot/explorer_config.h"
 #include "sensor/stamped_cloud.h"
 
 namespace burrow::offline {
 
 struct MapConfig {
   map::StorageKind storage = map::StorageKind::kTiled;
-  double resolution = map::kDefaultResolution;
-  std::string robot = "wheeled";       // a robot::robot_profile name: g_max, radius, mount, sensor
-  std::optional<double> g_max;         ///< default: the robot's
-  std::optional<double> robot_radius;  ///< default: the robot's
-  std::optional<sensor::NoiseModel> noise;     ///< default: robot::mapping_noise_model
-  std::optional<double> sensor_height_m;       ///< above the ground contact; default: the robot's
-  std::optional<double> clearance_m;           ///< ceiling filter; default: the robot's
-  std::optional<double> window_half_extent_m;  ///< default: robot::window_half_extent
-  /// The fusion's conflict rule, as a mission (map::FusionConfig); 0: the paper's update alone.
-  double fusion_conflict_sigmas = map::kDefaultConflictSigmas;
+  std::string robot = "wheeled";  ///< a robot::robot_profile name: g_max, radius, mount, sensor
+  /// What is set on top of the robot profile (resolution, g_max, radius, noise model, sensor
+  /// height, clearance, window, the fusion's conflict rule), as for a mission; the explorer's
+  /// options there play no part in the map.
+  robot::ExplorerOptions options;
   /// true: a frame whose files are missing or malformed is skipped and counted (with its
   /// message in the report); false: the first one ends the run with its io::FormatError.
   bool skip_bad_frames = false;

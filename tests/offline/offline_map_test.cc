@@ -65,7 +65,7 @@ std::filesystem::path fresh_dir(const std::string& name) {
 TEST(OfflineMap, MapsAsTheMapperWithTheRobotsConfiguration) {
   MapConfig config;
   config.robot = "hexapod";
-  config.resolution = 0.05;
+  config.options.resolution = 0.05;
   const auto dir = fresh_dir("mapper");
   FrameList source(walk_over_a_step(8));
   const nlohmann::json rep = build_map(source, config, dir);
@@ -95,12 +95,12 @@ TEST(OfflineMap, OptionsOutOfRangeAreErrorsBeforeAnyOutput) {
   const auto dir = fresh_dir("bad");
   for (const double resolution : {0.0, -0.05}) {
     MapConfig config;
-    config.resolution = resolution;
+    config.options.resolution = resolution;
     FrameList source(walk_over_a_step(1));
     EXPECT_THROW(build_map(source, config, dir), std::invalid_argument) << resolution;
   }
   MapConfig config;
-  config.window_half_extent_m = 0.0;
+  config.options.window_half_extent_m = 0.0;
   FrameList source(walk_over_a_step(1));
   EXPECT_THROW(build_map(source, config, dir), std::invalid_argument);
   config = MapConfig{};
