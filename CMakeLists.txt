@@ -52,6 +52,12 @@ if(BURROW_FUZZ)
   add_link_options(-fsanitize=${BURROW_FUZZ_SANITIZE})
 endif()
 
+# Every header is included as "burrow/<module>/file.h", in the source tree as after
+# `make install`, so that burrow's names cannot collide with a user's own "map/..." headers. In
+# the build tree, include/burrow is a link to src/.
+set(BURROW_BUILD_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${BURROW_BUILD_INCLUDE_DIR})
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/src ${BURROW_BUILD_INCLUDE_DIR}/burrow SYMBOLIC)
 include(cmake/BurrowModule.cmake)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)

@@ -7,9 +7,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "map/checksum.h"
-#include "map/elevation_map.h"
-#include "map/storage_kind.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/elevation_map.h"
+#include "burrow/map/storage_kind.h"
 #include "scene_workload.h"
 #include "stencil.h"
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/tunnel_scene.h"
+#include "burrow/sim/tunnel_scene.h"
 
 namespace burrow::bench {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "io/png_image.h"
+#include "burrow/io/png_image.h"
 
 namespace burrow::bench {
 

@@ -15,17 +15,17 @@
 #include <thread>
 #include <variant>
 
-#include "explore/explorer.h"
-#include "explore/stats.h"
-#include "map/checksum.h"
-#include "map/elevation_map.h"
-#include "map/storage_kind.h"
-#include "mission/mission.h"
-#include "robot/robot_profile.h"
-#include "sim/builtin_worlds.h"
-#include "sim/ground_truth.h"
-#include "sim/mesh_loader.h"
-#include "sim/sim_sensors.h"
+#include "burrow/explore/explorer.h"
+#include "burrow/explore/stats.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/elevation_map.h"
+#include "burrow/map/storage_kind.h"
+#include "burrow/mission/mission.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/sim/builtin_worlds.h"
+#include "burrow/sim/ground_truth.h"
+#include "burrow/sim/mesh_loader.h"
+#include "burrow/sim/sim_sensors.h"
 
 namespace burrow::bench {
 namespace {

@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "bar_chart.h"
-#include "io/png_image.h"
+#include "burrow/io/png_image.h"
 #include "paper_benchmark.h"
 
 namespace burrow::bench {

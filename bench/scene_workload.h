@@ -7,8 +7,8 @@
 #include <cmath>
 #include <vector>
 
-#include "map/storage.h"
-#include "sim/tunnel_scene.h"
+#include "burrow/map/storage.h"
+#include "burrow/sim/tunnel_scene.h"
 
 namespace burrow::bench {
 

@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "map/checksum.h"
-#include "map/storage.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/storage.h"
 
 namespace burrow::bench {
 

@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <sstream>
 
-#include "map/checksum.h"
-#include "map/elevation_map.h"
-#include "map/storage_kind.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/elevation_map.h"
+#include "burrow/map/storage_kind.h"
+#include "burrow/terrain/pipeline.h"
 #include "scene_workload.h"
-#include "terrain/pipeline.h"
 
 namespace burrow::bench {
 namespace {

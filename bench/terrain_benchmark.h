@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "sim/tunnel_scene.h"
-#include "terrain/config.h"
+#include "burrow/sim/tunnel_scene.h"
+#include "burrow/terrain/config.h"
 
 namespace burrow::bench {
 

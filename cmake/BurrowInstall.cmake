@@ -1,7 +1,7 @@
 # `cmake --install` (and `make install`): the libraries, their headers and the CLI, plus a CMake
 # package so that another project can find_package(burrow) and link burrow::map etc.
-# Headers go to <prefix>/include/burrow/<module>/*.h and that folder is the include directory,
-# so the library's own "map/cell.h" includes resolve as they do in the source tree.
+# Headers go to <prefix>/include/burrow/<module>/*.h and <prefix>/include is the include
+# directory: they are included as "burrow/map/cell.h", as in the source tree.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -19,7 +19,7 @@ set_target_properties(burrow_warnings PROPERTIES EXPORT_NAME warnings)
 install(TARGETS ${burrow_installed_targets} EXPORT burrowTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/burrow)
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS burrow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(EXPORT burrowTargets NAMESPACE burrow:: DESTINATION ${BURROW_INSTALL_CMAKEDIR})
 

@@ -1,17 +1,17 @@
 # burrow_module(<name> [PUBLIC deps...] [PRIVATE deps...])
 # Declares the library burrow_<name> (alias burrow::<name>) from src/<name>/*.cc; a module with
-# headers only becomes an INTERFACE library. Headers are included as "<name>/file.h" from src/.
+# headers only becomes an INTERFACE library. Headers are included as "burrow/<name>/file.h".
 function(burrow_module name)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
   if(sources)
     add_library(burrow_${name} ${sources})
-    target_include_directories(burrow_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+    target_include_directories(burrow_${name} PUBLIC $<BUILD_INTERFACE:${BURROW_BUILD_INCLUDE_DIR}>)
     target_link_libraries(burrow_${name} ${ARGN})
     target_link_libraries(burrow_${name} PRIVATE burrow_warnings)
   else()
     cmake_parse_arguments(dep "" "" "PUBLIC;PRIVATE" ${ARGN})
     add_library(burrow_${name} INTERFACE)
-    target_include_directories(burrow_${name} INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+    target_include_directories(burrow_${name} INTERFACE $<BUILD_INTERFACE:${BURROW_BUILD_INCLUDE_DIR}>)
     target_link_libraries(burrow_${name} INTERFACE ${dep_PUBLIC} ${dep_PRIVATE})
   endif()
   add_library(burrow::${name} ALIAS burrow_${name})

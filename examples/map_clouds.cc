@@ -3,10 +3,10 @@
 #include <cstdio>
 #include <exception>
 
-#include "io/map_file.h"
-#include "map/checksum.h"
-#include "mapping/elevation_mapper.h"
-#include "recording/file_sources.h"
+#include "burrow/io/map_file.h"
+#include "burrow/map/checksum.h"
+#include "burrow/mapping/elevation_mapper.h"
+#include "burrow/recording/file_sources.h"
 
 int main(int argc, char** argv) try {
   if (argc != 4) {

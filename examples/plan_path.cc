@@ -5,9 +5,9 @@
 #include <cstdlib>
 #include <exception>
 
-#include "io/map_file.h"
-#include "map/elevation_map.h"
-#include "terrain/pipeline.h"
+#include "burrow/io/map_file.h"
+#include "burrow/map/elevation_map.h"
+#include "burrow/terrain/pipeline.h"
 
 int main(int argc, char** argv) try {
   if (argc != 6) {

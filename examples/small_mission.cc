@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <exception>
 
-#include "mission/mission.h"
+#include "burrow/mission/mission.h"
 
 int main(int argc, char** argv) try {
   if (argc != 2 && argc != 3) {

@@ -15,8 +15,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "burrow/ros/bridge/bag_cloud_source.h"
 #include "fuzz_input.h"
-#include "ros/bridge/bag_cloud_source.h"
 
 // librosbag loads its encryption plugin library (through pluginlib) for every bag it opens and
 // unloads it with the bag. Under libFuzzer, that dlopen/dlclose per input leaves allocations

@@ -4,8 +4,8 @@
 #include <cstdlib>
 #include <span>
 
-#include "io/npy.h"
-#include "recording/cloud_files.h"
+#include "burrow/io/npy.h"
+#include "burrow/recording/cloud_files.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace burrow;

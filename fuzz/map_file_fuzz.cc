@@ -10,9 +10,9 @@
 
 #include <cstdlib>
 
+#include "burrow/io/map_file.h"
+#include "burrow/map/tiled_tree.h"
 #include "fuzz_input.h"
-#include "io/map_file.h"
-#include "map/tiled_tree.h"
 
 namespace {
 

@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "burrow/sim/mesh_loader.h"
 #include "fuzz_input.h"
-#include "sim/mesh_loader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace burrow;

@@ -3,8 +3,8 @@
 
 #include <cstdlib>
 
+#include "burrow/io/npy.h"
 #include "fuzz_input.h"
-#include "io/npy.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace burrow;

@@ -3,9 +3,9 @@
 
 #include <cstdlib>
 
+#include "burrow/io/npy.h"  // FormatError
+#include "burrow/io/png_image.h"
 #include "fuzz_input.h"
-#include "io/npy.h"  // FormatError
-#include "io/png_image.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace burrow;

@@ -6,9 +6,9 @@
 #include <cstdlib>
 #include <span>
 
-#include "io/npy.h"
-#include "recording/depth_images.h"
-#include "recording/poses_file.h"
+#include "burrow/io/npy.h"
+#include "burrow/recording/depth_images.h"
+#include "burrow/recording/poses_file.h"
 
 namespace {
 

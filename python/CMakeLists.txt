@@ -17,7 +17,7 @@ list(APPEND core_sources ${PROJECT_SOURCE_DIR}/src/explore/config.cc
      ${PROJECT_SOURCE_DIR}/src/terrain/config.cc ${PROJECT_SOURCE_DIR}/src/control/path_follower.cc)
 add_library(burrow_python_core STATIC ${core_sources})
 set_target_properties(burrow_python_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(burrow_python_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(burrow_python_core PUBLIC ${BURROW_BUILD_INCLUDE_DIR})
 target_link_libraries(burrow_python_core PUBLIC Eigen3::Eigen PRIVATE PNG::PNG xxhash burrow_warnings)
 target_compile_options(burrow_python_core PRIVATE -fno-semantic-interposition)
 

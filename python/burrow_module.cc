@@ -17,14 +17,14 @@
 #include <string>
 #include <tuple>
 
-#include "io/map_export.h"
-#include "io/map_file.h"
-#include "map/checksum.h"
-#include "map/elevation_map.h"
-#include "map/storage_kind.h"
-#include "mapping/elevation_mapper.h"
-#include "robot/explorer_config.h"
-#include "robot/robot_profile.h"
+#include "burrow/io/map_export.h"
+#include "burrow/io/map_file.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/elevation_map.h"
+#include "burrow/map/storage_kind.h"
+#include "burrow/mapping/elevation_mapper.h"
+#include "burrow/robot/explorer_config.h"
+#include "burrow/robot/robot_profile.h"
 
 namespace py = pybind11;
 

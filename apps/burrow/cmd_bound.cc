@@ -6,9 +6,9 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "burrow/mission/mission.h"
+#include "burrow/mission/simulation.h"
 #include "commands.h"
-#include "mission/mission.h"
-#include "mission/simulation.h"
 
 namespace burrow::cli {
 namespace {

@@ -8,11 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "burrow/io/npy.h"
+#include "burrow/terrain/height_grid.h"
+#include "burrow/terrain/pipeline.h"
 #include "commands.h"
 #include "elevation_input.h"
-#include "io/npy.h"
-#include "terrain/height_grid.h"
-#include "terrain/pipeline.h"
 
 namespace burrow::cli {
 namespace {

@@ -5,12 +5,12 @@
 #include <iostream>
 #include <memory>
 
+#include "burrow/mission/mission.h"
+#include "burrow/sim/builtin_worlds.h"
 #include "commands.h"
-#include "mission/mission.h"
 #include "progress.h"
-#include "sim/builtin_worlds.h"
 #ifdef BURROW_WITH_ROS
-#include "ros/bridge/bag_recorder.h"
+#include "burrow/ros/bridge/bag_recorder.h"
 #endif
 
 namespace burrow::cli {

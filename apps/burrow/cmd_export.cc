@@ -5,10 +5,10 @@
 #include <memory>
 #include <stdexcept>
 
+#include "burrow/io/map_export.h"
+#include "burrow/io/map_render.h"
+#include "burrow/io/png_image.h"
 #include "commands.h"
-#include "io/map_export.h"
-#include "io/map_render.h"
-#include "io/png_image.h"
 #include "saved_map.h"
 
 namespace burrow::cli {

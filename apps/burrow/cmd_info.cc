@@ -5,9 +5,9 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "burrow/io/map_file.h"
+#include "burrow/map/checksum.h"
 #include "commands.h"
-#include "io/map_file.h"
-#include "map/checksum.h"
 #include "saved_map.h"
 
 namespace burrow::cli {

@@ -8,14 +8,14 @@
 #include <limits>
 #include <memory>
 
+#include "burrow/io/npy.h"
+#include "burrow/map/fusion.h"
+#include "burrow/offline/offline_map.h"
+#include "burrow/recording/file_sources.h"
 #include "commands.h"
-#include "io/npy.h"
-#include "map/fusion.h"
-#include "offline/offline_map.h"
 #include "progress.h"
-#include "recording/file_sources.h"
 #ifdef BURROW_WITH_ROS
-#include "ros/bridge/bag_cloud_source.h"
+#include "burrow/ros/bridge/bag_cloud_source.h"
 #endif
 
 namespace burrow::cli {

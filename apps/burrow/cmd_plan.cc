@@ -8,13 +8,13 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "burrow/io/npy.h"
+#include "burrow/terrain/height_grid.h"
+#include "burrow/terrain/obstacles.h"
+#include "burrow/terrain/planner.h"
+#include "burrow/terrain/traversability.h"
 #include "commands.h"
 #include "elevation_input.h"
-#include "io/npy.h"
-#include "terrain/height_grid.h"
-#include "terrain/obstacles.h"
-#include "terrain/planner.h"
-#include "terrain/traversability.h"
 
 namespace burrow::cli {
 namespace {

@@ -6,10 +6,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "burrow/mission/soak.h"
+#include "burrow/sim/builtin_worlds.h"
 #include "commands.h"
-#include "mission/soak.h"
 #include "progress.h"
-#include "sim/builtin_worlds.h"
 
 namespace burrow::cli {
 namespace {

@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "sim/builtin_worlds.h"
-#include "sim/mesh_loader.h"
+#include "burrow/sim/builtin_worlds.h"
+#include "burrow/sim/mesh_loader.h"
 
 namespace burrow::cli {
 

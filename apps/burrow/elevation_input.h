@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "burrow/io/npy.h"
 #include "commands.h"
-#include "io/npy.h"
 
 namespace burrow::cli {
 

@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <string>
 
+#include "burrow/io/map_file.h"
+#include "burrow/map/tiled_tree.h"
 #include "commands.h"
-#include "io/map_file.h"
-#include "map/tiled_tree.h"
 
 namespace burrow::cli {
 

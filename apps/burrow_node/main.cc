@@ -7,7 +7,7 @@
 #include <exception>
 #include <string>
 
-#include "ros/mapping_backend.h"
+#include "burrow/ros/mapping_backend.h"
 #include "ros_node.h"
 
 namespace {

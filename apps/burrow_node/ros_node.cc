@@ -13,9 +13,9 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "ros/bridge/params.h"
-#include "ros/bridge/point_cloud2.h"
-#include "ros/bridge/transforms.h"
+#include "burrow/ros/bridge/params.h"
+#include "burrow/ros/bridge/point_cloud2.h"
+#include "burrow/ros/bridge/transforms.h"
 
 namespace burrow::ros {
 namespace {

@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "ros/cloud_queue.h"
-#include "ros/mapping_backend.h"
-#include "ros/node_params.h"
+#include "burrow/ros/cloud_queue.h"
+#include "burrow/ros/mapping_backend.h"
+#include "burrow/ros/node_params.h"
 
 namespace burrow::ros {
 

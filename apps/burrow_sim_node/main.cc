@@ -17,13 +17,13 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "explore/explorer.h"
-#include "map/tiled_tree.h"
-#include "mission/mission.h"
-#include "mission/mission_loop.h"
-#include "mission/simulation.h"
-#include "ros/bridge/sim_bridge.h"
-#include "sim/robot_motion.h"
+#include "burrow/explore/explorer.h"
+#include "burrow/map/tiled_tree.h"
+#include "burrow/mission/mission.h"
+#include "burrow/mission/mission_loop.h"
+#include "burrow/mission/simulation.h"
+#include "burrow/ros/bridge/sim_bridge.h"
+#include "burrow/sim/robot_motion.h"
 
 namespace {
 

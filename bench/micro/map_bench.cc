@@ -6,12 +6,12 @@
 
 #include <random>
 
-#include "map/cached_quadtree.h"
-#include "map/dense_grid.h"
-#include "map/fusion.h"
-#include "map/quadtree.h"
-#include "map/tiled_tree.h"
-#include "sim/tunnel_scene.h"
+#include "burrow/map/cached_quadtree.h"
+#include "burrow/map/dense_grid.h"
+#include "burrow/map/fusion.h"
+#include "burrow/map/quadtree.h"
+#include "burrow/map/tiled_tree.h"
+#include "burrow/sim/tunnel_scene.h"
 #include "stencil.h"
 
 namespace {

@@ -21,18 +21,18 @@
 #include <variant>
 #include <vector>
 
-#include "explore/explorer.h"
-#include "map/cached_quadtree.h"
-#include "map/dense_grid.h"
-#include "map/fusion.h"
-#include "map/quadtree.h"
-#include "map/tiled_tree.h"
-#include "mission/mission.h"
-#include "robot/robot_profile.h"
-#include "sim/builtin_worlds.h"
-#include "sim/robot_motion.h"
-#include "sim/sim_sensors.h"
-#include "terrain/frontiers.h"
+#include "burrow/explore/explorer.h"
+#include "burrow/map/cached_quadtree.h"
+#include "burrow/map/dense_grid.h"
+#include "burrow/map/fusion.h"
+#include "burrow/map/quadtree.h"
+#include "burrow/map/tiled_tree.h"
+#include "burrow/mission/mission.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/sim/builtin_worlds.h"
+#include "burrow/sim/robot_motion.h"
+#include "burrow/sim/sim_sensors.h"
+#include "burrow/terrain/frontiers.h"
 
 namespace {
 

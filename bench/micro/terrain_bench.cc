@@ -8,15 +8,15 @@
 
 #include <benchmark/benchmark.h>
 
-#include "map/cached_quadtree.h"
-#include "map/dense_grid.h"
-#include "map/quadtree.h"
-#include "map/tiled_tree.h"
-#include "sim/tunnel_scene.h"
-#include "terrain/distance_transform.h"
-#include "terrain/frontiers.h"
-#include "terrain/obstacles.h"
-#include "terrain/traversability.h"
+#include "burrow/map/cached_quadtree.h"
+#include "burrow/map/dense_grid.h"
+#include "burrow/map/quadtree.h"
+#include "burrow/map/tiled_tree.h"
+#include "burrow/sim/tunnel_scene.h"
+#include "burrow/terrain/distance_transform.h"
+#include "burrow/terrain/frontiers.h"
+#include "burrow/terrain/obstacles.h"
+#include "burrow/terrain/traversability.h"
 
 namespace {
 

@@ -9,16 +9,16 @@
 #include <string>
 #include <vector>
 
-#include "io/map_file.h"
-#include "io/npy.h"
-#include "io/png_image.h"
-#include "map/tiled_tree.h"
+#include "burrow/io/map_file.h"
+#include "burrow/io/npy.h"
+#include "burrow/io/png_image.h"
+#include "burrow/map/tiled_tree.h"
 
 #ifdef BURROW_BAG_SEEDS
 #include <cmath>
 #include <limits>
 
-#include "ros/bridge/bag_recorder.h"
+#include "burrow/ros/bridge/bag_recorder.h"
 #endif
 
 namespace {

@@ -1,4 +1,4 @@
-#include "control/path_follower.h"
+#include "burrow/control/path_follower.h"
 
 #include <algorithm>
 #include <cmath>

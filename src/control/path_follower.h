@@ -7,8 +7,8 @@
 #include <cstddef>
 #include <vector>
 
-#include "control/pose2.h"
-#include "map/geometry.h"
+#include "burrow/control/pose2.h"
+#include "burrow/map/geometry.h"
 
 namespace burrow::control {
 

@@ -19,9 +19,9 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "map/cell_index.h"
-#include "terrain/config.h"
-#include "terrain/layers.h"
+#include "burrow/map/cell_index.h"
+#include "burrow/terrain/config.h"
+#include "burrow/terrain/layers.h"
 
 namespace burrow::explore {
 

@@ -1,4 +1,4 @@
-#include "explore/config.h"
+#include "burrow/explore/config.h"
 
 #include <cmath>
 #include <stdexcept>

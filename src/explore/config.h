@@ -3,15 +3,15 @@
 #include <optional>
 #include <string_view>
 
-#include "control/path_follower.h"
-#include "explore/stats.h"
-#include "map/fusion.h"
-#include "map/storage.h"
-#include "mapping/elevation_mapper.h"
-#include "sensor/cloud_to_measurements.h"
-#include "sensor/noise_model.h"
-#include "sensor/pose_guard.h"
-#include "terrain/config.h"
+#include "burrow/control/path_follower.h"
+#include "burrow/explore/stats.h"
+#include "burrow/map/fusion.h"
+#include "burrow/map/storage.h"
+#include "burrow/mapping/elevation_mapper.h"
+#include "burrow/sensor/cloud_to_measurements.h"
+#include "burrow/sensor/noise_model.h"
+#include "burrow/sensor/pose_guard.h"
+#include "burrow/terrain/config.h"
 
 namespace burrow::explore {
 

@@ -1,4 +1,4 @@
-#include "explore/exploration_core.h"
+#include "burrow/explore/exploration_core.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <string>
 #include <utility>
 
-#include "explore/layer_queries.h"
+#include "burrow/explore/layer_queries.h"
 
 namespace burrow::explore {
 

@@ -13,21 +13,21 @@
 #include <utility>
 #include <vector>
 
-#include "control/path_follower.h"
-#include "control/pose2.h"
-#include "explore/border_frontiers.h"
-#include "explore/config.h"
-#include "explore/frontier_memory.h"
-#include "explore/route_graph.h"
-#include "explore/stats.h"
-#include "map/geometry.h"
-#include "map/storage.h"
-#include "terrain/distance_transform.h"
-#include "terrain/frontiers.h"
-#include "terrain/layers.h"
-#include "terrain/obstacles.h"
-#include "terrain/planner.h"
-#include "terrain/traversability.h"
+#include "burrow/control/path_follower.h"
+#include "burrow/control/pose2.h"
+#include "burrow/explore/border_frontiers.h"
+#include "burrow/explore/config.h"
+#include "burrow/explore/frontier_memory.h"
+#include "burrow/explore/route_graph.h"
+#include "burrow/explore/stats.h"
+#include "burrow/map/geometry.h"
+#include "burrow/map/storage.h"
+#include "burrow/terrain/distance_transform.h"
+#include "burrow/terrain/frontiers.h"
+#include "burrow/terrain/layers.h"
+#include "burrow/terrain/obstacles.h"
+#include "burrow/terrain/planner.h"
+#include "burrow/terrain/traversability.h"
 
 namespace burrow::explore {
 

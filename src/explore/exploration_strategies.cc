@@ -7,9 +7,9 @@
 #include <cmath>
 #include <limits>
 
-#include "explore/exploration_core.h"
-#include "explore/layer_queries.h"
-#include "explore/open_tour.h"
+#include "burrow/explore/exploration_core.h"
+#include "burrow/explore/layer_queries.h"
+#include "burrow/explore/open_tour.h"
 
 namespace burrow::explore {
 

@@ -22,17 +22,17 @@
 #include <type_traits>
 #include <utility>
 
-#include "control/pose2.h"
-#include "explore/config.h"
-#include "explore/exploration_core.h"
-#include "map/elevation_map.h"
-#include "map/fusion.h"
-#include "map/storage.h"
-#include "map/storage_kind.h"
-#include "mapping/elevation_mapper.h"
-#include "sensor/cloud_to_measurements.h"
-#include "sensor/point_cloud.h"
-#include "sensor/pose_guard.h"
+#include "burrow/control/pose2.h"
+#include "burrow/explore/config.h"
+#include "burrow/explore/exploration_core.h"
+#include "burrow/map/elevation_map.h"
+#include "burrow/map/fusion.h"
+#include "burrow/map/storage.h"
+#include "burrow/map/storage_kind.h"
+#include "burrow/mapping/elevation_mapper.h"
+#include "burrow/sensor/cloud_to_measurements.h"
+#include "burrow/sensor/point_cloud.h"
+#include "burrow/sensor/pose_guard.h"
 
 namespace burrow::explore {
 

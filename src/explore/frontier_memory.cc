@@ -1,4 +1,4 @@
-#include "explore/frontier_memory.h"
+#include "burrow/explore/frontier_memory.h"
 
 #include <algorithm>
 #include <cmath>

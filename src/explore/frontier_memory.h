@@ -10,8 +10,8 @@
 #include <span>
 #include <vector>
 
-#include "map/geometry.h"
-#include "terrain/frontiers.h"
+#include "burrow/map/geometry.h"
+#include "burrow/terrain/frontiers.h"
 
 namespace burrow::explore {
 

@@ -1,10 +1,10 @@
-#include "explore/layer_queries.h"
+#include "burrow/explore/layer_queries.h"
 
 #include <algorithm>
 #include <cmath>
 #include <utility>
 
-#include "map/polyline.h"
+#include "burrow/map/polyline.h"
 
 namespace burrow::explore {
 

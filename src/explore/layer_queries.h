@@ -13,8 +13,8 @@
 #include <span>
 #include <vector>
 
-#include "map/geometry.h"
-#include "terrain/layers.h"
+#include "burrow/map/geometry.h"
+#include "burrow/terrain/layers.h"
 
 namespace burrow::explore {
 

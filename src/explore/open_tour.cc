@@ -1,4 +1,4 @@
-#include "explore/open_tour.h"
+#include "burrow/explore/open_tour.h"
 
 #include <lemon/full_graph.h>
 #include <lemon/greedy_tsp.h>

@@ -8,11 +8,11 @@
 #include <cmath>
 #include <cstdint>
 
-#include "control/pose2.h"
-#include "explore/explorer.h"
-#include "map/storage.h"
-#include "sensor/point_cloud.h"
-#include "sensor/stamped_cloud.h"
+#include "burrow/control/pose2.h"
+#include "burrow/explore/explorer.h"
+#include "burrow/map/storage.h"
+#include "burrow/sensor/point_cloud.h"
+#include "burrow/sensor/stamped_cloud.h"
 
 namespace burrow::explore {
 

@@ -20,8 +20,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "map/geometry.h"
-#include "terrain/layers.h"
+#include "burrow/map/geometry.h"
+#include "burrow/terrain/layers.h"
 
 namespace burrow::explore {
 

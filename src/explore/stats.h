@@ -7,7 +7,7 @@
 #include <limits>
 #include <vector>
 
-#include "mapping/timing_clock.h"
+#include "burrow/mapping/timing_clock.h"
 
 namespace burrow::explore {
 

@@ -1,9 +1,9 @@
-#include "io/map_export.h"
+#include "burrow/io/map_export.h"
 
 #include <stdexcept>
 #include <string>
 
-#include "io/npy.h"
+#include "burrow/io/npy.h"
 
 namespace burrow::io {
 

@@ -10,10 +10,10 @@
 #include <limits>
 #include <vector>
 
-#include "map/cell.h"
-#include "map/cell_index.h"
-#include "map/elevation_map.h"
-#include "map/storage.h"
+#include "burrow/map/cell.h"
+#include "burrow/map/cell_index.h"
+#include "burrow/map/elevation_map.h"
+#include "burrow/map/storage.h"
 
 namespace burrow::io {
 

@@ -1,4 +1,4 @@
-#include "io/map_file.h"
+#include "burrow/io/map_file.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -11,8 +11,8 @@
 #include <limits>
 #include <memory>
 
-#include "io/atomic_file.h"
-#include "map/checksum.h"
+#include "burrow/io/atomic_file.h"
+#include "burrow/map/checksum.h"
 
 namespace burrow::io {
 namespace map_file_detail {

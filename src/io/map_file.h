@@ -42,11 +42,11 @@
 #include <string>
 #include <vector>
 
-#include "io/npy.h"  // FormatError
-#include "map/cell.h"
-#include "map/cell_index.h"
-#include "map/elevation_map.h"
-#include "map/storage.h"
+#include "burrow/io/npy.h"  // FormatError
+#include "burrow/map/cell.h"
+#include "burrow/map/cell_index.h"
+#include "burrow/map/elevation_map.h"
+#include "burrow/map/storage.h"
 
 namespace burrow::io {
 

@@ -1,4 +1,4 @@
-#include "io/map_render.h"
+#include "burrow/io/map_render.h"
 
 #include <algorithm>
 #include <cmath>

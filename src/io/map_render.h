@@ -9,8 +9,8 @@
 
 #include <optional>
 
-#include "io/map_export.h"
-#include "io/png_image.h"
+#include "burrow/io/map_export.h"
+#include "burrow/io/png_image.h"
 
 namespace burrow::io {
 

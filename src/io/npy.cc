@@ -1,4 +1,4 @@
-#include "io/npy.h"
+#include "burrow/io/npy.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -12,7 +12,7 @@
 #include <optional>
 #include <string_view>
 
-#include "io/atomic_file.h"
+#include "burrow/io/atomic_file.h"
 
 namespace burrow::io {
 

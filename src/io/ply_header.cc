@@ -1,8 +1,8 @@
-#include "io/ply_header.h"
+#include "burrow/io/ply_header.h"
 
 #include <algorithm>
 
-#include "io/text_lines.h"
+#include "burrow/io/text_lines.h"
 
 namespace burrow::io {
 

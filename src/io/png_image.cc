@@ -1,4 +1,4 @@
-#include "io/png_image.h"
+#include "burrow/io/png_image.h"
 
 #include <png.h>
 
@@ -11,8 +11,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "io/atomic_file.h"
-#include "io/npy.h"
+#include "burrow/io/atomic_file.h"
+#include "burrow/io/npy.h"
 
 namespace burrow::io {
 

@@ -1,4 +1,4 @@
-#include "map/cached_quadtree.h"
+#include "burrow/map/cached_quadtree.h"
 
 #include <algorithm>
 #include <cmath>

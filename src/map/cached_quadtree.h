@@ -6,9 +6,9 @@
 #include <span>
 #include <vector>
 
-#include "map/leaf_view.h"
-#include "map/quadtree.h"
-#include "map/storage.h"
+#include "burrow/map/leaf_view.h"
+#include "burrow/map/quadtree.h"
+#include "burrow/map/storage.h"
 
 namespace burrow::map {
 

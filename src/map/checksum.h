@@ -3,7 +3,7 @@
 #include <bit>
 #include <cstdint>
 
-#include "map/storage.h"
+#include "burrow/map/storage.h"
 
 namespace burrow::map {
 

@@ -1,4 +1,4 @@
-#include "map/dense_grid.h"
+#include "burrow/map/dense_grid.h"
 
 #include <algorithm>
 #include <cstring>

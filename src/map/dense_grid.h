@@ -5,7 +5,7 @@
 #include <span>
 #include <vector>
 
-#include "map/storage.h"
+#include "burrow/map/storage.h"
 
 namespace burrow::map {
 

@@ -12,12 +12,12 @@
 #include <utility>
 #include <variant>
 
-#include "map/cached_quadtree.h"
-#include "map/dense_grid.h"
-#include "map/quadtree.h"
-#include "map/storage.h"
-#include "map/storage_kind.h"
-#include "map/tiled_tree.h"
+#include "burrow/map/cached_quadtree.h"
+#include "burrow/map/dense_grid.h"
+#include "burrow/map/quadtree.h"
+#include "burrow/map/storage.h"
+#include "burrow/map/storage_kind.h"
+#include "burrow/map/tiled_tree.h"
 
 namespace burrow::map {
 

@@ -20,9 +20,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "map/cell.h"
-#include "map/fusion_defaults.h"
-#include "map/storage.h"
+#include "burrow/map/cell.h"
+#include "burrow/map/fusion_defaults.h"
+#include "burrow/map/storage.h"
 
 namespace burrow::map {
 

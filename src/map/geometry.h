@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "map/cell_index.h"
+#include "burrow/map/cell_index.h"
 
 namespace burrow::map {
 

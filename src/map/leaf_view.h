@@ -7,8 +7,8 @@
 
 #include <cstdint>
 
-#include "map/cell_index.h"
-#include "map/storage.h"
+#include "burrow/map/cell_index.h"
+#include "burrow/map/storage.h"
 
 namespace burrow::map {
 

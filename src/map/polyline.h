@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "map/geometry.h"
+#include "burrow/map/geometry.h"
 
 namespace burrow::map {
 

@@ -1,4 +1,4 @@
-#include "map/quadtree.h"
+#include "burrow/map/quadtree.h"
 
 #include <malloc.h>
 

@@ -6,8 +6,8 @@
 #include <span>
 #include <utility>
 
-#include "map/leaf_view.h"
-#include "map/storage.h"
+#include "burrow/map/leaf_view.h"
+#include "burrow/map/storage.h"
 
 namespace burrow::map {
 

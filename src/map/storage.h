@@ -11,9 +11,9 @@
 #include <optional>
 #include <span>
 
-#include "map/cell.h"
-#include "map/cell_index.h"
-#include "map/geometry.h"
+#include "burrow/map/cell.h"
+#include "burrow/map/cell_index.h"
+#include "burrow/map/geometry.h"
 
 namespace burrow::map {
 

@@ -15,7 +15,7 @@
 #include <utility>
 #include <vector>
 
-#include "map/checksum.h"
+#include "burrow/map/checksum.h"
 
 namespace burrow::map {
 

@@ -1,4 +1,4 @@
-#include "map/tiled_tree.h"
+#include "burrow/map/tiled_tree.h"
 
 #include <array>
 #include <bit>

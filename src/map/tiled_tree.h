@@ -8,8 +8,8 @@
 #include <span>
 #include <vector>
 
-#include "map/storage.h"
-#include "map/tile_pool.h"
+#include "burrow/map/storage.h"
+#include "burrow/map/tile_pool.h"
 
 namespace burrow::map {
 

@@ -1,4 +1,4 @@
-#include "mapping/elevation_mapper.h"
+#include "burrow/mapping/elevation_mapper.h"
 
 #include <cmath>
 #include <limits>

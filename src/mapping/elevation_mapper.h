@@ -20,15 +20,15 @@
 #include <optional>
 #include <span>
 
-#include "map/elevation_map.h"
-#include "map/fusion.h"
-#include "map/storage.h"
-#include "map/storage_kind.h"
-#include "mapping/timing_clock.h"
-#include "sensor/cloud_to_measurements.h"
-#include "sensor/noise_model.h"
-#include "sensor/point_cloud.h"
-#include "sensor/pose_guard.h"
+#include "burrow/map/elevation_map.h"
+#include "burrow/map/fusion.h"
+#include "burrow/map/storage.h"
+#include "burrow/map/storage_kind.h"
+#include "burrow/mapping/timing_clock.h"
+#include "burrow/sensor/cloud_to_measurements.h"
+#include "burrow/sensor/noise_model.h"
+#include "burrow/sensor/point_cloud.h"
+#include "burrow/sensor/pose_guard.h"
 
 namespace burrow::mapping {
 

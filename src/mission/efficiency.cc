@@ -1,4 +1,4 @@
-#include "mission/efficiency.h"
+#include "burrow/mission/efficiency.h"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "mission/goal_counts.h"
+#include "burrow/mission/goal_counts.h"
 
 #include <cstdint>
 

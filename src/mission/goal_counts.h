@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "explore/exploration_core.h"
+#include "burrow/explore/exploration_core.h"
 
 namespace burrow::mission {
 

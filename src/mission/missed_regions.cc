@@ -1,4 +1,4 @@
-#include "mission/missed_regions.h"
+#include "burrow/mission/missed_regions.h"
 
 #include <algorithm>
 #include <tuple>

@@ -10,8 +10,8 @@
 #include <functional>
 #include <vector>
 
-#include "map/cell_index.h"
-#include "map/geometry.h"
+#include "burrow/map/cell_index.h"
+#include "burrow/map/geometry.h"
 
 namespace burrow::mission {
 

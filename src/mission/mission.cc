@@ -1,4 +1,4 @@
-#include "mission/mission.h"
+#include "burrow/mission/mission.h"
 
 #include <algorithm>
 #include <chrono>
@@ -6,21 +6,21 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "explore/explorer.h"
-#include "io/atomic_file.h"
-#include "io/map_file.h"
-#include "map/checksum.h"
-#include "mission/efficiency.h"
-#include "mission/goal_counts.h"
-#include "mission/missed_regions.h"
-#include "mission/mission_loop.h"
-#include "mission/observed_area.h"
-#include "mission/simulation.h"
-#include "report/explorer_memory_json.h"
-#include "report/outputs.h"
-#include "robot/explorer_config.h"
-#include "robot/robot_profile.h"
-#include "sim/sim_sensors.h"
+#include "burrow/explore/explorer.h"
+#include "burrow/io/atomic_file.h"
+#include "burrow/io/map_file.h"
+#include "burrow/map/checksum.h"
+#include "burrow/mission/efficiency.h"
+#include "burrow/mission/goal_counts.h"
+#include "burrow/mission/missed_regions.h"
+#include "burrow/mission/mission_loop.h"
+#include "burrow/mission/observed_area.h"
+#include "burrow/mission/simulation.h"
+#include "burrow/report/explorer_memory_json.h"
+#include "burrow/report/outputs.h"
+#include "burrow/robot/explorer_config.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/sim/sim_sensors.h"
 
 namespace burrow::mission {
 

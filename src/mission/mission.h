@@ -13,14 +13,14 @@
 #include <string>
 #include <vector>
 
-#include "explore/config.h"
-#include "map/fusion.h"
-#include "map/storage_kind.h"
-#include "robot/explorer_config.h"
-#include "robot/robot_profile.h"
-#include "sensor/point_cloud.h"
-#include "sim/mesh_loader.h"
-#include "sim/world.h"
+#include "burrow/explore/config.h"
+#include "burrow/map/fusion.h"
+#include "burrow/map/storage_kind.h"
+#include "burrow/robot/explorer_config.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/sensor/point_cloud.h"
+#include "burrow/sim/mesh_loader.h"
+#include "burrow/sim/world.h"
 
 namespace burrow::mission {
 

@@ -29,13 +29,13 @@
 #include <optional>
 #include <vector>
 
-#include "control/pose2.h"
-#include "explore/replay.h"
-#include "mission/efficiency.h"
-#include "mission/mission.h"
-#include "mission/observed_area.h"
-#include "mission/simulation.h"
-#include "sim/robot_motion.h"
+#include "burrow/control/pose2.h"
+#include "burrow/explore/replay.h"
+#include "burrow/mission/efficiency.h"
+#include "burrow/mission/mission.h"
+#include "burrow/mission/observed_area.h"
+#include "burrow/mission/simulation.h"
+#include "burrow/sim/robot_motion.h"
 
 namespace burrow::mission {
 

@@ -1,4 +1,4 @@
-#include "mission/observed_area.h"
+#include "burrow/mission/observed_area.h"
 
 #include <algorithm>
 #include <bit>
@@ -7,7 +7,7 @@
 #include <tuple>
 #include <vector>
 
-#include "report/outputs.h"
+#include "burrow/report/outputs.h"
 
 namespace burrow::mission {
 

@@ -16,7 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <unordered_map>
 
-#include "map/cell_index.h"
+#include "burrow/map/cell_index.h"
 
 namespace burrow::mission {
 

@@ -1,4 +1,4 @@
-#include "mission/simulation.h"
+#include "burrow/mission/simulation.h"
 
 #include <cmath>
 #include <filesystem>
@@ -6,8 +6,8 @@
 #include <string>
 #include <variant>
 
-#include "sim/builtin_worlds.h"
-#include "sim/mesh_loader.h"
+#include "burrow/sim/builtin_worlds.h"
+#include "burrow/sim/mesh_loader.h"
 
 namespace burrow::mission {
 namespace {

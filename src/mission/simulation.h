@@ -7,16 +7,16 @@
 #include <cstdint>
 #include <optional>
 
-#include "control/pose2.h"
-#include "explore/config.h"
-#include "mission/mission.h"
-#include "robot/robot_profile.h"
-#include "sim/coverage_bound.h"
-#include "sim/ground_truth.h"
-#include "sim/localization.h"
-#include "sim/robot_motion.h"
-#include "sim/sim_sensors.h"
-#include "sim/world.h"
+#include "burrow/control/pose2.h"
+#include "burrow/explore/config.h"
+#include "burrow/mission/mission.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/sim/coverage_bound.h"
+#include "burrow/sim/ground_truth.h"
+#include "burrow/sim/localization.h"
+#include "burrow/sim/robot_motion.h"
+#include "burrow/sim/sim_sensors.h"
+#include "burrow/sim/world.h"
 
 namespace burrow::mission {
 

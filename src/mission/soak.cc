@@ -1,4 +1,4 @@
-#include "mission/soak.h"
+#include "burrow/mission/soak.h"
 
 #include <algorithm>
 #include <array>
@@ -8,12 +8,12 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "control/path_follower.h"
-#include "explore/explorer.h"
-#include "map/checksum.h"
-#include "mission/mission_loop.h"
-#include "mission/simulation.h"
-#include "report/outputs.h"
+#include "burrow/control/path_follower.h"
+#include "burrow/explore/explorer.h"
+#include "burrow/map/checksum.h"
+#include "burrow/mission/mission_loop.h"
+#include "burrow/mission/simulation.h"
+#include "burrow/report/outputs.h"
 
 namespace burrow::mission {
 namespace {

@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "mission/mission.h"
-#include "sim/tour.h"
+#include "burrow/mission/mission.h"
+#include "burrow/sim/tour.h"
 
 namespace burrow::mission {
 

@@ -1,16 +1,16 @@
-#include "offline/offline_map.h"
+#include "burrow/offline/offline_map.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
 
-#include "explore/explorer.h"
-#include "explore/replay.h"
-#include "io/npy.h"
-#include "report/outputs.h"
-#include "robot/explorer_config.h"
-#include "robot/robot_profile.h"
+#include "burrow/explore/explorer.h"
+#include "burrow/explore/replay.h"
+#include "burrow/io/npy.h"
+#include "burrow/report/outputs.h"
+#include "burrow/robot/explorer_config.h"
+#include "burrow/robot/robot_profile.h"
 
 namespace burrow::offline {
 namespace {

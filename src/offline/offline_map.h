@@ -12,10 +12,10 @@
 #include <optional>
 #include <string>
 
-#include "map/geometry.h"
-#include "map/storage_kind.h"
-#include "robot/explorer_config.h"
-#include "sensor/stamped_cloud.h"
+#include "burrow/map/geometry.h"
+#include "burrow/map/storage_kind.h"
+#include "burrow/robot/explorer_config.h"
+#include "burrow/sensor/stamped_cloud.h"
 
 namespace burrow::offline {
 

@@ -30,7 +30,7 @@
 #include <string>
 #include <vector>
 
-#include "sensor/point_cloud.h"
+#include "burrow/sensor/point_cloud.h"
 
 namespace burrow::recording {
 

@@ -1,11 +1,11 @@
-#include "recording/depth_images.h"
+#include "burrow/recording/depth_images.h"
 
 #include <cmath>
 #include <stdexcept>
 #include <vector>
 
-#include "io/npy.h"
-#include "recording/text_scan.h"
+#include "burrow/io/npy.h"
+#include "burrow/recording/text_scan.h"
 
 namespace burrow::recording {
 namespace {

@@ -9,8 +9,8 @@
 #include <span>
 #include <string>
 
-#include "io/png_image.h"
-#include "sensor/point_cloud.h"
+#include "burrow/io/png_image.h"
+#include "burrow/sensor/point_cloud.h"
 
 namespace burrow::recording {
 

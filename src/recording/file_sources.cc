@@ -1,9 +1,9 @@
-#include "recording/file_sources.h"
+#include "burrow/recording/file_sources.h"
 
 #include <algorithm>
 
-#include "io/npy.h"
-#include "recording/cloud_files.h"
+#include "burrow/io/npy.h"
+#include "burrow/recording/cloud_files.h"
 
 namespace burrow::recording {
 

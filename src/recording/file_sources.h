@@ -13,9 +13,9 @@
 #include <string_view>
 #include <vector>
 
-#include "recording/depth_images.h"
-#include "recording/poses_file.h"
-#include "sensor/stamped_cloud.h"
+#include "burrow/recording/depth_images.h"
+#include "burrow/recording/poses_file.h"
+#include "burrow/sensor/stamped_cloud.h"
 
 namespace burrow::recording {
 

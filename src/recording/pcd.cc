@@ -8,9 +8,9 @@
 #include <span>
 #include <vector>
 
-#include "io/npy.h"
-#include "recording/cloud_files.h"
-#include "recording/text_scan.h"
+#include "burrow/io/npy.h"
+#include "burrow/recording/cloud_files.h"
+#include "burrow/recording/text_scan.h"
 
 namespace burrow::recording {
 namespace {

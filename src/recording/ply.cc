@@ -3,10 +3,10 @@
 #include <cstring>
 #include <optional>
 
-#include "io/npy.h"
-#include "io/ply_header.h"
-#include "recording/cloud_files.h"
-#include "recording/text_scan.h"
+#include "burrow/io/npy.h"
+#include "burrow/io/ply_header.h"
+#include "burrow/recording/cloud_files.h"
+#include "burrow/recording/text_scan.h"
 
 namespace burrow::recording {
 namespace {

@@ -1,9 +1,9 @@
-#include "recording/poses_file.h"
+#include "burrow/recording/poses_file.h"
 
 #include <cmath>
 
-#include "io/npy.h"
-#include "recording/text_scan.h"
+#include "burrow/io/npy.h"
+#include "burrow/recording/text_scan.h"
 
 namespace burrow::recording {
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "sensor/point_cloud.h"
+#include "burrow/sensor/point_cloud.h"
 
 namespace burrow::recording {
 

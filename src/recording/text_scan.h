@@ -14,7 +14,7 @@
 #include <system_error>
 #include <vector>
 
-#include "io/text_lines.h"
+#include "burrow/io/text_lines.h"
 
 namespace burrow::recording::detail {
 

@@ -3,9 +3,9 @@
 #include <cctype>
 #include <fstream>
 
-#include "io/npy.h"
-#include "recording/cloud_files.h"
-#include "recording/text_scan.h"
+#include "burrow/io/npy.h"
+#include "burrow/recording/cloud_files.h"
+#include "burrow/recording/text_scan.h"
 
 namespace burrow::recording {
 

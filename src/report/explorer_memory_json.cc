@@ -1,4 +1,4 @@
-#include "report/explorer_memory_json.h"
+#include "burrow/report/explorer_memory_json.h"
 
 #include <array>
 #include <stdexcept>

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "explore/exploration_core.h"
+#include "burrow/explore/exploration_core.h"
 
 namespace burrow::report {
 

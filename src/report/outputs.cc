@@ -1,13 +1,13 @@
-#include "report/outputs.h"
+#include "burrow/report/outputs.h"
 
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
-#include "io/map_render.h"
-#include "io/png_image.h"
-#include "report/report_html.h"
+#include "burrow/io/map_render.h"
+#include "burrow/io/png_image.h"
+#include "burrow/report/report_html.h"
 
 namespace burrow::report {
 

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "explore/stats.h"
-#include "io/map_export.h"
-#include "io/map_file.h"
-#include "map/checksum.h"
-#include "map/geometry.h"
-#include "map/storage.h"
+#include "burrow/explore/stats.h"
+#include "burrow/io/map_export.h"
+#include "burrow/io/map_file.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/geometry.h"
+#include "burrow/map/storage.h"
 
 namespace burrow::report {
 

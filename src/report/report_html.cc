@@ -1,4 +1,4 @@
-#include "report/report_html.h"
+#include "burrow/report/report_html.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <optional>
 #include <utility>
 
-#include "io/atomic_file.h"
+#include "burrow/io/atomic_file.h"
 
 namespace burrow::report {
 

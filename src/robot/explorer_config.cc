@@ -1,4 +1,4 @@
-#include "robot/explorer_config.h"
+#include "burrow/robot/explorer_config.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <variant>
 
-#include "robot/sensor_models.h"
+#include "burrow/robot/sensor_models.h"
 
 namespace burrow::robot {
 namespace {

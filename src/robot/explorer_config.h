@@ -6,12 +6,12 @@
 
 #include <optional>
 
-#include "explore/config.h"
-#include "map/fusion_defaults.h"
-#include "map/geometry.h"
-#include "mapping/elevation_mapper.h"
-#include "robot/robot_profile.h"
-#include "sensor/noise_model.h"
+#include "burrow/explore/config.h"
+#include "burrow/map/fusion_defaults.h"
+#include "burrow/map/geometry.h"
+#include "burrow/mapping/elevation_mapper.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/sensor/noise_model.h"
 
 namespace burrow::robot {
 

@@ -1,4 +1,4 @@
-#include "robot/robot_profile.h"
+#include "burrow/robot/robot_profile.h"
 
 #include <stdexcept>
 

@@ -1,4 +1,4 @@
-#include "robot/sensor_models.h"
+#include "burrow/robot/sensor_models.h"
 
 #include <cmath>
 #include <stdexcept>

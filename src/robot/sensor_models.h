@@ -6,9 +6,9 @@
 
 #include <optional>
 
-#include "robot/robot_profile.h"
-#include "sensor/cloud_to_measurements.h"
-#include "sensor/noise_model.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/sensor/cloud_to_measurements.h"
+#include "burrow/sensor/noise_model.h"
 
 namespace burrow::robot {
 

@@ -1,17 +1,17 @@
-#include "ros/mapping_backend.h"
+#include "burrow/ros/mapping_backend.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "explore/explorer.h"
-#include "explore/replay.h"
-#include "io/atomic_file.h"
-#include "io/map_file.h"
-#include "map/checksum.h"
-#include "report/outputs.h"
-#include "ros/node_save.h"
-#include "ros/offline_map.h"
+#include "burrow/explore/explorer.h"
+#include "burrow/explore/replay.h"
+#include "burrow/io/atomic_file.h"
+#include "burrow/io/map_file.h"
+#include "burrow/map/checksum.h"
+#include "burrow/report/outputs.h"
+#include "burrow/ros/node_save.h"
+#include "burrow/ros/offline_map.h"
 
 namespace burrow::ros {
 namespace {

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "ros/node_params.h"
-#include "sensor/stamped_cloud.h"
+#include "burrow/ros/node_params.h"
+#include "burrow/sensor/stamped_cloud.h"
 
 namespace burrow::ros {
 

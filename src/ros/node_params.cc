@@ -1,14 +1,14 @@
-#include "ros/node_params.h"
+#include "burrow/ros/node_params.h"
 
 #include <cmath>
 #include <stdexcept>
 
-#include "map/geometry.h"
-#include "map/storage_kind.h"
-#include "robot/explorer_config.h"
-#include "robot/robot_profile.h"
-#include "ros/cloud_queue.h"
-#include "ros/offline_map.h"
+#include "burrow/map/geometry.h"
+#include "burrow/map/storage_kind.h"
+#include "burrow/robot/explorer_config.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/ros/cloud_queue.h"
+#include "burrow/ros/offline_map.h"
 
 namespace burrow::ros {
 

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "map/fusion_defaults.h"
+#include "burrow/map/fusion_defaults.h"
 
 namespace burrow::ros {
 

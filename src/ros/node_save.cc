@@ -1,4 +1,4 @@
-#include "ros/node_save.h"
+#include "burrow/ros/node_save.h"
 
 #include <cerrno>
 #include <cstdio>
@@ -8,9 +8,9 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "io/map_file.h"
-#include "report/explorer_memory_json.h"
-#include "report/outputs.h"
+#include "burrow/io/map_file.h"
+#include "burrow/report/explorer_memory_json.h"
+#include "burrow/report/outputs.h"
 
 namespace burrow::ros {
 namespace {

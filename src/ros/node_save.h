@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "explore/exploration_core.h"
-#include "ros/node_params.h"
+#include "burrow/explore/exploration_core.h"
+#include "burrow/ros/node_params.h"
 
 namespace burrow::ros {
 

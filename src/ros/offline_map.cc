@@ -1,9 +1,9 @@
-#include "ros/offline_map.h"
+#include "burrow/ros/offline_map.h"
 
-#include "explore/explorer.h"
-#include "explore/replay.h"
-#include "io/map_file.h"
-#include "map/checksum.h"
+#include "burrow/explore/explorer.h"
+#include "burrow/explore/replay.h"
+#include "burrow/io/map_file.h"
+#include "burrow/map/checksum.h"
 
 namespace burrow::ros {
 

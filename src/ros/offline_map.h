@@ -7,10 +7,10 @@
 #include <cstdint>
 #include <filesystem>
 
-#include "explore/config.h"
-#include "map/storage_kind.h"
-#include "ros/node_params.h"
-#include "sensor/stamped_cloud.h"
+#include "burrow/explore/config.h"
+#include "burrow/map/storage_kind.h"
+#include "burrow/ros/node_params.h"
+#include "burrow/sensor/stamped_cloud.h"
 
 namespace burrow::ros {
 

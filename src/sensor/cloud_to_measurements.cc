@@ -1,4 +1,4 @@
-#include "sensor/cloud_to_measurements.h"
+#include "burrow/sensor/cloud_to_measurements.h"
 
 #include <algorithm>
 #include <bit>
@@ -7,7 +7,7 @@
 #include <numbers>
 #include <sstream>
 
-#include "map/cpu_dispatch.h"
+#include "burrow/map/cpu_dispatch.h"
 
 namespace burrow::sensor {
 namespace {

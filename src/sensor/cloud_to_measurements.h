@@ -15,10 +15,10 @@
 #include <type_traits>
 #include <vector>
 
-#include "map/geometry.h"
-#include "map/storage.h"
-#include "sensor/noise_model.h"
-#include "sensor/point_cloud.h"
+#include "burrow/map/geometry.h"
+#include "burrow/map/storage.h"
+#include "burrow/sensor/noise_model.h"
+#include "burrow/sensor/point_cloud.h"
 
 namespace burrow::sensor {
 

@@ -18,7 +18,7 @@
 #include <optional>
 #include <string>
 
-#include "sensor/point_cloud.h"
+#include "burrow/sensor/point_cloud.h"
 
 namespace burrow::sensor {
 

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "sensor/point_cloud.h"
+#include "burrow/sensor/point_cloud.h"
 
 namespace burrow::sensor {
 

@@ -1,4 +1,4 @@
-#include "sim/builtin_worlds.h"
+#include "burrow/sim/builtin_worlds.h"
 
 #include <algorithm>
 #include <array>
@@ -9,11 +9,11 @@
 #include <stdexcept>
 #include <utility>
 
-#include "map/checksum.h"
-#include "map/geometry.h"
-#include "sim/procedural_noise.h"
-#include "sim/tunnel_footprint.h"
-#include "sim/tunnel_mesher.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/geometry.h"
+#include "burrow/sim/procedural_noise.h"
+#include "burrow/sim/tunnel_footprint.h"
+#include "burrow/sim/tunnel_mesher.h"
 
 namespace burrow::sim {
 

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/world.h"
+#include "burrow/sim/world.h"
 
 namespace burrow::sim {
 

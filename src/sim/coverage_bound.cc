@@ -1,4 +1,4 @@
-#include "sim/coverage_bound.h"
+#include "burrow/sim/coverage_bound.h"
 
 #include <algorithm>
 #include <cmath>

@@ -26,7 +26,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "sim/ground_truth.h"
+#include "burrow/sim/ground_truth.h"
 
 namespace burrow::sim {
 

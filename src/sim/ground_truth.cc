@@ -1,4 +1,4 @@
-#include "sim/ground_truth.h"
+#include "burrow/sim/ground_truth.h"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +8,7 @@
 #include <string>
 #include <utility>
 
-#include "terrain/config.h"
+#include "burrow/terrain/config.h"
 
 namespace burrow::sim {
 

@@ -20,9 +20,9 @@
 #include <optional>
 #include <vector>
 
-#include "map/cell_index.h"
-#include "map/geometry.h"
-#include "sim/world.h"
+#include "burrow/map/cell_index.h"
+#include "burrow/map/geometry.h"
+#include "burrow/sim/world.h"
 
 namespace burrow::sim {
 

@@ -12,8 +12,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "robot/robot_profile.h"
-#include "sensor/point_cloud.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/sensor/point_cloud.h"
 
 namespace burrow::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/mesh_loader.h"
+#include "burrow/sim/mesh_loader.h"
 
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
@@ -19,7 +19,7 @@
 #include <utility>
 #include <vector>
 
-#include "io/ply_header.h"
+#include "burrow/io/ply_header.h"
 
 namespace burrow::sim {
 

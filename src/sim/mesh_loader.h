@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-#include "sim/world.h"
+#include "burrow/sim/world.h"
 
 namespace Assimp {
 class Importer;

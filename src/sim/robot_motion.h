@@ -7,10 +7,10 @@
 
 #include <optional>
 
-#include "map/cell_index.h"
-#include "map/geometry.h"
-#include "robot/robot_profile.h"
-#include "sensor/point_cloud.h"
+#include "burrow/map/cell_index.h"
+#include "burrow/map/geometry.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/sensor/point_cloud.h"
 
 namespace burrow::sim {
 

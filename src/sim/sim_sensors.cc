@@ -1,4 +1,4 @@
-#include "sim/sim_sensors.h"
+#include "burrow/sim/sim_sensors.h"
 
 #include <cmath>
 #include <numbers>
@@ -7,7 +7,7 @@
 #include <string>
 #include <type_traits>
 
-#include "robot/sensor_models.h"
+#include "burrow/robot/sensor_models.h"
 
 namespace burrow::sim {
 namespace {

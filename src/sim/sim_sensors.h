@@ -11,11 +11,11 @@
 #include <optional>
 #include <vector>
 
-#include "robot/robot_profile.h"
-#include "sensor/cloud_to_measurements.h"
-#include "sensor/noise_model.h"
-#include "sensor/point_cloud.h"
-#include "sim/world.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/sensor/cloud_to_measurements.h"
+#include "burrow/sensor/noise_model.h"
+#include "burrow/sensor/point_cloud.h"
+#include "burrow/sim/world.h"
 
 namespace burrow::sim {
 

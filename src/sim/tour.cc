@@ -1,4 +1,4 @@
-#include "sim/tour.h"
+#include "burrow/sim/tour.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <string>
 #include <utility>
 
-#include "map/polyline.h"
+#include "burrow/map/polyline.h"
 
 namespace burrow::sim {
 namespace {

@@ -18,9 +18,9 @@
 #include <optional>
 #include <vector>
 
-#include "map/cell_index.h"
-#include "map/geometry.h"
-#include "sim/ground_truth.h"
+#include "burrow/map/cell_index.h"
+#include "burrow/map/geometry.h"
+#include "burrow/sim/ground_truth.h"
 
 namespace burrow::sim {
 

@@ -9,7 +9,7 @@
 #include <limits>
 #include <vector>
 
-#include "map/geometry.h"
+#include "burrow/map/geometry.h"
 
 namespace burrow::sim::procedural {
 

@@ -11,8 +11,8 @@
 #include <limits>
 #include <vector>
 
-#include "sim/tunnel_footprint.h"
-#include "sim/world.h"
+#include "burrow/sim/tunnel_footprint.h"
+#include "burrow/sim/world.h"
 
 namespace burrow::sim::procedural {
 

@@ -1,4 +1,4 @@
-#include "sim/tunnel_scene.h"
+#include "burrow/sim/tunnel_scene.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "map/checksum.h"
+#include "burrow/map/checksum.h"
 
 namespace burrow::sim {
 namespace {

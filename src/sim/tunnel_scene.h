@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "map/cell.h"
-#include "map/cell_index.h"
-#include "map/geometry.h"
+#include "burrow/map/cell.h"
+#include "burrow/map/cell_index.h"
+#include "burrow/map/geometry.h"
 
 namespace burrow::sim {
 

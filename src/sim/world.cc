@@ -1,4 +1,4 @@
-#include "sim/world.h"
+#include "burrow/sim/world.h"
 
 #include <embree3/rtcore.h>
 
@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "map/checksum.h"
+#include "burrow/map/checksum.h"
 
 namespace burrow::sim {
 

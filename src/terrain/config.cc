@@ -1,4 +1,4 @@
-#include "terrain/config.h"
+#include "burrow/terrain/config.h"
 
 #include <cmath>
 #include <stdexcept>

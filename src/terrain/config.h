@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 
-#include "map/geometry.h"
+#include "burrow/map/geometry.h"
 
 namespace burrow::terrain {
 

@@ -1,10 +1,10 @@
-#include "terrain/distance_transform.h"
+#include "burrow/terrain/distance_transform.h"
 
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
 
-#include "map/cpu_dispatch.h"
+#include "burrow/map/cpu_dispatch.h"
 
 namespace burrow::terrain {
 

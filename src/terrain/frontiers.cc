@@ -1,10 +1,10 @@
-#include "terrain/frontiers.h"
+#include "burrow/terrain/frontiers.h"
 
 #include <algorithm>
 #include <cstring>
 #include <limits>
 
-#include "map/cpu_dispatch.h"
+#include "burrow/map/cpu_dispatch.h"
 
 namespace burrow::terrain {
 

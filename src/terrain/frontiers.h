@@ -4,9 +4,9 @@
 #include <utility>
 #include <vector>
 
-#include "map/storage.h"
-#include "terrain/config.h"
-#include "terrain/layers.h"
+#include "burrow/map/storage.h"
+#include "burrow/terrain/config.h"
+#include "burrow/terrain/layers.h"
 
 namespace burrow::terrain {
 

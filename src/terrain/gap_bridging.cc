@@ -1,4 +1,4 @@
-#include "terrain/gap_bridging.h"
+#include "burrow/terrain/gap_bridging.h"
 
 #include <algorithm>
 #include <cmath>

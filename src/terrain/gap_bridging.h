@@ -17,8 +17,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "terrain/config.h"
-#include "terrain/layers.h"
+#include "burrow/terrain/config.h"
+#include "burrow/terrain/layers.h"
 
 namespace burrow::terrain {
 

@@ -1,4 +1,4 @@
-#include "terrain/height_grid.h"
+#include "burrow/terrain/height_grid.h"
 
 #include <cmath>
 #include <cstdint>

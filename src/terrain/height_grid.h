@@ -3,7 +3,7 @@
 #include <cstddef>
 #include <span>
 
-#include "map/dense_grid.h"
+#include "burrow/map/dense_grid.h"
 
 namespace burrow::terrain {
 

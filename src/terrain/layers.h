@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "map/cell_index.h"
+#include "burrow/map/cell_index.h"
 
 namespace burrow::terrain {
 

@@ -1,10 +1,10 @@
-#include "terrain/obstacles.h"
+#include "burrow/terrain/obstacles.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "map/cpu_dispatch.h"
+#include "burrow/map/cpu_dispatch.h"
 
 namespace burrow::terrain::detail {
 

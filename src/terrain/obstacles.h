@@ -2,10 +2,10 @@
 
 #include <cstdint>
 
-#include "map/storage.h"
-#include "terrain/config.h"
-#include "terrain/distance_transform.h"
-#include "terrain/layers.h"
+#include "burrow/map/storage.h"
+#include "burrow/terrain/config.h"
+#include "burrow/terrain/distance_transform.h"
+#include "burrow/terrain/layers.h"
 
 namespace burrow::terrain {
 

@@ -3,14 +3,14 @@
 #include <chrono>
 #include <vector>
 
-#include "map/storage.h"
-#include "terrain/config.h"
-#include "terrain/distance_transform.h"
-#include "terrain/frontiers.h"
-#include "terrain/layers.h"
-#include "terrain/obstacles.h"
-#include "terrain/planner.h"
-#include "terrain/traversability.h"
+#include "burrow/map/storage.h"
+#include "burrow/terrain/config.h"
+#include "burrow/terrain/distance_transform.h"
+#include "burrow/terrain/frontiers.h"
+#include "burrow/terrain/layers.h"
+#include "burrow/terrain/obstacles.h"
+#include "burrow/terrain/planner.h"
+#include "burrow/terrain/traversability.h"
 
 namespace burrow::terrain {
 

@@ -1,4 +1,4 @@
-#include "terrain/planner.h"
+#include "burrow/terrain/planner.h"
 
 #include <algorithm>
 #include <cmath>

@@ -5,10 +5,10 @@
 #include <span>
 #include <vector>
 
-#include "map/cell_index.h"
-#include "terrain/config.h"
-#include "terrain/frontiers.h"
-#include "terrain/layers.h"
+#include "burrow/map/cell_index.h"
+#include "burrow/terrain/config.h"
+#include "burrow/terrain/frontiers.h"
+#include "burrow/terrain/layers.h"
 
 namespace burrow::terrain {
 

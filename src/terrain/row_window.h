@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "map/storage.h"
+#include "burrow/map/storage.h"
 
 namespace burrow::terrain::detail {
 

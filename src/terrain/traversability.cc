@@ -1,8 +1,8 @@
-#include "terrain/traversability.h"
+#include "burrow/terrain/traversability.h"
 
 #include <cmath>
 
-#include "map/cpu_dispatch.h"
+#include "burrow/map/cpu_dispatch.h"
 
 namespace burrow::terrain::detail {
 

@@ -5,11 +5,11 @@
 #include <utility>
 #include <vector>
 
-#include "map/storage.h"
-#include "terrain/config.h"
-#include "terrain/gap_bridging.h"
-#include "terrain/layers.h"
-#include "terrain/row_window.h"
+#include "burrow/map/storage.h"
+#include "burrow/terrain/config.h"
+#include "burrow/terrain/gap_bridging.h"
+#include "burrow/terrain/layers.h"
+#include "burrow/terrain/row_window.h"
 
 namespace burrow::terrain {
 

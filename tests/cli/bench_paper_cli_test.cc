@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "burrow/io/png_image.h"
 #include "cli_helpers.h"
-#include "io/png_image.h"
 
 namespace burrow::testing {
 namespace {

@@ -8,9 +8,9 @@
 #include <set>
 #include <utility>
 
+#include "burrow/io/map_file.h"
+#include "burrow/map/tiled_tree.h"
 #include "cli_helpers.h"
-#include "io/map_file.h"
-#include "map/tiled_tree.h"
 
 namespace burrow::testing {
 namespace {

@@ -10,9 +10,9 @@
 #include <set>
 #include <utility>
 
+#include "burrow/io/npy.h"
+#include "burrow/io/png_image.h"
 #include "cli_helpers.h"
-#include "io/npy.h"
-#include "io/png_image.h"
 
 namespace burrow::testing {
 namespace {

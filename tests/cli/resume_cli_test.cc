@@ -17,10 +17,10 @@
 #include <tuple>
 #include <utility>
 
+#include "burrow/io/map_file.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/tiled_tree.h"
 #include "cli_helpers.h"
-#include "io/map_file.h"
-#include "map/checksum.h"
-#include "map/tiled_tree.h"
 
 namespace burrow::testing {
 namespace {

@@ -11,8 +11,8 @@
 #include <set>
 #include <vector>
 
+#include "burrow/io/npy.h"
 #include "cli_helpers.h"
-#include "io/npy.h"
 
 namespace burrow::testing {
 namespace {

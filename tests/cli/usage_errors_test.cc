@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "burrow/io/npy.h"
 #include "cli_helpers.h"
-#include "io/npy.h"
 
 namespace burrow::testing {
 namespace {

@@ -1,7 +1,7 @@
 // The path follower against an ideal unicycle: every waypoint is passed within the tolerance, in
 // order; commands stay within their limits; the robot does not orbit.
 
-#include "control/path_follower.h"
+#include "burrow/control/path_follower.h"
 
 #include <gtest/gtest.h>
 

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <limits>
 
-#include "explore/explorer.h"
-#include "map/checksum.h"
-#include "map/tiled_tree.h"
+#include "burrow/explore/explorer.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/tiled_tree.h"
+#include "burrow/sensor/pose_guard.h"
 #include "mission.h"
-#include "sensor/pose_guard.h"
 
 namespace burrow::explore {
 namespace {

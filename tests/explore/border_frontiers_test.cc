@@ -2,16 +2,16 @@
 // frontiers in the interior where the layers equal a run over the whole map. No false frontiers
 // along the window border, and no true frontier inside the interior lost.
 
-#include "explore/border_frontiers.h"
+#include "burrow/explore/border_frontiers.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "explore/exploration_core.h"
-#include "map/dense_grid.h"
+#include "burrow/explore/exploration_core.h"
+#include "burrow/map/dense_grid.h"
+#include "burrow/terrain/frontiers.h"
 #include "mission.h"
-#include "terrain/frontiers.h"
 
 namespace burrow::explore::testing {
 namespace {

@@ -7,9 +7,9 @@
 #include <cmath>
 #include <limits>
 
-#include "explore/exploration_core.h"
-#include "explore/layer_queries.h"
-#include "map/dense_grid.h"
+#include "burrow/explore/exploration_core.h"
+#include "burrow/explore/layer_queries.h"
+#include "burrow/map/dense_grid.h"
 #include "mission.h"
 
 namespace burrow::explore::testing {

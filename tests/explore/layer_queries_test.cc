@@ -1,13 +1,13 @@
 // Segment traversal, node search and path shortening against brute force.
 
-#include "explore/layer_queries.h"
+#include "burrow/explore/layer_queries.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 #include <set>
 
-#include "terrain/planner.h"
+#include "burrow/terrain/planner.h"
 
 namespace burrow::explore {
 namespace {

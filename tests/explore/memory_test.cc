@@ -8,11 +8,11 @@
 #include <limits>
 #include <random>
 
-#include "explore/config.h"
-#include "explore/frontier_memory.h"
-#include "explore/layer_queries.h"
-#include "explore/route_graph.h"
-#include "explore/stats.h"
+#include "burrow/explore/config.h"
+#include "burrow/explore/frontier_memory.h"
+#include "burrow/explore/layer_queries.h"
+#include "burrow/explore/route_graph.h"
+#include "burrow/explore/stats.h"
 
 namespace burrow::explore {
 namespace {

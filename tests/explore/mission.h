@@ -10,7 +10,7 @@
 #include <functional>
 #include <vector>
 
-#include "explore/explorer.h"
+#include "burrow/explore/explorer.h"
 #include "test_world.h"
 
 namespace burrow::explore::testing {

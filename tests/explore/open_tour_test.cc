@@ -1,6 +1,6 @@
 // open_tour against the brute-force optimum of small instances, and its contract.
 
-#include "explore/open_tour.h"
+#include "burrow/explore/open_tour.h"
 
 #include <gtest/gtest.h>
 

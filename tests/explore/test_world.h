@@ -12,10 +12,10 @@
 #include <queue>
 #include <vector>
 
-#include "control/pose2.h"
-#include "map/dense_grid.h"
-#include "map/geometry.h"
-#include "sensor/point_cloud.h"
+#include "burrow/control/pose2.h"
+#include "burrow/map/dense_grid.h"
+#include "burrow/map/geometry.h"
+#include "burrow/sensor/point_cloud.h"
 
 namespace burrow::explore::testing {
 

@@ -5,7 +5,7 @@
 #include <chrono>
 #include <thread>
 
-#include "explore/stats.h"
+#include "burrow/explore/stats.h"
 
 namespace burrow::explore {
 namespace {

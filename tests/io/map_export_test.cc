@@ -1,4 +1,4 @@
-#include "io/map_export.h"
+#include "burrow/io/map_export.h"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "io/npy.h"
-#include "map/dense_grid.h"
+#include "burrow/io/npy.h"
+#include "burrow/map/dense_grid.h"
 #include "temp_dir.h"
 
 namespace burrow::io {

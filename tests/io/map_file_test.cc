@@ -1,4 +1,4 @@
-#include "io/map_file.h"
+#include "burrow/io/map_file.h"
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>
@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "map/cached_quadtree.h"
-#include "map/checksum.h"
-#include "map/dense_grid.h"
-#include "map/quadtree.h"
-#include "map/tiled_tree.h"
+#include "burrow/map/cached_quadtree.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/dense_grid.h"
+#include "burrow/map/quadtree.h"
+#include "burrow/map/tiled_tree.h"
 #include "temp_dir.h"
 
 namespace burrow::io {

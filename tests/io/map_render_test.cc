@@ -1,4 +1,4 @@
-#include "io/map_render.h"
+#include "burrow/io/map_render.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <set>
 #include <tuple>
 
-#include "map/dense_grid.h"
+#include "burrow/map/dense_grid.h"
 
 namespace burrow::io {
 namespace {

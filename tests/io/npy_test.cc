@@ -1,4 +1,4 @@
-#include "io/npy.h"
+#include "burrow/io/npy.h"
 
 #include <gtest/gtest.h>
 

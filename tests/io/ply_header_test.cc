@@ -1,4 +1,4 @@
-#include "io/ply_header.h"
+#include "burrow/io/ply_header.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

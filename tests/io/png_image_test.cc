@@ -1,4 +1,4 @@
-#include "io/png_image.h"
+#include "burrow/io/png_image.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <random>
 #include <string>
 
-#include "io/npy.h"
+#include "burrow/io/npy.h"
 #include "temp_dir.h"
 
 namespace burrow::io {

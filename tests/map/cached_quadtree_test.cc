@@ -1,4 +1,4 @@
-#include "map/cached_quadtree.h"
+#include "burrow/map/cached_quadtree.h"
 
 #include <gtest/gtest.h>
 
@@ -10,9 +10,9 @@
 #include <random>
 #include <vector>
 
+#include "burrow/map/checksum.h"
+#include "burrow/map/dense_grid.h"
 #include "cell_test_util.h"
-#include "map/checksum.h"
-#include "map/dense_grid.h"
 
 namespace burrow::map {
 namespace {

@@ -8,7 +8,7 @@
 #include <optional>
 #include <random>
 
-#include "map/cell.h"
+#include "burrow/map/cell.h"
 
 namespace burrow::map::test_util {
 

@@ -1,7 +1,7 @@
 // The fusion's conflict rule (map/fusion.h) against closed forms and a scalar reference, and
 // the same result from every storage.
 
-#include "map/fusion.h"
+#include "burrow/map/fusion.h"
 
 #include <gtest/gtest.h>
 
@@ -13,11 +13,11 @@
 #include <utility>
 #include <vector>
 
+#include "burrow/map/cached_quadtree.h"
+#include "burrow/map/dense_grid.h"
+#include "burrow/map/quadtree.h"
+#include "burrow/map/tiled_tree.h"
 #include "cell_test_util.h"
-#include "map/cached_quadtree.h"
-#include "map/dense_grid.h"
-#include "map/quadtree.h"
-#include "map/tiled_tree.h"
 
 namespace burrow::map {
 namespace {

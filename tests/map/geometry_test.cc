@@ -1,4 +1,4 @@
-#include "map/geometry.h"
+#include "burrow/map/geometry.h"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <limits>
 #include <random>
 
-#include "map/cell.h"
-#include "map/dense_grid.h"
+#include "burrow/map/cell.h"
+#include "burrow/map/dense_grid.h"
 
 namespace burrow::map {
 namespace {

@@ -1,4 +1,4 @@
-#include "map/polyline.h"
+#include "burrow/map/polyline.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "map/quadtree.h"
+#include "burrow/map/quadtree.h"
 
 #include <gtest/gtest.h>
 #include <malloc.h>
@@ -14,9 +14,9 @@
 #include <utility>
 #include <vector>
 
+#include "burrow/map/checksum.h"
+#include "burrow/map/dense_grid.h"
 #include "cell_test_util.h"
-#include "map/checksum.h"
-#include "map/dense_grid.h"
 
 namespace burrow::map {
 namespace {

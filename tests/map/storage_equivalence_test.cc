@@ -6,11 +6,11 @@
 #include <random>
 #include <vector>
 
-#include "map/cached_quadtree.h"
-#include "map/checksum.h"
-#include "map/dense_grid.h"
-#include "map/quadtree.h"
-#include "map/tiled_tree.h"
+#include "burrow/map/cached_quadtree.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/dense_grid.h"
+#include "burrow/map/quadtree.h"
+#include "burrow/map/tiled_tree.h"
 
 namespace burrow::map {
 namespace {

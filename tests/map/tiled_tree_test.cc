@@ -2,7 +2,7 @@
 // bounding box is affordable, a std::map of cells elsewhere (extreme and far-apart indices), and
 // closed-form bounds for the quantised mode.
 
-#include "map/tiled_tree.h"
+#include "burrow/map/tiled_tree.h"
 
 #include <gtest/gtest.h>
 
@@ -14,8 +14,8 @@
 #include <random>
 #include <vector>
 
-#include "map/checksum.h"
-#include "map/dense_grid.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/dense_grid.h"
 
 namespace burrow::map {
 namespace {

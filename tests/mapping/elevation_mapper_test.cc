@@ -1,4 +1,4 @@
-#include "mapping/elevation_mapper.h"
+#include "burrow/mapping/elevation_mapper.h"
 
 #include <gtest/gtest.h>
 
@@ -6,11 +6,11 @@
 #include <stdexcept>
 #include <vector>
 
-#include "map/checksum.h"
-#include "map/elevation_map.h"
-#include "map/fusion.h"
-#include "map/storage_kind.h"
-#include "sensor/cloud_to_measurements.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/elevation_map.h"
+#include "burrow/map/fusion.h"
+#include "burrow/map/storage_kind.h"
+#include "burrow/sensor/cloud_to_measurements.h"
 
 namespace burrow::mapping {
 namespace {

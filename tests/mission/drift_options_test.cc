@@ -5,10 +5,10 @@
 
 #include <cmath>
 
-#include "mission/mission.h"
-#include "mission/simulation.h"
-#include "robot/robot_profile.h"
-#include "sim/localization.h"
+#include "burrow/mission/mission.h"
+#include "burrow/mission/simulation.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/sim/localization.h"
 
 namespace burrow::mission {
 namespace {

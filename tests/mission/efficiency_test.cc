@@ -1,6 +1,6 @@
 // EfficiencyTracker: the first sample at or above each threshold, its JSON and its resume form.
 
-#include "mission/efficiency.h"
+#include "burrow/mission/efficiency.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // report.json's goals_by_kind: the explorer's goals counted by kind, and the last local goal.
 
-#include "mission/goal_counts.h"
+#include "burrow/mission/goal_counts.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // group_missed_cells against a brute-force grouping (every pair of cells compared) and a
 // closed-form case.
 
-#include "mission/missed_regions.h"
+#include "burrow/mission/missed_regions.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // ObservedArea against a std::set of the same cells, and its JSON form.
-#include "mission/observed_area.h"
+#include "burrow/mission/observed_area.h"
 
 #include <gtest/gtest.h>
 

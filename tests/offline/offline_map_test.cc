@@ -1,4 +1,4 @@
-#include "offline/offline_map.h"
+#include "burrow/offline/offline_map.h"
 
 #include <gtest/gtest.h>
 
@@ -8,11 +8,11 @@
 #include <utility>
 #include <vector>
 
-#include "map/checksum.h"
-#include "mapping/elevation_mapper.h"
-#include "report/outputs.h"
-#include "robot/explorer_config.h"
-#include "robot/robot_profile.h"
+#include "burrow/map/checksum.h"
+#include "burrow/mapping/elevation_mapper.h"
+#include "burrow/report/outputs.h"
+#include "burrow/robot/explorer_config.h"
+#include "burrow/robot/robot_profile.h"
 
 namespace burrow::offline {
 namespace {

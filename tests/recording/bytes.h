@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "io/npy.h"
+#include "burrow/io/npy.h"
 
 namespace burrow::recording::testing {
 

@@ -1,6 +1,6 @@
 // The PCD, PLY and x y z readers against hand-made files: what they accept (values checked
 // exactly), and that everything else is refused with a message naming the file.
-#include "recording/cloud_files.h"
+#include "burrow/recording/cloud_files.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -10,8 +10,8 @@
 #include <limits>
 #include <sstream>
 
+#include "burrow/io/npy.h"
 #include "bytes.h"
-#include "io/npy.h"
 
 namespace burrow::recording {
 namespace {

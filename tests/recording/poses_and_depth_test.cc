@@ -5,12 +5,12 @@
 
 #include <cmath>
 
+#include "burrow/io/npy.h"
+#include "burrow/io/png_image.h"
+#include "burrow/recording/depth_images.h"
+#include "burrow/recording/file_sources.h"
+#include "burrow/recording/poses_file.h"
 #include "bytes.h"
-#include "io/npy.h"
-#include "io/png_image.h"
-#include "recording/depth_images.h"
-#include "recording/file_sources.h"
-#include "recording/poses_file.h"
 
 namespace burrow::recording {
 namespace {

@@ -1,7 +1,7 @@
 // The explorer's memory through resume.json: restored exactly, and refused (naming what is
 // wrong, changing nothing) when it is not a state a mission can reach.
 
-#include "report/explorer_memory_json.h"
+#include "burrow/report/explorer_memory_json.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "explore/exploration_core.h"
+#include "burrow/explore/exploration_core.h"
 
 namespace burrow::report {
 namespace {

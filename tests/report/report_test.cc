@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "io/png_image.h"
-#include "report/report_html.h"
+#include "burrow/io/png_image.h"
+#include "burrow/report/report_html.h"
 
 namespace burrow::report {
 namespace {

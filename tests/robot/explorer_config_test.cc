@@ -1,4 +1,4 @@
-#include "robot/explorer_config.h"
+#include "burrow/robot/explorer_config.h"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "robot/robot_profile.h"
-#include "robot/sensor_models.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/robot/sensor_models.h"
 
 namespace burrow::robot {
 namespace {

@@ -1,4 +1,4 @@
-#include "robot/robot_profile.h"
+#include "burrow/robot/robot_profile.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "robot/sensor_models.h"
+#include "burrow/robot/sensor_models.h"
 
 namespace burrow::robot {
 namespace {

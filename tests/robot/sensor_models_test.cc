@@ -1,4 +1,4 @@
-#include "robot/sensor_models.h"
+#include "burrow/robot/sensor_models.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "map/cell.h"
+#include "burrow/map/cell.h"
 
 namespace burrow::robot {
 namespace {

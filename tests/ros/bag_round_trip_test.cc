@@ -9,13 +9,13 @@
 #include <limits>
 #include <random>
 
-#include "explore/explorer.h"
-#include "explore/replay.h"
-#include "map/checksum.h"
-#include "map/tiled_tree.h"
-#include "ros/bridge/bag_cloud_source.h"
-#include "ros/bridge/bag_recorder.h"
-#include "ros/offline_map.h"
+#include "burrow/explore/explorer.h"
+#include "burrow/explore/replay.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/tiled_tree.h"
+#include "burrow/ros/bridge/bag_cloud_source.h"
+#include "burrow/ros/bridge/bag_recorder.h"
+#include "burrow/ros/offline_map.h"
 #include "temp_dir.h"
 
 namespace burrow::ros {

@@ -2,7 +2,7 @@
 // order; full, drop_oldest keeps the newest and keep_every keeps every k-th arrival; every drop
 // is counted, so pushed = popped + dropped + waiting, also with a producer and a consumer
 // thread.
-#include "ros/cloud_queue.h"
+#include "burrow/ros/cloud_queue.h"
 
 #include <gtest/gtest.h>
 

@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "burrow/ros/mapping_backend.h"
 #include "floor_cloud.h"
-#include "ros/mapping_backend.h"
 
 namespace burrow::ros {
 namespace {

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "sensor/stamped_cloud.h"
+#include "burrow/sensor/stamped_cloud.h"
 
 namespace burrow::ros {
 

@@ -24,11 +24,11 @@
 #include <thread>
 #include <vector>
 
-#include "io/map_file.h"
-#include "ros/bridge/bag_cloud_source.h"
-#include "ros/bridge/client.h"
-#include "ros/node_save.h"
-#include "ros/offline_map.h"
+#include "burrow/io/map_file.h"
+#include "burrow/ros/bridge/bag_cloud_source.h"
+#include "burrow/ros/bridge/client.h"
+#include "burrow/ros/node_save.h"
+#include "burrow/ros/offline_map.h"
 #include "temp_dir.h"
 
 namespace burrow::ros {

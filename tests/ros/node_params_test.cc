@@ -4,10 +4,10 @@
 #include <limits>
 #include <stdexcept>
 
-#include "map/geometry.h"
-#include "mission/mission.h"
-#include "robot/robot_profile.h"
-#include "ros/offline_map.h"
+#include "burrow/map/geometry.h"
+#include "burrow/mission/mission.h"
+#include "burrow/robot/robot_profile.h"
+#include "burrow/ros/offline_map.h"
 
 namespace burrow::ros {
 namespace {

@@ -3,7 +3,7 @@
 // one before as the previous pair; a damaged save is refused with a message naming the file,
 // falls back to the previous pair, and never displaces it; a save stopped half way through its
 // rotation still resumes; parameters that do not fit the save are refused.
-#include "ros/node_save.h"
+#include "burrow/ros/node_save.h"
 
 #include <gtest/gtest.h>
 
@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "burrow/io/map_file.h"
+#include "burrow/ros/mapping_backend.h"
 #include "floor_cloud.h"
-#include "io/map_file.h"
-#include "ros/mapping_backend.h"
 #include "temp_dir.h"
 
 namespace burrow::ros {

@@ -2,7 +2,7 @@
 // then damaged where the bag format 2.0 puts the field (http://wiki.ros.org/Bags/Format/2.0):
 // each damage is one librosbag would otherwise follow outside the file or allocate for, as the
 // fuzzer found (fuzz/regressions/bag_fuzz/).
-#include "ros/bridge/bag_format.h"
+#include "burrow/ros/bridge/bag_format.h"
 
 #include <gtest/gtest.h>
 #include <ros/serialization.h>
@@ -21,9 +21,9 @@
 #include <vector>
 
 #include "../ros/temp_dir.h"
-#include "ros/bridge/bag_cloud_source.h"
-#include "ros/bridge/bag_recorder.h"
-#include "ros/bridge/point_cloud2.h"
+#include "burrow/ros/bridge/bag_cloud_source.h"
+#include "burrow/ros/bridge/bag_recorder.h"
+#include "burrow/ros/bridge/point_cloud2.h"
 
 namespace burrow::ros {
 namespace {

@@ -12,8 +12,8 @@
 #include <stdexcept>
 
 #include "../ros/temp_dir.h"
-#include "ros/bridge/bag_cloud_source.h"
-#include "ros/bridge/point_cloud2.h"
+#include "burrow/ros/bridge/bag_cloud_source.h"
+#include "burrow/ros/bridge/point_cloud2.h"
 
 namespace burrow::ros {
 namespace {

@@ -1,6 +1,6 @@
 // PointCloud2 conversion against hand-built messages: the bytes are laid out here, independently
 // of to_point_cloud2, for each layout a driver may send.
-#include "ros/bridge/point_cloud2.h"
+#include "burrow/ros/bridge/point_cloud2.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "sensor/cloud_to_measurements.h"
+#include "burrow/sensor/cloud_to_measurements.h"
 
 #include <gtest/gtest.h>
 
@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "map/checksum.h"
-#include "map/dense_grid.h"
+#include "burrow/map/checksum.h"
+#include "burrow/map/dense_grid.h"
 
 namespace burrow::sensor {
 namespace {

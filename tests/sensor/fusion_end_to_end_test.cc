@@ -7,8 +7,8 @@
 #include <map>
 #include <vector>
 
-#include "map/dense_grid.h"
-#include "sensor/cloud_to_measurements.h"
+#include "burrow/map/dense_grid.h"
+#include "burrow/sensor/cloud_to_measurements.h"
 
 namespace burrow::sensor {
 namespace {

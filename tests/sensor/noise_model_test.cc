@@ -1,4 +1,4 @@
-#include "sensor/noise_model.h"
+#include "burrow/sensor/noise_model.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "sensor/point_cloud.h"
+#include "burrow/sensor/point_cloud.h"
 
 #include <gtest/gtest.h>
 

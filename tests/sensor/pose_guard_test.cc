@@ -1,4 +1,4 @@
-#include "sensor/pose_guard.h"
+#include "burrow/sensor/pose_guard.h"
 
 #include <gtest/gtest.h>
 

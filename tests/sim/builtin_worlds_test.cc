@@ -1,4 +1,4 @@
-#include "sim/builtin_worlds.h"
+#include "burrow/sim/builtin_worlds.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "sim/coverage_bound.h"
+#include "burrow/sim/coverage_bound.h"
 
 #include <gtest/gtest.h>
 
@@ -13,8 +13,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sim/builtin_worlds.h"
-#include "sim/ground_truth.h"
+#include "burrow/sim/builtin_worlds.h"
+#include "burrow/sim/ground_truth.h"
 
 namespace burrow::sim {
 namespace {

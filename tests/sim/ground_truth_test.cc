@@ -1,4 +1,4 @@
-#include "sim/ground_truth.h"
+#include "burrow/sim/ground_truth.h"
 
 #include <gtest/gtest.h>
 
@@ -12,8 +12,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sim/builtin_worlds.h"
-#include "sim/mesh_loader.h"
+#include "burrow/sim/builtin_worlds.h"
+#include "burrow/sim/mesh_loader.h"
 
 namespace burrow::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "sim/localization.h"
+#include "burrow/sim/localization.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "sim/mesh_loader.h"
+#include "burrow/sim/mesh_loader.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

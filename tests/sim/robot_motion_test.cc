@@ -1,4 +1,4 @@
-#include "sim/robot_motion.h"
+#include "burrow/sim/robot_motion.h"
 
 #include <gtest/gtest.h>
 

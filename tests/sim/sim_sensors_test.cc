@@ -1,4 +1,4 @@
-#include "sim/sim_sensors.h"
+#include "burrow/sim/sim_sensors.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "robot/sensor_models.h"
-#include "sim/world.h"
+#include "burrow/robot/sensor_models.h"
+#include "burrow/sim/world.h"
 
 namespace burrow::sim {
 namespace {

@@ -2,7 +2,7 @@
 // same seed, paths on reachable cells (checked against the truth, not the tour's own index),
 // shortest paths equal to an independent Dijkstra, waypoint segments on reachable floor.
 
-#include "sim/tour.h"
+#include "burrow/sim/tour.h"
 
 #include <gtest/gtest.h>
 
@@ -15,8 +15,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "sim/builtin_worlds.h"
-#include "sim/ground_truth.h"
+#include "burrow/sim/builtin_worlds.h"
+#include "burrow/sim/ground_truth.h"
 
 namespace burrow::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "sim/world.h"
+#include "burrow/sim/world.h"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 #include <random>
 #include <set>
 
-#include "terrain/frontiers.h"
+#include "burrow/terrain/frontiers.h"
 
 namespace burrow::terrain {
 namespace {

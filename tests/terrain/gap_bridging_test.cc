@@ -2,7 +2,7 @@
 // random maps, and the step shadow it is for: bridged for planning, still unexplored for frontier
 // detection.
 
-#include "terrain/gap_bridging.h"
+#include "burrow/terrain/gap_bridging.h"
 
 #include <gtest/gtest.h>
 
@@ -11,9 +11,9 @@
 #include <random>
 #include <stdexcept>
 
+#include "burrow/terrain/pipeline.h"
+#include "burrow/terrain/traversability.h"
 #include "reference.h"
-#include "terrain/pipeline.h"
-#include "terrain/traversability.h"
 
 namespace burrow::terrain {
 namespace {

@@ -1,15 +1,15 @@
-#include "terrain/planner.h"
+#include "burrow/terrain/planner.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
+#include "burrow/terrain/frontiers.h"
+#include "burrow/terrain/obstacles.h"
+#include "burrow/terrain/pipeline.h"
+#include "burrow/terrain/traversability.h"
 #include "reference.h"
-#include "terrain/frontiers.h"
-#include "terrain/obstacles.h"
-#include "terrain/pipeline.h"
-#include "terrain/traversability.h"
 
 namespace burrow::terrain {
 namespace {

@@ -7,11 +7,11 @@
 #include <cmath>
 #include <random>
 
+#include "burrow/terrain/distance_transform.h"
+#include "burrow/terrain/frontiers.h"
+#include "burrow/terrain/obstacles.h"
+#include "burrow/terrain/traversability.h"
 #include "reference.h"
-#include "terrain/distance_transform.h"
-#include "terrain/frontiers.h"
-#include "terrain/obstacles.h"
-#include "terrain/traversability.h"
 
 namespace burrow::terrain {
 namespace {

@@ -11,9 +11,9 @@
 #include <random>
 #include <vector>
 
-#include "map/dense_grid.h"
-#include "terrain/config.h"
-#include "terrain/layers.h"
+#include "burrow/map/dense_grid.h"
+#include "burrow/terrain/config.h"
+#include "burrow/terrain/layers.h"
 
 namespace burrow::terrain::testing {
 

@@ -7,12 +7,12 @@
 #include <random>
 #include <unordered_map>
 
-#include "map/cached_quadtree.h"
-#include "map/dense_grid.h"
-#include "map/quadtree.h"
-#include "map/tiled_tree.h"
+#include "burrow/map/cached_quadtree.h"
+#include "burrow/map/dense_grid.h"
+#include "burrow/map/quadtree.h"
+#include "burrow/map/tiled_tree.h"
+#include "burrow/terrain/pipeline.h"
 #include "reference.h"
-#include "terrain/pipeline.h"
 
 namespace burrow::terrain {
 namespace {

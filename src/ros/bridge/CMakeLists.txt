@@ -5,7 +5,7 @@
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(burrow_ros_bridge ${sources})
 set_target_properties(burrow_ros_bridge PROPERTIES CXX_STANDARD 17 EXPORT_NAME ros_bridge)
-target_include_directories(burrow_ros_bridge PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+target_include_directories(burrow_ros_bridge PUBLIC $<BUILD_INTERFACE:${BURROW_BUILD_INCLUDE_DIR}>)
 target_link_libraries(burrow_ros_bridge PUBLIC BurrowROS::ros Eigen3::Eigen
                       PRIVATE burrow_warnings)
 add_library(burrow::ros_bridge ALIAS burrow_ros_bridge)

@@ -1,4 +1,4 @@
-#include "ros/bridge/bag_cloud_source.h"
+#include "burrow/ros/bridge/bag_cloud_source.h"
 
 #include <rosbag/bag.h>
 #include <rosbag/exceptions.h>
@@ -12,9 +12,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include "ros/bridge/bag_format.h"
-#include "ros/bridge/point_cloud2.h"
-#include "ros/bridge/transforms.h"
+#include "burrow/ros/bridge/bag_format.h"
+#include "burrow/ros/bridge/point_cloud2.h"
+#include "burrow/ros/bridge/transforms.h"
 
 namespace burrow::ros {
 namespace {

@@ -12,7 +12,7 @@
 #include <memory>
 #include <string>
 
-#include "sensor/stamped_cloud.h"
+#include "burrow/sensor/stamped_cloud.h"
 
 namespace burrow::ros {
 

@@ -1,4 +1,4 @@
-#include "ros/bridge/bag_format.h"
+#include "burrow/ros/bridge/bag_format.h"
 
 #include <cstring>
 #include <fstream>

@@ -1,4 +1,4 @@
-#include "ros/bridge/bag_recorder.h"
+#include "burrow/ros/bridge/bag_recorder.h"
 
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
@@ -9,8 +9,8 @@
 #include <boost/make_shared.hpp>
 #include <stdexcept>
 
-#include "ros/bridge/point_cloud2.h"
-#include "ros/bridge/transforms.h"
+#include "burrow/ros/bridge/point_cloud2.h"
+#include "burrow/ros/bridge/transforms.h"
 
 namespace burrow::ros {
 

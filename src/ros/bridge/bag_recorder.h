@@ -15,7 +15,7 @@
 #include <memory>
 #include <string>
 
-#include "sensor/point_cloud.h"
+#include "burrow/sensor/point_cloud.h"
 
 namespace burrow::ros {
 

@@ -1,4 +1,4 @@
-#include "ros/bridge/client.h"
+#include "burrow/ros/bridge/client.h"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/callback_queue.h>

@@ -1,4 +1,4 @@
-#include "ros/bridge/point_cloud2.h"
+#include "burrow/ros/bridge/point_cloud2.h"
 
 #include <cmath>
 #include <cstdint>

@@ -11,7 +11,7 @@
 #include <cstddef>
 #include <string>
 
-#include "sensor/point_cloud.h"
+#include "burrow/sensor/point_cloud.h"
 
 namespace burrow::ros {
 

@@ -1,4 +1,4 @@
-#include "ros/bridge/sim_bridge.h"
+#include "burrow/ros/bridge/sim_bridge.h"
 
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
@@ -13,9 +13,9 @@
 #include <mutex>
 #include <stdexcept>
 
-#include "ros/bridge/params.h"
-#include "ros/bridge/point_cloud2.h"
-#include "ros/bridge/transforms.h"
+#include "burrow/ros/bridge/params.h"
+#include "burrow/ros/bridge/point_cloud2.h"
+#include "burrow/ros/bridge/transforms.h"
 
 namespace burrow::ros {
 namespace {

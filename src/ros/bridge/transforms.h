@@ -9,8 +9,8 @@
 
 #include <string>
 
-#include "ros/bridge/bag_recorder.h"  // kSimEpochS
-#include "sensor/point_cloud.h"
+#include "burrow/ros/bridge/bag_recorder.h"  // kSimEpochS
+#include "burrow/sensor/point_cloud.h"
 
 namespace burrow::ros {
 

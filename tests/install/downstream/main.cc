@@ -5,9 +5,15 @@
 #include <filesystem>
 #include <string>
 
-#include "io/map_file.h"
-#include "map/tiled_tree.h"
-#include "recording/cloud_files.h"
+#include "burrow/io/map_file.h"
+#include "burrow/map/tiled_tree.h"
+#include "burrow/recording/cloud_files.h"
+
+// The installed headers are reached through the burrow/ prefix only: a user's own "map/cell.h"
+// can never be taken for burrow's, nor burrow's for the user's.
+#if __has_include("map/cell.h") || __has_include("io/map_file.h")
+#error "burrow's headers are on the include path without their burrow/ prefix"
+#endif
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;
