@@ -36,6 +36,7 @@ void validate(const FollowerConfig& config) {
   require_positive(config.control_period_s, "control_period_s");
   require_non_negative(config.pass_radius_m, "pass_radius_m");
   require_non_negative(config.max_angular_accel_radps2, "max_angular_accel_radps2");
+  require_non_negative(config.lookahead_m, "lookahead_m");
   if (config.turn_in_place_angle_rad > std::numbers::pi) {
     throw std::invalid_argument("FollowerConfig: turn_in_place_angle_rad must be at most pi");
   }
@@ -118,9 +119,133 @@ double PathFollower::yaw_rate_limit(double alpha) const {
   return limit;
 }
 
+double PathFollower::bend(std::size_t k) const {
+  if (k == 0 || k + 1 >= path_.size()) return 0.0;
+  const map::Point2& a = path_[k - 1];
+  const map::Point2& w = path_[k];
+  const map::Point2& b = path_[k + 1];
+  return std::fabs(wrap_angle(std::atan2(b.y - w.y, b.x - w.x) - std::atan2(w.y - a.y, w.x - a.x)));
+}
+
+std::size_t PathFollower::next_stop(std::size_t k) const {
+  while (k + 1 < path_.size() && bend(k) < config_.turn_in_place_angle_rad) ++k;
+  return k;
+}
+
+double PathFollower::pursuit_speed(std::size_t k) const {
+  if (k >= path_.size()) return 0.0;
+  const double vmax = config_.max_speed_mps;
+  const double decel = vmax * vmax / (2.0 * config_.slow_down_distance_m);
+  const double half = 0.5 * config_.lookahead_m;
+  const std::size_t stop = next_stop(k);
+  auto curvature_at = [&](std::size_t m) {
+    double turned = bend(m);
+    double s = 0.0;
+    for (std::size_t j = m; j > 0; --j) {  // behind m
+      s += distance(path_[j - 1], path_[j]);
+      if (s > half) break;
+      turned += bend(j - 1);
+    }
+    s = 0.0;
+    for (std::size_t j = m + 1; j < path_.size(); ++j) {  // ahead of m
+      s += distance(path_[j - 1], path_[j]);
+      if (s > half) break;
+      turned += bend(j);
+    }
+    return turned / config_.lookahead_m;
+  };
+  double limit = vmax;
+  double s = 0.0;  // path distance from k to m
+  for (std::size_t m = k; m <= stop; ++m) {
+    if (m > k) s += distance(path_[m - 1], path_[m]);
+    // Beyond the braking distance from full speed nothing ahead lowers the speed at k.
+    if (s >= config_.slow_down_distance_m) break;
+    double vm = 0.0;
+    if (m != stop) {
+      const double kappa = curvature_at(m);
+      vm = kappa > 0.0 ? std::min(vmax, config_.max_angular_radps / kappa) : vmax;
+    }
+    limit = std::min(limit, std::sqrt(vm * vm + 2.0 * decel * s));
+  }
+  return limit;
+}
+
+std::optional<Twist> PathFollower::pursue(const Pose2& estimate) {
+  const map::Point2 p{estimate.x, estimate.y};
+  // Past a waypoint that is no stop once across the bisector of its bend (towards the outgoing
+  // segment): the robot cuts the corner and may never come within a tolerance of it.
+  while (current_ + 1 < path_.size() && bend(current_) < config_.turn_in_place_angle_rad) {
+    const map::Point2& w = path_[current_];
+    const map::Point2& next = path_[current_ + 1];
+    const double lo = distance(w, next);
+    map::Point2 u{(next.x - w.x) / lo, (next.y - w.y) / lo};
+    if (current_ > 0) {
+      const map::Point2& prev = path_[current_ - 1];
+      const double li = distance(prev, w);
+      u = {u.x + (w.x - prev.x) / li, u.y + (w.y - prev.y) / li};
+    }
+    if ((p.x - w.x) * u.x + (p.y - w.y) * u.y < 0.0) break;
+    ++current_;
+  }
+  const std::size_t stop = next_stop(current_);
+  // The robot's projection onto the segment it is on (from the robot itself before the first
+  // waypoint), and the path distance from there to the stop.
+  const map::Point2 a = current_ > 0 ? path_[current_ - 1] : p;
+  const map::Point2& b = path_[current_];
+  const double ab2 = (b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y);
+  const double t =
+      ab2 > 0.0
+          ? std::clamp(((p.x - a.x) * (b.x - a.x) + (p.y - a.y) * (b.y - a.y)) / ab2, 0.0, 1.0)
+          : 1.0;
+  const map::Point2 q{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)};
+  const double to_b = distance(q, b);
+  double to_stop = to_b;
+  for (std::size_t k = current_ + 1; k <= stop; ++k) to_stop += distance(path_[k - 1], path_[k]);
+  const double lookahead = config_.lookahead_m;
+  if (to_stop <= lookahead) return std::nullopt;
+  // The point `lookahead` ahead of the projection along the path (before the stop).
+  map::Point2 carrot = b;
+  double left = lookahead;
+  if (left < to_b) {
+    carrot = {q.x + (b.x - q.x) * left / to_b, q.y + (b.y - q.y) * left / to_b};
+  } else {
+    left -= to_b;
+    for (std::size_t k = current_ + 1; k <= stop; ++k) {
+      const double len = distance(path_[k - 1], path_[k]);
+      if (left <= len) {
+        const double f = left / len;
+        carrot = {path_[k - 1].x + f * (path_[k].x - path_[k - 1].x),
+                  path_[k - 1].y + f * (path_[k].y - path_[k - 1].y)};
+        break;
+      }
+      left -= len;
+    }
+  }
+  const double rho = distance(p, carrot);
+  const double alpha = wrap_angle(std::atan2(carrot.y - p.y, carrot.x - p.x) - estimate.yaw);
+  Twist cmd;
+  if (std::fabs(alpha) > config_.turn_in_place_angle_rad) {
+    const double no_overshoot = yaw_rate_limit(alpha);
+    cmd.angular = std::clamp(config_.angular_gain * alpha, -no_overshoot, no_overshoot);
+    return cmd;
+  }
+  const double vmax = config_.max_speed_mps;
+  const double decel = vmax * vmax / (2.0 * config_.slow_down_distance_m);
+  const double ahead = pursuit_speed(current_);
+  double v = std::min(vmax, std::sqrt(ahead * ahead + 2.0 * decel * to_b));
+  const double kappa = rho > 0.0 ? 2.0 * std::sin(alpha) / rho : 0.0;
+  if (std::fabs(kappa) > 0.0) v = std::min(v, config_.max_angular_radps / std::fabs(kappa));
+  cmd.linear = v;
+  cmd.angular = v * kappa;
+  return cmd;
+}
+
 Twist PathFollower::command(const Pose2& estimate) {
   while (current_ < path_.size() && reached(estimate)) ++current_;
   if (finished()) return {};
+  if (config_.lookahead_m > 0.0) {
+    if (const std::optional<Twist> t = pursue(estimate)) return *t;
+  }
   const map::Point2& w = path_[current_];
   const double rho = distance({estimate.x, estimate.y}, w);
   const double alpha = wrap_angle(std::atan2(w.y - estimate.y, w.x - estimate.x) - estimate.yaw);

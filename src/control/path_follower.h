@@ -5,6 +5,7 @@
 // current waypoint, and the next waypoint is taken once the robot is closer than 1 cm to it.
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "burrow/control/pose2.h"
@@ -42,6 +43,16 @@ struct FollowerConfig {
   /// With a limit, the yaw rate is kept low enough to stop turning at the bearing instead of
   /// swinging past it (|omega| <= sqrt(2 a |alpha|)).
   double max_angular_accel_radps2 = 0.0;
+  /// Beyond the paper (0: its waypoint law alone): between stops the robot steers to the point
+  /// this far ahead along the path (pure pursuit: an arc of curvature 2 sin(alpha) / distance to
+  /// that point) and drives at the speed the path's curvature allows within the yaw-rate limit,
+  /// braking ahead of time (at the slow_down_distance_m deceleration) for tighter stretches and
+  /// stops. The stops (the last waypoint, bends of turn_in_place_angle_rad or more) are
+  /// approached with the waypoint law once they are within this distance, so the 1 cm tolerance
+  /// still holds there. The waypoint law alone slows for every small bend of a rounded corner,
+  /// since it aims at waypoints a few decimetres apart
+  /// (PathFollower.PursuitDrivesARoundedCornerAtTheSpeedItsCurvatureAllows).
+  double lookahead_m = 0.0;
 };
 
 /// Throws std::invalid_argument naming the field when a value is not finite and positive
@@ -61,7 +72,9 @@ void validate(const FollowerConfig& config);
 ///    monotonically: no orbit. When that omega would exceed the yaw-rate limit, v is lowered until
 ///    it fits.
 /// Waypoints where the path bends by less than turn_in_place_angle are passed at a speed that
-/// falls linearly with the bend; sharper bends and the last waypoint are stops.
+/// falls linearly with the bend; sharper bends and the last waypoint are stops. With
+/// FollowerConfig::lookahead_m the stretches between stops are driven by pure pursuit instead,
+/// at the speed the curvature allows (pursuit_speed).
 class PathFollower {
  public:
   explicit PathFollower(const FollowerConfig& config = {});
@@ -85,6 +98,12 @@ class PathFollower {
   const std::vector<map::Point2>& path() const { return path_; }
   const FollowerConfig& config() const { return config_; }
 
+  /// Pursuit (lookahead_m > 0): the highest speed at path distance 0 from waypoint `k` (of the
+  /// current path) that lets the robot slow in time for every bend and stop ahead at the
+  /// slow_down_distance_m deceleration, a bend's speed being max_angular_radps over the path's
+  /// curvature there (its turning over the lookahead distance around it). 0 at a stop.
+  double pursuit_speed(std::size_t k) const;
+
  private:
   /// Speed allowed at distance `rho` from the current waypoint by the stops and bends ahead.
   double profile_speed(const Pose2& estimate, double rho) const;
@@ -97,6 +116,13 @@ class PathFollower {
   bool passed_at_speed(const Pose2& estimate) const;
   /// Whether the current waypoint counts as reached from `estimate`.
   bool reached(const Pose2& estimate) const;
+  /// The first stop at or after waypoint k: the last waypoint or a bend too sharp to pass.
+  std::size_t next_stop(std::size_t k) const;
+  /// The heading change at waypoint k (0 at the ends), in [0, pi].
+  double bend(std::size_t k) const;
+  /// Pursuit: the command between stops, or nothing when the next stop is within the lookahead
+  /// (the waypoint law then takes over).
+  std::optional<Twist> pursue(const Pose2& estimate);
 
   FollowerConfig config_;
   std::vector<map::Point2> path_;

@@ -82,6 +82,7 @@ explore::ExplorerConfig explorer_config(const RobotProfile& p, const ExplorerOpt
     // then driven as a curve of about 0.7 m radius instead of a stop and a turn on the spot.
     e.corner_cut_m = 0.5;
   }
+  if (o.follower_lookahead_m) e.follower.lookahead_m = *o.follower_lookahead_m;
   // Frontier closing (tour): looks count from beyond the disc the sensor never sees, over the
   // next 3 m, within the sensor's horizontal field of view.
   e.tour.min_range_m = blind_radius(p) + 0.5;

@@ -38,6 +38,10 @@ struct ExplorerOptions {
   /// Corners rounded (ExplorerConfig::corner_cut_m). Default: on for the nearest and tour
   /// strategies, off for the paper's.
   std::optional<bool> smooth_paths;
+  /// control::FollowerConfig::lookahead_m: pure pursuit between stops (0.6 s at top speed, 0.6 m
+  /// for the wheeled robot, drives its rounded corners at about 0.7 m/s). Default: 0, the
+  /// paper's waypoint law.
+  std::optional<double> follower_lookahead_m;
   std::optional<int> tour_close_looks;           ///< explore::TourConfig::close_after_looks
   std::optional<double> early_decision_m;        ///< ExplorerConfig::early_decision_m
   std::optional<double> approach_radius_m;       ///< ExplorerConfig::approach_radius_m

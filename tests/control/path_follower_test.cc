@@ -459,5 +459,188 @@ TEST(PathFollower, ARoundedCornerIsDrivenWithoutTheStopOfASharpOne) {
   EXPECT_LT(time[1], time[0] - 1.0) << "sharp " << time[0] << " s, rounded " << time[1] << " s";
 }
 
+// The cross-track error: the distance from p to the nearest segment of the path (the first from
+// the start pose).
+double cross_track(const std::vector<Point2>& path, const Pose2& start, Point2 p) {
+  double best = std::numeric_limits<double>::infinity();
+  Point2 a{start.x, start.y};
+  for (const Point2& b : path) {
+    const double abx = b.x - a.x, aby = b.y - a.y;
+    const double ab2 = abx * abx + aby * aby;
+    const double t =
+        ab2 > 0.0 ? std::clamp(((p.x - a.x) * abx + (p.y - a.y) * aby) / ab2, 0.0, 1.0) : 0.0;
+    best = std::min(best, std::hypot(p.x - (a.x + t * abx), p.y - (a.y + t * aby)));
+    a = b;
+  }
+  return best;
+}
+
+// An arc of radius r turning left by `angle` from (0, 0) heading east, as waypoints `step` apart,
+// then a straight run of `tail` metres.
+std::vector<Point2> arc_path(double r, double angle, double step, double tail) {
+  std::vector<Point2> path;
+  const int n = static_cast<int>(std::ceil(r * angle / step));
+  for (int k = 1; k <= n; ++k) {
+    const double phi = angle * k / n;
+    path.push_back({r * std::sin(phi), r * (1.0 - std::cos(phi))});
+  }
+  const Point2 end = path.back();
+  path.push_back({end.x + tail * std::cos(angle), end.y + tail * std::sin(angle)});
+  return path;
+}
+
+FollowerConfig pursuit_config() {
+  FollowerConfig c = fast_robot_config();
+  c.pass_radius_m = 0.15;
+  c.max_angular_accel_radps2 = 2.0;
+  c.lookahead_m = 0.6;
+  return c;
+}
+
+TEST(PathFollower, PursuitSpeedIsTheBrakingCurveBeforeAStopAndTheYawRateOverTheCurvatureOnArcs) {
+  const FollowerConfig c = pursuit_config();
+  const double decel = 1.0 / (2.0 * c.slow_down_distance_m);  // vmax^2 / (2 slow-down distance)
+  {
+    // Straight, 10 waypoints 0.05 m apart before the last: sqrt(2 a s) until it reaches vmax.
+    PathFollower f(c);
+    std::vector<Point2> path;
+    for (int k = 1; k <= 40; ++k) path.push_back({0.05 * k, 0.0});
+    f.set_path(path);
+    for (std::size_t k = 0; k < path.size(); ++k) {
+      const double s = 0.05 * static_cast<double>(path.size() - 1 - k);
+      EXPECT_NEAR(f.pursuit_speed(k), std::min(1.0, std::sqrt(2.0 * decel * s)), 1e-12) << k;
+    }
+  }
+  for (const double r : {0.3, 0.5, 0.8}) {
+    // Well inside a long arc of radius r (curvature 1 / r): the yaw-rate limit over the
+    // curvature, 1 rad/s * r, within the discretisation of the lookahead window (a bend more
+    // or less in a 0.6 m window of 0.05 m steps).
+    PathFollower f(c);
+    const std::vector<Point2> path = arc_path(r, 1.5 * std::numbers::pi, 0.05, 3.0);
+    f.set_path(path);
+    const std::size_t mid = path.size() / 2;
+    EXPECT_NEAR(f.pursuit_speed(mid), std::min(1.0, c.max_angular_radps * r), 0.1 * r) << r;
+  }
+  PathFollower f(c);
+  f.set_path({{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}});  // a 90 degree bend: a stop
+  EXPECT_EQ(f.pursuit_speed(1), 0.0);
+  EXPECT_NEAR(f.pursuit_speed(0), 1.0, 1e-12);  // 1 m before it: beyond the braking distance
+}
+
+TEST(PathFollower, PursuitFollowsAnArcAtTheSpeedItsCurvatureAllows) {
+  const FollowerConfig c = pursuit_config();
+  // Radii from above the lookahead (pursuit cuts inside a tighter arc, and drives it slower).
+  for (const double r : {0.8, 1.5, 3.0}) {
+    const std::vector<Point2> path = arc_path(r, std::numbers::pi, 0.05, 2.0);
+    PathFollower f(c);
+    f.set_path(path);
+    LaggingRobot robot{{0.0, 0.0, 0.0}, {}, 1.0, 2.0};
+    double worst = 0.0, speed_sum = 0.0;
+    int on_arc = 0;
+    for (int step = 0; step < 4000 && !f.finished(); ++step) {
+      robot.step(f.command(robot.pose), c.control_period_s);
+      worst = std::max(worst, cross_track(path, {0.0, 0.0, 0.0}, {robot.pose.x, robot.pose.y}));
+      // The middle third of the arc: the speed the robot holds there.
+      const double phi = std::atan2(robot.pose.x, r - robot.pose.y);
+      if (phi > std::numbers::pi / 3.0 && phi < 2.0 * std::numbers::pi / 3.0) {
+        speed_sum += robot.actual.linear;
+        ++on_arc;
+      }
+    }
+    ASSERT_TRUE(f.finished()) << r;
+    EXPECT_LT(std::hypot(robot.pose.x - path.back().x, robot.pose.y - path.back().y),
+              c.waypoint_tolerance_m + 0.02)
+        << r;
+    ASSERT_GT(on_arc, 0) << r;
+    const double expected = std::min(c.max_speed_mps, c.max_angular_radps * r);
+    EXPECT_NEAR(speed_sum / on_arc, expected, 0.2 * expected) << r;
+    // Pure pursuit cuts inside an arc by about lookahead^2 / (2 r) at most.
+    EXPECT_LT(worst, 0.6 * 0.6 / (2.0 * r) + 0.03) << r;
+  }
+}
+
+TEST(PathFollower, PursuitDrivesARoundedCornerAtTheSpeedItsCurvatureAllows) {
+  const Pose2 start{0.0, 0.0, 0.0};
+  const std::vector<Point2> path = rounded_corner_path();
+  double time[2] = {0.0, 0.0};
+  for (const bool pursuit : {false, true}) {
+    FollowerConfig c = pursuit_config();
+    if (!pursuit) c.lookahead_m = 0.0;
+    PathFollower f(c);
+    f.set_path(path);
+    LaggingRobot robot{start, {}, 1.0, 2.0};
+    double slowest_in_corner = 1.0, worst = 0.0, t = 0.0;
+    for (int step = 0; step < 4000 && !(f.finished() && robot.actual.linear == 0.0); ++step) {
+      robot.step(f.command(robot.pose), c.control_period_s);
+      t += c.control_period_s;
+      worst = std::max(worst, cross_track(path, start, {robot.pose.x, robot.pose.y}));
+      if (robot.pose.x > 2.0 && robot.pose.y < 1.0) {
+        slowest_in_corner = std::min(slowest_in_corner, robot.actual.linear);
+      }
+    }
+    ASSERT_TRUE(f.finished()) << pursuit;
+    EXPECT_LT(std::hypot(robot.pose.x - 3.0, robot.pose.y - 3.0), c.waypoint_tolerance_m + 1e-3)
+        << pursuit;
+    time[pursuit ? 1 : 0] = t;
+    if (pursuit) {
+      // Through the corner at about the yaw-rate limit times its radius (0.7 m): no crawl.
+      EXPECT_GT(slowest_in_corner, 0.4);
+      EXPECT_LT(worst, 0.15);
+    }
+  }
+  EXPECT_LT(time[1], time[0] - 0.5) << "waypoint law " << time[0] << " s, pursuit " << time[1];
+}
+
+TEST(PathFollower, PursuitOnRandomPathsEndsAtTheLastWaypointWithinTheLimits) {
+  std::mt19937_64 rng(20261225);
+  std::uniform_real_distribution<double> len(0.02, 3.0), ang(-std::numbers::pi, std::numbers::pi);
+  std::uniform_real_distribution<double> turn(-0.6, 0.6);
+  std::uniform_int_distribution<int> count(1, 25);
+  for (int trial = 0; trial < 60; ++trial) {
+    FollowerConfig c = pursuit_config();
+    PathFollower f(c);
+    const Pose2 start{0.3, -0.2, ang(rng)};
+    std::vector<Point2> path;
+    Point2 p{start.x, start.y};
+    double heading = ang(rng);
+    const int n = count(rng);
+    for (int k = 0; k < n; ++k) {
+      // Mostly gentle bends (what pursuit drives), now and then a sharp one (a stop).
+      heading += trial % 3 == 0 ? ang(rng) : turn(rng);
+      const double l = len(rng);
+      p = {p.x + l * std::cos(heading), p.y + l * std::sin(heading)};
+      path.push_back(p);
+    }
+    f.set_path(path);
+    LaggingRobot robot{start, {}, 1.0, 2.0};
+    double t = 0.0;
+    SCOPED_TRACE(trial);
+    for (int step = 0; step < 200000 &&
+                       !(f.finished() && robot.actual.linear == 0.0 && robot.actual.angular == 0.0);
+         ++step) {
+      const Twist cmd = f.command(robot.pose);
+      ASSERT_LE(cmd.linear, c.max_speed_mps + 1e-12);
+      ASSERT_GE(cmd.linear, 0.0);
+      ASSERT_LE(std::fabs(cmd.angular), c.max_angular_radps + 1e-12);
+      robot.step(cmd, c.control_period_s);
+      t += c.control_period_s;
+    }
+    ASSERT_TRUE(f.finished());
+    // Within the tolerance, or within the pass radius where the last waypoint ended up beside or
+    // behind the robot (the waypoint law's rule, FollowerConfig::pass_radius_m).
+    EXPECT_LE(std::hypot(robot.pose.x - path.back().x, robot.pose.y - path.back().y),
+              c.pass_radius_m);
+    const double bound = path_length(path, start) / (0.2 * c.max_speed_mps) +
+                         needed_rotation(path, start) / (0.5 * c.max_angular_radps) + 2.0 * n;
+    EXPECT_LT(t, bound);
+  }
+}
+
+TEST(PathFollower, NegativeLookaheadIsRefused) {
+  FollowerConfig c;
+  c.lookahead_m = -0.1;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace burrow::control

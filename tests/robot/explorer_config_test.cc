@@ -81,6 +81,17 @@ TEST(ExplorerConfig, SmoothPathsByDefaultForEveryStrategyButThePapers) {
   EXPECT_EQ(explorer_config(wheeled_profile(), o).corner_cut_m, 0.0);
 }
 
+TEST(ExplorerConfig, PursuitOnlyWhenAsked) {
+  ExplorerOptions o;
+  EXPECT_EQ(explorer_config(wheeled_profile(), o).follower.lookahead_m, 0.0);  // the paper's law
+  o.strategy = explore::Strategy::kTour;
+  EXPECT_EQ(explorer_config(wheeled_profile(), o).follower.lookahead_m, 0.0);
+  o.follower_lookahead_m = 0.6;
+  EXPECT_DOUBLE_EQ(explorer_config(wheeled_profile(), o).follower.lookahead_m, 0.6);
+  o.follower_lookahead_m = -1.0;
+  EXPECT_THROW(explorer_config(wheeled_profile(), o), std::invalid_argument);
+}
+
 // The blind disc: the camera pitched 20 degrees with half of a 58 degree field below its axis
 // meets the floor 0.25 m below at 0.25 / tan(49 deg) ahead of the lens, 0.15 m ahead of the
 // centre; a level lidar's lowest beam (15 degrees down) 0.6 / tan(15 deg) away.
