@@ -1,12 +1,14 @@
-# Type stub of the `burrow` module (python/burrow_module.cc); tests/python/test_burrow.py checks
-# that it names what the module has.
+# Type stub of the `burrow` module (python/burrow_module.cc and the files python/bindings.h
+# names); tests/python/test_burrow.py checks that it names what the module has.
 from os import PathLike
-from typing import Dict, Optional, Tuple, Union
+from typing import Any, Dict, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 default_resolution: float
+
+_Path = Union[str, PathLike[str]]
 
 class ElevationMap:
     def __init__(
@@ -45,12 +47,43 @@ class ElevationMap:
     def clouds(self) -> int: ...
     @property
     def last_timings(self) -> Dict[str, float]: ...
-    def save(self, path: Union[str, PathLike[str]]) -> int: ...
+    def save(self, path: _Path) -> int: ...
 
 def load(
-    path: Union[str, PathLike[str]],
+    path: _Path,
     storage: str = "tiled",
     window_half_extent: Optional[float] = None,
     conflict_sigmas: float = 3.0,
     robot: Optional[str] = None,
 ) -> ElevationMap: ...
+
+# burrow.costmap's and burrow.plan's dicts (python/terrain.cc).
+_Layers = Dict[str, Any]  # traversable, grown, distance, cost, frontiers: arrays; clusters: list
+_PlanResult = Dict[str, Any]  # found, cost, length_m, expansions, path, path_xy
+
+def costmap(
+    heights: npt.NDArray[np.floating[Any]],
+    resolution: float,
+    *,
+    g_max: Optional[float] = None,
+    robot_radius: Optional[float] = None,
+    cost_weight: Optional[float] = None,
+    influence: Optional[float] = None,
+    cluster_size: Optional[int] = None,
+    frontier_min_cells: Optional[int] = None,
+    robot: Optional[str] = None,
+) -> _Layers: ...
+def plan(
+    heights: npt.NDArray[np.floating[Any]],
+    resolution: float,
+    start: Tuple[int, int],
+    goal: Tuple[int, int],
+    *,
+    origin: Tuple[float, float] = (0.0, 0.0),
+    g_max: Optional[float] = None,
+    robot_radius: Optional[float] = None,
+    cost_weight: Optional[float] = None,
+    influence: Optional[float] = None,
+    max_expansions: Optional[int] = None,
+    robot: Optional[str] = None,
+) -> _PlanResult: ...

@@ -1,6 +1,7 @@
-// The `burrow` Python module: mapping::ElevationMapper with numpy arrays in and out
-// (docs/python.md). Errors are Python exceptions with the library's message: ValueError for bad
-// arrays, poses and options, OSError for files; never a crash (tests/python/test_burrow.py).
+// The `burrow` Python module: mapping::ElevationMapper with numpy arrays in and out, and the
+// module itself (docs/python.md); the other parts are bound in the files bindings.h names.
+// Errors are Python exceptions with the library's message: ValueError for bad arrays, poses and
+// options, OSError for files; never a crash (tests/python/test_burrow.py).
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -17,6 +18,7 @@
 #include <string>
 #include <tuple>
 
+#include "bindings.h"
 #include "burrow/io/map_export.h"
 #include "burrow/io/map_file.h"
 #include "burrow/map/checksum.h"
@@ -247,11 +249,13 @@ std::unique_ptr<PyElevationMap> load(const std::filesystem::path& path, const st
 
 PYBIND11_MODULE(burrow, m) {
   m.doc() =
-      "burrow: a 2.5D elevation map built from depth point clouds and their poses.\n\n"
+      "burrow: a 2.5D elevation map built from depth point clouds and their poses, its "
+      "terrain layers and paths.\n\n"
       "    import numpy as np, burrow\n"
       "    m = burrow.ElevationMap()                 # TiledTree, 7.5 cm cells\n"
       "    m.integrate(points, sensor_pose)         # (N, 3) sensor-frame points, 4x4 pose\n"
-      "    heights, origin = m.heights()            # float32, NaN where unknown\n";
+      "    heights, origin = m.heights()            # float32, NaN where unknown\n"
+      "    layers = burrow.costmap(heights, m.resolution)  # traversable, cost, frontiers ...\n";
   // The library's own errors: std::invalid_argument is ValueError already; a file's format is
   // an OSError, as for any unreadable file.
   py::register_exception_translator([](std::exception_ptr p) {
@@ -340,4 +344,5 @@ PYBIND11_MODULE(burrow, m) {
         "An ElevationMap holding the .burrow file at path (its resolution), to map on into or to "
         "read. Raises OSError when the file is missing or damaged.");
   m.attr("default_resolution") = defaults.resolution_m;
+  burrow::python::bind_terrain(m);
 }

@@ -256,3 +256,6 @@ def test_everything_has_a_docstring():
                  "last_timings"):
         assert getattr(burrow.ElevationMap, name).__doc__.strip()
     assert burrow.load.__doc__.strip()
+    for name in ("costmap", "plan"):
+        doc = getattr(burrow, name).__doc__
+        assert len(doc.split("\n", 1)[1].strip()) > 100, name  # beyond the signature

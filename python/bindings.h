@@ -1,0 +1,12 @@
+#pragma once
+
+// The parts of the `burrow` Python module, each bound by a file of its own: burrow_module.cc the
+// map and the module itself, terrain.cc the terrain layers and A*.
+
+#include <pybind11/pybind11.h>
+
+namespace burrow::python {
+
+void bind_terrain(pybind11::module_& m);
+
+}  // namespace burrow::python
