@@ -250,12 +250,14 @@ std::unique_ptr<PyElevationMap> load(const std::filesystem::path& path, const st
 PYBIND11_MODULE(burrow, m) {
   m.doc() =
       "burrow: a 2.5D elevation map built from depth point clouds and their poses, its "
-      "terrain layers and paths.\n\n"
+      "terrain layers and paths, and the recorded-data readers.\n\n"
       "    import numpy as np, burrow\n"
       "    m = burrow.ElevationMap()                 # TiledTree, 7.5 cm cells\n"
       "    m.integrate(points, sensor_pose)         # (N, 3) sensor-frame points, 4x4 pose\n"
       "    heights, origin = m.heights()            # float32, NaN where unknown\n"
-      "    layers = burrow.costmap(heights, m.resolution)  # traversable, cost, frontiers ...\n";
+      "    layers = burrow.costmap(heights, m.resolution)  # traversable, cost, frontiers ...\n"
+      "    for points, pose, t in burrow.read_depth_folder(folder):  # recorded frames\n"
+      "        m.integrate(points, pose, time=t)\n";
   // The library's own errors: std::invalid_argument is ValueError already; a file's format is
   // an OSError, as for any unreadable file.
   py::register_exception_translator([](std::exception_ptr p) {
@@ -345,4 +347,5 @@ PYBIND11_MODULE(burrow, m) {
         "read. Raises OSError when the file is missing or damaged.");
   m.attr("default_resolution") = defaults.resolution_m;
   burrow::python::bind_terrain(m);
+  burrow::python::bind_recording(m);
 }

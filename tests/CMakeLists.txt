@@ -109,10 +109,20 @@ endforeach()
 # discovered ones (gtest_discover_tests adds its files to this list first).
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/slow_tests.cmake)
 
-# The Python module's pytest suite (tests/python), against the module in the build tree.
+# The Python module's pytest suite (tests/python), against the module in the build tree: the
+# tests marked slow (more than a second each: missions, the shared RGB-D frames) run as a test
+# of their own, labelled `slow` like the other such tests (slow_tests.cmake).
 if(BURROW_WITH_PYTHON)
+  set(burrow_pytest_env
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;BURROW_EXAMPLE_MAP_CLOUDS=$<TARGET_FILE:map_clouds>;BURROW_CLI=$<TARGET_FILE:burrow>;BURROW_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
   add_test(NAME python.pytest
-           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider -m "not slow"
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  add_test(NAME python.pytest_slow
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider -m slow
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 300 ENVIRONMENT
-                       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;BURROW_EXAMPLE_MAP_CLOUDS=$<TARGET_FILE:map_clouds>;BURROW_CLI=$<TARGET_FILE:burrow>")
+                       "${burrow_pytest_env}")
+  set_tests_properties(python.pytest_slow PROPERTIES LABELS "python;slow" TIMEOUT 300 ENVIRONMENT
+                       "${burrow_pytest_env}")
 endif()

@@ -3,6 +3,8 @@
 # soaks, bench paper, the built-in worlds' ground truth, the ROS node against a roscore) get the
 # label `slow` beside their module's. Under qemu they take from tens of seconds to minutes each:
 # the arm64 test preset leaves them out (docs/arm64.md); every other preset runs them.
+# The pytest suite's slow tests (marked `slow`) are the test python.pytest_slow, labelled where
+# tests/CMakeLists.txt adds it.
 set_tests_properties(
   BenchPaperCli.QuickRunWritesCompleteConsistentTables
   BenchTerrainCli.QuickRunGivesTheSameResultsOnEveryStorage

@@ -1,9 +1,17 @@
-"""What the burrow module's tests share: the CLI they compare with."""
+"""What the burrow module's tests share: the CLI they compare with, the shared data folder, and
+the `slow` marker (tests of more than a second, run by ctest as python.pytest_slow)."""
 
 import os
+import pathlib
 import subprocess
 
 import pytest
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: takes more than a second (a mission, real data)")
 
 
 @pytest.fixture
@@ -21,3 +29,10 @@ def cli():
 
     run.path = path
     return run
+
+
+@pytest.fixture
+def shared_data():
+    """The shared data folder (BURROW_SHARED_DIR/data, or ../shared/data beside the repository)."""
+    root = pathlib.Path(os.environ.get("BURROW_SHARED_DIR", REPO.parent / "shared"))
+    return root / "data"

@@ -230,22 +230,69 @@ def test_maps_in_two_threads_are_the_maps_one_at_a_time():
     assert shared.clouds + len(errors) == 2
 
 
+def split_top_level(text):
+    """text split at the commas outside brackets."""
+    parts, depth, word = [], 0, ""
+    for ch in text:
+        if ch in "[(":
+            depth += 1
+        elif ch in "])":
+            depth -= 1
+        if ch == "," and depth == 0:
+            parts.append(word.strip())
+            word = ""
+        else:
+            word += ch
+    return parts + ([word.strip()] if word.strip() else [])
+
+
+def runtime_parameters(function, name):
+    """The parameter names of a pybind11 function, from the signature its docstring opens with
+    ('*' where keyword-only ones begin)."""
+    first = function.__doc__.lstrip().splitlines()[0]
+    assert first.startswith(name + "("), first
+    inside = first[len(name) + 1:first.rindex(") ->")]
+    return [p.split(":")[0].split("=")[0].strip() for p in split_top_level(inside)]
+
+
+def stub_parameters(node):
+    a = node.args
+    names = [x.arg for x in a.posonlyargs + a.args]
+    if a.kwonlyargs:
+        names += ["*"] + [x.arg for x in a.kwonlyargs]
+    return names
+
+
 def test_the_stub_names_what_the_module_has():
     tree = ast.parse(STUB.read_text())
     top = set()
-    members = set()
     for node in tree.body:
         if isinstance(node, ast.ClassDef):
             top.add(node.name)
-            members |= {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+            cls = getattr(burrow, node.name)
+            methods = {n.name: n for n in node.body if isinstance(n, ast.FunctionDef)}
+            # Every public member, and the constructor where the class has one (Recording's
+            # come from functions); dunder methods are checked for existence below.
+            public = {n for n in methods if not n.startswith("_") or n == "__init__"}
+            expected = {n for n in dir(cls) if not n.startswith("_")}
+            if "__init__" in methods:
+                expected.add("__init__")
+            assert public == expected, node.name
+            for name, method in methods.items():
+                assert hasattr(cls, name), f"{node.name}.{name}"
+                if any(isinstance(d, ast.Name) and d.id == "property"
+                       for d in method.decorator_list):
+                    assert isinstance(getattr(cls, name), property), f"{node.name}.{name}"
+                else:
+                    assert runtime_parameters(getattr(cls, name), name) == \
+                        stub_parameters(method), f"{node.name}.{name}"
         elif isinstance(node, ast.FunctionDef):
             top.add(node.name)
+            assert runtime_parameters(getattr(burrow, node.name), node.name) == \
+                stub_parameters(node), node.name
         elif isinstance(node, ast.AnnAssign):
             top.add(node.target.id)
-    module = {n for n in dir(burrow) if not n.startswith("_")}
-    assert top == module
-    cls = {n for n in dir(burrow.ElevationMap) if not n.startswith("_")} | {"__init__"}
-    assert members == cls
+    assert top == {n for n in dir(burrow) if not n.startswith("_")}
 
 
 def test_everything_has_a_docstring():
@@ -256,6 +303,10 @@ def test_everything_has_a_docstring():
                  "last_timings"):
         assert getattr(burrow.ElevationMap, name).__doc__.strip()
     assert burrow.load.__doc__.strip()
-    for name in ("costmap", "plan"):
+    for name in ("costmap", "plan", "read_cloud", "read_pcd", "read_ply", "read_xyz",
+                 "read_poses", "read_cloud_folder", "read_depth_folder"):
         doc = getattr(burrow, name).__doc__
         assert len(doc.split("\n", 1)[1].strip()) > 100, name  # beyond the signature
+    assert burrow.Recording.__doc__.strip()
+    for name in ("__next__", "__len__", "frames", "description", "intrinsics"):
+        assert getattr(burrow.Recording, name).__doc__.strip(), name
