@@ -5,13 +5,14 @@ find_package(Python 3 COMPONENTS Interpreter Development.Module REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
 
 # The module links the libraries the CLI links (built position-independent for it, see
-# cmake/BurrowModule.cmake): mapping, terrain, recording. Their symbols stay inside the shared object (--exclude-libs): the
-# module exports its init function alone.
-pybind11_add_module(burrow_python NO_EXTRAS burrow_module.cc terrain.cc recording.cc)
+# cmake/BurrowModule.cmake): mapping, terrain, recording, missions. Their symbols stay inside the
+# shared object (--exclude-libs): the module exports its init function alone.
+pybind11_add_module(burrow_python NO_EXTRAS burrow_module.cc terrain.cc recording.cc mission.cc)
 set_target_properties(burrow_python PROPERTIES OUTPUT_NAME burrow
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_link_libraries(burrow_python PRIVATE burrow::mapping burrow::io burrow::robot
-                      burrow::terrain burrow::recording burrow_warnings)
+                      burrow::terrain burrow::recording burrow::mission
+                      nlohmann_json::nlohmann_json burrow_warnings)
 target_link_options(burrow_python PRIVATE -Wl,--exclude-libs,ALL)
 add_custom_command(TARGET burrow_python POST_BUILD
                    COMMAND ${CMAKE_COMMAND} -E copy_if_different

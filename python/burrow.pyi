@@ -1,7 +1,7 @@
 # Type stub of the `burrow` module (python/burrow_module.cc and the files python/bindings.h
 # names); tests/python/test_burrow.py checks that it names what the module has.
 from os import PathLike
-from typing import Any, Dict, Iterator, List, Optional, Tuple, Union
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -115,3 +115,35 @@ def read_depth_folder(
     pixel_stride: int = 1,
     up: str = "+z",
 ) -> Recording: ...
+
+# Simulated missions (python/mission.cc): the report is report.json's content.
+def explore(
+    world: str = "demo_tunnel",
+    robot: str = "wheeled",
+    *,
+    storage: str = "tiled",
+    seed: int = 1,
+    max_sim_time: float = 3600.0,
+    out: Optional[_Path] = None,
+    strategy: str = "paper",
+    smooth_paths: Optional[bool] = None,
+    tour_close_looks: Optional[int] = None,
+    early_decision: Optional[float] = None,
+    perfect_localization: bool = False,
+    drift_seed: Optional[int] = None,
+    drift_scale: float = 1.0,
+    conflict_sigmas: float = 3.0,
+    g_max: Optional[float] = None,
+    robot_radius: Optional[float] = None,
+    approach_radius: Optional[float] = None,
+    approach_wide_radius: Optional[float] = None,
+    frontier_min_cells: Optional[int] = None,
+    travel_min_cells: Optional[int] = None,
+    local_only: bool = False,
+    start: Optional[Sequence[float]] = None,
+    up: str = "auto",
+    resolution: float = 0.075,
+    autosave_period: float = 0.0,
+    resume: Optional[_Path] = None,
+    progress: Optional[Callable[[Dict[str, float]], None]] = None,
+) -> Dict[str, Any]: ...

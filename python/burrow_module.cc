@@ -1,7 +1,8 @@
 // The `burrow` Python module: mapping::ElevationMapper with numpy arrays in and out, and the
-// module itself (docs/python.md); the other parts are bound in the files bindings.h names.
-// Errors are Python exceptions with the library's message: ValueError for bad arrays, poses and
-// options, OSError for files; never a crash (tests/python/test_burrow.py).
+// module itself (docs/python.md); the terrain layers, the recorded-data readers and missions are
+// bound in the files bindings.h names. Errors are Python exceptions with the library's message:
+// ValueError for bad arrays, poses and options, OSError for files; never a crash
+// (tests/python/test_burrow.py).
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -250,14 +251,15 @@ std::unique_ptr<PyElevationMap> load(const std::filesystem::path& path, const st
 PYBIND11_MODULE(burrow, m) {
   m.doc() =
       "burrow: a 2.5D elevation map built from depth point clouds and their poses, its "
-      "terrain layers and paths, and the recorded-data readers.\n\n"
+      "terrain layers and paths, the recorded-data readers and simulated missions.\n\n"
       "    import numpy as np, burrow\n"
       "    m = burrow.ElevationMap()                 # TiledTree, 7.5 cm cells\n"
       "    m.integrate(points, sensor_pose)         # (N, 3) sensor-frame points, 4x4 pose\n"
       "    heights, origin = m.heights()            # float32, NaN where unknown\n"
       "    layers = burrow.costmap(heights, m.resolution)  # traversable, cost, frontiers ...\n"
       "    for points, pose, t in burrow.read_depth_folder(folder):  # recorded frames\n"
-      "        m.integrate(points, pose, time=t)\n";
+      "        m.integrate(points, pose, time=t)\n"
+      "    report = burrow.explore(max_sim_time=60)  # a simulated mission's report.json\n";
   // The library's own errors: std::invalid_argument is ValueError already; a file's format is
   // an OSError, as for any unreadable file.
   py::register_exception_translator([](std::exception_ptr p) {
@@ -348,4 +350,5 @@ PYBIND11_MODULE(burrow, m) {
   m.attr("default_resolution") = defaults.resolution_m;
   burrow::python::bind_terrain(m);
   burrow::python::bind_recording(m);
+  burrow::python::bind_mission(m);
 }

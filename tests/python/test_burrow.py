@@ -304,7 +304,7 @@ def test_everything_has_a_docstring():
         assert getattr(burrow.ElevationMap, name).__doc__.strip()
     assert burrow.load.__doc__.strip()
     for name in ("costmap", "plan", "read_cloud", "read_pcd", "read_ply", "read_xyz",
-                 "read_poses", "read_cloud_folder", "read_depth_folder"):
+                 "read_poses", "read_cloud_folder", "read_depth_folder", "explore"):
         doc = getattr(burrow, name).__doc__
         assert len(doc.split("\n", 1)[1].strip()) > 100, name  # beyond the signature
     assert burrow.Recording.__doc__.strip()
