@@ -5,8 +5,11 @@ import ast
 import json
 import os
 import pathlib
+import re
 import subprocess
+import sys
 import threading
+import types
 
 import numpy as np
 import pytest
@@ -310,3 +313,44 @@ def test_everything_has_a_docstring():
     assert burrow.Recording.__doc__.strip()
     for name in ("__next__", "__len__", "frames", "description", "intrinsics"):
         assert getattr(burrow.Recording, name).__doc__.strip(), name
+
+
+def docs_examples():
+    """The ```python blocks of docs/python.md, in order."""
+    text = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "python.md").read_text()
+    return re.findall(r"```python\n(.*?)```", text, re.S)
+
+
+def test_the_docs_first_example_runs(monkeypatch):
+    # It draws with matplotlib, which the tests do without: a stand-in that draws nothing.
+    drawn = []
+    pyplot = types.ModuleType("matplotlib.pyplot")
+    for name in ("imshow", "colorbar", "show"):
+        setattr(pyplot, name, lambda *a, _name=name, **k: drawn.append(_name))
+    matplotlib = types.ModuleType("matplotlib")
+    matplotlib.pyplot = pyplot
+    monkeypatch.setitem(sys.modules, "matplotlib", matplotlib)
+    monkeypatch.setitem(sys.modules, "matplotlib.pyplot", pyplot)
+    namespace = {}
+    exec(docs_examples()[0], namespace)
+    assert drawn == ["imshow", "colorbar", "show"]
+    heights = namespace["heights"]
+    assert heights.shape[0] > 50 and (~np.isnan(heights)).sum() == namespace["m"].known_cells
+
+
+@pytest.mark.slow
+def test_the_docs_second_example_prints_burrow_maps_map(tmp_path, monkeypatch, capsys, cli):
+    """It reads the shared 3DMatch frames from ../shared beside the repository."""
+    repo = pathlib.Path(__file__).resolve().parents[2]
+    if not (repo.parent / "shared" / "data" / "rgbd-3dmatch" / "camera-intrinsics.txt").exists():
+        pytest.skip("the shared RGB-D frames are absent from ../shared/data/rgbd-3dmatch")
+    example = docs_examples()[1]
+    monkeypatch.chdir(repo)
+    exec(example, {})
+    printed = capsys.readouterr().out
+    cells, checksum = re.search(r"# (\d+) \.\.\. ([0-9a-f]{16})", example).groups()
+    line = f"{cells} known cells, checksum {checksum}"
+    assert line in printed
+    assert line in cli("map", "--depth", repo.parent / "shared" / "data" / "rgbd-3dmatch",
+                       "--up", "+y", "--out", tmp_path / "out")
+    assert "frontier clusters" in printed and "time_limit" in printed
