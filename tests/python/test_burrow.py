@@ -5,8 +5,11 @@ import ast
 import json
 import os
 import pathlib
+import re
 import subprocess
+import sys
 import threading
+import types
 
 import numpy as np
 import pytest
@@ -230,22 +233,69 @@ def test_maps_in_two_threads_are_the_maps_one_at_a_time():
     assert shared.clouds + len(errors) == 2
 
 
+def split_top_level(text):
+    """text split at the commas outside brackets."""
+    parts, depth, word = [], 0, ""
+    for ch in text:
+        if ch in "[(":
+            depth += 1
+        elif ch in "])":
+            depth -= 1
+        if ch == "," and depth == 0:
+            parts.append(word.strip())
+            word = ""
+        else:
+            word += ch
+    return parts + ([word.strip()] if word.strip() else [])
+
+
+def runtime_parameters(function, name):
+    """The parameter names of a pybind11 function, from the signature its docstring opens with
+    ('*' where keyword-only ones begin)."""
+    first = function.__doc__.lstrip().splitlines()[0]
+    assert first.startswith(name + "("), first
+    inside = first[len(name) + 1:first.rindex(") ->")]
+    return [p.split(":")[0].split("=")[0].strip() for p in split_top_level(inside)]
+
+
+def stub_parameters(node):
+    a = node.args
+    names = [x.arg for x in a.posonlyargs + a.args]
+    if a.kwonlyargs:
+        names += ["*"] + [x.arg for x in a.kwonlyargs]
+    return names
+
+
 def test_the_stub_names_what_the_module_has():
     tree = ast.parse(STUB.read_text())
     top = set()
-    members = set()
     for node in tree.body:
         if isinstance(node, ast.ClassDef):
             top.add(node.name)
-            members |= {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+            cls = getattr(burrow, node.name)
+            methods = {n.name: n for n in node.body if isinstance(n, ast.FunctionDef)}
+            # Every public member, and the constructor where the class has one (Recording's
+            # come from functions); dunder methods are checked for existence below.
+            public = {n for n in methods if not n.startswith("_") or n == "__init__"}
+            expected = {n for n in dir(cls) if not n.startswith("_")}
+            if "__init__" in methods:
+                expected.add("__init__")
+            assert public == expected, node.name
+            for name, method in methods.items():
+                assert hasattr(cls, name), f"{node.name}.{name}"
+                if any(isinstance(d, ast.Name) and d.id == "property"
+                       for d in method.decorator_list):
+                    assert isinstance(getattr(cls, name), property), f"{node.name}.{name}"
+                else:
+                    assert runtime_parameters(getattr(cls, name), name) == \
+                        stub_parameters(method), f"{node.name}.{name}"
         elif isinstance(node, ast.FunctionDef):
             top.add(node.name)
+            assert runtime_parameters(getattr(burrow, node.name), node.name) == \
+                stub_parameters(node), node.name
         elif isinstance(node, ast.AnnAssign):
             top.add(node.target.id)
-    module = {n for n in dir(burrow) if not n.startswith("_")}
-    assert top == module
-    cls = {n for n in dir(burrow.ElevationMap) if not n.startswith("_")} | {"__init__"}
-    assert members == cls
+    assert top == {n for n in dir(burrow) if not n.startswith("_")}
 
 
 def test_everything_has_a_docstring():
@@ -256,3 +306,51 @@ def test_everything_has_a_docstring():
                  "last_timings"):
         assert getattr(burrow.ElevationMap, name).__doc__.strip()
     assert burrow.load.__doc__.strip()
+    for name in ("costmap", "plan", "read_cloud", "read_pcd", "read_ply", "read_xyz",
+                 "read_poses", "read_cloud_folder", "read_depth_folder", "explore"):
+        doc = getattr(burrow, name).__doc__
+        assert len(doc.split("\n", 1)[1].strip()) > 100, name  # beyond the signature
+    assert burrow.Recording.__doc__.strip()
+    for name in ("__next__", "__len__", "frames", "description", "intrinsics"):
+        assert getattr(burrow.Recording, name).__doc__.strip(), name
+
+
+def docs_examples():
+    """The ```python blocks of docs/python.md, in order."""
+    text = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "python.md").read_text()
+    return re.findall(r"```python\n(.*?)```", text, re.S)
+
+
+def test_the_docs_first_example_runs(monkeypatch):
+    # It draws with matplotlib, which the tests do without: a stand-in that draws nothing.
+    drawn = []
+    pyplot = types.ModuleType("matplotlib.pyplot")
+    for name in ("imshow", "colorbar", "show"):
+        setattr(pyplot, name, lambda *a, _name=name, **k: drawn.append(_name))
+    matplotlib = types.ModuleType("matplotlib")
+    matplotlib.pyplot = pyplot
+    monkeypatch.setitem(sys.modules, "matplotlib", matplotlib)
+    monkeypatch.setitem(sys.modules, "matplotlib.pyplot", pyplot)
+    namespace = {}
+    exec(docs_examples()[0], namespace)
+    assert drawn == ["imshow", "colorbar", "show"]
+    heights = namespace["heights"]
+    assert heights.shape[0] > 50 and (~np.isnan(heights)).sum() == namespace["m"].known_cells
+
+
+@pytest.mark.slow
+def test_the_docs_second_example_prints_burrow_maps_map(tmp_path, monkeypatch, capsys, cli):
+    """It reads the shared 3DMatch frames from ../shared beside the repository."""
+    repo = pathlib.Path(__file__).resolve().parents[2]
+    if not (repo.parent / "shared" / "data" / "rgbd-3dmatch" / "camera-intrinsics.txt").exists():
+        pytest.skip("the shared RGB-D frames are absent from ../shared/data/rgbd-3dmatch")
+    example = docs_examples()[1]
+    monkeypatch.chdir(repo)
+    exec(example, {})
+    printed = capsys.readouterr().out
+    cells, checksum = re.search(r"# (\d+) \.\.\. ([0-9a-f]{16})", example).groups()
+    line = f"{cells} known cells, checksum {checksum}"
+    assert line in printed
+    assert line in cli("map", "--depth", repo.parent / "shared" / "data" / "rgbd-3dmatch",
+                       "--up", "+y", "--out", tmp_path / "out")
+    assert "frontier clusters" in printed and "time_limit" in printed
