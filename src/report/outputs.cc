@@ -1,6 +1,7 @@
 #include "burrow/report/outputs.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -48,6 +49,14 @@ std::string hex64(std::uint64_t v) {
   char b[32];
   std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
   return b;
+}
+
+std::optional<std::uint64_t> parse_hex64(std::string_view text) {
+  if (text.empty() || text.size() > 16) return std::nullopt;
+  std::uint64_t v = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), v, 16);
+  if (error != std::errc() || end != text.data() + text.size()) return std::nullopt;
+  return v;
 }
 
 nlohmann::json step_timings_json(const explore::StepTimings& timings) {

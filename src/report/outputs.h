@@ -7,7 +7,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "burrow/explore/stats.h"
@@ -42,6 +44,8 @@ void write_map_outputs(const S& storage, const std::filesystem::path& out_dir,
 
 /// 16 lower-case hex digits.
 std::string hex64(std::uint64_t v);
+/// What hex64 wrote: 1 to 16 hex digits (either case), nothing else; nothing for other text.
+std::optional<std::uint64_t> parse_hex64(std::string_view text);
 
 /// The report's "map" object: known cells, memory, bytes per known cell, content checksum.
 template <class S>

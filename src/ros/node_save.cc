@@ -20,11 +20,9 @@ std::filesystem::path with_suffix(const std::filesystem::path& p, const std::str
 }
 
 std::uint64_t parse_hex64(const nlohmann::json& j, const char* name) {
-  const std::string s = j.at(name).get<std::string>();
-  std::size_t used = 0;
-  const unsigned long long v = std::stoull(s, &used, 16);
-  if (used != s.size() || s.empty()) throw std::invalid_argument(std::string(name) + ": not hex");
-  return v;
+  const std::optional<std::uint64_t> v = report::parse_hex64(j.at(name).get<std::string>());
+  if (!v) throw std::invalid_argument(std::string(name) + ": not hex");
+  return *v;
 }
 
 nlohmann::json optional_json(const std::optional<double>& v) {
@@ -128,7 +126,7 @@ SavedState node_state_from_json(const nlohmann::json& j) {
     s.params.fusion_conflict_sigmas = p.at("fusion_conflict_sigmas").get<double>();
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("state file: ") + e.what());
-  } catch (const std::logic_error& e) {  // stoull, and the version above
+  } catch (const std::logic_error& e) {  // the checksums and the version above
     throw std::invalid_argument(std::string("state file: ") + e.what());
   }
   const nlohmann::json& e = j.at("explorer");
