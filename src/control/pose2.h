@@ -11,6 +11,7 @@ struct Pose2 {
   double x = 0.0;
   double y = 0.0;
   double yaw = 0.0;
+  friend bool operator==(const Pose2&, const Pose2&) = default;
 };
 
 /// Velocity command for a unicycle (differential drive or a walking gait steered like one).

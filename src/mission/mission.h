@@ -10,6 +10,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,16 @@ struct MissionConfig {
   std::optional<std::filesystem::path> resume_from;
 };
 
+/// A mission that cannot resume: its resume.json cannot be read, is not a resume file, holds a
+/// field that is missing, of the wrong type or out of range, or does not match its map file.
+/// An std::invalid_argument, as every fault of the user's input (the CLI's exit code 2).
+class ResumeError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+  /// "cannot resume from '<file>': <why>".
+  static ResumeError in(const std::filesystem::path& file, const std::string& why);
+};
+
 struct MissionProgress {
   double sim_time_s = 0.0;
   double max_sim_time_s = 0.0;
@@ -141,9 +152,6 @@ inline std::uint64_t drift_seed_of(const MissionConfig& config) {
   return config.drift_seed.value_or(config.seed);
 }
 
-/// The "drift" object of report.json and soak.json: that seed and the drift scale.
-nlohmann::json drift_json(const MissionConfig& config);
-
 /// What the config sets on top of the robot profile (resolution, terrain limits, follower,
 /// strategy and the explorer's options), for robot::explorer_config.
 robot::ExplorerOptions explorer_options(const MissionConfig& config);
@@ -158,8 +166,8 @@ explore::ExplorerConfig explorer_config(const MissionConfig& config,
 
 /// Runs the mission and writes its outputs into out_dir (report.json, report.html, map.npy,
 /// map_variance.npy, map.png, trajectory.csv, map.burrow). Throws std::invalid_argument for a
-/// bad config (unknown world or robot, out-of-range values) and std::runtime_error for a world
-/// file that cannot be read.
+/// bad config (unknown world or robot, out-of-range values), ResumeError (one of them) for a
+/// resume that cannot go on, and std::runtime_error for a world file that cannot be read.
 /// `on_scan`, when set, is called for every scan before the map integrates it.
 MissionResult run_mission(const MissionConfig& config, const std::filesystem::path& out_dir,
                           const ProgressCallback& progress = {}, const ScanCallback& on_scan = {});

@@ -11,6 +11,7 @@
 #include "burrow/control/path_follower.h"
 #include "burrow/explore/explorer.h"
 #include "burrow/map/checksum.h"
+#include "burrow/mission/mission_json.h"
 #include "burrow/mission/mission_loop.h"
 #include "burrow/mission/simulation.h"
 #include "burrow/report/outputs.h"
@@ -503,23 +504,7 @@ SoakResult run_soak(const SoakConfig& requested, const std::filesystem::path& ou
   const auto& map = explorer.map();
 
   nlohmann::json& rep = result.report;
-  rep["config"] = {{"world", sim.world().name()},
-                   {"robot", sim.profile().name},
-                   {"storage", std::string(map::storage_name(config.storage))},
-                   {"seed", config.seed},
-                   {"perfect_localization", config.perfect_localization},
-                   {"drift", drift_json(config)},
-                   {"resolution", config.resolution},
-                   {"target_distance_m", requested.distance_m},
-                   {"max_sim_time_s", config.max_sim_time_s},
-                   {"control_period_s", config.control_period_s},
-                   {"series_period_s", config.coverage_period_s},
-                   {"tour",
-                    {{"candidates", tour_config.candidates},
-                     {"clearance_m", tour_config.clearance_m},
-                     {"wall_penalty", tour_config.wall_penalty},
-                     {"simplify_tolerance_m", tour_config.simplify_tolerance_m},
-                     {"min_segment_clearance_m", tour_config.min_segment_clearance_m}}}};
+  rep["config"] = soak_report_config(sim, requested.distance_m, tour_config);
   nlohmann::json totals = {
       {"termination", end.termination},
       {"sim_time_s", loop.t()},
