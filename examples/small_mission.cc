@@ -13,7 +13,7 @@ int main(int argc, char** argv) try {
     return 2;
   }
   burrow::mission::MissionConfig config;  // demo_tunnel, the wheeled robot, seed 1
-  config.strategy = burrow::explore::Strategy::kTour;
+  config.options.strategy = burrow::explore::Strategy::kTour;
   config.max_sim_time_s = argc == 3 ? std::atof(argv[2]) : 120.0;
   const burrow::mission::MissionResult result =
       burrow::mission::run_mission(config, argv[1], [](const burrow::mission::MissionProgress& p) {

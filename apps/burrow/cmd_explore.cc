@@ -19,7 +19,7 @@ namespace {
 struct ExploreOptions {
   mission::MissionConfig config;
   std::string storage = "tiled";
-  std::string strategy{explore::strategy_name(mission::MissionConfig{}.strategy)};
+  std::string strategy{explore::strategy_name(robot::ExplorerOptions{}.strategy)};
   std::string smooth_paths;  // on, off, or empty: the strategy's default
   std::string up = "auto";
   std::string out = "out/explore";
@@ -39,9 +39,10 @@ struct ExploreOptions {
 
 void run_explore(ExploreOptions& o) {
   auto& c = o.config;
+  auto& options = c.options;
   c.storage = map::parse_storage_kind(o.storage);
-  c.strategy = explore::parse_strategy(o.strategy).value();  // CLI11 checked the name
-  if (!o.smooth_paths.empty()) c.smooth_paths = o.smooth_paths == "on";
+  options.strategy = explore::parse_strategy(o.strategy).value();  // CLI11 checked the name
+  if (!o.smooth_paths.empty()) options.smooth_paths = o.smooth_paths == "on";
   c.up = mesh_up_axis(o.up);
   if (!o.start.empty()) {
     if (o.start.size() < 2 || o.start.size() > 3) throw UserError("--start takes X,Y[,YAW]");
@@ -51,15 +52,15 @@ void run_explore(ExploreOptions& o) {
     start.yaw = o.start.size() == 3 ? o.start[2] : 0.0;
     c.start = start;
   }
-  if (o.g_max > 0.0) c.g_max = o.g_max;
-  if (o.robot_radius >= 0.0) c.robot_radius = o.robot_radius;
-  if (o.approach_radius > 0.0) c.approach_radius_m = o.approach_radius;
-  if (o.approach_wide_radius >= 0.0) c.approach_wide_radius_m = o.approach_wide_radius;
-  if (o.frontier_min_cells > 0) c.frontier_min_cells = o.frontier_min_cells;
-  if (o.travel_min_cells > 0) c.travel_min_cells = o.travel_min_cells;
-  if (o.tour_close_looks >= 0) c.tour_close_looks = o.tour_close_looks;
-  if (o.early_decision >= 0.0) c.early_decision_m = o.early_decision;
-  c.global_memory = !o.local_only;
+  if (o.g_max > 0.0) options.g_max = o.g_max;
+  if (o.robot_radius >= 0.0) options.robot_radius = o.robot_radius;
+  if (o.approach_radius > 0.0) options.approach_radius_m = o.approach_radius;
+  if (o.approach_wide_radius >= 0.0) options.approach_wide_radius_m = o.approach_wide_radius;
+  if (o.frontier_min_cells > 0) options.frontier_min_cells = o.frontier_min_cells;
+  if (o.travel_min_cells > 0) options.travel_min_cells = o.travel_min_cells;
+  if (o.tour_close_looks >= 0) options.tour_close_looks = o.tour_close_looks;
+  if (o.early_decision >= 0.0) options.early_decision_m = o.early_decision;
+  options.global_memory = !o.local_only;
   mission::ScanCallback on_scan;
 #ifdef BURROW_WITH_ROS
   std::unique_ptr<ros::BagRecorder> recorder;
@@ -159,7 +160,7 @@ void add_explore_command(CLI::App& app) {
   cmd->add_flag("--perfect-localization", o->config.perfect_localization,
                 "The mapping sees the true pose (no drift)");
   add_drift_options(cmd, o->config.drift_seed, o->config.drift_scale);
-  add_fusion_conflict_option(cmd, o->config.fusion_conflict_sigmas);
+  add_fusion_conflict_option(cmd, o->config.options.fusion_conflict_sigmas);
   cmd->add_option("--up", o->up, "Up axis of a mesh file: auto, +x, -x, +y, -y, +z, -z")
       ->capture_default_str();
   cmd->add_option("--start", o->start, "Start position X,Y[,YAW] (default: the world's)")

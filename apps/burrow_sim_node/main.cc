@@ -42,7 +42,8 @@ int run(const SimNodeParams& p) {
   Shadow shadow(sim.explorer_config());
   burrow::mission::MissionLoop<Shadow> loop(sim, shadow);
   burrow::ros::SimRosBridge ros(p);
-  const auto period_ns = static_cast<std::int64_t>(std::llround(config.control_period_s * 1e9));
+  const auto period_ns =
+      static_cast<std::int64_t>(std::llround(config.options.control_period_s * 1e9));
   std::int64_t tick = 0;
   std::int64_t command_misses = 0;  // ticks without a new command: the last one held
   ros.publish_clock(tick, period_ns);

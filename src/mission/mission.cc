@@ -24,28 +24,8 @@
 
 namespace burrow::mission {
 
-robot::ExplorerOptions explorer_options(const MissionConfig& c) {
-  robot::ExplorerOptions o;
-  o.resolution = c.resolution;
-  o.g_max = c.g_max;
-  o.robot_radius = c.robot_radius;
-  o.fusion_conflict_sigmas = c.fusion_conflict_sigmas;
-  o.control_period_s = c.control_period_s;
-  o.waypoint_pass_radius_m = c.waypoint_pass_radius_m;
-  o.global_memory = c.global_memory;
-  o.strategy = c.strategy;
-  o.smooth_paths = c.smooth_paths;
-  o.tour_close_looks = c.tour_close_looks;
-  o.early_decision_m = c.early_decision_m;
-  o.approach_radius_m = c.approach_radius_m;
-  o.approach_wide_radius_m = c.approach_wide_radius_m;
-  o.frontier_min_cells = c.frontier_min_cells;
-  o.travel_min_cells = c.travel_min_cells;
-  return o;
-}
-
 explore::ExplorerConfig explorer_config(const MissionConfig& c, const robot::RobotProfile& p) {
-  return robot::explorer_config(p, explorer_options(c));
+  return robot::explorer_config(p, c.options);
 }
 
 ResumeError ResumeError::in(const std::filesystem::path& file, const std::string& why) {
@@ -53,55 +33,56 @@ ResumeError ResumeError::in(const std::filesystem::path& file, const std::string
 }
 
 void validate(const MissionConfig& c) {
+  const robot::ExplorerOptions& o = c.options;
   if (!(c.max_sim_time_s > 0.0) || !std::isfinite(c.max_sim_time_s)) {
     throw std::invalid_argument("max sim time must be a positive number of seconds");
   }
-  if (!(c.control_period_s > 0.0 && c.control_period_s <= 0.5)) {
+  if (!(o.control_period_s > 0.0 && o.control_period_s <= 0.5)) {
     throw std::invalid_argument("control period must be in (0, 0.5] s");
   }
   if (!(c.coverage_period_s > 0.0)) throw std::invalid_argument("coverage period must be > 0");
   if (!(c.report_blocked_after_s > 0.0)) {
     throw std::invalid_argument("report-blocked period must be > 0");
   }
-  if (c.g_max && !(*c.g_max > 0.0)) throw std::invalid_argument("g_max must be > 0");
-  if (c.waypoint_pass_radius_m &&
-      !(std::isfinite(*c.waypoint_pass_radius_m) && *c.waypoint_pass_radius_m >= 0.0)) {
+  if (o.g_max && !(*o.g_max > 0.0)) throw std::invalid_argument("g_max must be > 0");
+  if (o.waypoint_pass_radius_m &&
+      !(std::isfinite(*o.waypoint_pass_radius_m) && *o.waypoint_pass_radius_m >= 0.0)) {
     throw std::invalid_argument("waypoint pass radius must be >= 0");
   }
-  if (c.robot_radius && !(*c.robot_radius >= 0.0)) {
+  if (o.robot_radius && !(*o.robot_radius >= 0.0)) {
     throw std::invalid_argument("robot radius must be >= 0");
   }
   if (!(c.autosave_period_s >= 0.0 && std::isfinite(c.autosave_period_s))) {
     throw std::invalid_argument("autosave period must be >= 0 s");
   }
-  if (c.approach_radius_m && !(std::isfinite(*c.approach_radius_m) && *c.approach_radius_m > 0.0)) {
+  if (o.approach_radius_m && !(std::isfinite(*o.approach_radius_m) && *o.approach_radius_m > 0.0)) {
     throw std::invalid_argument("approach radius must be > 0");
   }
-  if (c.approach_wide_radius_m &&
-      !(std::isfinite(*c.approach_wide_radius_m) && *c.approach_wide_radius_m >= 0.0)) {
+  if (o.approach_wide_radius_m &&
+      !(std::isfinite(*o.approach_wide_radius_m) && *o.approach_wide_radius_m >= 0.0)) {
     throw std::invalid_argument("approach wide radius must be >= 0");
   }
-  if (c.frontier_min_cells && *c.frontier_min_cells < 1) {
+  if (o.frontier_min_cells && *o.frontier_min_cells < 1) {
     throw std::invalid_argument("frontier min cells must be at least 1");
   }
-  if (c.strategy != explore::Strategy::kPaper && !c.global_memory) {
+  if (o.strategy != explore::Strategy::kPaper && !o.global_memory) {
     throw std::invalid_argument(
         "the nearest and tour strategies need the global memory (not "
         "--local-only)");
   }
-  if (c.tour_close_looks && *c.tour_close_looks < 0) {
+  if (o.tour_close_looks && *o.tour_close_looks < 0) {
     throw std::invalid_argument("tour close looks must be >= 0");
   }
-  if (c.early_decision_m && !(std::isfinite(*c.early_decision_m) && *c.early_decision_m >= 0.0)) {
+  if (o.early_decision_m && !(std::isfinite(*o.early_decision_m) && *o.early_decision_m >= 0.0)) {
     throw std::invalid_argument("early decision distance must be a finite number >= 0");
   }
-  if (c.travel_min_cells && *c.travel_min_cells < 1) {
+  if (o.travel_min_cells && *o.travel_min_cells < 1) {
     throw std::invalid_argument("travel min cells must be at least 1");
   }
   if (!(std::isfinite(c.drift_scale) && c.drift_scale >= 0.0)) {
     throw std::invalid_argument("drift scale must be a finite number >= 0");
   }
-  if (!(std::isfinite(c.fusion_conflict_sigmas) && c.fusion_conflict_sigmas >= 0.0)) {
+  if (!(std::isfinite(o.fusion_conflict_sigmas) && o.fusion_conflict_sigmas >= 0.0)) {
     throw std::invalid_argument("fusion conflict sigmas must be a finite number >= 0");
   }
 }
@@ -241,7 +222,7 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
     if (!csv) throw std::runtime_error("cannot write " + (out_dir / "trajectory.csv").string());
   }
 
-  const double r = config.resolution;
+  const double r = config.options.resolution;
   const double cell_area = r * r;
   nlohmann::json& rep = result.report;
   // The mission's identity and settings (mission_json.h), then what it did.

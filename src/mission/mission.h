@@ -37,48 +37,18 @@ struct MissionConfig {
   /// random walks and the heading scale error; 0 gives no drift, 2 a tracker twice as bad).
   std::optional<std::uint64_t> drift_seed;
   double drift_scale = 1.0;
-  double resolution = map::kDefaultResolution;
-  std::optional<double> g_max;          ///< default: the robot profile's
-  std::optional<double> robot_radius;   ///< default: the robot profile's
+  /// What is set on top of the robot profile, as for `burrow map` and the ROS node
+  /// (robot::explorer_config): the map's resolution, g_max and radius (the ground truth's too),
+  /// the fusion's conflict rule, the control period the simulation steps with, the follower's
+  /// pass radius, the global memory, the strategy and its settings.
+  robot::ExplorerOptions options;
   sim::UpAxis up = sim::UpAxis::kAuto;  ///< mesh files only
   std::optional<sim::StartPose> start;  ///< default: the world's
-  double control_period_s = 0.05;
-  double coverage_period_s = 2.0;  ///< how often coverage is measured (sim time)
-  double stuck_after_s = 30.0;     ///< blocked this long while commanded: stuck
+  double coverage_period_s = 2.0;       ///< how often coverage is measured (sim time)
+  double stuck_after_s = 30.0;          ///< blocked this long while commanded: stuck
   /// Blocked this long while commanded: the robot tells the explorer, which marks the spot
   /// ahead untraversable and replans (again after each further period of being blocked).
   double report_blocked_after_s = 1.0;
-  bool global_memory = true;  ///< false: the paper's local-only explorer
-  /// How the explorer chooses its goals (explore::Strategy).
-  explore::Strategy strategy = explore::Strategy::kPaper;
-  /// Paths driven at speed: corners rounded (ExplorerConfig::corner_cut_m), so that the follower
-  /// passes them instead of stopping to turn on the spot. Default: on for the nearest and tour
-  /// strategies, off for the paper's (its missions as they were).
-  std::optional<bool> smooth_paths;
-  /// Tour: looks that close a frontier (explore::TourConfig::close_after_looks; 0: never
-  /// closed). Default: the explorer's.
-  std::optional<int> tour_close_looks;
-  /// Nearest and tour: path left to a local goal, its frontier resolved, at which the next goal
-  /// is chosen (ExplorerConfig::early_decision_m; 0: at the goal). Default: the explorer's.
-  std::optional<double> early_decision_m;
-  /// The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
-  double fusion_conflict_sigmas = map::kDefaultConflictSigmas;
-  /// How far from an unreachable representative an approach may end (ExplorerConfig::
-  /// approach_radius_m). Default: the explorer's.
-  std::optional<double> approach_radius_m;
-  /// A representative that no cell within that radius serves is approached from cells within
-  /// this one (ExplorerConfig::approach_wide_radius_m; 0: none). Default: the explorer's.
-  std::optional<double> approach_wide_radius_m;
-  /// Frontier groups of fewer cells are no goals (terrain::TerrainConfig::frontier_min_cells).
-  /// Default: the explorer's.
-  std::optional<int> frontier_min_cells;
-  /// Remembered frontiers of fewer cells are not travelled to (explore::GlobalMemoryConfig::
-  /// travel_min_cells). Default: the explorer's.
-  std::optional<int> travel_min_cells;
-  /// Waypoints passed at speed, or overshot, count as reached within this distance (see
-  /// control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two map
-  /// cells, or two control periods at top speed if that is more.
-  std::optional<double> waypoint_pass_radius_m;
   /// The robot's sensor (default: the robot profile's), e.g. a denser camera mode for a benchmark.
   std::optional<robot::SensorSpec> sensor;
   /// Autosave: every this many seconds of WALL-CLOCK time (what a crash loses is real time), at
@@ -86,9 +56,9 @@ struct MissionConfig {
   /// out_dir/resume.json (both written atomically). 0: no autosave.
   double autosave_period_s = 0.0;
   /// Continue the mission an autosave described (out_dir/resume.json of the killed run): its
-  /// world, robot, seed, storage, resolution, localization mode and drift, time limit, fusion
-  /// conflict rule, approach radii, frontier and travel minimums, strategy, smoothed paths,
-  /// tour close looks and early decision distance replace this config's; see
+  /// world, robot, seed, storage, resolution, localization mode and drift, time limit, control
+  /// period, fusion conflict rule, approach radii, frontier and travel minimums, strategy,
+  /// smoothed paths, tour close looks and early decision distance replace this config's; see
   /// docs/reliability.md for what is restored exactly and what starts afresh.
   std::optional<std::filesystem::path> resume_from;
 };
@@ -138,11 +108,6 @@ struct ScanRecord {
 };
 using ScanCallback = std::function<void(const ScanRecord&)>;
 
-/// Whether the mission drives smoothed paths (MissionConfig::smooth_paths, else its default).
-inline bool smooth_paths_of(const MissionConfig& config) {
-  return config.smooth_paths.value_or(config.strategy != explore::Strategy::kPaper);
-}
-
 /// Throws std::invalid_argument naming the value when one is out of range (time limit, control,
 /// coverage and blocked periods, g_max, radii, autosave period).
 void validate(const MissionConfig& config);
@@ -152,13 +117,9 @@ inline std::uint64_t drift_seed_of(const MissionConfig& config) {
   return config.drift_seed.value_or(config.seed);
 }
 
-/// What the config sets on top of the robot profile (resolution, terrain limits, follower,
-/// strategy and the explorer's options), for robot::explorer_config.
-robot::ExplorerOptions explorer_options(const MissionConfig& config);
-
 /// The explorer configuration a mission runs with: robot::explorer_config of the mission's robot
-/// profile (mission_profile: the sensor option applied) and explorer_options, so a replay of a
-/// recorded mission maps exactly as the mission did. Throws std::invalid_argument for an unknown
+/// profile (mission_profile: the sensor option applied) and the config's options, so a replay of
+/// a recorded mission maps exactly as the mission did. Throws std::invalid_argument for an unknown
 /// robot or options out of range.
 explore::ExplorerConfig explorer_config(const MissionConfig& config);
 explore::ExplorerConfig explorer_config(const MissionConfig& config,

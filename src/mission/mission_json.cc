@@ -89,8 +89,8 @@ void from_json(const nlohmann::json& j, ExplorationSettings& v) {
 
 ExplorationSettings exploration_settings(const MissionConfig& c, const explore::ExplorerConfig& e) {
   ExplorationSettings s;
-  s.strategy = c.strategy;
-  s.smooth_paths = smooth_paths_of(c);
+  s.strategy = c.options.strategy;
+  s.smooth_paths = robot::smooth_paths_of(c.options);
   s.tour_close_looks = e.tour.close_after_looks;
   s.early_decision_m = e.early_decision_m;
   s.approach_radius_m = e.approach_radius_m;
@@ -119,7 +119,7 @@ DriftSettings drift_of(const MissionConfig& c) {
 }
 
 RunSettings run_settings_of(const MissionConfig& c) {
-  return {c.resolution, c.max_sim_time_s, c.control_period_s};
+  return {c.options.resolution, c.max_sim_time_s, c.options.control_period_s};
 }
 
 // An object holding the keys of every part.
@@ -168,7 +168,7 @@ void from_json(const nlohmann::json& j, ReportConfig& v) {
 ReportConfig report_config(const Simulation& sim) {
   const MissionConfig& c = sim.config();
   return {simulated_identity(sim), drift_of(c), exploration_settings(c, sim.explorer_config()),
-          c.fusion_conflict_sigmas};
+          c.options.fusion_conflict_sigmas};
 }
 
 void to_json(nlohmann::json& j, const SoakReportConfig& v) {
@@ -216,7 +216,7 @@ void from_json(const nlohmann::json& j, ResumeMission& v) {
 }
 
 ResumeMission resume_mission(const MissionConfig& c, const explore::ExplorerConfig& e) {
-  return {identity_of(c), run_settings_of(c), drift_of(c), c.fusion_conflict_sigmas,
+  return {identity_of(c), run_settings_of(c), drift_of(c), c.options.fusion_conflict_sigmas,
           exploration_settings(c, e)};
 }
 
@@ -226,21 +226,22 @@ void apply_resume_mission(const ResumeMission& m, MissionConfig& c) {
   c.storage = m.identity.storage;
   c.seed = m.identity.seed;
   c.perfect_localization = m.identity.perfect_localization;
-  c.resolution = m.run.resolution;
   c.max_sim_time_s = m.run.max_sim_time_s;
-  c.control_period_s = m.run.control_period_s;
   c.drift_seed = m.drift.seed;
   c.drift_scale = m.drift.scale;
-  c.fusion_conflict_sigmas = m.fusion_conflict_sigmas;
+  robot::ExplorerOptions& o = c.options;
+  o.resolution = m.run.resolution;
+  o.control_period_s = m.run.control_period_s;
+  o.fusion_conflict_sigmas = m.fusion_conflict_sigmas;
   const ExplorationSettings& x = m.exploration;
-  c.strategy = x.strategy;
-  c.smooth_paths = x.smooth_paths;
-  c.tour_close_looks = x.tour_close_looks;
-  c.early_decision_m = x.early_decision_m;
-  c.approach_radius_m = x.approach_radius_m;
-  c.approach_wide_radius_m = x.approach_wide_radius_m;
-  c.frontier_min_cells = x.frontier_min_cells;
-  c.travel_min_cells = x.travel_min_cells;
+  o.strategy = x.strategy;
+  o.smooth_paths = x.smooth_paths;
+  o.tour_close_looks = x.tour_close_looks;
+  o.early_decision_m = x.early_decision_m;
+  o.approach_radius_m = x.approach_radius_m;
+  o.approach_wide_radius_m = x.approach_wide_radius_m;
+  o.frontier_min_cells = x.frontier_min_cells;
+  o.travel_min_cells = x.travel_min_cells;
 }
 
 void to_json(nlohmann::json& j, const ResumeState& v) {

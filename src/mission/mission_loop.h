@@ -106,7 +106,7 @@ class MissionLoop {
       : sim_(&sim),
         explorer_(&explorer),
         scan_period_(1.0 / sim.scanner().rate_hz()),
-        dt_(sim.config().control_period_s),
+        dt_(sim.config().options.control_period_s),
         t_(start.t),
         next_scan_(start.next_scan),
         next_coverage_(start.next_coverage),

@@ -33,9 +33,9 @@ sim::World make_world(const MissionConfig& c) {
 sim::GroundTruth make_truth(const MissionConfig& c, const robot::RobotProfile& profile,
                             const sim::World& world) {
   sim::GroundTruthConfig gtc;
-  gtc.resolution = c.resolution;
-  gtc.g_max = c.g_max.value_or(profile.g_max_m);
-  gtc.robot_radius = c.robot_radius.value_or(profile.radius_m);
+  gtc.resolution = c.options.resolution;
+  gtc.g_max = c.options.g_max.value_or(profile.g_max_m);
+  gtc.robot_radius = c.options.robot_radius.value_or(profile.radius_m);
   gtc.max_step = profile.max_step_m;
   gtc.min_headroom = profile.clearance_m;  // the same ceiling rule as the map's filter
   gtc.start = c.start;

@@ -30,20 +30,35 @@ struct ExplorerOptions {
   /// The map fusion's conflict rule (map::FusionConfig::conflict_sigmas); 0: the paper's update.
   double fusion_conflict_sigmas = map::kDefaultConflictSigmas;
   double control_period_s = 0.05;
-  /// control::FollowerConfig::pass_radius_m. Default: two map cells, or two control periods at
-  /// top speed if that is more.
+  /// Waypoints passed at speed, or overshot, count as reached within this distance
+  /// (control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two
+  /// map cells, or two control periods at top speed if that is more.
   std::optional<double> waypoint_pass_radius_m;
   bool global_memory = true;  ///< false: the paper's local-only explorer
+  /// How the explorer chooses its goals (explore::Strategy).
   explore::Strategy strategy = explore::Strategy::kPaper;
-  /// Corners rounded (ExplorerConfig::corner_cut_m). Default: on for the nearest and tour
-  /// strategies, off for the paper's.
+  /// Paths driven at speed: corners rounded (ExplorerConfig::corner_cut_m), so that the follower
+  /// passes them instead of stopping to turn on the spot. Default: on for the nearest and tour
+  /// strategies, off for the paper's (its missions as they were).
   std::optional<bool> smooth_paths;
-  std::optional<int> tour_close_looks;           ///< explore::TourConfig::close_after_looks
-  std::optional<double> early_decision_m;        ///< ExplorerConfig::early_decision_m
-  std::optional<double> approach_radius_m;       ///< ExplorerConfig::approach_radius_m
-  std::optional<double> approach_wide_radius_m;  ///< ExplorerConfig::approach_wide_radius_m
-  std::optional<int> frontier_min_cells;         ///< terrain::TerrainConfig::frontier_min_cells
-  std::optional<int> travel_min_cells;           ///< explore::GlobalMemoryConfig::travel_min_cells
+  /// Tour: looks that close a frontier (explore::TourConfig::close_after_looks; 0: never
+  /// closed). Default: the explorer's.
+  std::optional<int> tour_close_looks;
+  /// Nearest and tour: path left to a local goal, its frontier resolved, at which the next goal
+  /// is chosen (ExplorerConfig::early_decision_m; 0: at the goal). Default: the explorer's.
+  std::optional<double> early_decision_m;
+  /// How far from an unreachable representative an approach may end (ExplorerConfig::
+  /// approach_radius_m). Default: the explorer's.
+  std::optional<double> approach_radius_m;
+  /// A representative that no cell within that radius serves is approached from cells within
+  /// this one (ExplorerConfig::approach_wide_radius_m; 0: none). Default: the explorer's.
+  std::optional<double> approach_wide_radius_m;
+  /// Frontier groups of fewer cells are no goals (terrain::TerrainConfig::frontier_min_cells).
+  /// Default: the explorer's.
+  std::optional<int> frontier_min_cells;
+  /// Remembered frontiers of fewer cells are not travelled to (explore::GlobalMemoryConfig::
+  /// travel_min_cells). Default: the explorer's.
+  std::optional<int> travel_min_cells;
 };
 
 /// Whether paths are smoothed for these options (ExplorerOptions::smooth_paths, else its default).

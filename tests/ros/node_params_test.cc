@@ -18,7 +18,7 @@ TEST(NodeParams, DefaultsAreTheMissionDefaults) {
   EXPECT_EQ(p.resolution, map::kDefaultResolution);
   EXPECT_EQ(p.robot, m.robot);
   EXPECT_EQ(storage_kind(p), m.storage);
-  EXPECT_DOUBLE_EQ(1.0 / p.control_rate_hz, m.control_period_s);
+  EXPECT_DOUBLE_EQ(1.0 / p.control_rate_hz, m.options.control_period_s);
   const explore::ExplorerConfig a = explorer_config(p);
   const explore::ExplorerConfig b = mission::explorer_config(m, robot::robot_profile(m.robot));
   EXPECT_EQ(a.terrain.resolution, b.terrain.resolution);
