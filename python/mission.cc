@@ -129,21 +129,21 @@ void bind_mission(py::module_& m) {
           throw py::value_error("strategy must be 'paper', 'nearest' or 'tour', got '" + strategy +
                                 "'");
         }
-        c.strategy = *s;
-        c.smooth_paths = smooth_paths;
-        c.tour_close_looks = tour_close_looks;
-        c.early_decision_m = early_decision;
+        c.options.strategy = *s;
+        c.options.smooth_paths = smooth_paths;
+        c.options.tour_close_looks = tour_close_looks;
+        c.options.early_decision_m = early_decision;
         c.perfect_localization = perfect_localization;
         if (drift_seed) c.drift_seed = seed_of(*drift_seed, "drift_seed");
         c.drift_scale = drift_scale;
-        c.fusion_conflict_sigmas = conflict_sigmas;
-        c.g_max = g_max;
-        c.robot_radius = robot_radius;
-        c.approach_radius_m = approach_radius;
-        c.approach_wide_radius_m = approach_wide_radius;
-        c.frontier_min_cells = frontier_min_cells;
-        c.travel_min_cells = travel_min_cells;
-        c.global_memory = !local_only;
+        c.options.fusion_conflict_sigmas = conflict_sigmas;
+        c.options.g_max = g_max;
+        c.options.robot_radius = robot_radius;
+        c.options.approach_radius_m = approach_radius;
+        c.options.approach_wide_radius_m = approach_wide_radius;
+        c.options.frontier_min_cells = frontier_min_cells;
+        c.options.travel_min_cells = travel_min_cells;
+        c.options.global_memory = !local_only;
         if (start) {
           if (start->size() < 2 || start->size() > 3) {
             throw py::value_error("start must be (x, y) or (x, y, yaw)");
@@ -159,7 +159,7 @@ void bind_mission(py::module_& m) {
           throw py::value_error("up must be auto, +x, -x, +y, -y, +z or -z, got '" + up + "'");
         }
         c.up = *axis;
-        c.resolution = resolution;
+        c.options.resolution = resolution;
         c.autosave_period_s = autosave_period;
         c.resume_from = std::move(resume);
         call.out = std::move(out);
@@ -169,16 +169,16 @@ void bind_mission(py::module_& m) {
       py::arg("world") = defaults.world, py::arg("robot") = defaults.robot, py::kw_only(),
       py::arg("storage") = "tiled", py::arg("seed") = py::int_(defaults.seed),
       py::arg("max_sim_time") = defaults.max_sim_time_s, py::arg("out") = py::none(),
-      py::arg("strategy") = std::string(explore::strategy_name(defaults.strategy)),
+      py::arg("strategy") = std::string(explore::strategy_name(defaults.options.strategy)),
       py::arg("smooth_paths") = py::none(), py::arg("tour_close_looks") = py::none(),
       py::arg("early_decision") = py::none(), py::arg("perfect_localization") = false,
       py::arg("drift_seed") = py::none(), py::arg("drift_scale") = defaults.drift_scale,
-      py::arg("conflict_sigmas") = defaults.fusion_conflict_sigmas, py::arg("g_max") = py::none(),
-      py::arg("robot_radius") = py::none(), py::arg("approach_radius") = py::none(),
-      py::arg("approach_wide_radius") = py::none(), py::arg("frontier_min_cells") = py::none(),
-      py::arg("travel_min_cells") = py::none(), py::arg("local_only") = false,
-      py::arg("start") = py::none(), py::arg("up") = "auto",
-      py::arg("resolution") = defaults.resolution, py::arg("autosave_period") = 0.0,
+      py::arg("conflict_sigmas") = defaults.options.fusion_conflict_sigmas,
+      py::arg("g_max") = py::none(), py::arg("robot_radius") = py::none(),
+      py::arg("approach_radius") = py::none(), py::arg("approach_wide_radius") = py::none(),
+      py::arg("frontier_min_cells") = py::none(), py::arg("travel_min_cells") = py::none(),
+      py::arg("local_only") = false, py::arg("start") = py::none(), py::arg("up") = "auto",
+      py::arg("resolution") = defaults.options.resolution, py::arg("autosave_period") = 0.0,
       py::arg("resume") = py::none(), py::arg("progress") = py::none(),
       "Runs a simulated exploration mission, the one `burrow explore` runs with the same "
       "options, and returns its report (the content of report.json) as a dict: termination, "
