@@ -123,6 +123,15 @@ struct TourConfig {
   /// the distance stays put round a bend.
   double progress_timeout_s = 60.0;
   double progress_min_m = 0.5;
+  /// The first leg of the tour, from the robot, is priced in time as metres at top speed: its
+  /// cost plus the turn the robot makes before it sets off along the path (the heading change
+  /// to the path's direction 1 m out, over the follower's yaw-rate limit, times its top speed)
+  /// and, when that turn is one on the spot (above turn_in_place_angle_rad), the braking and
+  /// the speeding up again (2 x slow_down_distance_m). A goal ahead then wins over one as far
+  /// behind the robot: turning round costs a wheeled robot about 4 m of driving
+  /// (ExplorerStrategies.TourPricesTheTurnBeforeTheFirstLeg). false (the default): distance
+  /// alone.
+  bool price_turns = false;
 };
 
 struct ExplorerConfig {

@@ -304,6 +304,10 @@ class ExplorationCore {
                       std::optional<map::CellIndex> robot_cell, bool continuing, Decision& d);
   bool choose_tour(std::optional<map::CellIndex> start, const control::Pose2& robot,
                    std::optional<map::CellIndex> robot_cell, bool continuing, Decision& d);
+  /// Tour (TourConfig::price_turns): the turn before the first leg to `c`, in metres at top
+  /// speed. Reads the planner's last search (price_route's).
+  double turn_cost(const PricedFrontier& c, const RoutePricing& pricing,
+                   const control::Pose2& robot) const;
   /// The strategies' common end: the target arrived at and still unreachable is given up; the
   /// chosen candidate (or, without one, an approach) is driven to.
   bool choose_strategy(std::optional<map::CellIndex> start, const control::Pose2& robot,

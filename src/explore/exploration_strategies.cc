@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <vector>
 
 #include "burrow/explore/exploration_core.h"
 #include "burrow/explore/layer_queries.h"
@@ -315,7 +317,10 @@ bool ExplorationCore::choose_tour(std::optional<map::CellIndex> start, const con
   // Between two stops: the route between their anchors, plus the straight lines from the
   // anchors to the frontiers; without a route, the straight line between two in the window.
   const std::vector<RouteNode>& nodes = route_.nodes();
-  for (std::size_t i = 0; i < n; ++i) from_start[i] = stops[i]->cost;
+  for (std::size_t i = 0; i < n; ++i) {
+    from_start[i] = stops[i]->cost;
+    if (config_.tour.price_turns) from_start[i] += turn_cost(*stops[i], pricing.route, robot);
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const RememberedFrontier& a = *stops[i]->frontier;
     RouteGraph::ShortestPaths sp;
@@ -367,6 +372,43 @@ bool ExplorationCore::choose_tour(std::optional<map::CellIndex> start, const con
   }
   drive_to(*stops[first], pricing, robot, robot_cell, d);
   return true;
+}
+
+double ExplorationCore::turn_cost(const PricedFrontier& c, const RoutePricing& pricing,
+                                  const control::Pose2& robot) const {
+  // Where the drive sets off: the window search's path to the frontier, or to the last route
+  // node the window search reaches on the way to its anchor (as route_waypoints drives it), or
+  // without one the straight line to the first node of the route.
+  const map::Point2 here{robot.x, robot.y};
+  std::optional<map::CellIndex> first_leg_end;
+  std::optional<map::Point2> towards;
+  if (c.through_window) {
+    first_leg_end = c.frontier->cell;
+  } else if (c.frontier->anchor >= 0) {
+    const std::vector<int> route = RouteGraph::route_to(pricing.route, c.frontier->anchor);
+    for (const int node : route) {
+      if (std::isfinite(pricing.local_cost[static_cast<std::size_t>(node)])) {
+        first_leg_end = pricing.local_cell[static_cast<std::size_t>(node)];
+      }
+    }
+    if (!first_leg_end && !route.empty()) {
+      towards = route_.nodes()[static_cast<std::size_t>(route.front())].position;
+    }
+  }
+  if (first_leg_end) {
+    const std::vector<map::CellIndex> cells = planner_.path_to(layers_, *first_leg_end);
+    for (const map::CellIndex cell : cells) {
+      towards = geometry_.centre_of(cell);
+      if (distance(*towards, here) >= 1.0) break;
+    }
+  }
+  if (!towards || distance(*towards, here) < 1e-9) return 0.0;
+  const control::FollowerConfig& f = config_.follower;
+  const double turn =
+      std::abs(angle_between(std::atan2(towards->y - robot.y, towards->x - robot.x), robot.yaw));
+  double cost = turn / f.max_angular_radps * f.max_speed_mps;
+  if (turn > f.turn_in_place_angle_rad) cost += 2.0 * f.slow_down_distance_m;
+  return cost;
 }
 
 bool ExplorationCore::in_sight(map::Point2 from, map::Point2 to) const {

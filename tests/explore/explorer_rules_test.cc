@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "burrow/explore/exploration_core.h"
 #include "burrow/explore/layer_queries.h"
@@ -1002,6 +1003,48 @@ TEST(ExplorerStrategies, AFrontierApproachedFromItsAnchorIsApproachedOnceThenGiv
   }
   EXPECT_TRUE(core.finished());
   EXPECT_FALSE(approached.empty());
+}
+
+}  // namespace
+}  // namespace burrow::explore::testing
+
+namespace burrow::explore::testing {
+namespace {
+
+// A corridor 1.2 m wide between walls, open at both ends: known floor for x in [-3, 3), unknown
+// beyond each end, so the only frontiers are the two ends.
+map::DenseGrid corridor_open_at_both_ends(const ExplorerConfig& config) {
+  map::DenseGrid grid(map::MapGeometry(config.terrain.resolution), config.window);
+  for (int i = -30; i < 30; ++i) {
+    for (int j = -1; j <= 12; ++j) {
+      const bool wall = j == -1 || j == 12;
+      grid.set({i, j}, {wall ? 1.0f : 0.0f, 1e-4f});
+    }
+  }
+  return grid;
+}
+
+TEST(ExplorerStrategies, TourPricesTheTurnBeforeTheFirstLeg) {
+  // The robot faces east, 0.4 m west of the middle: the west end is 0.8 m nearer, but turning
+  // round costs pi rad / 1.5 rad/s at 0.5 m/s plus a stop (2 x 0.3 m), 1.65 m. Priced by
+  // distance alone the tour turns round to the west end; with its turns, it drives on east.
+  const control::Pose2 robot{-0.4, 0.6, 0.0};
+  for (const bool price_turns : {false, true}) {
+    ExplorerConfig config = test_config();
+    config.strategy = Strategy::kTour;
+    config.tour.price_turns = price_turns;
+    map::DenseGrid grid = corridor_open_at_both_ends(config);
+    ExplorationCore core(config, grid.geometry());
+    run_once(core, grid, robot, 0.0);
+    const Decision d = core.decide(robot, 0.0);
+    ASSERT_EQ(d.kind, DecisionKind::kLocalGoal) << price_turns;
+    EXPECT_EQ(d.goal.x > 0.0, price_turns) << "goal x " << d.goal.x;
+    // Facing west instead, both prices pick the west end: nearer and straight ahead.
+    ExplorationCore west(config, grid.geometry());
+    const control::Pose2 facing_west{robot.x, robot.y, std::numbers::pi};
+    run_once(west, grid, facing_west, 0.0);
+    EXPECT_LT(west.decide(facing_west, 0.0).goal.x, 0.0) << price_turns;
+  }
 }
 
 }  // namespace
