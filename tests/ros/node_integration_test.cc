@@ -466,11 +466,14 @@ TEST(NodeIntegration, ElevationTilesAndTheSnapshotRebuildTheNodesMap) {
       << "rosbag play failed" << tail(dir.path() / "play.log");
   std::string last;
   ASSERT_TRUE(node_received(clouds, last)) << last << tail(dir.path() / "node.log");
-  // One message of each topic per cloud; the last ones may still be in flight.
+  // One tiles message per cloud, none lost (a queue of 100: the tiles are what rebuilds the
+  // map); the last ones may still be in flight. ~elevation is the latest window (a queue of
+  // one, latched, as a display wants it): a subscriber slower than the node under load misses
+  // the ones overwritten before they were sent, never the last.
   ASSERT_TRUE(wait_until(
       [&] {
         return tiles.received().size() == static_cast<std::size_t>(clouds) &&
-               window.received().size() == static_cast<std::size_t>(clouds);
+               !window.received().empty();
       },
       std::chrono::seconds(30)))
       << tiles.received().size() << " tile and " << window.received().size()
@@ -496,7 +499,8 @@ TEST(NodeIntegration, ElevationTilesAndTheSnapshotRebuildTheNodesMap) {
       << snapshot->message;
   // ~elevation carries the window's cells: each message at most the window's.
   const double window_cells = std::pow(2.0 * 12.0 / resolution + 1.0, 2.0);
-  EXPECT_EQ(window.received().size(), static_cast<std::size_t>(clouds));
+  EXPECT_LE(window.received().size(), static_cast<std::size_t>(clouds));
+  EXPECT_GT(window.received().size(), static_cast<std::size_t>(clouds) / 2);
   for (const ReceivedCloud& m : window.received()) EXPECT_LE(m.width, window_cells);
   // What the tiles carry stays flat while the map grows: the last minute of the bag against
   // the first (10 clouds a second, one message each). A message holds the tiles one cloud
