@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "burrow/map/polyline.h"
+
 namespace burrow::control {
 
 namespace {
@@ -76,7 +78,7 @@ double PathFollower::pass_speed(std::size_t k, const map::Point2& from) const {
 
 double PathFollower::profile_speed(const Pose2& estimate, double rho) const {
   const double vmax = config_.max_speed_mps;
-  const double decel = vmax * vmax / (2.0 * config_.slow_down_distance_m);
+  const double decel = deceleration();
   double limit = vmax;
   double s = rho;  // path distance to waypoint k
   map::Point2 from{estimate.x, estimate.y};
@@ -135,7 +137,7 @@ std::size_t PathFollower::next_stop(std::size_t k) const {
 double PathFollower::pursuit_speed(std::size_t k) const {
   if (k >= path_.size()) return 0.0;
   const double vmax = config_.max_speed_mps;
-  const double decel = vmax * vmax / (2.0 * config_.slow_down_distance_m);
+  const double decel = deceleration();
   const double half = 0.5 * config_.lookahead_m;
   const std::size_t stop = next_stop(k);
   auto curvature_at = [&](std::size_t m) {
@@ -190,14 +192,8 @@ std::optional<Twist> PathFollower::pursue(const Pose2& estimate) {
   const std::size_t stop = next_stop(current_);
   // The robot's projection onto the segment it is on (from the robot itself before the first
   // waypoint), and the path distance from there to the stop.
-  const map::Point2 a = current_ > 0 ? path_[current_ - 1] : p;
   const map::Point2& b = path_[current_];
-  const double ab2 = (b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y);
-  const double t =
-      ab2 > 0.0
-          ? std::clamp(((p.x - a.x) * (b.x - a.x) + (p.y - a.y) * (b.y - a.y)) / ab2, 0.0, 1.0)
-          : 1.0;
-  const map::Point2 q{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)};
+  const map::Point2 q = map::closest_point_on_segment(p, current_ > 0 ? path_[current_ - 1] : p, b);
   const double to_b = distance(q, b);
   double to_stop = to_b;
   for (std::size_t k = current_ + 1; k <= stop; ++k) to_stop += distance(path_[k - 1], path_[k]);
@@ -230,7 +226,7 @@ std::optional<Twist> PathFollower::pursue(const Pose2& estimate) {
     return cmd;
   }
   const double vmax = config_.max_speed_mps;
-  const double decel = vmax * vmax / (2.0 * config_.slow_down_distance_m);
+  const double decel = deceleration();
   const double ahead = pursuit_speed(current_);
   double v = std::min(vmax, std::sqrt(ahead * ahead + 2.0 * decel * to_b));
   const double kappa = rho > 0.0 ? 2.0 * std::sin(alpha) / rho : 0.0;

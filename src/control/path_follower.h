@@ -105,6 +105,11 @@ class PathFollower {
   double pursuit_speed(std::size_t k) const;
 
  private:
+  /// The deceleration the speed profiles brake with: from top speed to a stop over
+  /// slow_down_distance_m.
+  double deceleration() const {
+    return config_.max_speed_mps * config_.max_speed_mps / (2.0 * config_.slow_down_distance_m);
+  }
   /// Speed allowed at distance `rho` from the current waypoint by the stops and bends ahead.
   double profile_speed(const Pose2& estimate, double rho) const;
   /// The speed at which waypoint k may be passed (0 for a stop).

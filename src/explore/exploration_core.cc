@@ -718,15 +718,21 @@ ExplorationCore::RoutePricing ExplorationCore::price_route(
   return r;
 }
 
+std::size_t ExplorationCore::last_window_node(std::span<const int> route,
+                                              const RoutePricing& pricing) {
+  std::size_t last = route.size();
+  for (std::size_t k = 0; k < route.size(); ++k) {
+    if (std::isfinite(pricing.local_cost[static_cast<std::size_t>(route[k])])) last = k;
+  }
+  return last;
+}
+
 std::vector<map::Point2> ExplorationCore::route_waypoints(
     const RememberedFrontier& f, const RoutePricing& pricing, const control::Pose2& robot,
     std::optional<map::CellIndex> robot_cell) {
   const std::vector<RouteNode>& nodes = route_.nodes();
   const std::vector<int> route = RouteGraph::route_to(pricing.route, f.anchor);
-  std::size_t last_local = route.size();
-  for (std::size_t k = 0; k < route.size(); ++k) {
-    if (std::isfinite(pricing.local_cost[route[k]])) last_local = k;
-  }
+  const std::size_t last_local = last_window_node(route, pricing);
   std::vector<map::Point2> waypoints;
   std::size_t next_node = 0;
   if (last_local < route.size()) {

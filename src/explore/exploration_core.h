@@ -297,6 +297,9 @@ class ExplorationCore {
   /// The waypoints to frontier `f`'s anchor: the window part on the planner's path (the last
   /// price_route search) to the last route node the robot can reach through the window, then
   /// node to node.
+  /// The index in `route` of its last node the window search reached (route.size(): none):
+  /// where a travel leaves the planner's path for the route graph.
+  static std::size_t last_window_node(std::span<const int> route, const RoutePricing& pricing);
   std::vector<map::Point2> route_waypoints(const RememberedFrontier& f, const RoutePricing& pricing,
                                            const control::Pose2& robot,
                                            std::optional<map::CellIndex> robot_cell);

@@ -386,12 +386,10 @@ double ExplorationCore::turn_cost(const PricedFrontier& c, const RoutePricing& p
     first_leg_end = c.frontier->cell;
   } else if (c.frontier->anchor >= 0) {
     const std::vector<int> route = RouteGraph::route_to(pricing.route, c.frontier->anchor);
-    for (const int node : route) {
-      if (std::isfinite(pricing.local_cost[static_cast<std::size_t>(node)])) {
-        first_leg_end = pricing.local_cell[static_cast<std::size_t>(node)];
-      }
-    }
-    if (!first_leg_end && !route.empty()) {
+    const std::size_t last_local = last_window_node(route, pricing);
+    if (last_local < route.size()) {
+      first_leg_end = pricing.local_cell[static_cast<std::size_t>(route[last_local])];
+    } else if (!route.empty()) {
       towards = route_.nodes()[static_cast<std::size_t>(route.front())].position;
     }
   }

@@ -14,13 +14,18 @@
 
 namespace burrow::map {
 
-/// Distance from p to the segment a-b (to a when the segment is a point), metres.
-inline double distance_to_segment(Point2 p, Point2 a, Point2 b) {
+/// The point of the segment a-b closest to p (a when the segment is a point).
+inline Point2 closest_point_on_segment(Point2 p, Point2 a, Point2 b) {
   const double dx = b.x - a.x, dy = b.y - a.y;
   const double len2 = dx * dx + dy * dy;
-  if (len2 <= 0.0) return distance(p, a);
+  if (len2 <= 0.0) return a;
   const double s = std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0);
-  return distance(p, {a.x + s * dx, a.y + s * dy});
+  return {a.x + s * dx, a.y + s * dy};
+}
+
+/// Distance from p to the segment a-b (to a when the segment is a point), metres.
+inline double distance_to_segment(Point2 p, Point2 a, Point2 b) {
+  return distance(p, closest_point_on_segment(p, a, b));
 }
 
 /// Douglas-Peucker with a line test: which points of `points` to keep (1) so that every point

@@ -12,6 +12,8 @@
 #include <random>
 #include <vector>
 
+#include "burrow/map/polyline.h"
+
 namespace burrow::control {
 namespace {
 
@@ -465,11 +467,7 @@ double cross_track(const std::vector<Point2>& path, const Pose2& start, Point2 p
   double best = std::numeric_limits<double>::infinity();
   Point2 a{start.x, start.y};
   for (const Point2& b : path) {
-    const double abx = b.x - a.x, aby = b.y - a.y;
-    const double ab2 = abx * abx + aby * aby;
-    const double t =
-        ab2 > 0.0 ? std::clamp(((p.x - a.x) * abx + (p.y - a.y) * aby) / ab2, 0.0, 1.0) : 0.0;
-    best = std::min(best, std::hypot(p.x - (a.x + t * abx), p.y - (a.y + t * aby)));
+    best = std::min(best, map::distance_to_segment(p, a, b));
     a = b;
   }
   return best;
