@@ -136,30 +136,25 @@ const MeasurementBatch& HeightMeasurementBuilder::build(PointSpan cloud, const P
 //     coordinate makes range_sq NaN or +inf, which fails too: the maximum range is finite);
 //   q = R p + t (map frame); dropped if q.z > clearance_z;
 //   (i, j) = MapGeometry::try_index_of(q.x, q.y); dropped if there is none or |q.z| > kMaxHeight.
-// test_point_batch does them for a batch of points, with selects instead of branches and every
-// parameter in a local (restrict pointers and no loads through `tests` in the loop: otherwise
+// test_point_batch does them for a batch of points, from their coordinates apart (xs, ys, ps: the
+// caller takes them from the cloud in the order it likes), with selects instead of branches and
+// every parameter in a local (restrict pointers and no loads through `tests` in the loop: otherwise
 // the vectoriser has to prove that the stores alias nothing, and gives up).
 namespace {
 
 BURROW_ROW_KERNEL
-void test_point_batch(const Eigen::Vector3f* __restrict points, std::size_t n,
-                      const double* __restrict r, const double* __restrict t, double min_range_sq,
-                      double max_range_sq, double clearance_z, double res,
-                      std::int32_t* __restrict verdict, std::int32_t* __restrict ci,
-                      std::int32_t* __restrict cj, double* __restrict zs, float* __restrict rs,
-                      float* __restrict xs, float* __restrict ys, float* __restrict ps) {
+void test_point_batch(std::size_t n, const float* __restrict xs, const float* __restrict ys,
+                      const float* __restrict ps, const double* __restrict r,
+                      const double* __restrict t, double min_range_sq, double max_range_sq,
+                      double clearance_z, double res, std::int32_t* __restrict verdict,
+                      std::int32_t* __restrict ci, std::int32_t* __restrict cj,
+                      double* __restrict zs, float* __restrict rs) {
   // MapGeometry::try_index_of's range: floor(q) is an int32 exactly when q is in [lo, hi).
   constexpr double lo = -2147483648.0;
   constexpr double hi = 2147483648.0;
   constexpr std::int32_t kOutOfRange = 1, kAboveClearance = 2, kOutsideMap = 3;  // PointVerdict
   const double r0 = r[0], r1 = r[1], r2 = r[2], r3 = r[3], r4 = r[4], r5 = r[5], r6 = r[6],
                r7 = r[7], r8 = r[8], t0 = t[0], t1 = t[1], t2 = t[2];
-  // The coordinates apart first: the vectoriser takes no 12-byte stride into doubles.
-  for (std::size_t k = 0; k < n; ++k) {
-    xs[k] = points[k].x();
-    ys[k] = points[k].y();
-    ps[k] = points[k].z();
-  }
   for (std::size_t k = 0; k < n; ++k) {
     const double px = xs[k];
     const double py = ys[k];
@@ -202,9 +197,15 @@ void HeightMeasurementBuilder::test_points(const Eigen::Vector3f* points, std::s
                 static_cast<int>(PointVerdict::kOutOfRange) == 1 &&
                 static_cast<int>(PointVerdict::kAboveClearance) == 2 &&
                 static_cast<int>(PointVerdict::kOutsideMap) == 3);
-  test_point_batch(points, n, tests.r, tests.t, tests.min_range_sq, tests.max_range_sq,
-                   tests.clearance_z, geometry_.resolution(), verdict_.data(), cell_i_.data(),
-                   cell_j_.data(), z_.data(), range_sq_.data(), x_.data(), y_.data(), pz_.data());
+  // The coordinates apart first: the vectoriser takes no 12-byte stride into doubles.
+  for (std::size_t k = 0; k < n; ++k) {
+    x_[k] = points[k].x();
+    y_[k] = points[k].y();
+    pz_[k] = points[k].z();
+  }
+  test_point_batch(n, x_.data(), y_.data(), pz_.data(), tests.r, tests.t, tests.min_range_sq,
+                   tests.max_range_sq, tests.clearance_z, geometry_.resolution(), verdict_.data(),
+                   cell_i_.data(), cell_j_.data(), z_.data(), range_sq_.data());
 }
 
 // Test (d) as defined in FreeSpaceBelowTest: for a point e of column c,
