@@ -57,7 +57,7 @@ ElevationMapper::ElevationMapper(const MapperConfig& config, map::ElevationMap m
   }
 }
 
-sensor::PoseCheck ElevationMapper::integrate(sensor::PointSpan cloud,
+sensor::PoseCheck ElevationMapper::integrate(sensor::PointSpan cloud, sensor::ScanLayout layout,
                                              const sensor::Pose& sensor_pose,
                                              std::optional<map::Point2> robot_xy, double time_s) {
   last_measurements_ = {};
@@ -80,7 +80,7 @@ sensor::PoseCheck ElevationMapper::integrate(sensor::PointSpan cloud,
   map_.update_window(*cell);
   const double t1 = timing_stamp_ms(config_.timing_clock);
   map_.visit([&](auto& storage) {
-    const sensor::MeasurementBatch& batch = builder_.build(cloud, sensor_pose, storage);
+    const sensor::MeasurementBatch& batch = builder_.build(cloud, sensor_pose, storage, layout);
     fusion_conflicts_ +=
         static_cast<std::int64_t>(map::fuse_cloud(storage, batch.measurements, config_.fusion));
     last_stats_ = batch.stats;

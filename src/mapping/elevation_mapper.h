@@ -74,11 +74,18 @@ class ElevationMapper {
   /// index range.
   sensor::PoseCheck integrate(sensor::PointSpan cloud, const sensor::Pose& sensor_pose,
                               std::optional<map::Point2> robot_xy = std::nullopt,
+                              double time_s = 0.0) {
+    return integrate(cloud, {}, sensor_pose, robot_xy, time_s);
+  }
+  /// The same for a cloud whose order `layout` gives (an organised lidar scan).
+  sensor::PoseCheck integrate(sensor::PointSpan cloud, sensor::ScanLayout layout,
+                              const sensor::Pose& sensor_pose,
+                              std::optional<map::Point2> robot_xy = std::nullopt,
                               double time_s = 0.0);
   sensor::PoseCheck integrate(const sensor::PointCloud& cloud, const sensor::Pose& sensor_pose,
                               std::optional<map::Point2> robot_xy = std::nullopt,
                               double time_s = 0.0) {
-    return integrate(sensor::PointSpan(cloud.points), sensor_pose, robot_xy, time_s);
+    return integrate(sensor::PointSpan(cloud.points), cloud.layout, sensor_pose, robot_xy, time_s);
   }
 
   const map::ElevationMap& map() const { return map_; }

@@ -91,8 +91,14 @@ HeightMeasurementBuilder::HeightMeasurementBuilder(map::MapGeometry geometry, No
 }
 
 const MeasurementBatch& HeightMeasurementBuilder::build(PointSpan cloud, const Pose& pose,
-                                                        MapHeightLookup map_height) {
+                                                        MapHeightLookup map_height,
+                                                        ScanLayout layout) {
   if (auto e = pose_error(pose)) throw std::invalid_argument("HeightMeasurementBuilder: " + *e);
+  if (layout.organised() && cloud.size() % layout.beams != 0) {
+    throw std::invalid_argument("HeightMeasurementBuilder: an organised scan of " +
+                                std::to_string(layout.beams) + " beams a firing cannot hold " +
+                                std::to_string(cloud.size()) + " points");
+  }
   batch_.measurements.clear();
   batch_.stats = {};
   batch_.stats.points_in = cloud.size();
@@ -103,7 +109,7 @@ const MeasurementBatch& HeightMeasurementBuilder::build(PointSpan cloud, const P
       throw std::invalid_argument(
           "HeightMeasurementBuilder: free_space_below takes at most 2^32 - 1 points a cloud");
     }
-    mark_over_free_space(cloud);
+    mark_over_free_space(cloud, layout);
   } else {
     over_free_space_.clear();
   }
@@ -416,14 +422,20 @@ void free_space_columns(const std::uint32_t* __restrict start, std::int32_t colu
 
 // Test (d) without atan2 or sorting: the rays of a batch at a time (free_space_ray_batch), in
 // counting order by column, then each column's candidates against its rays
-// (free_space_columns).
-void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud) {
+// (free_space_columns). In an organised scan a point's column is its firing, from its index.
+void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud, ScanLayout layout) {
   const FreeSpaceBelowTest& test = *filter_.free_space_below;
   const std::size_t n = cloud.size();
   over_free_space_.assign(n, 0);
+  // A firing of one beam holds no other ray to pass below its point.
+  if (layout.organised() && layout.beams == 1) return;
   const double min_range = noise_.min_range_m();
   const double max_range = noise_.max_range_m();
-  const std::int32_t columns = test.azimuth_columns;
+  // Firings of two beams or more: fewer than 2^31 of them (build() takes fewer than 2^32
+  // points).
+  const std::size_t firings = layout.organised() ? n / layout.beams : 0;
+  const std::int32_t columns =
+      layout.organised() ? static_cast<std::int32_t>(firings) : test.azimuth_columns;
   const double per_rad = static_cast<double>(columns) / (2.0 * std::numbers::pi);
   ray_flags_.resize(n);
   ray_column_.resize(n);
@@ -439,6 +451,13 @@ void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud) {
     free_space_ray_batch(cloud.data() + b, m, min_range, max_range, per_rad, columns, x_.data(),
                          y_.data(), pz_.data(), ray_flags_.data() + b, ray_column_.data() + b,
                          ray_reach_.data() + b, ray_slope_.data() + b);
+  }
+  if (layout.organised()) {
+    const bool firing_major = layout.order == ScanLayout::Order::kFiringMajor;
+    for (std::size_t k = 0; k < n; ++k) {
+      ray_column_[k] = static_cast<std::int32_t>(firing_major ? k / layout.beams : k % firings);
+      ray_flags_[k] &= ~kColumnUnsure;
+    }
   }
   // Counting order by column. A firing's points come one after another in most clouds, so runs
   // of one column are counted in a register: an increment in memory per point waits for the

@@ -30,13 +30,17 @@ using PointSpan = std::span<const Eigen::Vector3f>;
 /// overhangs; those points would pull the cell heights up to the roof, so they are dropped.
 /// A gap or clearance of +infinity switches its test off.
 ///
-/// (d) Free space below a point, for a spinning lidar: its azimuth (about the sensor's z axis) is
-/// split into columns, each taken as one vertical plane through the sensor. A point is dropped
-/// when a ray of its column that reaches farther passes more than gap_m below it at its
-/// horizontal distance: there is free space under the point, so it is a ceiling or an overhang,
-/// not the top of the ground. Tests (a)-(c) miss the ceiling of a tunnel that falls away beyond a
-/// crest: there it lies below the robot's clearance, the floor under it is out of the sensor's
-/// sight, and alone the ceiling would be mapped as a surface that closes the tunnel
+/// (d) Free space below a point, for a spinning lidar: its rays are split into columns, each taken
+/// as one vertical plane through the sensor. In an organised scan (ScanLayout) a column is a
+/// firing; otherwise the azimuth (about the sensor's z axis) is split into azimuth_columns
+/// columns and a point goes to the nearest, floor(atan2(y, x) * columns / 2 pi + 0.5) mod
+/// columns (the simulated lidar's firings lie at the centres of its azimuth steps, so both give
+/// its points the same column). A point is dropped when a ray of its column that reaches farther
+/// passes more than gap_m below it at its horizontal distance: there is free space under the
+/// point, so it is a ceiling or an overhang, not the top of the ground. Tests (a)-(c) miss the
+/// ceiling of a tunnel that falls away beyond a crest: there it lies below the robot's
+/// clearance, the floor under it is out of the sensor's sight, and alone the ceiling would be
+/// mapped as a surface that closes the tunnel
 /// (HeightMeasurementBuilder.CeilingBeyondACrestIsDroppedByTheRayBelowIt,
 /// tests/sensor/cloud_to_measurements_test.cc). The rays that prove the space free are the
 /// shallow downward beams that pass under it and return nothing within the sensor's range; a
@@ -44,8 +48,8 @@ using PointSpan = std::span<const Eigen::Vector3f>;
 /// range), as a driver that keeps its no-return beams can deliver them. Every point with finite
 /// coordinates at least the minimum range from the sensor is a ray.
 struct FreeSpaceBelowTest {
-  /// Columns over 360 degrees: the lidar's azimuth steps, so each firing is one column. Points
-  /// are put in the nearest column.
+  /// Columns over 360 degrees for a cloud that is not organised: the lidar's azimuth steps, so
+  /// each firing is one column. Points are put in the nearest column.
   int azimuth_columns = 1024;
   /// How far below the point (metres, in the sensor frame) a farther ray must pass.
   double gap_m = 0.5;
@@ -164,17 +168,21 @@ class HeightMeasurementBuilder {
                                     std::size_t streaming_points = kDefaultStreamingPoints);
 
   /// The measurements of `cloud` taken from `pose`, with `map_height` for test (c) (empty: the
-  /// map knows nothing yet). The result lives in this builder and stays valid until the next
-  /// build(). Throws std::invalid_argument, with pose_error's reason, for an invalid pose.
-  const MeasurementBatch& build(PointSpan cloud, const Pose& pose, MapHeightLookup map_height = {});
+  /// map knows nothing yet); `layout` says how an organised lidar scan orders its points (test
+  /// (d) then takes its firings for columns). The result lives in this builder and stays valid
+  /// until the next build(). Throws std::invalid_argument, with pose_error's reason, for an
+  /// invalid pose, and for a layout whose beams do not divide the cloud's size.
+  const MeasurementBatch& build(PointSpan cloud, const Pose& pose, MapHeightLookup map_height = {},
+                                ScanLayout layout = {});
   const MeasurementBatch& build(const PointCloud& cloud, const Pose& pose,
                                 MapHeightLookup map_height = {}) {
-    return build(PointSpan(cloud.points), pose, std::move(map_height));
+    return build(PointSpan(cloud.points), pose, std::move(map_height), cloud.layout);
   }
 
   /// The same, reading test (c)'s heights from a storage with this builder's geometry.
   template <map::ElevationStorage Storage>
-  const MeasurementBatch& build(PointSpan cloud, const Pose& pose, const Storage& storage) {
+  const MeasurementBatch& build(PointSpan cloud, const Pose& pose, const Storage& storage,
+                                ScanLayout layout = {}) {
     if (!(storage.geometry() == geometry_)) {
       throw std::invalid_argument(
           "HeightMeasurementBuilder: the map's resolution differs from the builder's");
@@ -183,11 +191,11 @@ class HeightMeasurementBuilder {
       if (auto cell = storage.find(c)) return cell->height;
       return std::nullopt;
     };
-    return build(cloud, pose, MapHeightLookup(lookup));
+    return build(cloud, pose, MapHeightLookup(lookup), layout);
   }
   template <map::ElevationStorage Storage>
   const MeasurementBatch& build(const PointCloud& cloud, const Pose& pose, const Storage& storage) {
-    return build(PointSpan(cloud.points), pose, storage);
+    return build(PointSpan(cloud.points), pose, storage, cloud.layout);
   }
 
   const map::MapGeometry& geometry() const { return geometry_; }
@@ -245,7 +253,7 @@ class HeightMeasurementBuilder {
   /// test_point_batch (cloud_to_measurements.cc), so the same bits.
   void test_points(const Eigen::Vector3f* points, std::size_t n, const PointTests& tests);
   /// Test (d) over the cloud: over_free_space_[k] = 1 for every point it drops.
-  void mark_over_free_space(PointSpan cloud);
+  void mark_over_free_space(PointSpan cloud, ScanLayout layout);
   /// Calls f(i, j, z, range_sq) for every point (in cell (i, j)) that passes the per-point tests,
   /// counting the others in batch_.stats when `count` is set.
   template <class F>

@@ -142,6 +142,12 @@ sensor::PointCloud Scanner::scan(const World& world, const sensor::Pose& true_se
     if (!(measured >= min_range && measured <= max_range)) continue;
     cloud.points.push_back(directions_[k] * static_cast<float>(measured));
   }
+  // Every beam kept (each hit, or no return when those are reported): the scan is organised,
+  // firing after firing as lidar_rays orders them.
+  if (lidar != nullptr && cloud.points.size() == directions_.size()) {
+    cloud.layout = {static_cast<std::uint32_t>(lidar->beams),
+                    sensor::ScanLayout::Order::kFiringMajor};
+  }
   return cloud;
 }
 

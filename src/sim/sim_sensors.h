@@ -46,7 +46,10 @@ class Scanner {
   double rate_hz() const;
 
   /// One cloud from the sensor at `true_sensor_pose` (sensor frame to map frame), with range noise
-  /// drawn from `seed`: the same inputs give the same cloud, bit for bit.
+  /// drawn from `seed`: the same inputs give the same cloud, bit for bit. A lidar's points come
+  /// firing after firing, each firing's beams from the lowest up; when every beam is in the cloud
+  /// (no return is reported, and no range fell short of the minimum) the cloud says so in its
+  /// layout (sensor::ScanLayout, firing-major).
   sensor::PointCloud scan(const World& world, const sensor::Pose& true_sensor_pose,
                           std::uint64_t seed) const;
 

@@ -434,31 +434,38 @@ MeasurementBatch brute_force(const PointCloud& cloud, const Pose& pose, const Ma
   };
   std::map<CellIndex, std::vector<P>> cells;
   const double clearance_z = pose.translation().z() - f.sensor_height_m + f.clearance_m;
-  // (d), pair by pair: the column is the one whose centre angle lies within half a column of
-  // the point's azimuth; every ray at least the minimum range out counts, beyond the maximum
-  // range cut back to it.
-  const auto column_of = [&](const Eigen::Vector3f& p) {
+  // (d), pair by pair: the column is the point's firing in an organised scan, otherwise the one
+  // whose centre angle lies within half a column of the point's azimuth; every ray at least the
+  // minimum range out counts, beyond the maximum range cut back to it.
+  const ScanLayout layout = cloud.layout;
+  const auto column_of = [&](std::size_t k) -> std::size_t {
+    if (layout.organised()) {
+      return layout.order == ScanLayout::Order::kFiringMajor ? k / layout.beams
+                                                             : k % (cloud.size() / layout.beams);
+    }
+    const Eigen::Vector3f& p = cloud.points[k];
     const int n = f.free_space_below->azimuth_columns;
     const double az = std::atan2(static_cast<double>(p.y()), static_cast<double>(p.x()));
     const double width = 2.0 * std::numbers::pi / n;
     for (int c = 0; c < n; ++c) {
       const double d = std::remainder(az - c * width, 2.0 * std::numbers::pi);
-      if (std::abs(d) <= 0.5 * width) return c;
+      if (std::abs(d) <= 0.5 * width) return static_cast<std::size_t>(c);
     }
-    return -1;
+    return std::numeric_limits<std::size_t>::max();
   };
-  const auto over_free_space = [&](const Eigen::Vector3f& pf) {
+  const auto over_free_space = [&](std::size_t k) {
     if (!f.free_space_below) return false;
-    const Eigen::Vector3d p = pf.cast<double>();
+    const Eigen::Vector3d p = cloud.points[k].cast<double>();
     const double h = std::sqrt(p.x() * p.x() + p.y() * p.y());
     if (!(h > 0.0)) return false;
-    const int column = column_of(pf);
-    for (const auto& qf : cloud.points) {
+    const std::size_t column = column_of(k);
+    for (std::size_t kq = 0; kq < cloud.size(); ++kq) {
+      const Eigen::Vector3f& qf = cloud.points[kq];
       if (!qf.allFinite()) continue;
       const Eigen::Vector3d q = qf.cast<double>();
       const double hq = std::sqrt(q.x() * q.x() + q.y() * q.y());
       const double rq = std::sqrt(hq * hq + q.z() * q.z());
-      if (!(hq > 0.0) || !(rq >= noise.min_range_m()) || column_of(qf) != column) continue;
+      if (!(hq > 0.0) || !(rq >= noise.min_range_m()) || column_of(kq) != column) continue;
       const double reach = rq <= noise.max_range_m() ? hq : hq * (noise.max_range_m() / rq);
       // Rounded as the builder stores them, so that ties come out alike.
       const auto reach_f = static_cast<float>(reach);
@@ -475,7 +482,8 @@ MeasurementBatch brute_force(const PointCloud& cloud, const Pose& pose, const Ma
     }
     return false;
   };
-  for (const auto& pf : cloud.points) {
+  for (std::size_t k = 0; k < cloud.size(); ++k) {
+    const Eigen::Vector3f& pf = cloud.points[k];
     if (!std::isfinite(pf.x()) || !std::isfinite(pf.y()) || !std::isfinite(pf.z())) {
       ++st.non_finite;
       continue;
@@ -496,7 +504,7 @@ MeasurementBatch brute_force(const PointCloud& cloud, const Pose& pose, const Ma
       ++st.outside_map;
       continue;
     }
-    if (over_free_space(pf)) {
+    if (over_free_space(k)) {
       ++st.over_free_space;
       continue;
     }
@@ -646,6 +654,134 @@ TEST(HeightMeasurementBuilder, FreeSpaceTestMatchesBruteForceOnRandomClouds) {
     EXPECT_GT(total.over_free_space, 0u);
     EXPECT_GT(total.points_used, 0u);
   }
+}
+
+// An organised lidar scan, firing-major: `firings` firings at random azimuths, each of `beams`
+// beams from 20 degrees down to 20 degrees up at random ranges (some closer than the lidar's
+// 1 m: no rays; some beyond its 6.5 m: rays free to it), with NaN points, no-return points
+// 1000 km out, beams that reach exactly as far as the one before (ties of reach) and exact
+// duplicates.
+PointCloud organised_scan(std::mt19937_64& rng, std::uint32_t beams, std::size_t firings) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  PointCloud cloud;
+  for (std::size_t f = 0; f < firings; ++f) {
+    const double az = 2.0 * std::numbers::pi * u(rng);
+    for (std::uint32_t b = 0; b < beams; ++b) {
+      const double e = beams == 1 ? 0.0 : -0.35 + 0.7 * b / (beams - 1);
+      const Eigen::Vector3d dir(std::cos(e) * std::cos(az), std::cos(e) * std::sin(az),
+                                std::sin(e));
+      const double roll = u(rng);
+      Eigen::Vector3f p = (dir * (0.3 + 9.0 * u(rng))).cast<float>();
+      if (roll < 0.03) p.x() = kNanF;
+      if (roll > 0.97) p = (dir * 1e6).cast<float>();
+      if (b > 0 && roll > 0.85 && roll < 0.9) {
+        const Eigen::Vector3f& before = cloud.points.back();
+        p.x() = before.x();
+        p.y() = before.y();
+      }
+      if (b > 0 && roll > 0.9 && roll < 0.92) p = cloud.points.back();
+      cloud.points.push_back(p);
+    }
+  }
+  cloud.layout = {beams, ScanLayout::Order::kFiringMajor};
+  return cloud;
+}
+
+// The same scan with each firing's beams reordered by `order` (firing, points of the firing).
+template <class Order>
+PointCloud reorder_firings(PointCloud cloud, Order order) {
+  const std::size_t beams = cloud.layout.beams;
+  for (std::size_t f = 0; f * beams < cloud.size(); ++f) {
+    order(f, cloud.points.begin() + static_cast<std::ptrdiff_t>(f * beams),
+          cloud.points.begin() + static_cast<std::ptrdiff_t>((f + 1) * beams));
+  }
+  return cloud;
+}
+
+// The same scan ring after ring (ScanLayout::Order::kRingMajor).
+PointCloud ring_major(const PointCloud& cloud) {
+  const std::size_t beams = cloud.layout.beams;
+  const std::size_t firings = cloud.size() / beams;
+  PointCloud out;
+  out.points.resize(cloud.size());
+  for (std::size_t f = 0; f < firings; ++f) {
+    for (std::size_t b = 0; b < beams; ++b)
+      out.points[b * firings + f] = cloud.points[f * beams + b];
+  }
+  out.layout = {cloud.layout.beams, ScanLayout::Order::kRingMajor};
+  return out;
+}
+
+TEST(HeightMeasurementBuilder, FreeSpaceTestInOrganisedScansMatchesBruteForce) {
+  // In an organised scan a column is a firing, whatever the points' azimuths: each firing's
+  // beams rising, falling, shuffled or mixed from firing to firing, firing after firing or ring
+  // after ring.
+  std::mt19937_64 rng(20270105);
+  SurfaceFilterConfig f = random_case_filter();
+  LidarNoiseModel lidar;
+  lidar.min_range_m = 1.0;
+  lidar.max_range_m = 6.5;
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const std::pair<std::uint32_t, std::size_t> shapes[] = {
+      {1, 20}, {2, 13}, {5, 8}, {16, 20}, {16, 3}, {64, 9}, {128, 8}, {129, 5}, {300, 3}};
+  std::size_t dropped = 0, used = 0;
+  for (const double res : {0.5, 0.05}) {
+    const MapGeometry geo(res);
+    for (const double margin : {0.0, 0.05}) {
+      f.free_space_below = FreeSpaceBelowTest{16, 0.3, margin};
+      HeightMeasurementBuilder dense(geo, lidar, f);
+      HeightMeasurementBuilder sorting(geo, lidar, f, 0);
+      HeightMeasurementBuilder streaming(geo, lidar, f,
+                                         HeightMeasurementBuilder::kDefaultMaxScratchCells, 0);
+      for (const auto& [beams, firings] : shapes) {
+        const PointCloud rising = organised_scan(rng, beams, firings);
+        const Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
+        const Pose pose =
+            make_pose(q.normalized().toRotationMatrix(), {50 * u(rng), 50 * u(rng), 2 * u(rng)});
+        const double z0 = pose.translation().z();
+        const auto map_height = [z0](CellIndex i) { return hashed_map_height(i, z0); };
+        const auto reverse = [](std::size_t, auto a, auto b) { std::reverse(a, b); };
+        const auto shuffle = [&rng](std::size_t, auto a, auto b) { std::shuffle(a, b, rng); };
+        const auto mixed = [](std::size_t firing, auto a, auto b) {
+          if (firing % 3 == 1) std::reverse(a, b);
+        };
+        const PointCloud falling = reorder_firings(rising, reverse);
+        const PointCloud shuffled = reorder_firings(rising, shuffle);
+        const PointCloud mixed_order = reorder_firings(rising, mixed);
+        const PointCloud rising_by_ring = ring_major(rising);
+        const PointCloud shuffled_by_ring = ring_major(shuffled);
+        for (const PointCloud* cloud :
+             {&rising, &falling, &shuffled, &mixed_order, &rising_by_ring, &shuffled_by_ring}) {
+          SCOPED_TRACE(testing::Message() << "res " << res << " margin " << margin << ", " << beams
+                                          << " x " << firings);
+          const MeasurementBatch want = brute_force(*cloud, pose, geo, lidar, f, map_height);
+          expect_matches_brute_force(dense.build(*cloud, pose, map_height), want);
+          expect_matches_brute_force(sorting.build(*cloud, pose, map_height), want);
+          expect_matches_brute_force(streaming.build(*cloud, pose, map_height), want);
+          dropped += want.stats.over_free_space;
+          used += want.stats.points_used;
+        }
+      }
+    }
+  }
+  EXPECT_GT(dropped, 100u);
+  EXPECT_GT(used, 1000u);
+}
+
+TEST(HeightMeasurementBuilder, OrganisedScanMustHoldWholeFirings) {
+  SurfaceFilterConfig f;
+  f.free_space_below = FreeSpaceBelowTest{};
+  HeightMeasurementBuilder builder(MapGeometry(0.1), LidarNoiseModel{}, f);
+  PointCloud cloud;
+  cloud.points.assign(10, Eigen::Vector3f(2.0f, 0.0f, -0.5f));
+  cloud.layout = {3, ScanLayout::Order::kFiringMajor};
+  EXPECT_THROW(builder.build(cloud, Pose::Identity()), std::invalid_argument);
+  cloud.layout.beams = 5;
+  EXPECT_EQ(builder.build(cloud, Pose::Identity()).stats.points_used, 10u);
+  // An empty cloud holds no firing, which is no contradiction.
+  cloud.points.clear();
+  EXPECT_EQ(builder.build(cloud, Pose::Identity()).stats.points_in, 0u);
 }
 
 TEST(HeightMeasurementBuilder, CeilingBeyondACrestIsDroppedByTheRayBelowIt) {

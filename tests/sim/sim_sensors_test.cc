@@ -9,7 +9,11 @@
 #include <stdexcept>
 #include <vector>
 
+#include "burrow/robot/robot_profile.h"
 #include "burrow/robot/sensor_models.h"
+#include "burrow/sensor/cloud_to_measurements.h"
+#include "burrow/sim/builtin_worlds.h"
+#include "burrow/sim/robot_motion.h"
 #include "burrow/sim/world.h"
 
 namespace burrow::sim {
@@ -250,6 +254,67 @@ TEST(Scanner, LidarRingsAndFullCircle) {
   const double n = static_cast<double>(z_scores.size());
   EXPECT_NEAR(m.mean, 0.0, 4.0 / std::sqrt(n));
   EXPECT_NEAR(m.stddev, 1.0, 4.0 / std::sqrt(2.0 * n));
+}
+
+TEST(Scanner, LidarScanIsOrganisedAndItsFiringsAreItsAzimuthColumns) {
+  // A lidar scan that keeps every beam says so (sensor::ScanLayout, firing-major), and test (d)
+  // then takes its firings for columns; without the layout (a recorded scan, say) it takes the
+  // azimuth columns (sensor::FreeSpaceBelowTest). The simulated firings lie at the centres of the
+  // azimuth steps, so every ray's azimuth column is its firing and both give the same verdicts:
+  // the wheeled robot's 16 x 1024 lidar and a 64 x 2048 one at the start of `network`.
+  const World world = make_builtin_world("network", 1);
+  robot::RobotProfile profile = robot::robot_profile("wheeled");
+  RobotState s;
+  s.x = world.start().x;
+  s.y = world.start().y;
+  s.yaw = world.start().yaw;
+  s.z = world.start().z.value_or(0.0);
+  LidarSpec dense = std::get<LidarSpec>(profile.sensor);
+  dense.beams = 64;
+  dense.vertical_fov_deg = 45.0;
+  dense.azimuth_steps = 2048;
+  for (const LidarSpec& spec : {std::get<LidarSpec>(profile.sensor), dense}) {
+    SCOPED_TRACE(testing::Message() << spec.beams << " x " << spec.azimuth_steps);
+    profile.sensor = spec;
+    const sensor::Pose pose = sensor_pose(s, profile);
+    const sensor::PointCloud cloud = Scanner(spec).scan(world, pose, 11);
+    const auto beams = static_cast<std::uint32_t>(spec.beams);
+    ASSERT_EQ(cloud.size(), std::size_t{beams} * static_cast<std::size_t>(spec.azimuth_steps));
+    EXPECT_EQ(cloud.layout, (sensor::ScanLayout{beams, sensor::ScanLayout::Order::kFiringMajor}));
+    const double per_rad = spec.azimuth_steps / (2.0 * pi);
+    for (std::size_t k = 0; k < cloud.size(); ++k) {
+      const auto x = static_cast<double>(cloud.points[k].x());
+      const auto y = static_cast<double>(cloud.points[k].y());
+      if (!(std::hypot(x, y) > 0.0)) continue;
+      const auto c = static_cast<long long>(std::floor(std::atan2(y, x) * per_rad + 0.5));
+      ASSERT_EQ((c % spec.azimuth_steps + spec.azimuth_steps) % spec.azimuth_steps,
+                static_cast<long long>(k / beams))
+          << "point " << k;
+    }
+    sensor::SurfaceFilterConfig filter;
+    filter.free_space_below = robot::free_space_test(spec);
+    sensor::HeightMeasurementBuilder builder(map::MapGeometry(0.075), robot::noise_model(spec),
+                                             filter);
+    const sensor::MeasurementBatch organised = builder.build(cloud, pose);
+    const sensor::MeasurementBatch& by_azimuth =
+        builder.build(sensor::PointSpan(cloud.points), pose);
+    EXPECT_GT(organised.stats.over_free_space, cloud.size() / 10);
+    EXPECT_EQ(organised.stats, by_azimuth.stats);
+    ASSERT_EQ(organised.measurements.size(), by_azimuth.measurements.size());
+    for (std::size_t k = 0; k < organised.measurements.size(); ++k) {
+      const map::CellMeasurement& a = organised.measurements[k];
+      const map::CellMeasurement& b = by_azimuth.measurements[k];
+      ASSERT_TRUE(a.index == b.index && a.measurement.height == b.measurement.height &&
+                  a.measurement.variance == b.measurement.variance)
+          << "measurement " << k;
+    }
+  }
+  // A scan that lost beams is not organised.
+  LidarSpec spec;
+  spec.report_no_returns = false;
+  EXPECT_FALSE(Scanner(spec).scan(box(40.0), sensor::Pose::Identity(), 3).layout.organised());
+  const RgbdCameraSpec camera;
+  EXPECT_FALSE(Scanner(camera).scan(box(5.0), sensor::Pose::Identity(), 3).layout.organised());
 }
 
 TEST(Scanner, SameSeedSameCloudOtherSeedOtherNoise) {
