@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -24,6 +25,30 @@ bool is_gap(double v) {
 
 // See measure_dense.
 constexpr std::size_t kWalkCellsPerTouchedCell = 32;
+
+// Test (d) over an organised scan takes kLanes firings side by side, a vector lane each (see
+// free_space_lanes), for firings of at most kMaxLaneBeams beams: its work per point grows with
+// the beams, and longer firings take the counting order and binary search of
+// mark_over_free_space instead.
+constexpr std::size_t kLanes = 8;
+constexpr std::uint32_t kMaxLaneBeams = 128;
+
+// The least v >= 0 whose square root (rounded, as std::sqrt has it) is at least m, and the
+// greatest whose square root is at most m: sqrt is monotonic, so sqrt(v) >= m exactly when
+// v >= sqrt_at_least(m), and sqrt(v) <= m exactly when v <= sqrt_at_most(m). m * m is within a
+// few ulps of either; the loops walk the last steps.
+double sqrt_at_least(double m) {
+  double v = m * m;
+  while (v > 0.0 && std::sqrt(v) >= m) v = std::nextafter(v, -kInf);
+  while (!(std::sqrt(v) >= m)) v = std::nextafter(v, kInf);
+  return v;
+}
+double sqrt_at_most(double m) {
+  double v = m * m;
+  while (!(std::sqrt(v) <= m)) v = std::nextafter(v, -kInf);
+  while (std::sqrt(std::nextafter(v, kInf)) <= m) v = std::nextafter(v, kInf);
+  return v;
+}
 
 }  // namespace
 
@@ -88,6 +113,8 @@ HeightMeasurementBuilder::HeightMeasurementBuilder(map::MapGeometry geometry, No
   if (max_scratch_cells_ < 0) {
     throw std::invalid_argument("HeightMeasurementBuilder: max_scratch_cells must be >= 0");
   }
+  ray_min_sq_ = sqrt_at_least(noise_.min_range_m());
+  ray_max_sq_ = sqrt_at_most(noise_.max_range_m());
 }
 
 const MeasurementBatch& HeightMeasurementBuilder::build(PointSpan cloud, const Pose& pose,
@@ -104,12 +131,20 @@ const MeasurementBatch& HeightMeasurementBuilder::build(PointSpan cloud, const P
   batch_.stats.points_in = cloud.size();
   // Without a finite map gap, test (c) can never drop a point: skip the lookups.
   if (!(map_gap_m_ < kInf)) map_height = {};
+  layout_ = layout;
+  lanes_pending_ = false;
   if (filter_.free_space_below) {
     if (cloud.size() > std::numeric_limits<std::uint32_t>::max()) {
       throw std::invalid_argument(
           "HeightMeasurementBuilder: free_space_below takes at most 2^32 - 1 points a cloud");
     }
-    mark_over_free_space(cloud, layout);
+    if (layout.organised() && layout.beams <= kMaxLaneBeams) {
+      // The first pass over the points takes the test (for_each_point_in_lanes).
+      over_free_space_.assign(cloud.size(), 0);
+      lanes_pending_ = true;
+    } else {
+      mark_over_free_space(cloud, layout);
+    }
   } else {
     over_free_space_.clear();
   }
@@ -418,6 +453,192 @@ void free_space_columns(const std::uint32_t* __restrict start, std::int32_t colu
   }
 }
 
+// Test (d) in lanes: kLanes firings of m beams side by side, one firing a lane, in rows of a beam
+// each (element t * kLanes + l is beam t of lane l's firing), so that every step is a vector
+// operation over the lanes: GCC's and clang's vector types, which compile to AVX2 in the
+// x86-64-v3 copy, to SSE2 in the baseline and to NEON on arm64, each lane in IEEE arithmetic as a
+// scalar would be, so every copy gives the same bits. Per lane:
+// - the rays as the definition has them; sqrt(h^2 + z^2) against the ranges is the same test as
+//   h^2 + z^2 against ray_min_sq and ray_max_sq (sqrt_at_least, sqrt_at_most), so only a ray
+//   beyond the maximum range, whose reach is cut back to it, needs the range itself;
+// - the order of the rays' slopes: a firing's beams come in order of elevation from the
+//   simulated lidar and most drivers, rising or falling (then the rows are taken upside down);
+// - in a firing whose slopes rise, the least slope of the rays reaching farther than a
+//   candidate's bound is the slope of the first ray whose running maximum of reach exceeds it:
+//   a select per row below the candidate's (a ray above it has no lower slope, so cannot pass
+//   below it). In any other order, the least slope of those rays, a select per row.
+// Rows where no candidate passed the per-point tests (whose verdicts `tested` holds, 0 for a
+// pass) are left out: their verdicts are never read. over[] gets -1 (all bits) for a point the
+// test drops, 0 otherwise.
+using F32x8 = float __attribute__((vector_size(32)));
+using I32x8 = std::int32_t __attribute__((vector_size(32)));
+using F32x4 = float __attribute__((vector_size(16)));
+using I32x4 = std::int32_t __attribute__((vector_size(16)));
+using F64x4 = double __attribute__((vector_size(32)));
+static_assert(kLanes == 8, "the lanes are an 8-float vector");
+// Unaligned, aliasing views of the rows (the element arrays), for plain loads and stores: no
+// function takes or returns a vector, whose passing would differ between the two x86-64 copies.
+using F32x8u = float __attribute__((vector_size(32), aligned(4), __may_alias__));
+using I32x8u = std::int32_t __attribute__((vector_size(32), aligned(4), __may_alias__));
+#define BURROW_ROW_F(p) (*reinterpret_cast<const F32x8u*>(p))
+#define BURROW_ROW_I(p) (*reinterpret_cast<const I32x8u*>(p))
+#define BURROW_SELECT(m, a, b) ((F32x8)(((m) & (I32x8)(a)) | (~(m) & (I32x8)(b))))
+#define BURROW_LOW_HALF(v) \
+  __builtin_convertvector(__builtin_shufflevector((v), (v), 0, 1, 2, 3), F64x4)
+#define BURROW_HIGH_HALF(v) \
+  __builtin_convertvector(__builtin_shufflevector((v), (v), 4, 5, 6, 7), F64x4)
+#define BURROW_JOIN(lo, hi)                                     \
+  __builtin_shufflevector(__builtin_convertvector((lo), I32x4), \
+                          __builtin_convertvector((hi), I32x4), 0, 1, 2, 3, 4, 5, 6, 7)
+
+BURROW_ROW_KERNEL
+void free_space_lanes(std::uint32_t m, const float* __restrict xs, const float* __restrict ys,
+                      const float* __restrict zs, const std::int32_t* __restrict tested,
+                      double ray_min_sq, double ray_max_sq, double max_range, double gap,
+                      double margin, std::int32_t* __restrict flags, float* __restrict reach,
+                      float* __restrict slope, float* __restrict running, float* __restrict bound,
+                      std::int32_t* __restrict over) {
+  constexpr float kFloatMax = std::numeric_limits<float>::max();
+  const std::size_t n = std::size_t{m} * kLanes;
+  // The rays, element by element (the vectoriser takes this loop).
+  std::int32_t far = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const int finite = static_cast<int>(std::abs(xs[k]) <= kFloatMax) &
+                       static_cast<int>(std::abs(ys[k]) <= kFloatMax) &
+                       static_cast<int>(std::abs(zs[k]) <= kFloatMax);
+    const double x = xs[k];
+    const double y = ys[k];
+    const double z = zs[k];
+    const double h_sq = x * x + y * y;
+    const double h = std::sqrt(h_sq);
+    const double r_sq = h * h + z * z;
+    const int ray = finite & static_cast<int>(r_sq >= ray_min_sq) & static_cast<int>(h_sq > 0.0);
+    const int candidate = ray & static_cast<int>(r_sq <= ray_max_sq);
+    reach[k] = ray != 0 ? static_cast<float>(h) : -kInfF;
+    slope[k] = static_cast<float>(z / h);
+    flags[k] = ray + candidate;  // 0: no ray, 1: a ray beyond the maximum range, 2: a candidate
+    far += ray - candidate;
+  }
+  if (far > 0) {
+    for (std::size_t k = 0; k < n; ++k) {
+      if (flags[k] != 1) continue;
+      const double x = xs[k];
+      const double y = ys[k];
+      const double z = zs[k];
+      const double h = std::sqrt(x * x + y * y);
+      reach[k] = static_cast<float>(h * (max_range / std::sqrt(h * h + z * z)));
+    }
+  }
+  const F32x8 inf = F32x8{} + kInfF;
+  const I32x8 zero = I32x8{};
+  // The order of each lane's rays (those that are none do not count).
+  int order = 0;  // 1: every lane rising, -1: every lane falling, 0: otherwise
+  {
+    F32x8 last_up = -inf;
+    F32x8 last_down = inf;
+    I32x8 rising = zero - 1;
+    I32x8 falling = zero - 1;
+    for (std::uint32_t t = 0; t < m; ++t) {
+      const F32x8 s = BURROW_ROW_F(slope + t * kLanes);
+      const I32x8 ray = BURROW_ROW_I(flags + t * kLanes) != zero;
+      rising &= ~ray | (last_up <= s);
+      falling &= ~ray | (last_down >= s);
+      last_up = BURROW_SELECT(ray, s, last_up);
+      last_down = BURROW_SELECT(ray, s, last_down);
+    }
+    std::int32_t all_rising = -1;
+    std::int32_t all_falling = -1;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      all_rising &= rising[l];
+      all_falling &= falling[l];
+    }
+    order = all_rising != 0 ? 1 : all_falling != 0 ? -1 : 0;
+  }
+  // Falling: the rows upside down, so that they rise (and back at the end).
+  const auto flip = [&] {
+    for (std::uint32_t t = 0; t < m / 2; ++t) {
+      const std::size_t a = t * kLanes;
+      const std::size_t b = (m - 1 - t) * kLanes;
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        std::swap(reach[a + l], reach[b + l]);
+        std::swap(slope[a + l], slope[b + l]);
+        std::swap(flags[a + l], flags[b + l]);
+        std::swap(over[a + l], over[b + l]);
+      }
+    }
+  };
+  if (order < 0) {
+    for (std::uint32_t t = 0; t < m; ++t) {
+      for (std::size_t l = 0; l < kLanes; ++l) over[t * kLanes + l] = tested[t * kLanes + l];
+    }
+    flip();
+  }
+  // The running maximum of reach, and each candidate's bound: the largest float not above
+  // reach + margin, as a float reach exceeds reach + margin exactly when it exceeds that float
+  // (free_space_columns). +inf for the points whose verdict is not needed. While falling, over[]
+  // holds `tested` in the flipped order.
+  const std::int32_t* need_pass = order < 0 ? over : tested;
+  const F64x4 margin4 = F64x4{} + margin;
+  const F64x4 gap4 = F64x4{} + gap;
+  {
+    F32x8 run = -inf;
+    for (std::uint32_t t = 0; t < m; ++t) {
+      const F32x8 r = BURROW_ROW_F(reach + t * kLanes);
+      run = BURROW_SELECT(r > run, r, run);
+      *reinterpret_cast<F32x8u*>(running + t * kLanes) = run;
+      const F64x4 lo = BURROW_LOW_HALF(r) + margin4;
+      const F64x4 hi = BURROW_HIGH_HALF(r) + margin4;
+      const F32x4 lo_f = __builtin_convertvector(lo, F32x4);
+      const F32x4 hi_f = __builtin_convertvector(hi, F32x4);
+      const F32x8 f = __builtin_shufflevector(lo_f, hi_f, 0, 1, 2, 3, 4, 5, 6, 7);
+      // -1 where the conversion rounded up: one float down.
+      const I32x8 up = BURROW_JOIN(__builtin_convertvector(lo_f, F64x4) > lo,
+                                   __builtin_convertvector(hi_f, F64x4) > hi);
+      const I32x8 need = (BURROW_ROW_I(flags + t * kLanes) == zero + 2) &
+                         (BURROW_ROW_I(need_pass + t * kLanes) == zero);
+      *reinterpret_cast<F32x8u*>(bound + t * kLanes) =
+          BURROW_SELECT(need, (F32x8)((I32x8)f + up), inf);
+    }
+  }
+  for (std::uint32_t i = 0; i < m; ++i) {
+    const F32x8 b = BURROW_ROW_F(bound + i * kLanes);
+    I32x8u* out = reinterpret_cast<I32x8u*>(over + i * kLanes);
+    std::uint64_t any_bits[4];
+    const I32x8 needed = b != inf;
+    std::memcpy(any_bits, &needed, sizeof any_bits);
+    if ((any_bits[0] | any_bits[1] | any_bits[2] | any_bits[3]) == 0) {
+      *out = zero;
+      continue;
+    }
+    F32x8 least = inf;
+    if (order != 0) {
+      for (std::uint32_t t = i; t-- > 0;) {
+        least = BURROW_SELECT(BURROW_ROW_F(running + t * kLanes) > b,
+                              BURROW_ROW_F(slope + t * kLanes), least);
+      }
+    } else {
+      for (std::uint32_t t = 0; t < m; ++t) {
+        const F32x8 s = BURROW_ROW_F(slope + t * kLanes);
+        least = BURROW_SELECT((BURROW_ROW_F(reach + t * kLanes) > b) & (s < least), s, least);
+      }
+    }
+    // How far below the point the lowest of those rays passes, at the point's distance.
+    const F32x8 r = BURROW_ROW_F(reach + i * kLanes);
+    const F32x8 s = BURROW_ROW_F(slope + i * kLanes);
+    *out =
+        BURROW_JOIN(BURROW_LOW_HALF(r) * (BURROW_LOW_HALF(s) - BURROW_LOW_HALF(least)) > gap4,
+                    BURROW_HIGH_HALF(r) * (BURROW_HIGH_HALF(s) - BURROW_HIGH_HALF(least)) > gap4);
+  }
+  if (order < 0) flip();
+}
+
+#undef BURROW_ROW_F
+#undef BURROW_ROW_I
+#undef BURROW_SELECT
+#undef BURROW_LOW_HALF
+#undef BURROW_HIGH_HALF
+#undef BURROW_JOIN
+
 }  // namespace
 
 // Test (d) without atan2 or sorting: the rays of a batch at a time (free_space_ray_batch), in
@@ -427,12 +648,10 @@ void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud, ScanLayout 
   const FreeSpaceBelowTest& test = *filter_.free_space_below;
   const std::size_t n = cloud.size();
   over_free_space_.assign(n, 0);
-  // A firing of one beam holds no other ray to pass below its point.
-  if (layout.organised() && layout.beams == 1) return;
   const double min_range = noise_.min_range_m();
   const double max_range = noise_.max_range_m();
-  // Firings of two beams or more: fewer than 2^31 of them (build() takes fewer than 2^32
-  // points).
+  // Only firings longer than kMaxLaneBeams come here, so fewer than 2^25 of them (build() takes
+  // fewer than 2^32 points).
   const std::size_t firings = layout.organised() ? n / layout.beams : 0;
   const std::int32_t columns =
       layout.organised() ? static_cast<std::int32_t>(firings) : test.azimuth_columns;
@@ -520,7 +739,6 @@ void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud, ScanLayout 
 template <class F>
 void HeightMeasurementBuilder::for_each_point(PointSpan cloud, const Pose& pose, bool count,
                                               F&& f) {
-  MeasurementStats& st = batch_.stats;
   PointTests tests{};
   const Eigen::Matrix3d rotation = pose.linear();
   for (int a = 0; a < 3; ++a) {
@@ -540,34 +758,116 @@ void HeightMeasurementBuilder::for_each_point(PointSpan cloud, const Pose& pose,
     z_.resize(kPointBatch);
     range_sq_.resize(kPointBatch);
   }
+  if (lanes_pending_) {
+    lanes_pending_ = false;
+    for_each_point_in_lanes(cloud, tests, count, f);
+    return;
+  }
   const std::size_t size = cloud.size();
   for (std::size_t b = 0; b < size; b += kPointBatch) {
     const std::size_t n = std::min(kPointBatch, size - b);
     test_points(cloud.data() + b, n, tests);
-    for (std::size_t k = 0; k < n; ++k) {
-      switch (static_cast<PointVerdict>(verdict_[k])) {
-        case PointVerdict::kPass:
-          if (!over_free_space_.empty() && over_free_space_[b + k] != 0) {
-            if (count) ++st.over_free_space;
-            break;
-          }
-          f(cell_i_[k], cell_j_[k], z_[k], range_sq_[k]);
-          break;
-        case PointVerdict::kOutOfRange:
-          if (count) {
-            if (cloud[b + k].allFinite()) {
-              ++st.out_of_range;
-            } else {
-              ++st.non_finite;
-            }
-          }
-          break;
-        case PointVerdict::kAboveClearance:
-          if (count) ++st.above_clearance;
-          break;
-        case PointVerdict::kOutsideMap:
-          if (count) ++st.outside_map;
-          break;
+    for (std::size_t k = 0; k < n; ++k) take_point(cloud, b + k, k, count, f);
+  }
+}
+
+template <class F>
+void HeightMeasurementBuilder::take_point(PointSpan cloud, std::size_t k, std::size_t q, bool count,
+                                          F& f) {
+  MeasurementStats& st = batch_.stats;
+  switch (static_cast<PointVerdict>(verdict_[q])) {
+    case PointVerdict::kPass:
+      if (!over_free_space_.empty() && over_free_space_[k] != 0) {
+        if (count) ++st.over_free_space;
+        break;
+      }
+      f(cell_i_[q], cell_j_[q], z_[q], range_sq_[q]);
+      break;
+    case PointVerdict::kOutOfRange:
+      if (count) {
+        if (cloud[k].allFinite()) {
+          ++st.out_of_range;
+        } else {
+          ++st.non_finite;
+        }
+      }
+      break;
+    case PointVerdict::kAboveClearance:
+      if (count) ++st.above_clearance;
+      break;
+    case PointVerdict::kOutsideMap:
+      if (count) ++st.outside_map;
+      break;
+  }
+}
+
+// kLanes firings at a time, in rows of one beam (free_space_lanes): the coordinates apart and
+// into rows (lanes past the last firing get NaN points, which are no rays and pass no test), the
+// per-point tests and test (d) over the rows, then each point as for_each_point takes it, its
+// test (d) verdict kept in over_free_space_ for the passes after this one.
+template <class F>
+void HeightMeasurementBuilder::for_each_point_in_lanes(PointSpan cloud, const PointTests& tests,
+                                                       bool count, F&& f) {
+  const FreeSpaceBelowTest& test = *filter_.free_space_below;
+  const std::uint32_t m = layout_.beams;
+  const std::size_t rows = std::size_t{m} * kLanes;
+  if (verdict_.size() < rows) {
+    verdict_.resize(rows);
+    x_.resize(rows);
+    y_.resize(rows);
+    pz_.resize(rows);
+    cell_i_.resize(rows);
+    cell_j_.resize(rows);
+    z_.resize(rows);
+    range_sq_.resize(rows);
+  }
+  if (ray_flags_.size() < rows) {
+    ray_flags_.resize(rows);
+    ray_reach_.resize(rows);
+    ray_slope_.resize(rows);
+    lane_running_.resize(rows);
+    lane_bound_.resize(rows);
+    lane_over_.resize(rows);
+  }
+  const std::size_t firings = cloud.size() / m;
+  const bool firing_major = layout_.order == ScanLayout::Order::kFiringMajor;
+  // Beam t of lane l's firing is point first[l] + t * stride.
+  const std::size_t stride = firing_major ? m : 1;
+  const std::size_t beam_stride = firing_major ? 1 : firings;
+  constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+  std::size_t first[kLanes];
+  for (std::size_t f0 = 0; f0 < firings; f0 += kLanes) {
+    const std::size_t lanes = std::min(kLanes, firings - f0);
+    for (std::size_t l = 0; l < kLanes; ++l) first[l] = (f0 + std::min(l, lanes - 1)) * stride;
+    for (std::size_t t = 0; t < m; ++t) {
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const std::size_t q = t * kLanes + l;
+        if (l < lanes) {
+          const Eigen::Vector3f& p = cloud[first[l] + t * beam_stride];
+          x_[q] = p.x();
+          y_[q] = p.y();
+          pz_[q] = p.z();
+        } else {
+          x_[q] = kNan;
+          y_[q] = kNan;
+          pz_[q] = kNan;
+        }
+      }
+    }
+    test_point_batch(rows, x_.data(), y_.data(), pz_.data(), tests.r, tests.t, tests.min_range_sq,
+                     tests.max_range_sq, tests.clearance_z, geometry_.resolution(), verdict_.data(),
+                     cell_i_.data(), cell_j_.data(), z_.data(), range_sq_.data());
+    free_space_lanes(m, x_.data(), y_.data(), pz_.data(), verdict_.data(), ray_min_sq_, ray_max_sq_,
+                     noise_.max_range_m(), test.gap_m, test.reach_margin_m, ray_flags_.data(),
+                     ray_reach_.data(), ray_slope_.data(), lane_running_.data(), lane_bound_.data(),
+                     lane_over_.data());
+    for (std::size_t t = 0; t < m; ++t) {
+      for (std::size_t l = 0; l < lanes; ++l) {
+        const std::size_t q = t * kLanes + l;
+        const std::size_t k = first[l] + t * beam_stride;
+        // A verdict of (d) counts for a point that passed the per-point tests only.
+        over_free_space_[k] = static_cast<std::uint8_t>(lane_over_[q] & 1);
+        take_point(cloud, k, q, count, f);
       }
     }
   }

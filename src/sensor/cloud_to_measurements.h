@@ -252,12 +252,22 @@ class HeightMeasurementBuilder {
   /// pass. The same operations, in the same order, as the one-point-at-a-time definition above
   /// test_point_batch (cloud_to_measurements.cc), so the same bits.
   void test_points(const Eigen::Vector3f* points, std::size_t n, const PointTests& tests);
-  /// Test (d) over the cloud: over_free_space_[k] = 1 for every point it drops.
+  /// Test (d) over the cloud before the binning: over_free_space_[k] = 1 for every point it
+  /// drops. For a cloud that is not organised, or one whose firings are too long for the lanes.
   void mark_over_free_space(PointSpan cloud, ScanLayout layout);
   /// Calls f(i, j, z, range_sq) for every point (in cell (i, j)) that passes the per-point tests,
   /// counting the others in batch_.stats when `count` is set.
   template <class F>
   void for_each_point(PointSpan cloud, const Pose& pose, bool count, F&& f);
+  /// for_each_point's first pass over an organised scan with test (d): kLanes firings at a time,
+  /// beam by beam, the per-point tests and test (d) over the same coordinates; over_free_space_
+  /// keeps the verdicts for later passes.
+  template <class F>
+  void for_each_point_in_lanes(PointSpan cloud, const PointTests& tests, bool count, F&& f);
+  /// What for_each_point does with point `k` of the cloud, whose per-point tests are at `q` in
+  /// verdict_, cell_i_, cell_j_, z_ and range_sq_.
+  template <class F>
+  void take_point(PointSpan cloud, std::size_t k, std::size_t q, bool count, F& f);
   bool measure_around_sensor(PointSpan cloud, const Pose& pose, const MapHeightLookup& map_height);
   void bin_points(PointSpan cloud, const Pose& pose);
   bool measure_streaming(PointSpan cloud, const Pose& pose, const MapHeightLookup& map_height);
@@ -294,6 +304,17 @@ class HeightMeasurementBuilder {
   std::vector<float> range_sq_;
   std::vector<float> x_, y_, pz_;  ///< the batch's sensor-frame coordinates
 
+  /// Test (d) in lanes (for_each_point_in_lanes): the scan's layout, whether the next pass is
+  /// the one that takes the test, the squared ranges that make a ray and a candidate (see
+  /// kLanes in cloud_to_measurements.cc), and per lane of beams their reaches' running maximum,
+  /// bounds and verdicts.
+  ScanLayout layout_;
+  bool lanes_pending_ = false;
+  double ray_min_sq_ = 0.0;
+  double ray_max_sq_ = 0.0;
+  std::vector<float> lane_running_;
+  std::vector<float> lane_bound_;
+  std::vector<std::int32_t> lane_over_;
   /// Test (d) (mark_over_free_space): per point its flags, column, reach and slope; the rays in
   /// column order with the counting sort's offsets; the verdict per point.
   std::vector<std::int32_t> ray_flags_;

@@ -713,9 +713,10 @@ PointCloud ring_major(const PointCloud& cloud) {
 }
 
 TEST(HeightMeasurementBuilder, FreeSpaceTestInOrganisedScansMatchesBruteForce) {
-  // In an organised scan a column is a firing, whatever the points' azimuths: each firing's
-  // beams rising, falling, shuffled or mixed from firing to firing, firing after firing or ring
-  // after ring.
+  // In an organised scan a column is a firing, whatever the points' azimuths. Firings of up to
+  // 128 beams take the lanes (8 firings at a time: 3, 13 and 20 firings leave lanes empty), longer
+  // ones the counting order; each firing's beams rising, falling, shuffled or mixed from firing
+  // to firing (rising lanes beside falling ones), firing after firing or ring after ring.
   std::mt19937_64 rng(20270105);
   SurfaceFilterConfig f = random_case_filter();
   LidarNoiseModel lidar;
@@ -725,7 +726,7 @@ TEST(HeightMeasurementBuilder, FreeSpaceTestInOrganisedScansMatchesBruteForce) {
   std::normal_distribution<double> g(0.0, 1.0);
   const std::pair<std::uint32_t, std::size_t> shapes[] = {
       {1, 20}, {2, 13}, {5, 8}, {16, 20}, {16, 3}, {64, 9}, {128, 8}, {129, 5}, {300, 3}};
-  std::size_t dropped = 0, used = 0;
+  std::size_t dropped_in_lanes = 0, dropped_counting = 0, used = 0;
   for (const double res : {0.5, 0.05}) {
     const MapGeometry geo(res);
     for (const double margin : {0.0, 0.05}) {
@@ -759,13 +760,14 @@ TEST(HeightMeasurementBuilder, FreeSpaceTestInOrganisedScansMatchesBruteForce) {
           expect_matches_brute_force(dense.build(*cloud, pose, map_height), want);
           expect_matches_brute_force(sorting.build(*cloud, pose, map_height), want);
           expect_matches_brute_force(streaming.build(*cloud, pose, map_height), want);
-          dropped += want.stats.over_free_space;
+          (beams <= 128 ? dropped_in_lanes : dropped_counting) += want.stats.over_free_space;
           used += want.stats.points_used;
         }
       }
     }
   }
-  EXPECT_GT(dropped, 100u);
+  EXPECT_GT(dropped_in_lanes, 100u);
+  EXPECT_GT(dropped_counting, 100u);
   EXPECT_GT(used, 1000u);
 }
 
