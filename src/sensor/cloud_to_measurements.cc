@@ -914,6 +914,13 @@ bool HeightMeasurementBuilder::measure_around_sensor(PointSpan cloud, const Pose
   // outcome per cell does not depend on the order of its points.
   if (pending_.size() < kBatch) pending_.resize(kBatch);
   std::size_t pending = 0;
+  // The cells that (b) makes take their points again get them from a record of the points taken
+  // (a store a point) when the last cloud had such cells, otherwise from a second pass over the
+  // cloud (its per-point tests again): a scan mostly has such cells when the one before had.
+  // Either way the cells get the same points. Clouds that could be streamed keep no record.
+  const bool record = record_taken_ && cloud.size() <= streaming_points_;
+  if (record && taken_.size() < cloud.size()) taken_.resize(cloud.size());
+  std::size_t taken = 0;
   const auto take = [&](const PendingPoint& p) {
     std::int32_t& slot = slot_[static_cast<std::size_t>(p.offset)];
     if (slot == kNoSlot) {
@@ -926,6 +933,7 @@ bool HeightMeasurementBuilder::measure_around_sensor(PointSpan cloud, const Pose
       opened.map_limit = map_limit(opened.index, map_height);
       cells_.push_back(opened);
     }
+    if (record) taken_[taken++] = {static_cast<std::uint32_t>(slot), p.range_sq, p.z};
     CellScratch& cell = cells_[static_cast<std::size_t>(slot)];
     cell.floor_z = std::min(cell.floor_z, p.z);
     cell.max_z = std::max(cell.max_z, p.z);
@@ -991,7 +999,16 @@ bool HeightMeasurementBuilder::measure_around_sensor(PointSpan cloud, const Pose
       offered -= c.above_map;
     }
   }
-  if (again) {
+  if (again && record) {
+    for (std::size_t k = 0; k < taken; ++k) {
+      const TakenPoint& p = taken_[k];
+      CellScratch& c = cells_[p.slot];
+      if (c.again) {
+        --offered;  // counted by offer() instead
+        offer(c, {c.index, p.z, p.range_sq, 0});
+      }
+    }
+  } else if (again) {
     for_each_point(cloud, pose, false,
                    [&](std::int32_t ci, std::int32_t cj, double z, float range_sq) {
                      const std::int64_t offset = (ci - i0) * cols + (cj - j0);
@@ -1003,6 +1020,7 @@ bool HeightMeasurementBuilder::measure_around_sensor(PointSpan cloud, const Pose
                      }
                    });
   }
+  record_taken_ = again;
   st.points_used += offered;
   if (!cells_.empty()) {
     emit_dense(min_i - i0, max_i - min_i + 1, min_j - j0, max_j - min_j + 1, cols);

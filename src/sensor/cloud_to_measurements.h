@@ -218,6 +218,13 @@ class HeightMeasurementBuilder {
     map::CellIndex cell;
   };
   static constexpr std::size_t kBatch = 256;
+  /// A point of the one-pass path as its cell took it, recorded for the cells that (b) makes take
+  /// their points again. 16 bytes.
+  struct TakenPoint {
+    std::uint32_t slot;  ///< into cells_
+    float range_sq;      ///< squared range in the sensor frame
+    double z;            ///< map frame
+  };
   /// One touched cell while its points are examined.
   struct CellScratch {
     map::CellIndex index;
@@ -333,6 +340,10 @@ class HeightMeasurementBuilder {
 
   std::vector<BinnedPoint> binned_;
   std::vector<PendingPoint> pending_;  ///< kBatch entries
+  /// measure_around_sensor's record of the points taken, kept while the clouds need it: when the
+  /// last one had cells that took their points again.
+  std::vector<TakenPoint> taken_;
+  bool record_taken_ = false;
   std::vector<CellScratch> cells_;
   std::vector<std::int32_t> slot_;  ///< dense scratch grid over the bounding box; -1 = untouched
   MeasurementBatch batch_;

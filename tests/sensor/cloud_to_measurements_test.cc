@@ -607,6 +607,33 @@ TEST(HeightMeasurementBuilder, MatchesBruteForceOnRandomClouds) {
   }
 }
 
+TEST(HeightMeasurementBuilder, CellsTakingTheirPointsAgainGetThemFromARecordOrASecondPass) {
+  // Cells where (b) drops points take them all again: from a second pass over the cloud when the
+  // cloud before had no such cells, from a record of the first pass when it had. Both are the
+  // definition.
+  std::mt19937_64 rng(20270111);
+  const SurfaceFilterConfig f = random_case_filter();
+  LidarNoiseModel lidar;
+  lidar.min_range_m = 1.0;
+  lidar.max_range_m = 6.5;
+  const MapGeometry geo(0.5);
+  HeightMeasurementBuilder builder(geo, lidar, f);
+  const RandomCase c = random_case(rng, 2000);
+  const double z0 = c.pose.translation().z();
+  const auto map_height = [z0](CellIndex i) { return hashed_map_height(i, z0); };
+  const MeasurementBatch want = brute_force(c.cloud, c.pose, geo, lidar, f, map_height);
+  ASSERT_GT(want.stats.above_cell_floor, 0u);
+  PointCloud flat;
+  flat.points.assign(100, Eigen::Vector3f(2.0f, 0.0f, -0.5f));
+  for (int round = 0; round < 2; ++round) {
+    SCOPED_TRACE(round);
+    // After a cloud without such cells: a second pass; then after one with them: the record.
+    builder.build(flat, c.pose, map_height);
+    expect_matches_brute_force(builder.build(c.cloud, c.pose, map_height), want);
+    expect_matches_brute_force(builder.build(c.cloud, c.pose, map_height), want);
+  }
+}
+
 TEST(HeightMeasurementBuilder, FreeSpaceTestMatchesBruteForceOnRandomClouds) {
   // Few, wide columns hold many points each, so rays pass under points often; the lidar's range
   // leaves points beyond it (rays free to 6.5 m) and closer than 1 m (no rays).
