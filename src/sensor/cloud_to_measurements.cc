@@ -26,10 +26,11 @@ bool is_gap(double v) {
 // See measure_dense.
 constexpr std::size_t kWalkCellsPerTouchedCell = 32;
 
-// Test (d) over an organised scan takes kLanes firings side by side, a vector lane each (see
-// free_space_lanes), for firings of at most kMaxLaneBeams beams: its work per point grows with
-// the beams, and longer firings take the counting order and binary search of
-// mark_over_free_space instead.
+// Test (d) takes kLanes columns side by side, a vector lane each (free_space_lane_verdicts), when
+// they hold at most kMaxLaneBeams rays: its work per ray grows with the column's rays, and longer
+// columns take free_space_columns' binary search. An organised scan whose firings are that short
+// takes the test in the binning's first pass (for_each_point_in_lanes), any other cloud before
+// it (mark_over_free_space).
 constexpr std::size_t kLanes = 8;
 constexpr std::uint32_t kMaxLaneBeams = 128;
 
@@ -306,13 +307,17 @@ constexpr double kUnsureRad = 4e-6;
 // Test (d)'s rays for a batch of points, in loops without branches (so they vectorise):
 // flags[k] has kRay for a point with finite coordinates at least min_range out and off the
 // sensor's vertical axis, kCandidate for one of those within max_range, kColumnUnsure where
-// column[k] may be off by one; reach[k] and slope[k] as the definition has them.
+// column[k] may be off by one; reach[k] and slope[k] as the definition has them. The ranges are
+// tested as squares against ray_min_sq and ray_max_sq (sqrt_at_least, sqrt_at_most: the same
+// test), so only a ray beyond the maximum range, whose reach is cut back to it, takes the square
+// root of its range.
 BURROW_ROW_KERNEL
-void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t n, double min_range,
-                          double max_range, double per_rad, std::int32_t columns,
-                          float* __restrict xs, float* __restrict ys, float* __restrict zs,
-                          std::int32_t* __restrict flags, std::int32_t* __restrict column,
-                          float* __restrict reach, float* __restrict slope) {
+void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t n,
+                          double ray_min_sq, double ray_max_sq, double max_range, double per_rad,
+                          std::int32_t columns, float* __restrict xs, float* __restrict ys,
+                          float* __restrict zs, std::int32_t* __restrict flags,
+                          std::int32_t* __restrict column, float* __restrict reach,
+                          float* __restrict slope) {
   constexpr double kFloatMax = std::numeric_limits<float>::max();
   const double unsure = kUnsureRad * per_rad;
   for (std::size_t k = 0; k < n; ++k) {
@@ -320,6 +325,7 @@ void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t 
     ys[k] = points[k].y();
     zs[k] = points[k].z();
   }
+  std::int32_t far = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const double x = xs[k];
     const double y = ys[k];
@@ -328,10 +334,11 @@ void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t 
                        static_cast<int>(std::abs(y) <= kFloatMax) &
                        static_cast<int>(std::abs(z) <= kFloatMax);
     const double h = std::sqrt(x * x + y * y);
-    const double r = std::sqrt(h * h + z * z);
-    const int ray = finite & (r >= min_range) & (h > 0.0);
-    const int candidate = r <= max_range;
-    reach[k] = static_cast<float>(candidate ? h : h * (max_range / r));
+    const double r_sq = h * h + z * z;
+    const int ray = finite & static_cast<int>(r_sq >= ray_min_sq) & static_cast<int>(h > 0.0);
+    const int candidate = r_sq <= ray_max_sq;
+    far += ray & (1 - candidate);
+    reach[k] = static_cast<float>(h);
     slope[k] = static_cast<float>(z / h);
     // floor(u) mod columns, u clamped first (a NaN or huge u converts to no int32 defined):
     // std::max(lo, NaN) is lo.
@@ -345,6 +352,16 @@ void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t 
     c -= c >= columns ? columns : 0;
     column[k] = c;
     flags[k] = ray * (kRay + candidate * kCandidate + near_boundary * kColumnUnsure);
+  }
+  if (far > 0) {
+    for (std::size_t k = 0; k < n; ++k) {
+      if ((flags[k] & (kRay | kCandidate)) != kRay) continue;
+      const double x = xs[k];
+      const double y = ys[k];
+      const double z = zs[k];
+      const double h = std::sqrt(x * x + y * y);
+      reach[k] = static_cast<float>(h * (max_range / std::sqrt(h * h + z * z)));
+    }
   }
 }
 
@@ -453,11 +470,12 @@ void free_space_columns(const std::uint32_t* __restrict start, std::int32_t colu
   }
 }
 
-// Test (d) in lanes: kLanes firings of m beams side by side, one firing a lane, in rows of a beam
-// each (element t * kLanes + l is beam t of lane l's firing), so that every step is a vector
-// operation over the lanes: GCC's and clang's vector types, which compile to AVX2 in the
-// x86-64-v3 copy, to SSE2 in the baseline and to NEON on arm64, each lane in IEEE arithmetic as a
-// scalar would be, so every copy gives the same bits. Per lane:
+// Test (d) in lanes: kLanes columns of up to m rays side by side, one column a lane (a firing of
+// an organised scan, or an azimuth column in counting order), in rows of a ray each (element
+// t * kLanes + l is ray t of lane l's column; a lane's rows past its rays hold no ray), so that
+// every step is a vector operation over the lanes: GCC's and clang's vector types, which compile
+// to AVX2 in the x86-64-v3 copy, to SSE2 in the baseline and to NEON on arm64, each lane in IEEE
+// arithmetic as a scalar would be, so every copy gives the same bits. Per lane:
 // - the rays as the definition has them; sqrt(h^2 + z^2) against the ranges is the same test as
 //   h^2 + z^2 against ray_min_sq and ray_max_sq (sqrt_at_least, sqrt_at_most), so only a ray
 //   beyond the maximum range, whose reach is cut back to it, needs the range itself;
@@ -467,9 +485,9 @@ void free_space_columns(const std::uint32_t* __restrict start, std::int32_t colu
 //   candidate's bound is the slope of the first ray whose running maximum of reach exceeds it:
 //   a select per row below the candidate's (a ray above it has no lower slope, so cannot pass
 //   below it). In any other order, the least slope of those rays, a select per row.
-// Rows where no candidate passed the per-point tests (whose verdicts `tested` holds, 0 for a
-// pass) are left out: their verdicts are never read. over[] gets -1 (all bits) for a point the
-// test drops, 0 otherwise.
+// Only candidates whose `tested` is 0 get a verdict (in an organised scan: those that passed the
+// per-point tests, whose verdicts it holds), and rows without one are left out. over[] gets -1
+// (all bits) for a point the test drops, 0 otherwise.
 using F32x8 = float __attribute__((vector_size(32)));
 using I32x8 = std::int32_t __attribute__((vector_size(32)));
 using F32x4 = float __attribute__((vector_size(16)));
@@ -491,16 +509,17 @@ using I32x8u = std::int32_t __attribute__((vector_size(32), aligned(4), __may_al
   __builtin_shufflevector(__builtin_convertvector((lo), I32x4), \
                           __builtin_convertvector((hi), I32x4), 0, 1, 2, 3, 4, 5, 6, 7)
 
+// free_space_lane_rays: the rays of the rows (flags 0: no ray, 1: a ray beyond the maximum
+// range, 2: a candidate; the reach of no ray -inf). free_space_lane_verdicts: the verdicts from
+// them.
 BURROW_ROW_KERNEL
-void free_space_lanes(std::uint32_t m, const float* __restrict xs, const float* __restrict ys,
-                      const float* __restrict zs, const std::int32_t* __restrict tested,
-                      double ray_min_sq, double ray_max_sq, double max_range, double gap,
-                      double margin, std::int32_t* __restrict flags, float* __restrict reach,
-                      float* __restrict slope, float* __restrict running, float* __restrict bound,
-                      std::int32_t* __restrict over) {
+void free_space_lane_rays(std::uint32_t m, const float* __restrict xs, const float* __restrict ys,
+                          const float* __restrict zs, double ray_min_sq, double ray_max_sq,
+                          double max_range, std::int32_t* __restrict flags, float* __restrict reach,
+                          float* __restrict slope) {
   constexpr float kFloatMax = std::numeric_limits<float>::max();
   const std::size_t n = std::size_t{m} * kLanes;
-  // The rays, element by element (the vectoriser takes this loop).
+  // Element by element (the vectoriser takes this loop).
   std::int32_t far = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const int finite = static_cast<int>(std::abs(xs[k]) <= kFloatMax) &
@@ -516,7 +535,7 @@ void free_space_lanes(std::uint32_t m, const float* __restrict xs, const float* 
     const int candidate = ray & static_cast<int>(r_sq <= ray_max_sq);
     reach[k] = ray != 0 ? static_cast<float>(h) : -kInfF;
     slope[k] = static_cast<float>(z / h);
-    flags[k] = ray + candidate;  // 0: no ray, 1: a ray beyond the maximum range, 2: a candidate
+    flags[k] = ray + candidate;
     far += ray - candidate;
   }
   if (far > 0) {
@@ -529,6 +548,14 @@ void free_space_lanes(std::uint32_t m, const float* __restrict xs, const float* 
       reach[k] = static_cast<float>(h * (max_range / std::sqrt(h * h + z * z)));
     }
   }
+}
+
+BURROW_ROW_KERNEL
+void free_space_lane_verdicts(std::uint32_t m, const std::int32_t* __restrict tested, double gap,
+                              double margin, std::int32_t* __restrict flags,
+                              float* __restrict reach, float* __restrict slope,
+                              float* __restrict running, float* __restrict bound,
+                              std::int32_t* __restrict over) {
   const F32x8 inf = F32x8{} + kInfF;
   const I32x8 zero = I32x8{};
   // The order of each lane's rays (those that are none do not count).
@@ -642,13 +669,13 @@ void free_space_lanes(std::uint32_t m, const float* __restrict xs, const float* 
 }  // namespace
 
 // Test (d) without atan2 or sorting: the rays of a batch at a time (free_space_ray_batch), in
-// counting order by column, then each column's candidates against its rays
-// (free_space_columns). In an organised scan a point's column is its firing, from its index.
+// counting order by column, then each column's candidates against its rays, kLanes columns at
+// a time (free_space_lane_verdicts) or, in a longer column, by free_space_columns. In an
+// organised scan a point's column is its firing, from its index.
 void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud, ScanLayout layout) {
   const FreeSpaceBelowTest& test = *filter_.free_space_below;
   const std::size_t n = cloud.size();
   over_free_space_.assign(n, 0);
-  const double min_range = noise_.min_range_m();
   const double max_range = noise_.max_range_m();
   // Only firings longer than kMaxLaneBeams come here, so fewer than 2^25 of them (build() takes
   // fewer than 2^32 points).
@@ -667,9 +694,9 @@ void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud, ScanLayout 
   }
   for (std::size_t b = 0; b < n; b += kPointBatch) {
     const std::size_t m = std::min(kPointBatch, n - b);
-    free_space_ray_batch(cloud.data() + b, m, min_range, max_range, per_rad, columns, x_.data(),
-                         y_.data(), pz_.data(), ray_flags_.data() + b, ray_column_.data() + b,
-                         ray_reach_.data() + b, ray_slope_.data() + b);
+    free_space_ray_batch(cloud.data() + b, m, ray_min_sq_, ray_max_sq_, max_range, per_rad, columns,
+                         x_.data(), y_.data(), pz_.data(), ray_flags_.data() + b,
+                         ray_column_.data() + b, ray_reach_.data() + b, ray_slope_.data() + b);
   }
   if (layout.organised()) {
     const bool firing_major = layout.order == ScanLayout::Order::kFiringMajor;
@@ -724,16 +751,67 @@ void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud, ScanLayout 
         static_cast<std::uint32_t>(k) | ((ray_flags_[k] & kCandidate) != 0 ? 0x80000000u : 0u);
     ++e;
   }
-  std::uint32_t widest = 0;
-  for (std::size_t c = 0; c < static_cast<std::size_t>(columns); ++c) {
-    widest = std::max(widest, column_start_[c + 1] - column_start_[c]);
+  // kLanes columns at a time in lanes (free_space_lane_verdicts), every candidate wanted; a
+  // block with a column of more than kMaxLaneBeams rays by free_space_columns.
+  resize_lanes(std::size_t{kMaxLaneBeams} * kLanes);
+  std::fill(lane_tested_.begin(), lane_tested_.end(), 0);
+  for (std::size_t c0 = 0; c0 < static_cast<std::size_t>(columns); c0 += kLanes) {
+    const std::size_t lanes = std::min(kLanes, static_cast<std::size_t>(columns) - c0);
+    std::uint32_t m = 0;
+    for (std::size_t l = 0; l < lanes; ++l) {
+      m = std::max(m, column_start_[c0 + l + 1] - column_start_[c0 + l]);
+    }
+    if (m < 2) continue;  // a ray alone in its column passes below no other
+    if (m > kMaxLaneBeams) {
+      column_bound_.resize(std::max<std::size_t>(column_bound_.size(), m));
+      column_least_.resize(std::max<std::size_t>(column_least_.size(), m));
+      column_hopeful_.resize(std::max<std::size_t>(column_hopeful_.size(), m));
+      free_space_columns(column_start_.data() + c0, static_cast<std::int32_t>(lanes),
+                         sorted_reach_.data(), sorted_slope_.data(), sorted_point_.data(),
+                         test.gap_m, test.reach_margin_m, column_bound_.data(),
+                         column_least_.data(), column_hopeful_.data(), over_free_space_.data());
+      continue;
+    }
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const std::uint32_t first = l < lanes ? column_start_[c0 + l] : 0;
+      const std::uint32_t size = l < lanes ? column_start_[c0 + l + 1] - first : 0;
+      for (std::uint32_t t = 0; t < m; ++t) {
+        const std::size_t q = t * kLanes + l;
+        if (t < size) {
+          lane_reach_[q] = sorted_reach_[first + t];
+          lane_slope_[q] = sorted_slope_[first + t];
+          lane_flags_[q] = (sorted_point_[first + t] & 0x80000000u) != 0 ? 2 : 1;
+        } else {
+          lane_reach_[q] = -kInfF;
+          lane_slope_[q] = 0.0f;
+          lane_flags_[q] = 0;
+        }
+      }
+    }
+    free_space_lane_verdicts(m, lane_tested_.data(), test.gap_m, test.reach_margin_m,
+                             lane_flags_.data(), lane_reach_.data(), lane_slope_.data(),
+                             lane_running_.data(), lane_bound_.data(), lane_over_.data());
+    for (std::size_t l = 0; l < lanes; ++l) {
+      const std::uint32_t first = column_start_[c0 + l];
+      const std::uint32_t size = column_start_[c0 + l + 1] - first;
+      for (std::uint32_t t = 0; t < size; ++t) {
+        if (lane_over_[t * kLanes + l] != 0) {
+          over_free_space_[sorted_point_[first + t] & 0x7fffffffu] = 1;
+        }
+      }
+    }
   }
-  column_bound_.resize(widest);
-  column_least_.resize(widest);
-  column_hopeful_.resize(widest);
-  free_space_columns(column_start_.data(), columns, sorted_reach_.data(), sorted_slope_.data(),
-                     sorted_point_.data(), test.gap_m, test.reach_margin_m, column_bound_.data(),
-                     column_least_.data(), column_hopeful_.data(), over_free_space_.data());
+}
+
+void HeightMeasurementBuilder::resize_lanes(std::size_t rows) {
+  if (lane_flags_.size() >= rows) return;
+  lane_flags_.resize(rows);
+  lane_reach_.resize(rows);
+  lane_slope_.resize(rows);
+  lane_running_.resize(rows);
+  lane_bound_.resize(rows);
+  lane_over_.resize(rows);
+  lane_tested_.resize(rows);
 }
 
 template <class F>
@@ -821,14 +899,7 @@ void HeightMeasurementBuilder::for_each_point_in_lanes(PointSpan cloud, const Po
     z_.resize(rows);
     range_sq_.resize(rows);
   }
-  if (ray_flags_.size() < rows) {
-    ray_flags_.resize(rows);
-    ray_reach_.resize(rows);
-    ray_slope_.resize(rows);
-    lane_running_.resize(rows);
-    lane_bound_.resize(rows);
-    lane_over_.resize(rows);
-  }
+  resize_lanes(rows);
   const std::size_t firings = cloud.size() / m;
   const bool firing_major = layout_.order == ScanLayout::Order::kFiringMajor;
   // Beam t of lane l's firing is point first[l] + t * stride.
@@ -857,10 +928,12 @@ void HeightMeasurementBuilder::for_each_point_in_lanes(PointSpan cloud, const Po
     test_point_batch(rows, x_.data(), y_.data(), pz_.data(), tests.r, tests.t, tests.min_range_sq,
                      tests.max_range_sq, tests.clearance_z, geometry_.resolution(), verdict_.data(),
                      cell_i_.data(), cell_j_.data(), z_.data(), range_sq_.data());
-    free_space_lanes(m, x_.data(), y_.data(), pz_.data(), verdict_.data(), ray_min_sq_, ray_max_sq_,
-                     noise_.max_range_m(), test.gap_m, test.reach_margin_m, ray_flags_.data(),
-                     ray_reach_.data(), ray_slope_.data(), lane_running_.data(), lane_bound_.data(),
-                     lane_over_.data());
+    free_space_lane_rays(m, x_.data(), y_.data(), pz_.data(), ray_min_sq_, ray_max_sq_,
+                         noise_.max_range_m(), lane_flags_.data(), lane_reach_.data(),
+                         lane_slope_.data());
+    free_space_lane_verdicts(m, verdict_.data(), test.gap_m, test.reach_margin_m,
+                             lane_flags_.data(), lane_reach_.data(), lane_slope_.data(),
+                             lane_running_.data(), lane_bound_.data(), lane_over_.data());
     for (std::size_t t = 0; t < m; ++t) {
       for (std::size_t l = 0; l < lanes; ++l) {
         const std::size_t q = t * kLanes + l;

@@ -262,6 +262,8 @@ class HeightMeasurementBuilder {
   /// Test (d) over the cloud before the binning: over_free_space_[k] = 1 for every point it
   /// drops. For a cloud that is not organised, or one whose firings are too long for the lanes.
   void mark_over_free_space(PointSpan cloud, ScanLayout layout);
+  /// The lanes' rows at least `rows` long.
+  void resize_lanes(std::size_t rows);
   /// Calls f(i, j, z, range_sq) for every point (in cell (i, j)) that passes the per-point tests,
   /// counting the others in batch_.stats when `count` is set.
   template <class F>
@@ -311,17 +313,21 @@ class HeightMeasurementBuilder {
   std::vector<float> range_sq_;
   std::vector<float> x_, y_, pz_;  ///< the batch's sensor-frame coordinates
 
-  /// Test (d) in lanes (for_each_point_in_lanes): the scan's layout, whether the next pass is
-  /// the one that takes the test, the squared ranges that make a ray and a candidate (see
-  /// kLanes in cloud_to_measurements.cc), and per lane of beams their reaches' running maximum,
-  /// bounds and verdicts.
+  /// Test (d) in lanes (see kLanes in cloud_to_measurements.cc): the scan's layout, whether the
+  /// next pass is the one that takes the test (for_each_point_in_lanes), the squared ranges that
+  /// make a ray and a candidate, and the rows of the lanes: flags, reach, slope, running maximum
+  /// of reach, bounds, verdicts and the candidates wanted.
   ScanLayout layout_;
   bool lanes_pending_ = false;
   double ray_min_sq_ = 0.0;
   double ray_max_sq_ = 0.0;
+  std::vector<std::int32_t> lane_flags_;
+  std::vector<float> lane_reach_;
+  std::vector<float> lane_slope_;
   std::vector<float> lane_running_;
   std::vector<float> lane_bound_;
   std::vector<std::int32_t> lane_over_;
+  std::vector<std::int32_t> lane_tested_;
   /// Test (d) (mark_over_free_space): per point its flags, column, reach and slope; the rays in
   /// column order with the counting sort's offsets; the verdict per point.
   std::vector<std::int32_t> ray_flags_;
