@@ -7,8 +7,9 @@
 //   BM_BuildMeasurementsLidar/0-3  the same for the wheeled robot's 16 x 1024 lidar at the
 //                         start of `network` (0, 1) and a 64 x 2048 one (2, 3), without and
 //                         with test (d), free space below a point, which the wheeled robot runs
-//   BM_InsertCloud/0-4    measurement building and fusion into a TiledTree: the RGB-D cloud,
-//                         then both lidar scans without and with test (d) (scripts/insert_bench)
+//   BM_InsertCloud/0-6    measurement building and fusion into a TiledTree: the RGB-D cloud,
+//                         then both lidar scans without and with test (d), and with it but
+//                         without their layout (scripts/insert_bench)
 //   BM_ClusterFrontiers   frontier clustering over the window's frontier layer
 //   BM_Integrate<S>       the explorer's whole integrate (window, insert, terrain processes,
 //                         frontiers, clusters, memory) per storage: Table 1's total
@@ -128,7 +129,9 @@ void BM_BuildMeasurements(benchmark::State& state) {
 BENCHMARK(BM_BuildMeasurements)->Unit(benchmark::kMicrosecond);
 
 // One scan of the wheeled robot's lidar at the start of `network`: its 16 x 1024 beams, or a
-// 64 x 2048 one (an Ouster OS1-64's finest mode); with or without test (d).
+// 64 x 2048 one (an Ouster OS1-64's finest mode); with or without test (d); organised (as the
+// simulated lidar delivers it: test (d) takes its firings for columns) or without its layout
+// (as a recorded scan can come: test (d) takes azimuth columns).
 struct LidarScan {
   explore::ExplorerConfig config;
   sensor::PointCloud cloud;
@@ -136,7 +139,7 @@ struct LidarScan {
   control::Pose2 robot;
 };
 
-LidarScan lidar_scan(bool dense, bool free_space_test) {
+LidarScan lidar_scan(bool dense, bool free_space_test, bool organised = true) {
   mission::MissionConfig mc;
   mc.world = "network";
   mc.robot = "wheeled";
@@ -161,6 +164,7 @@ LidarScan lidar_scan(bool dense, bool free_space_test) {
   scan.pose = sim::sensor_pose(s, profile);
   scan.robot = control::Pose2{s.x, s.y, s.yaw};
   scan.cloud = sim::Scanner(profile.sensor).scan(world, scan.pose, 1000);
+  if (!organised) scan.cloud.layout = {};
   return scan;
 }
 
@@ -182,8 +186,9 @@ BENCHMARK(BM_BuildMeasurementsLidar)->DenseRange(0, 3)->Unit(benchmark::kMicrose
 
 // The explorer's insert (Explorer::integrate's measurement building and fusion into the default
 // TiledTree, window already in place): Arg 0 the RGB-D cloud of BM_BuildMeasurements into the
-// walked map; 1/2 the 16-beam lidar scan without / with test (d); 3/4 the 64-beam one. The
-// counter ns_per_point is the figure scripts/insert_bench compares.
+// walked map; 1/2 the 16-beam lidar scan without / with test (d); 3/4 the 64-beam one; 5/6 the
+// 16-beam and the 64-beam scan with test (d), without their layout. The counter ns_per_point is
+// the figure scripts/insert_bench compares.
 void BM_InsertCloud(benchmark::State& state) {
   const int arg = static_cast<int>(state.range(0));
   explore::ExplorerConfig config;
@@ -198,7 +203,7 @@ void BM_InsertCloud(benchmark::State& state) {
     pose = w.scans.back().sensor_pose;
     robot = w.scans.back().robot;
   } else {
-    scan = lidar_scan(arg >= 3, arg % 2 == 0);
+    scan = arg <= 4 ? lidar_scan(arg >= 3, arg % 2 == 0) : lidar_scan(arg == 6, true, false);
     config = scan.config;
     cloud = &scan.cloud;
     pose = scan.pose;
@@ -218,7 +223,7 @@ void BM_InsertCloud(benchmark::State& state) {
   state.counters["ns_per_point"] = benchmark::Counter(
       points * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_InsertCloud)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_InsertCloud)->DenseRange(0, 6)->Unit(benchmark::kMicrosecond);
 
 void BM_ClusterFrontiers(benchmark::State& state) {
   const Workload& w = workload();
