@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -24,6 +25,31 @@ bool is_gap(double v) {
 
 // See measure_dense.
 constexpr std::size_t kWalkCellsPerTouchedCell = 32;
+
+// Test (d) takes kLanes columns side by side, a vector lane each (free_space_lane_verdicts), when
+// they hold at most kMaxLaneBeams rays: its work per ray grows with the column's rays, and longer
+// columns take free_space_columns' binary search. An organised scan whose firings are that short
+// takes the test in the binning's first pass (for_each_point_in_lanes), any other cloud before
+// it (mark_over_free_space).
+constexpr std::size_t kLanes = 8;
+constexpr std::uint32_t kMaxLaneBeams = 128;
+
+// The least v >= 0 whose square root (rounded, as std::sqrt has it) is at least m, and the
+// greatest whose square root is at most m: sqrt is monotonic, so sqrt(v) >= m exactly when
+// v >= sqrt_at_least(m), and sqrt(v) <= m exactly when v <= sqrt_at_most(m). m * m is within a
+// few ulps of either; the loops walk the last steps.
+double sqrt_at_least(double m) {
+  double v = m * m;
+  while (v > 0.0 && std::sqrt(v) >= m) v = std::nextafter(v, -kInf);
+  while (!(std::sqrt(v) >= m)) v = std::nextafter(v, kInf);
+  return v;
+}
+double sqrt_at_most(double m) {
+  double v = m * m;
+  while (!(std::sqrt(v) <= m)) v = std::nextafter(v, -kInf);
+  while (std::sqrt(std::nextafter(v, kInf)) <= m) v = std::nextafter(v, kInf);
+  return v;
+}
 
 }  // namespace
 
@@ -88,22 +114,38 @@ HeightMeasurementBuilder::HeightMeasurementBuilder(map::MapGeometry geometry, No
   if (max_scratch_cells_ < 0) {
     throw std::invalid_argument("HeightMeasurementBuilder: max_scratch_cells must be >= 0");
   }
+  ray_min_sq_ = sqrt_at_least(noise_.min_range_m());
+  ray_max_sq_ = sqrt_at_most(noise_.max_range_m());
 }
 
 const MeasurementBatch& HeightMeasurementBuilder::build(PointSpan cloud, const Pose& pose,
-                                                        MapHeightLookup map_height) {
+                                                        MapHeightLookup map_height,
+                                                        ScanLayout layout) {
   if (auto e = pose_error(pose)) throw std::invalid_argument("HeightMeasurementBuilder: " + *e);
+  if (layout.organised() && cloud.size() % layout.beams != 0) {
+    throw std::invalid_argument("HeightMeasurementBuilder: an organised scan of " +
+                                std::to_string(layout.beams) + " beams a firing cannot hold " +
+                                std::to_string(cloud.size()) + " points");
+  }
   batch_.measurements.clear();
   batch_.stats = {};
   batch_.stats.points_in = cloud.size();
   // Without a finite map gap, test (c) can never drop a point: skip the lookups.
   if (!(map_gap_m_ < kInf)) map_height = {};
+  layout_ = layout;
+  lanes_pending_ = false;
   if (filter_.free_space_below) {
     if (cloud.size() > std::numeric_limits<std::uint32_t>::max()) {
       throw std::invalid_argument(
           "HeightMeasurementBuilder: free_space_below takes at most 2^32 - 1 points a cloud");
     }
-    mark_over_free_space(cloud);
+    if (layout.organised() && layout.beams <= kMaxLaneBeams) {
+      // The first pass over the points takes the test (for_each_point_in_lanes).
+      over_free_space_.assign(cloud.size(), 0);
+      lanes_pending_ = true;
+    } else {
+      mark_over_free_space(cloud, layout);
+    }
   } else {
     over_free_space_.clear();
   }
@@ -136,30 +178,25 @@ const MeasurementBatch& HeightMeasurementBuilder::build(PointSpan cloud, const P
 //     coordinate makes range_sq NaN or +inf, which fails too: the maximum range is finite);
 //   q = R p + t (map frame); dropped if q.z > clearance_z;
 //   (i, j) = MapGeometry::try_index_of(q.x, q.y); dropped if there is none or |q.z| > kMaxHeight.
-// test_point_batch does them for a batch of points, with selects instead of branches and every
-// parameter in a local (restrict pointers and no loads through `tests` in the loop: otherwise
+// test_point_batch does them for a batch of points, from their coordinates apart (xs, ys, ps: the
+// caller takes them from the cloud in the order it likes), with selects instead of branches and
+// every parameter in a local (restrict pointers and no loads through `tests` in the loop: otherwise
 // the vectoriser has to prove that the stores alias nothing, and gives up).
 namespace {
 
 BURROW_ROW_KERNEL
-void test_point_batch(const Eigen::Vector3f* __restrict points, std::size_t n,
-                      const double* __restrict r, const double* __restrict t, double min_range_sq,
-                      double max_range_sq, double clearance_z, double res,
-                      std::int32_t* __restrict verdict, std::int32_t* __restrict ci,
-                      std::int32_t* __restrict cj, double* __restrict zs, float* __restrict rs,
-                      float* __restrict xs, float* __restrict ys, float* __restrict ps) {
+void test_point_batch(std::size_t n, const float* __restrict xs, const float* __restrict ys,
+                      const float* __restrict ps, const double* __restrict r,
+                      const double* __restrict t, double min_range_sq, double max_range_sq,
+                      double clearance_z, double res, std::int32_t* __restrict verdict,
+                      std::int32_t* __restrict ci, std::int32_t* __restrict cj,
+                      double* __restrict zs, float* __restrict rs) {
   // MapGeometry::try_index_of's range: floor(q) is an int32 exactly when q is in [lo, hi).
   constexpr double lo = -2147483648.0;
   constexpr double hi = 2147483648.0;
   constexpr std::int32_t kOutOfRange = 1, kAboveClearance = 2, kOutsideMap = 3;  // PointVerdict
   const double r0 = r[0], r1 = r[1], r2 = r[2], r3 = r[3], r4 = r[4], r5 = r[5], r6 = r[6],
                r7 = r[7], r8 = r[8], t0 = t[0], t1 = t[1], t2 = t[2];
-  // The coordinates apart first: the vectoriser takes no 12-byte stride into doubles.
-  for (std::size_t k = 0; k < n; ++k) {
-    xs[k] = points[k].x();
-    ys[k] = points[k].y();
-    ps[k] = points[k].z();
-  }
   for (std::size_t k = 0; k < n; ++k) {
     const double px = xs[k];
     const double py = ys[k];
@@ -202,9 +239,15 @@ void HeightMeasurementBuilder::test_points(const Eigen::Vector3f* points, std::s
                 static_cast<int>(PointVerdict::kOutOfRange) == 1 &&
                 static_cast<int>(PointVerdict::kAboveClearance) == 2 &&
                 static_cast<int>(PointVerdict::kOutsideMap) == 3);
-  test_point_batch(points, n, tests.r, tests.t, tests.min_range_sq, tests.max_range_sq,
-                   tests.clearance_z, geometry_.resolution(), verdict_.data(), cell_i_.data(),
-                   cell_j_.data(), z_.data(), range_sq_.data(), x_.data(), y_.data(), pz_.data());
+  // The coordinates apart first: the vectoriser takes no 12-byte stride into doubles.
+  for (std::size_t k = 0; k < n; ++k) {
+    x_[k] = points[k].x();
+    y_[k] = points[k].y();
+    pz_[k] = points[k].z();
+  }
+  test_point_batch(n, x_.data(), y_.data(), pz_.data(), tests.r, tests.t, tests.min_range_sq,
+                   tests.max_range_sq, tests.clearance_z, geometry_.resolution(), verdict_.data(),
+                   cell_i_.data(), cell_j_.data(), z_.data(), range_sq_.data());
 }
 
 // Test (d) as defined in FreeSpaceBelowTest: for a point e of column c,
@@ -264,13 +307,17 @@ constexpr double kUnsureRad = 4e-6;
 // Test (d)'s rays for a batch of points, in loops without branches (so they vectorise):
 // flags[k] has kRay for a point with finite coordinates at least min_range out and off the
 // sensor's vertical axis, kCandidate for one of those within max_range, kColumnUnsure where
-// column[k] may be off by one; reach[k] and slope[k] as the definition has them.
+// column[k] may be off by one; reach[k] and slope[k] as the definition has them. The ranges are
+// tested as squares against ray_min_sq and ray_max_sq (sqrt_at_least, sqrt_at_most: the same
+// test), so only a ray beyond the maximum range, whose reach is cut back to it, takes the square
+// root of its range.
 BURROW_ROW_KERNEL
-void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t n, double min_range,
-                          double max_range, double per_rad, std::int32_t columns,
-                          float* __restrict xs, float* __restrict ys, float* __restrict zs,
-                          std::int32_t* __restrict flags, std::int32_t* __restrict column,
-                          float* __restrict reach, float* __restrict slope) {
+void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t n,
+                          double ray_min_sq, double ray_max_sq, double max_range, double per_rad,
+                          std::int32_t columns, float* __restrict xs, float* __restrict ys,
+                          float* __restrict zs, std::int32_t* __restrict flags,
+                          std::int32_t* __restrict column, float* __restrict reach,
+                          float* __restrict slope) {
   constexpr double kFloatMax = std::numeric_limits<float>::max();
   const double unsure = kUnsureRad * per_rad;
   for (std::size_t k = 0; k < n; ++k) {
@@ -278,6 +325,7 @@ void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t 
     ys[k] = points[k].y();
     zs[k] = points[k].z();
   }
+  std::int32_t far = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const double x = xs[k];
     const double y = ys[k];
@@ -286,10 +334,11 @@ void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t 
                        static_cast<int>(std::abs(y) <= kFloatMax) &
                        static_cast<int>(std::abs(z) <= kFloatMax);
     const double h = std::sqrt(x * x + y * y);
-    const double r = std::sqrt(h * h + z * z);
-    const int ray = finite & (r >= min_range) & (h > 0.0);
-    const int candidate = r <= max_range;
-    reach[k] = static_cast<float>(candidate ? h : h * (max_range / r));
+    const double r_sq = h * h + z * z;
+    const int ray = finite & static_cast<int>(r_sq >= ray_min_sq) & static_cast<int>(h > 0.0);
+    const int candidate = r_sq <= ray_max_sq;
+    far += ray & (1 - candidate);
+    reach[k] = static_cast<float>(h);
     slope[k] = static_cast<float>(z / h);
     // floor(u) mod columns, u clamped first (a NaN or huge u converts to no int32 defined):
     // std::max(lo, NaN) is lo.
@@ -303,6 +352,16 @@ void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t 
     c -= c >= columns ? columns : 0;
     column[k] = c;
     flags[k] = ray * (kRay + candidate * kCandidate + near_boundary * kColumnUnsure);
+  }
+  if (far > 0) {
+    for (std::size_t k = 0; k < n; ++k) {
+      if ((flags[k] & (kRay | kCandidate)) != kRay) continue;
+      const double x = xs[k];
+      const double y = ys[k];
+      const double z = zs[k];
+      const double h = std::sqrt(x * x + y * y);
+      reach[k] = static_cast<float>(h * (max_range / std::sqrt(h * h + z * z)));
+    }
   }
 }
 
@@ -411,18 +470,218 @@ void free_space_columns(const std::uint32_t* __restrict start, std::int32_t colu
   }
 }
 
+// Test (d) in lanes: kLanes columns of up to m rays side by side, one column a lane (a firing of
+// an organised scan, or an azimuth column in counting order), in rows of a ray each (element
+// t * kLanes + l is ray t of lane l's column; a lane's rows past its rays hold no ray), so that
+// every step is a vector operation over the lanes: GCC's and clang's vector types, which compile
+// to AVX2 in the x86-64-v3 copy, to SSE2 in the baseline and to NEON on arm64, each lane in IEEE
+// arithmetic as a scalar would be, so every copy gives the same bits. Per lane:
+// - the rays as the definition has them; sqrt(h^2 + z^2) against the ranges is the same test as
+//   h^2 + z^2 against ray_min_sq and ray_max_sq (sqrt_at_least, sqrt_at_most), so only a ray
+//   beyond the maximum range, whose reach is cut back to it, needs the range itself;
+// - the order of the rays' slopes: a firing's beams come in order of elevation from the
+//   simulated lidar and most drivers, rising or falling (then the rows are taken upside down);
+// - in a firing whose slopes rise, the least slope of the rays reaching farther than a
+//   candidate's bound is the slope of the first ray whose running maximum of reach exceeds it:
+//   a select per row below the candidate's (a ray above it has no lower slope, so cannot pass
+//   below it). In any other order, the least slope of those rays, a select per row.
+// Only candidates whose `tested` is 0 get a verdict (in an organised scan: those that passed the
+// per-point tests, whose verdicts it holds), and rows without one are left out. over[] gets -1
+// (all bits) for a point the test drops, 0 otherwise.
+using F32x8 = float __attribute__((vector_size(32)));
+using I32x8 = std::int32_t __attribute__((vector_size(32)));
+using F32x4 = float __attribute__((vector_size(16)));
+using I32x4 = std::int32_t __attribute__((vector_size(16)));
+using F64x4 = double __attribute__((vector_size(32)));
+static_assert(kLanes == 8, "the lanes are an 8-float vector");
+// Unaligned, aliasing views of the rows (the element arrays), for plain loads and stores: no
+// function takes or returns a vector, whose passing would differ between the two x86-64 copies.
+using F32x8u = float __attribute__((vector_size(32), aligned(4), __may_alias__));
+using I32x8u = std::int32_t __attribute__((vector_size(32), aligned(4), __may_alias__));
+#define BURROW_ROW_F(p) (*reinterpret_cast<const F32x8u*>(p))
+#define BURROW_ROW_I(p) (*reinterpret_cast<const I32x8u*>(p))
+#define BURROW_SELECT(m, a, b) ((F32x8)(((m) & (I32x8)(a)) | (~(m) & (I32x8)(b))))
+#define BURROW_LOW_HALF(v) \
+  __builtin_convertvector(__builtin_shufflevector((v), (v), 0, 1, 2, 3), F64x4)
+#define BURROW_HIGH_HALF(v) \
+  __builtin_convertvector(__builtin_shufflevector((v), (v), 4, 5, 6, 7), F64x4)
+#define BURROW_JOIN(lo, hi)                                     \
+  __builtin_shufflevector(__builtin_convertvector((lo), I32x4), \
+                          __builtin_convertvector((hi), I32x4), 0, 1, 2, 3, 4, 5, 6, 7)
+
+// free_space_lane_rays: the rays of the rows (flags 0: no ray, 1: a ray beyond the maximum
+// range, 2: a candidate; the reach of no ray -inf). free_space_lane_verdicts: the verdicts from
+// them.
+BURROW_ROW_KERNEL
+void free_space_lane_rays(std::uint32_t m, const float* __restrict xs, const float* __restrict ys,
+                          const float* __restrict zs, double ray_min_sq, double ray_max_sq,
+                          double max_range, std::int32_t* __restrict flags, float* __restrict reach,
+                          float* __restrict slope) {
+  constexpr float kFloatMax = std::numeric_limits<float>::max();
+  const std::size_t n = std::size_t{m} * kLanes;
+  // Element by element (the vectoriser takes this loop).
+  std::int32_t far = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const int finite = static_cast<int>(std::abs(xs[k]) <= kFloatMax) &
+                       static_cast<int>(std::abs(ys[k]) <= kFloatMax) &
+                       static_cast<int>(std::abs(zs[k]) <= kFloatMax);
+    const double x = xs[k];
+    const double y = ys[k];
+    const double z = zs[k];
+    const double h_sq = x * x + y * y;
+    const double h = std::sqrt(h_sq);
+    const double r_sq = h * h + z * z;
+    const int ray = finite & static_cast<int>(r_sq >= ray_min_sq) & static_cast<int>(h_sq > 0.0);
+    const int candidate = ray & static_cast<int>(r_sq <= ray_max_sq);
+    reach[k] = ray != 0 ? static_cast<float>(h) : -kInfF;
+    slope[k] = static_cast<float>(z / h);
+    flags[k] = ray + candidate;
+    far += ray - candidate;
+  }
+  if (far > 0) {
+    for (std::size_t k = 0; k < n; ++k) {
+      if (flags[k] != 1) continue;
+      const double x = xs[k];
+      const double y = ys[k];
+      const double z = zs[k];
+      const double h = std::sqrt(x * x + y * y);
+      reach[k] = static_cast<float>(h * (max_range / std::sqrt(h * h + z * z)));
+    }
+  }
+}
+
+BURROW_ROW_KERNEL
+void free_space_lane_verdicts(std::uint32_t m, const std::int32_t* __restrict tested, double gap,
+                              double margin, std::int32_t* __restrict flags,
+                              float* __restrict reach, float* __restrict slope,
+                              float* __restrict running, float* __restrict bound,
+                              std::int32_t* __restrict over) {
+  const F32x8 inf = F32x8{} + kInfF;
+  const I32x8 zero = I32x8{};
+  // The order of each lane's rays (those that are none do not count).
+  int order = 0;  // 1: every lane rising, -1: every lane falling, 0: otherwise
+  {
+    F32x8 last_up = -inf;
+    F32x8 last_down = inf;
+    I32x8 rising = zero - 1;
+    I32x8 falling = zero - 1;
+    for (std::uint32_t t = 0; t < m; ++t) {
+      const F32x8 s = BURROW_ROW_F(slope + t * kLanes);
+      const I32x8 ray = BURROW_ROW_I(flags + t * kLanes) != zero;
+      rising &= ~ray | (last_up <= s);
+      falling &= ~ray | (last_down >= s);
+      last_up = BURROW_SELECT(ray, s, last_up);
+      last_down = BURROW_SELECT(ray, s, last_down);
+    }
+    std::int32_t all_rising = -1;
+    std::int32_t all_falling = -1;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      all_rising &= rising[l];
+      all_falling &= falling[l];
+    }
+    order = all_rising != 0 ? 1 : all_falling != 0 ? -1 : 0;
+  }
+  // Falling: the rows upside down, so that they rise (and back at the end).
+  const auto flip = [&] {
+    for (std::uint32_t t = 0; t < m / 2; ++t) {
+      const std::size_t a = t * kLanes;
+      const std::size_t b = (m - 1 - t) * kLanes;
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        std::swap(reach[a + l], reach[b + l]);
+        std::swap(slope[a + l], slope[b + l]);
+        std::swap(flags[a + l], flags[b + l]);
+        std::swap(over[a + l], over[b + l]);
+      }
+    }
+  };
+  if (order < 0) {
+    for (std::uint32_t t = 0; t < m; ++t) {
+      for (std::size_t l = 0; l < kLanes; ++l) over[t * kLanes + l] = tested[t * kLanes + l];
+    }
+    flip();
+  }
+  // The running maximum of reach, and each candidate's bound: the largest float not above
+  // reach + margin, as a float reach exceeds reach + margin exactly when it exceeds that float
+  // (free_space_columns). +inf for the points whose verdict is not needed. While falling, over[]
+  // holds `tested` in the flipped order.
+  const std::int32_t* need_pass = order < 0 ? over : tested;
+  const F64x4 margin4 = F64x4{} + margin;
+  const F64x4 gap4 = F64x4{} + gap;
+  {
+    F32x8 run = -inf;
+    for (std::uint32_t t = 0; t < m; ++t) {
+      const F32x8 r = BURROW_ROW_F(reach + t * kLanes);
+      run = BURROW_SELECT(r > run, r, run);
+      *reinterpret_cast<F32x8u*>(running + t * kLanes) = run;
+      const F64x4 lo = BURROW_LOW_HALF(r) + margin4;
+      const F64x4 hi = BURROW_HIGH_HALF(r) + margin4;
+      const F32x4 lo_f = __builtin_convertvector(lo, F32x4);
+      const F32x4 hi_f = __builtin_convertvector(hi, F32x4);
+      const F32x8 f = __builtin_shufflevector(lo_f, hi_f, 0, 1, 2, 3, 4, 5, 6, 7);
+      // -1 where the conversion rounded up: one float down.
+      const I32x8 up = BURROW_JOIN(__builtin_convertvector(lo_f, F64x4) > lo,
+                                   __builtin_convertvector(hi_f, F64x4) > hi);
+      const I32x8 need = (BURROW_ROW_I(flags + t * kLanes) == zero + 2) &
+                         (BURROW_ROW_I(need_pass + t * kLanes) == zero);
+      *reinterpret_cast<F32x8u*>(bound + t * kLanes) =
+          BURROW_SELECT(need, (F32x8)((I32x8)f + up), inf);
+    }
+  }
+  for (std::uint32_t i = 0; i < m; ++i) {
+    const F32x8 b = BURROW_ROW_F(bound + i * kLanes);
+    I32x8u* out = reinterpret_cast<I32x8u*>(over + i * kLanes);
+    std::uint64_t any_bits[4];
+    const I32x8 needed = b != inf;
+    std::memcpy(any_bits, &needed, sizeof any_bits);
+    if ((any_bits[0] | any_bits[1] | any_bits[2] | any_bits[3]) == 0) {
+      *out = zero;
+      continue;
+    }
+    F32x8 least = inf;
+    if (order != 0) {
+      for (std::uint32_t t = i; t-- > 0;) {
+        least = BURROW_SELECT(BURROW_ROW_F(running + t * kLanes) > b,
+                              BURROW_ROW_F(slope + t * kLanes), least);
+      }
+    } else {
+      for (std::uint32_t t = 0; t < m; ++t) {
+        const F32x8 s = BURROW_ROW_F(slope + t * kLanes);
+        least = BURROW_SELECT((BURROW_ROW_F(reach + t * kLanes) > b) & (s < least), s, least);
+      }
+    }
+    // How far below the point the lowest of those rays passes, at the point's distance.
+    const F32x8 r = BURROW_ROW_F(reach + i * kLanes);
+    const F32x8 s = BURROW_ROW_F(slope + i * kLanes);
+    *out =
+        BURROW_JOIN(BURROW_LOW_HALF(r) * (BURROW_LOW_HALF(s) - BURROW_LOW_HALF(least)) > gap4,
+                    BURROW_HIGH_HALF(r) * (BURROW_HIGH_HALF(s) - BURROW_HIGH_HALF(least)) > gap4);
+  }
+  if (order < 0) flip();
+}
+
+#undef BURROW_ROW_F
+#undef BURROW_ROW_I
+#undef BURROW_SELECT
+#undef BURROW_LOW_HALF
+#undef BURROW_HIGH_HALF
+#undef BURROW_JOIN
+
 }  // namespace
 
 // Test (d) without atan2 or sorting: the rays of a batch at a time (free_space_ray_batch), in
-// counting order by column, then each column's candidates against its rays
-// (free_space_columns).
-void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud) {
+// counting order by column, then each column's candidates against its rays, kLanes columns at
+// a time (free_space_lane_verdicts) or, in a longer column, by free_space_columns. In an
+// organised scan a point's column is its firing, from its index.
+void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud, ScanLayout layout) {
   const FreeSpaceBelowTest& test = *filter_.free_space_below;
   const std::size_t n = cloud.size();
   over_free_space_.assign(n, 0);
-  const double min_range = noise_.min_range_m();
   const double max_range = noise_.max_range_m();
-  const std::int32_t columns = test.azimuth_columns;
+  // Only firings longer than kMaxLaneBeams come here, so fewer than 2^25 of them (build() takes
+  // fewer than 2^32 points).
+  const std::size_t firings = layout.organised() ? n / layout.beams : 0;
+  const std::int32_t columns =
+      layout.organised() ? static_cast<std::int32_t>(firings) : test.azimuth_columns;
   const double per_rad = static_cast<double>(columns) / (2.0 * std::numbers::pi);
   ray_flags_.resize(n);
   ray_column_.resize(n);
@@ -435,9 +694,16 @@ void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud) {
   }
   for (std::size_t b = 0; b < n; b += kPointBatch) {
     const std::size_t m = std::min(kPointBatch, n - b);
-    free_space_ray_batch(cloud.data() + b, m, min_range, max_range, per_rad, columns, x_.data(),
-                         y_.data(), pz_.data(), ray_flags_.data() + b, ray_column_.data() + b,
-                         ray_reach_.data() + b, ray_slope_.data() + b);
+    free_space_ray_batch(cloud.data() + b, m, ray_min_sq_, ray_max_sq_, max_range, per_rad, columns,
+                         x_.data(), y_.data(), pz_.data(), ray_flags_.data() + b,
+                         ray_column_.data() + b, ray_reach_.data() + b, ray_slope_.data() + b);
+  }
+  if (layout.organised()) {
+    const bool firing_major = layout.order == ScanLayout::Order::kFiringMajor;
+    for (std::size_t k = 0; k < n; ++k) {
+      ray_column_[k] = static_cast<std::int32_t>(firing_major ? k / layout.beams : k % firings);
+      ray_flags_[k] &= ~kColumnUnsure;
+    }
   }
   // Counting order by column. A firing's points come one after another in most clouds, so runs
   // of one column are counted in a register: an increment in memory per point waits for the
@@ -485,22 +751,72 @@ void HeightMeasurementBuilder::mark_over_free_space(PointSpan cloud) {
         static_cast<std::uint32_t>(k) | ((ray_flags_[k] & kCandidate) != 0 ? 0x80000000u : 0u);
     ++e;
   }
-  std::uint32_t widest = 0;
-  for (std::size_t c = 0; c < static_cast<std::size_t>(columns); ++c) {
-    widest = std::max(widest, column_start_[c + 1] - column_start_[c]);
+  // kLanes columns at a time in lanes (free_space_lane_verdicts), every candidate wanted; a
+  // block with a column of more than kMaxLaneBeams rays by free_space_columns.
+  resize_lanes(std::size_t{kMaxLaneBeams} * kLanes);
+  std::fill(lane_tested_.begin(), lane_tested_.end(), 0);
+  for (std::size_t c0 = 0; c0 < static_cast<std::size_t>(columns); c0 += kLanes) {
+    const std::size_t lanes = std::min(kLanes, static_cast<std::size_t>(columns) - c0);
+    std::uint32_t m = 0;
+    for (std::size_t l = 0; l < lanes; ++l) {
+      m = std::max(m, column_start_[c0 + l + 1] - column_start_[c0 + l]);
+    }
+    if (m < 2) continue;  // a ray alone in its column passes below no other
+    if (m > kMaxLaneBeams) {
+      column_bound_.resize(std::max<std::size_t>(column_bound_.size(), m));
+      column_least_.resize(std::max<std::size_t>(column_least_.size(), m));
+      column_hopeful_.resize(std::max<std::size_t>(column_hopeful_.size(), m));
+      free_space_columns(column_start_.data() + c0, static_cast<std::int32_t>(lanes),
+                         sorted_reach_.data(), sorted_slope_.data(), sorted_point_.data(),
+                         test.gap_m, test.reach_margin_m, column_bound_.data(),
+                         column_least_.data(), column_hopeful_.data(), over_free_space_.data());
+      continue;
+    }
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const std::uint32_t first = l < lanes ? column_start_[c0 + l] : 0;
+      const std::uint32_t size = l < lanes ? column_start_[c0 + l + 1] - first : 0;
+      for (std::uint32_t t = 0; t < m; ++t) {
+        const std::size_t q = t * kLanes + l;
+        if (t < size) {
+          lane_reach_[q] = sorted_reach_[first + t];
+          lane_slope_[q] = sorted_slope_[first + t];
+          lane_flags_[q] = (sorted_point_[first + t] & 0x80000000u) != 0 ? 2 : 1;
+        } else {
+          lane_reach_[q] = -kInfF;
+          lane_slope_[q] = 0.0f;
+          lane_flags_[q] = 0;
+        }
+      }
+    }
+    free_space_lane_verdicts(m, lane_tested_.data(), test.gap_m, test.reach_margin_m,
+                             lane_flags_.data(), lane_reach_.data(), lane_slope_.data(),
+                             lane_running_.data(), lane_bound_.data(), lane_over_.data());
+    for (std::size_t l = 0; l < lanes; ++l) {
+      const std::uint32_t first = column_start_[c0 + l];
+      const std::uint32_t size = column_start_[c0 + l + 1] - first;
+      for (std::uint32_t t = 0; t < size; ++t) {
+        if (lane_over_[t * kLanes + l] != 0) {
+          over_free_space_[sorted_point_[first + t] & 0x7fffffffu] = 1;
+        }
+      }
+    }
   }
-  column_bound_.resize(widest);
-  column_least_.resize(widest);
-  column_hopeful_.resize(widest);
-  free_space_columns(column_start_.data(), columns, sorted_reach_.data(), sorted_slope_.data(),
-                     sorted_point_.data(), test.gap_m, test.reach_margin_m, column_bound_.data(),
-                     column_least_.data(), column_hopeful_.data(), over_free_space_.data());
+}
+
+void HeightMeasurementBuilder::resize_lanes(std::size_t rows) {
+  if (lane_flags_.size() >= rows) return;
+  lane_flags_.resize(rows);
+  lane_reach_.resize(rows);
+  lane_slope_.resize(rows);
+  lane_running_.resize(rows);
+  lane_bound_.resize(rows);
+  lane_over_.resize(rows);
+  lane_tested_.resize(rows);
 }
 
 template <class F>
 void HeightMeasurementBuilder::for_each_point(PointSpan cloud, const Pose& pose, bool count,
                                               F&& f) {
-  MeasurementStats& st = batch_.stats;
   PointTests tests{};
   const Eigen::Matrix3d rotation = pose.linear();
   for (int a = 0; a < 3; ++a) {
@@ -520,34 +836,111 @@ void HeightMeasurementBuilder::for_each_point(PointSpan cloud, const Pose& pose,
     z_.resize(kPointBatch);
     range_sq_.resize(kPointBatch);
   }
+  if (lanes_pending_) {
+    lanes_pending_ = false;
+    for_each_point_in_lanes(cloud, tests, count, f);
+    return;
+  }
   const std::size_t size = cloud.size();
   for (std::size_t b = 0; b < size; b += kPointBatch) {
     const std::size_t n = std::min(kPointBatch, size - b);
     test_points(cloud.data() + b, n, tests);
-    for (std::size_t k = 0; k < n; ++k) {
-      switch (static_cast<PointVerdict>(verdict_[k])) {
-        case PointVerdict::kPass:
-          if (!over_free_space_.empty() && over_free_space_[b + k] != 0) {
-            if (count) ++st.over_free_space;
-            break;
-          }
-          f(cell_i_[k], cell_j_[k], z_[k], range_sq_[k]);
-          break;
-        case PointVerdict::kOutOfRange:
-          if (count) {
-            if (cloud[b + k].allFinite()) {
-              ++st.out_of_range;
-            } else {
-              ++st.non_finite;
-            }
-          }
-          break;
-        case PointVerdict::kAboveClearance:
-          if (count) ++st.above_clearance;
-          break;
-        case PointVerdict::kOutsideMap:
-          if (count) ++st.outside_map;
-          break;
+    for (std::size_t k = 0; k < n; ++k) take_point(cloud, b + k, k, count, f);
+  }
+}
+
+template <class F>
+void HeightMeasurementBuilder::take_point(PointSpan cloud, std::size_t k, std::size_t q, bool count,
+                                          F& f) {
+  MeasurementStats& st = batch_.stats;
+  switch (static_cast<PointVerdict>(verdict_[q])) {
+    case PointVerdict::kPass:
+      if (!over_free_space_.empty() && over_free_space_[k] != 0) {
+        if (count) ++st.over_free_space;
+        break;
+      }
+      f(cell_i_[q], cell_j_[q], z_[q], range_sq_[q]);
+      break;
+    case PointVerdict::kOutOfRange:
+      if (count) {
+        if (cloud[k].allFinite()) {
+          ++st.out_of_range;
+        } else {
+          ++st.non_finite;
+        }
+      }
+      break;
+    case PointVerdict::kAboveClearance:
+      if (count) ++st.above_clearance;
+      break;
+    case PointVerdict::kOutsideMap:
+      if (count) ++st.outside_map;
+      break;
+  }
+}
+
+// kLanes firings at a time, in rows of one beam (free_space_lanes): the coordinates apart and
+// into rows (lanes past the last firing get NaN points, which are no rays and pass no test), the
+// per-point tests and test (d) over the rows, then each point as for_each_point takes it, its
+// test (d) verdict kept in over_free_space_ for the passes after this one.
+template <class F>
+void HeightMeasurementBuilder::for_each_point_in_lanes(PointSpan cloud, const PointTests& tests,
+                                                       bool count, F&& f) {
+  const FreeSpaceBelowTest& test = *filter_.free_space_below;
+  const std::uint32_t m = layout_.beams;
+  const std::size_t rows = std::size_t{m} * kLanes;
+  if (verdict_.size() < rows) {
+    verdict_.resize(rows);
+    x_.resize(rows);
+    y_.resize(rows);
+    pz_.resize(rows);
+    cell_i_.resize(rows);
+    cell_j_.resize(rows);
+    z_.resize(rows);
+    range_sq_.resize(rows);
+  }
+  resize_lanes(rows);
+  const std::size_t firings = cloud.size() / m;
+  const bool firing_major = layout_.order == ScanLayout::Order::kFiringMajor;
+  // Beam t of lane l's firing is point first[l] + t * stride.
+  const std::size_t stride = firing_major ? m : 1;
+  const std::size_t beam_stride = firing_major ? 1 : firings;
+  constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+  std::size_t first[kLanes];
+  for (std::size_t f0 = 0; f0 < firings; f0 += kLanes) {
+    const std::size_t lanes = std::min(kLanes, firings - f0);
+    for (std::size_t l = 0; l < kLanes; ++l) first[l] = (f0 + std::min(l, lanes - 1)) * stride;
+    for (std::size_t t = 0; t < m; ++t) {
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const std::size_t q = t * kLanes + l;
+        if (l < lanes) {
+          const Eigen::Vector3f& p = cloud[first[l] + t * beam_stride];
+          x_[q] = p.x();
+          y_[q] = p.y();
+          pz_[q] = p.z();
+        } else {
+          x_[q] = kNan;
+          y_[q] = kNan;
+          pz_[q] = kNan;
+        }
+      }
+    }
+    test_point_batch(rows, x_.data(), y_.data(), pz_.data(), tests.r, tests.t, tests.min_range_sq,
+                     tests.max_range_sq, tests.clearance_z, geometry_.resolution(), verdict_.data(),
+                     cell_i_.data(), cell_j_.data(), z_.data(), range_sq_.data());
+    free_space_lane_rays(m, x_.data(), y_.data(), pz_.data(), ray_min_sq_, ray_max_sq_,
+                         noise_.max_range_m(), lane_flags_.data(), lane_reach_.data(),
+                         lane_slope_.data());
+    free_space_lane_verdicts(m, verdict_.data(), test.gap_m, test.reach_margin_m,
+                             lane_flags_.data(), lane_reach_.data(), lane_slope_.data(),
+                             lane_running_.data(), lane_bound_.data(), lane_over_.data());
+    for (std::size_t t = 0; t < m; ++t) {
+      for (std::size_t l = 0; l < lanes; ++l) {
+        const std::size_t q = t * kLanes + l;
+        const std::size_t k = first[l] + t * beam_stride;
+        // A verdict of (d) counts for a point that passed the per-point tests only.
+        over_free_space_[k] = static_cast<std::uint8_t>(lane_over_[q] & 1);
+        take_point(cloud, k, q, count, f);
       }
     }
   }
@@ -594,6 +987,13 @@ bool HeightMeasurementBuilder::measure_around_sensor(PointSpan cloud, const Pose
   // outcome per cell does not depend on the order of its points.
   if (pending_.size() < kBatch) pending_.resize(kBatch);
   std::size_t pending = 0;
+  // The cells that (b) makes take their points again get them from a record of the points taken
+  // (a store a point) when the last cloud had such cells, otherwise from a second pass over the
+  // cloud (its per-point tests again): a scan mostly has such cells when the one before had.
+  // Either way the cells get the same points. Clouds that could be streamed keep no record.
+  const bool record = record_taken_ && cloud.size() <= streaming_points_;
+  if (record && taken_.size() < cloud.size()) taken_.resize(cloud.size());
+  std::size_t taken = 0;
   const auto take = [&](const PendingPoint& p) {
     std::int32_t& slot = slot_[static_cast<std::size_t>(p.offset)];
     if (slot == kNoSlot) {
@@ -606,6 +1006,7 @@ bool HeightMeasurementBuilder::measure_around_sensor(PointSpan cloud, const Pose
       opened.map_limit = map_limit(opened.index, map_height);
       cells_.push_back(opened);
     }
+    if (record) taken_[taken++] = {static_cast<std::uint32_t>(slot), p.range_sq, p.z};
     CellScratch& cell = cells_[static_cast<std::size_t>(slot)];
     cell.floor_z = std::min(cell.floor_z, p.z);
     cell.max_z = std::max(cell.max_z, p.z);
@@ -671,7 +1072,16 @@ bool HeightMeasurementBuilder::measure_around_sensor(PointSpan cloud, const Pose
       offered -= c.above_map;
     }
   }
-  if (again) {
+  if (again && record) {
+    for (std::size_t k = 0; k < taken; ++k) {
+      const TakenPoint& p = taken_[k];
+      CellScratch& c = cells_[p.slot];
+      if (c.again) {
+        --offered;  // counted by offer() instead
+        offer(c, {c.index, p.z, p.range_sq, 0});
+      }
+    }
+  } else if (again) {
     for_each_point(cloud, pose, false,
                    [&](std::int32_t ci, std::int32_t cj, double z, float range_sq) {
                      const std::int64_t offset = (ci - i0) * cols + (cj - j0);
@@ -683,6 +1093,7 @@ bool HeightMeasurementBuilder::measure_around_sensor(PointSpan cloud, const Pose
                      }
                    });
   }
+  record_taken_ = again;
   st.points_used += offered;
   if (!cells_.empty()) {
     emit_dense(min_i - i0, max_i - min_i + 1, min_j - j0, max_j - min_j + 1, cols);
