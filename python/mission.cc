@@ -103,6 +103,7 @@ void bind_mission(py::module_& m) {
          const py::int_& seed, double max_sim_time, std::optional<std::filesystem::path> out,
          const std::string& strategy, std::optional<bool> smooth_paths,
          std::optional<int> tour_close_looks, std::optional<double> early_decision,
+         std::optional<double> lookahead, bool two_way, bool tour_price_turns,
          bool perfect_localization, std::optional<py::int_> drift_seed, double drift_scale,
          double conflict_sigmas, std::optional<double> g_max, std::optional<double> robot_radius,
          std::optional<double> approach_radius, std::optional<double> approach_wide_radius,
@@ -133,6 +134,9 @@ void bind_mission(py::module_& m) {
         c.options.smooth_paths = smooth_paths;
         c.options.tour_close_looks = tour_close_looks;
         c.options.early_decision_m = early_decision;
+        c.options.follower_lookahead_m = lookahead;
+        if (two_way) c.options.two_way = true;
+        if (tour_price_turns) c.options.tour_price_turns = true;
         c.perfect_localization = perfect_localization;
         if (drift_seed) c.drift_seed = seed_of(*drift_seed, "drift_seed");
         c.drift_scale = drift_scale;
@@ -171,8 +175,10 @@ void bind_mission(py::module_& m) {
       py::arg("max_sim_time") = defaults.max_sim_time_s, py::arg("out") = py::none(),
       py::arg("strategy") = std::string(explore::strategy_name(defaults.options.strategy)),
       py::arg("smooth_paths") = py::none(), py::arg("tour_close_looks") = py::none(),
-      py::arg("early_decision") = py::none(), py::arg("perfect_localization") = false,
-      py::arg("drift_seed") = py::none(), py::arg("drift_scale") = defaults.drift_scale,
+      py::arg("early_decision") = py::none(), py::arg("lookahead") = py::none(),
+      py::arg("two_way") = false, py::arg("tour_price_turns") = false,
+      py::arg("perfect_localization") = false, py::arg("drift_seed") = py::none(),
+      py::arg("drift_scale") = defaults.drift_scale,
       py::arg("conflict_sigmas") = defaults.options.fusion_conflict_sigmas,
       py::arg("g_max") = py::none(), py::arg("robot_radius") = py::none(),
       py::arg("approach_radius") = py::none(), py::arg("approach_wide_radius") = py::none(),
@@ -189,7 +195,8 @@ void bind_mission(py::module_& m) {
       "max_sim_time: the time limit, simulated seconds. out: a folder for the mission's outputs "
       "(report.json, report.html, map.burrow, map.npy, map.png, trajectory.csv ...), created if "
       "missing; None: a temporary folder, removed afterwards. strategy: 'paper', 'nearest' or "
-      "'tour'. smooth_paths, tour_close_looks, early_decision, perfect_localization, "
+      "'tour'. smooth_paths, tour_close_looks, early_decision, lookahead, two_way, "
+      "tour_price_turns, perfect_localization, "
       "drift_seed, drift_scale, conflict_sigmas (--fusion-conflict-sigmas), g_max, "
       "robot_radius, approach_radius, approach_wide_radius, frontier_min_cells, "
       "travel_min_cells, local_only, start ((x, y) or (x, y, yaw)), up (a mesh's up axis): as "

@@ -32,6 +32,9 @@ struct ExploreOptions {
   int travel_min_cells = 0;
   int tour_close_looks = -1;
   double early_decision = -1.0;
+  double lookahead = -1.0;
+  bool two_way = false;
+  bool tour_price_turns = false;
   bool local_only = false;
   std::string record;  // rosbag of the sensor stream, when set
   std::string resume;
@@ -60,6 +63,9 @@ void run_explore(ExploreOptions& o) {
   if (o.travel_min_cells > 0) options.travel_min_cells = o.travel_min_cells;
   if (o.tour_close_looks >= 0) options.tour_close_looks = o.tour_close_looks;
   if (o.early_decision >= 0.0) options.early_decision_m = o.early_decision;
+  if (o.lookahead >= 0.0) options.follower_lookahead_m = o.lookahead;
+  if (o.two_way) options.two_way = true;
+  if (o.tour_price_turns) options.tour_price_turns = true;
   options.global_memory = !o.local_only;
   mission::ScanCallback on_scan;
 #ifdef BURROW_WITH_ROS
@@ -150,6 +156,16 @@ void add_explore_command(CLI::App& app) {
                   "frontier the sensor has resolved, the next goal is chosen and the robot runs "
                   "on into it (0: it stops at the goal; default: 0)")
       ->check(finite_number() & CLI::Range(0.0, 1000.0));
+  cmd->add_option("--lookahead", o->lookahead,
+                  "Between stops the follower steers to the point this many metres ahead on the "
+                  "path (pure pursuit) at the speed the path's curvature allows (0: the paper's "
+                  "waypoint law; default: 0)")
+      ->check(finite_number() & CLI::Range(0.0, 100.0));
+  cmd->add_flag("--two-way", o->two_way,
+                "Each stretch of path between stops is driven forward or in reverse, whichever "
+                "needs the smaller turn on the spot (robots with a lidar only)");
+  cmd->add_flag("--tour-price-turns", o->tour_price_turns,
+                "tour: the first leg is priced with the turn the robot makes before it");
   cmd->add_option("--seed", o->config.seed, "World, sensor noise and drift seed")
       ->capture_default_str()
       ->check(unsigned_integer());

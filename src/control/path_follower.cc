@@ -39,6 +39,10 @@ void validate(const FollowerConfig& config) {
   require_non_negative(config.pass_radius_m, "pass_radius_m");
   require_non_negative(config.max_angular_accel_radps2, "max_angular_accel_radps2");
   require_non_negative(config.lookahead_m, "lookahead_m");
+  require_non_negative(config.two_way_hysteresis_rad, "two_way_hysteresis_rad");
+  if (config.two_way_hysteresis_rad > 0.5 * std::numbers::pi) {
+    throw std::invalid_argument("FollowerConfig: two_way_hysteresis_rad must be at most pi/2");
+  }
   if (config.turn_in_place_angle_rad > std::numbers::pi) {
     throw std::invalid_argument("FollowerConfig: turn_in_place_angle_rad must be at most pi");
   }
@@ -56,6 +60,28 @@ void PathFollower::set_path(std::vector<map::Point2> waypoints) {
     path_.push_back(p);
   }
   current_ = 0;
+  stretch_end_.reset();
+  if (path_.empty()) reverse_ = false;
+}
+
+Pose2 PathFollower::steered(const Pose2& estimate) const {
+  if (!reverse_) return estimate;
+  Pose2 turned = estimate;
+  turned.yaw = wrap_angle(estimate.yaw + std::numbers::pi);
+  return turned;
+}
+
+void PathFollower::choose_direction(const Pose2& estimate) {
+  const map::Point2& w = path_[current_];
+  const double bearing = std::atan2(w.y - estimate.y, w.x - estimate.x);
+  const double ahead = std::fabs(wrap_angle(bearing - estimate.yaw));  // forward's error
+  const double behind = std::numbers::pi - ahead;                      // reverse's error
+  const double h = config_.two_way_hysteresis_rad;
+  reverse_ = reverse_ ? !(ahead + h < behind) : behind + h < ahead;
+  // The current waypoint's bend is the one from the robot to it and on (bend() takes the path's
+  // own, from the waypoint before, 0 for the first).
+  const map::Point2 here{estimate.x, estimate.y};
+  stretch_end_ = pass_speed(current_, here) == 0.0 ? current_ : next_stop(current_ + 1);
 }
 
 double PathFollower::remaining_m(const Pose2& estimate) const {
@@ -237,6 +263,30 @@ std::optional<Twist> PathFollower::pursue(const Pose2& estimate) {
 }
 
 Twist PathFollower::command(const Pose2& estimate) {
+  if (!config_.two_way) return forward_command(estimate);
+  while (current_ < path_.size() && reached(steered(estimate))) ++current_;
+  if (finished()) {
+    reverse_ = false;
+    return {};
+  }
+  if (!stretch_end_ || current_ > *stretch_end_) {
+    const bool was = reverse_;
+    choose_direction(estimate);
+    // Turned round, the waypoints the reached() test skips may differ: they are taken again.
+    if (reverse_ != was) {
+      while (current_ < path_.size() && reached(steered(estimate))) ++current_;
+      if (finished()) {
+        reverse_ = false;
+        return {};
+      }
+    }
+  }
+  Twist t = forward_command(steered(estimate));
+  if (reverse_) t.linear = -t.linear;
+  return t;
+}
+
+Twist PathFollower::forward_command(const Pose2& estimate) {
   while (current_ < path_.size() && reached(estimate)) ++current_;
   if (finished()) return {};
   if (config_.lookahead_m > 0.0) {

@@ -53,11 +53,21 @@ struct FollowerConfig {
   /// since it aims at waypoints a few decimetres apart
   /// (PathFollower.PursuitDrivesARoundedCornerAtTheSpeedItsCurvatureAllows).
   double lookahead_m = 0.0;
+  /// Beyond the paper (false: forward only): each stretch of path between stops (the path's
+  /// start, bends of turn_in_place_angle_rad or more) is driven forward or in reverse, whichever
+  /// leaves the smaller heading error at its start, so the robot turns on the spot by at most a
+  /// quarter turn, never round. For robots whose sensor sees all around (a lidar on a mast); a
+  /// camera looking ahead would map nothing backing along the path. A path replaced while the
+  /// robot drives keeps the direction unless the other one is better by two_way_hysteresis_rad,
+  /// so that a path at right angles does not flip it at every replan
+  /// (PathFollower.TwoWayReversesAlongAPathBehindTheRobot).
+  bool two_way = false;
+  double two_way_hysteresis_rad = 0.35;
 };
 
 /// Throws std::invalid_argument naming the field when a value is not finite and positive
 /// (turn_in_place_angle_rad must also be at most pi; pass_radius_m and
-/// max_angular_accel_radps2 may be 0).
+/// max_angular_accel_radps2 may be 0; two_way_hysteresis_rad is in [0, pi/2]).
 void validate(const FollowerConfig& config);
 
 /// Steers a unicycle along a waypoint sequence.
@@ -87,6 +97,9 @@ class PathFollower {
   /// The command for the robot at `estimate`. Advances past every waypoint within the tolerance
   /// first; returns a zero twist once the last waypoint is reached (or without a path).
   Twist command(const Pose2& estimate);
+
+  /// Two-way driving: the current stretch is driven in reverse (false when two_way is off).
+  bool reversing() const { return reverse_; }
 
   /// Every waypoint reached (true for an empty path).
   bool finished() const { return current_ >= path_.size(); }
@@ -128,10 +141,20 @@ class PathFollower {
   /// Pursuit: the command between stops, or nothing when the next stop is within the lookahead
   /// (the waypoint law then takes over).
   std::optional<Twist> pursue(const Pose2& estimate);
+  /// The forward command for the robot at `estimate` (in reverse: the pose turned round).
+  Twist forward_command(const Pose2& estimate);
+  /// Two-way: chooses the direction of the stretch that starts at the current waypoint.
+  void choose_direction(const Pose2& estimate);
+  /// The pose the control law steers: the estimate, turned round when reversing.
+  Pose2 steered(const Pose2& estimate) const;
 
   FollowerConfig config_;
   std::vector<map::Point2> path_;
   std::size_t current_ = 0;
+  bool reverse_ = false;
+  /// Two-way: the stop that ends the stretch whose direction was chosen, or nothing when the
+  /// direction is to be chosen at the next command.
+  std::optional<std::size_t> stretch_end_;
 };
 
 }  // namespace burrow::control

@@ -200,11 +200,12 @@ struct ExplorerConfig {
   /// this radius just ahead of its centre (its near edge one cell ahead) becomes untraversable for
   /// planning from then on.
   double blocked_mark_radius_m = 0.25;
-  /// Blocked driving forward, the robot first backs straight up this far (at this speed) the way
-  /// it came, then plans afresh (0: no backing up, it plans from where it stands). Where the map
-  /// and the world disagree by a few centimetres (drift), a robot that plans from where it stands
-  /// against the obstacle leaves the same way every time and is blocked at one spot again and
-  /// again (DecisionRules.BlockedRobotMarksTheSpotAheadAndReplansAroundIt,
+  /// Blocked driving forward (or in reverse, FollowerConfig::two_way), the robot first backs
+  /// straight away this far (at this speed) the way it came, then plans afresh (0: no backing up,
+  /// it plans from where it stands). Where the map and the world disagree by a few centimetres
+  /// (drift), a robot that plans from where it stands against the obstacle leaves the same way
+  /// every time and is blocked at one spot again and again
+  /// (DecisionRules.BlockedRobotMarksTheSpotAheadAndReplansAroundIt,
   /// tests/explore/explorer_rules_test.cc).
   double blocked_backup_m = 0.4;
   double blocked_backup_speed_mps = 0.2;

@@ -180,7 +180,12 @@ void ExplorationCore::report_blocked(const control::Pose2& robot, bool forward) 
   route_.cut_links_near(mark, config_.blocked_mark_radius_m);
   follower_.clear();
   replan_ = true;
-  backing_up_ = forward && config_.blocked_backup_m > 0.0;
+  // Backing up, blocked: it stops. Blocked on a path, it backs away the way it came: back when
+  // it drove forward, forward when it drove in reverse (FollowerConfig::two_way).
+  const bool was_backing_up = backing_up_;
+  backing_up_ =
+      !was_backing_up && (forward || config_.follower.two_way) && config_.blocked_backup_m > 0.0;
+  backup_sign_ = forward ? -1.0 : 1.0;
   backup_from_ = {robot.x, robot.y};
 }
 
@@ -208,7 +213,7 @@ control::Twist ExplorationCore::command(const control::Pose2& robot) {
     // Straight back the way it came (the heading it drove in on), until far enough.
     if (distance({robot.x, robot.y}, backup_from_) < config_.blocked_backup_m) {
       control::Twist t;
-      t.linear = -config_.blocked_backup_speed_mps;
+      t.linear = backup_sign_ * config_.blocked_backup_speed_mps;
       return t;
     }
     backing_up_ = false;

@@ -157,8 +157,9 @@ class ExplorationCore {
   /// one cell from the centre), is untraversable for the robot's centre from the next terrain
   /// run on, route-graph links through it are cut, and the current path is dropped so that the
   /// next decide() plans afresh. Blocked driving forward, the robot first backs up
-  /// blocked_backup_m (command() drives it back, decide() waits); blocked backing up, it stops
-  /// backing up.
+  /// blocked_backup_m (command() drives it back, decide() waits); blocked driving in reverse
+  /// along a path (FollowerConfig::two_way), it drives forward as far; blocked backing up, it
+  /// stops backing up.
   void report_blocked(const control::Pose2& robot, bool forward = true);
   /// Spots marked by report_blocked, in the map frame.
   const std::vector<map::Point2>& blocked_marks() const { return blocked_marks_; }
@@ -401,6 +402,7 @@ class ExplorationCore {
   bool replan_ = false;  ///< report_blocked: the next decide() plans whatever else holds
   bool backing_up_ = false;
   map::Point2 backup_from_{};
+  double backup_sign_ = -1.0;  ///< the direction backing up drives in: -1 back, +1 forward
   /// Cells around the robot of the last process() that planning may not start from: 1 in
   /// start_refused_ (row-major over start_box_).
   map::CellBox start_box_{};

@@ -56,6 +56,10 @@ void to_json(nlohmann::json& j, const ExplorationSettings& v) {
        {"approach_wide_radius_m", v.approach_wide_radius_m},
        {"frontier_min_cells", v.frontier_min_cells},
        {"travel_min_cells", v.travel_min_cells}};
+  // Written only when on, so that the files of missions without them stay as they were.
+  if (v.follower_lookahead_m > 0.0) j["follower_lookahead_m"] = v.follower_lookahead_m;
+  if (v.two_way) j["two_way"] = true;
+  if (v.tour_price_turns) j["tour_price_turns"] = true;
   report::set_optional(j, "tour_close_looks", v.tour_close_looks);
   report::set_optional(j, "early_decision_m", v.early_decision_m);
   report::set_optional(j, "approach_radius_m", v.approach_radius_m);
@@ -85,6 +89,14 @@ void from_json(const nlohmann::json& j, ExplorationSettings& v) {
       report::field_or(j, "approach_wide_radius_m", absent.approach_wide_radius_m);
   v.frontier_min_cells = report::field_or(j, "frontier_min_cells", absent.frontier_min_cells);
   v.travel_min_cells = report::field_or(j, "travel_min_cells", absent.travel_min_cells);
+  v.follower_lookahead_m = report::field_or(j, "follower_lookahead_m", absent.follower_lookahead_m);
+  if (!(std::isfinite(v.follower_lookahead_m) && v.follower_lookahead_m >= 0.0)) {
+    throw report::FieldError(
+        "follower_lookahead_m",
+        report::expected_but_got("a distance >= 0", j["follower_lookahead_m"]));
+  }
+  v.two_way = report::field_or(j, "two_way", absent.two_way);
+  v.tour_price_turns = report::field_or(j, "tour_price_turns", absent.tour_price_turns);
 }
 
 ExplorationSettings exploration_settings(const MissionConfig& c, const explore::ExplorerConfig& e) {
@@ -97,6 +109,9 @@ ExplorationSettings exploration_settings(const MissionConfig& c, const explore::
   s.approach_wide_radius_m = e.approach_wide_radius_m;
   s.frontier_min_cells = e.terrain.frontier_min_cells;
   s.travel_min_cells = e.memory.travel_min_cells;
+  s.follower_lookahead_m = e.follower.lookahead_m;
+  s.two_way = e.follower.two_way;
+  s.tour_price_turns = e.tour.price_turns;
   return s;
 }
 
@@ -242,6 +257,9 @@ void apply_resume_mission(const ResumeMission& m, MissionConfig& c) {
   o.approach_wide_radius_m = x.approach_wide_radius_m;
   o.frontier_min_cells = x.frontier_min_cells;
   o.travel_min_cells = x.travel_min_cells;
+  o.follower_lookahead_m = x.follower_lookahead_m;
+  o.two_way = x.two_way;
+  o.tour_price_turns = x.tour_price_turns;
 }
 
 void to_json(nlohmann::json& j, const ResumeState& v) {

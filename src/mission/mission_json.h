@@ -74,7 +74,8 @@ void from_json(const nlohmann::json& j, RunSettings& v);
 
 /// How the explorer chose and drove, as it ran (its defaults resolved): "strategy",
 /// "smooth_paths", "tour_close_looks", "early_decision_m", "approach_radius_m",
-/// "approach_wide_radius_m", "frontier_min_cells", "travel_min_cells". An unset optional is not
+/// "approach_wide_radius_m", "frontier_min_cells", "travel_min_cells", and when on
+/// "follower_lookahead_m", "two_way", "tour_price_turns". An unset optional is not
 /// written, and an absent key reads as unset (the explorer's default then); the other members'
 /// initial values are what a file without the key means: how missions ran before it was written.
 struct ExplorationSettings {
@@ -86,6 +87,9 @@ struct ExplorationSettings {
   double approach_wide_radius_m = 0.0;  ///< before the wide approach: none
   int frontier_min_cells = 1;           ///< before the minimum: every group
   int travel_min_cells = 1;             ///< before the minimum: every remembered frontier
+  double follower_lookahead_m = 0.0;    ///< finite, >= 0; before pursuit: the waypoint law
+  bool two_way = false;                 ///< before two-way driving: forward only
+  bool tour_price_turns = false;        ///< before turn pricing: distance alone
   friend bool operator==(const ExplorationSettings&, const ExplorationSettings&) = default;
 };
 void to_json(nlohmann::json& j, const ExplorationSettings& v);

@@ -45,6 +45,13 @@ struct ExplorerOptions {
   /// for the wheeled robot, drives its rounded corners at about 0.7 m/s). Default: 0, the
   /// paper's waypoint law.
   std::optional<double> follower_lookahead_m;
+  /// control::FollowerConfig::two_way: stretches of path driven in reverse where that saves a
+  /// turn on the spot. Only for a robot whose sensor sees all around (a lidar's 360 degrees):
+  /// explorer_config throws for a camera. Default: off.
+  std::optional<bool> two_way;
+  /// Tour: the first leg priced with the turn before it (explore::TourConfig::price_turns).
+  /// Default: off.
+  std::optional<bool> tour_price_turns;
   /// Tour: looks that close a frontier (explore::TourConfig::close_after_looks; 0: never
   /// closed). Default: the explorer's.
   std::optional<int> tour_close_looks;

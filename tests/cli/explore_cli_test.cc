@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 
 #include "cli_helpers.h"
 
@@ -37,7 +38,7 @@ TEST(ExploreCli, WritesEveryOutputWithTheReportFields) {
   const auto r = run_burrow(std::string(kShortMission) + " --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"report.json", "report.html", "map.npy", "map_variance.npy", "map.png",
-                        "trajectory.csv", "map.burrow"}) {
+                        "trajectory.csv", "goals.csv", "map.burrow"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
     EXPECT_GT(std::filesystem::file_size(dir / f), 0u) << f;
   }
@@ -130,6 +131,23 @@ TEST(ExploreCli, WritesEveryOutputWithTheReportFields) {
   EXPECT_NE(std::find(std::begin(kinds), std::end(kinds), rep["termination"]), std::end(kinds));
   const std::string csv = slurp(dir / "trajectory.csv");
   EXPECT_EQ(csv.rfind("t,x,y,z,yaw,", 0), 0u);
+  // goals.csv: one row per goal chosen, as many as goals_by_kind counts, in time order.
+  std::istringstream goal_rows(slurp(dir / "goals.csv"));
+  std::string line;
+  ASSERT_TRUE(std::getline(goal_rows, line));
+  EXPECT_EQ(line, "t,kind,goal_x,goal_y,cost,frontier_id,kept_path");
+  std::int64_t rows = 0;
+  double last_t = -1.0;
+  while (std::getline(goal_rows, line)) {
+    ++rows;
+    const double t = std::stod(line.substr(0, line.find(',')));
+    EXPECT_GE(t, last_t) << line;
+    last_t = t;
+    const std::string kind =
+        line.substr(line.find(',') + 1, line.find(',', line.find(',') + 1) - line.find(',') - 1);
+    EXPECT_TRUE(kind == "local_goal" || kind == "approach" || kind == "travel") << line;
+  }
+  EXPECT_EQ(rows, chosen);
 }
 
 TEST(ExploreCli, SameSeedSameReportAndEveryStorageTheSameMap) {
@@ -313,6 +331,24 @@ TEST(ExploreCli, EachStrategyExploresTheDemoAndReportsItsEfficiency) {
     EXPECT_EQ(r.exit_code, 2) << bad;
     EXPECT_NE(r.err.find("--early-decision"), std::string::npos) << bad << ": " << r.err;
   }
+  // --two-way, --lookahead and --tour-price-turns reach the explorer (report.json); two-way
+  // driving is refused for a robot whose camera looks ahead only.
+  const auto two_way = fresh_dir("explore_two_way");
+  r = run_burrow(
+      "explore --max-sim-time 20 --autosave-period 0 --strategy tour --two-way --lookahead 0.6 "
+      "--tour-price-turns --out " +
+      two_way.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json rep = read_json(two_way / "report.json");
+  EXPECT_TRUE(rep["two_way"].get<bool>());
+  EXPECT_TRUE(rep["tour_price_turns"].get<bool>());
+  EXPECT_EQ(rep["follower_lookahead_m"].get<double>(), 0.6);
+  r = run_burrow("explore --max-sim-time 5 --robot hexapod --two-way --out " + two_way.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("two_way"), std::string::npos) << r.err;
+  r = run_burrow("explore --max-sim-time 5 --lookahead -1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--lookahead"), std::string::npos) << r.err;
 }
 
 TEST(ExploreCli, BadOptionsAreUsageErrors) {

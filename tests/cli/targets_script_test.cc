@@ -456,6 +456,23 @@ TEST(TargetsScript, EveryMissionRunsWithItsStrategyAndOldFoldersCountAsThePapers
       << r.out;
   EXPECT_TRUE(fs::exists(runs / ".failed" / "network-wheeled-tour-s3-t20000"));
   EXPECT_TRUE(fs::exists(runs / "network-wheeled-paper-s3-t20000" / "report.json"));
+
+  // --explore-args reach every mission and its stamp's command; a mission done before without
+  // them is run again, and with the same ones again it is kept.
+  const std::string extra = " --set network:wheeled:1 --strategies tour" + common;
+  r = run_targets("--explore-args '--two-way --early-decision 1.1'" + extra);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_TRUE(has(r.out, "1 missions to run")) << r.out;
+  const auto tour = runs / "network-wheeled-tour-s1-t20000";
+  EXPECT_TRUE(has(slurp(tour / "args.txt"), "--two-way --early-decision 1.1 --out"))
+      << slurp(tour / "args.txt");
+  EXPECT_TRUE(has(read_json(tour / "targets.json")["command"].get<std::string>(),
+                  "--two-way --early-decision 1.1"));
+  r = run_targets("--explore-args '--two-way --early-decision 1.1'" + extra);
+  EXPECT_TRUE(has(r.out, "0 missions to run")) << r.out;
+  r = run_targets(std::string("--explore-args '--out x'") + extra);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_TRUE(has(r.out, "--explore-args: --out is set by the script")) << r.out;
 }
 
 TEST(TargetsScript, RunsMissionsKeepsFinishedOnesAndSaysWhatItSkipped) {

@@ -226,6 +226,21 @@ TEST(PathFollower, FastRobotStillHitsEveryWaypointWithinTheTolerance) {
   expect_good_run(drive(f, path, start, 100000), path, start, c);
 }
 
+// n segments from `from`, each of a random direction and a length drawn from `len`.
+std::vector<Point2> random_polyline(std::mt19937_64& rng, Point2 from, int n,
+                                    std::uniform_real_distribution<double>& len) {
+  std::uniform_real_distribution<double> ang(-std::numbers::pi, std::numbers::pi);
+  std::vector<Point2> path;
+  Point2 p = from;
+  for (int k = 0; k < n; ++k) {
+    const double a = ang(rng);
+    const double l = len(rng);
+    p = {p.x + l * std::cos(a), p.y + l * std::sin(a)};
+    path.push_back(p);
+  }
+  return path;
+}
+
 TEST(PathFollower, RandomPathsAndStartPoses) {
   std::mt19937_64 rng(20240607);
   std::uniform_real_distribution<double> len(0.02, 3.0), ang(-std::numbers::pi, std::numbers::pi);
@@ -239,15 +254,8 @@ TEST(PathFollower, RandomPathsAndStartPoses) {
     }
     PathFollower f(c);
     const Pose2 start{0.3, -0.2, ang(rng)};
-    std::vector<Point2> path;
-    Point2 p{start.x, start.y};
     const int n = count(rng);
-    for (int k = 0; k < n; ++k) {
-      const double a = ang(rng);
-      const double l = len(rng);
-      p = {p.x + l * std::cos(a), p.y + l * std::sin(a)};
-      path.push_back(p);
-    }
+    const std::vector<Point2> path = random_polyline(rng, {start.x, start.y}, n, len);
     const DriveResult run = drive(f, path, start, 200000);
     SCOPED_TRACE(trial);
     expect_good_run(run, path, start, c);
@@ -632,6 +640,130 @@ TEST(PathFollower, PursuitOnRandomPathsEndsAtTheLastWaypointWithinTheLimits) {
                          needed_rotation(path, start) / (0.5 * c.max_angular_radps) + 2.0 * n;
     EXPECT_LT(t, bound);
   }
+}
+
+// Two-way driving (FollowerConfig::two_way): a path behind the robot is driven in reverse at
+// once, with no turn; the same path one way turns round first.
+TEST(PathFollower, TwoWayReversesAlongAPathBehindTheRobot) {
+  const std::vector<Point2> path{{-1.5, 0.0}, {-3.0, 0.05}};
+  const Pose2 start{0.0, 0.0, 0.0};
+  FollowerConfig c;
+  c.max_speed_mps = 1.0;
+  c.max_angular_radps = 1.0;
+  c.slow_down_distance_m = 0.5;
+  PathFollower one_way(c);
+  const DriveResult forward = drive(one_way, path, start, 100000);
+  EXPECT_TRUE(forward.finished);
+  EXPECT_GE(forward.total_rotation, std::numbers::pi - 0.05);
+  c.two_way = true;
+  PathFollower f(c);
+  f.set_path(path);
+  const Twist first = f.command(start);
+  EXPECT_TRUE(f.reversing());
+  EXPECT_LT(first.linear, 0.0);
+  const DriveResult reverse = drive(f, path, start, 100000);
+  EXPECT_TRUE(reverse.finished);
+  EXPECT_EQ(reverse.waypoints_hit, path.size());
+  EXPECT_EQ(reverse.max_linear, 0.0);
+  EXPECT_GE(reverse.min_linear, -c.max_speed_mps - 1e-12);
+  EXPECT_LT(reverse.total_rotation, 0.1);
+  // 3 m at top speed and the braking: far less time than the turn round and the same drive.
+  EXPECT_LT(reverse.steps, forward.steps - static_cast<int>(2.5 / c.control_period_s));
+  EXPECT_FALSE(f.reversing());  // finished: forward again
+}
+
+// A stretch ends at a stop (a bend of turn_in_place_angle_rad or more): the next one is driven in
+// whichever direction needs the smaller turn, so no turn on the spot exceeds a quarter turn
+// (plus what steering onto a waypoint beside the robot adds), on random paths, with and without
+// pursuit.
+TEST(PathFollower, TwoWayNeverTurnsOnTheSpotByMoreThanAQuarterTurn) {
+  std::mt19937_64 rng(20261226);
+  std::uniform_real_distribution<double> len(0.05, 3.0), ang(-std::numbers::pi, std::numbers::pi);
+  std::uniform_int_distribution<int> count(1, 12);
+  for (int trial = 0; trial < 40; ++trial) {
+    FollowerConfig c;
+    c.max_speed_mps = 1.0;
+    c.max_angular_radps = 1.0;
+    c.slow_down_distance_m = 0.5;
+    c.two_way = true;
+    if (trial % 2 == 1) {
+      c.lookahead_m = 0.6;
+      c.pass_radius_m = 0.1;
+    }
+    PathFollower f(c);
+    const Pose2 start{0.3, -0.2, ang(rng)};
+    const int n = count(rng);
+    const std::vector<Point2> path = random_polyline(rng, {start.x, start.y}, n, len);
+    SCOPED_TRACE(trial);
+    f.set_path(path);
+    Pose2 pose = start;
+    double on_the_spot = 0.0;  // the yaw turned since the robot last drove
+    double worst = 0.0;
+    bool reversed = false;
+    int step = 0;
+    for (; step < 200000; ++step) {
+      const Twist t = f.command(pose);
+      if (f.finished()) break;
+      ASSERT_LE(std::fabs(t.linear), c.max_speed_mps + 1e-12);
+      ASSERT_LE(std::fabs(t.angular), c.max_angular_radps + 1e-12);
+      reversed = reversed || t.linear < 0.0;
+      if (t.linear == 0.0) {
+        on_the_spot += std::fabs(t.angular) * c.control_period_s;
+        worst = std::max(worst, on_the_spot);
+      } else {
+        on_the_spot = 0.0;
+      }
+      pose = integrate(pose, t, c.control_period_s);
+    }
+    ASSERT_TRUE(f.finished());
+    EXPECT_LE(std::hypot(pose.x - path.back().x, pose.y - path.back().y),
+              std::max(c.pass_radius_m, c.waypoint_tolerance_m));
+    EXPECT_LE(worst, 0.5 * std::numbers::pi + 0.15);
+    const double bound = path_length(path, start) / (0.2 * c.max_speed_mps) +
+                         needed_rotation(path, start) / (0.5 * c.max_angular_radps) + 2.0 * n;
+    EXPECT_LT(step * c.control_period_s, bound);
+    if (n >= 4) {
+      EXPECT_TRUE(reversed) << "random bends this sharp call for reverse somewhere";
+    }
+  }
+}
+
+// A path replaced while the robot drives keeps its direction unless the other is better by the
+// hysteresis: a goal at right angles does not flip the robot at every replan.
+TEST(PathFollower, TwoWayKeepsItsDirectionWithinTheHysteresis) {
+  FollowerConfig c;
+  c.two_way = true;
+  PathFollower f(c);
+  const Pose2 pose{0.0, 0.0, 0.0};
+  f.set_path({{-2.0, 0.0}});
+  f.command(pose);
+  ASSERT_TRUE(f.reversing());
+  const auto at_bearing = [](double deg) {
+    const double a = deg * std::numbers::pi / 180.0;
+    return std::vector<Point2>{{2.0 * std::cos(a), 2.0 * std::sin(a)}};
+  };
+  f.set_path(at_bearing(85.0));  // forward better by 10 degrees: kept in reverse
+  f.command(pose);
+  EXPECT_TRUE(f.reversing());
+  f.set_path(at_bearing(60.0));  // forward better by 60 degrees: forward
+  f.command(pose);
+  EXPECT_FALSE(f.reversing());
+  f.set_path(at_bearing(95.0));  // reverse better by 10 degrees: kept forward
+  f.command(pose);
+  EXPECT_FALSE(f.reversing());
+  f.set_path(at_bearing(150.0));
+  f.command(pose);
+  EXPECT_TRUE(f.reversing());
+}
+
+TEST(PathFollower, TwoWayHysteresisOutOfRangeIsRefused) {
+  FollowerConfig c;
+  c.two_way_hysteresis_rad = -0.1;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c.two_way_hysteresis_rad = 1.6;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+  c.two_way_hysteresis_rad = 0.0;
+  EXPECT_NO_THROW(validate(c));
 }
 
 TEST(PathFollower, NegativeLookaheadIsRefused) {

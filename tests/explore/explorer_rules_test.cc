@@ -131,6 +131,36 @@ TEST(DecisionRules, BlockedRobotMarksTheSpotAheadAndReplansAroundIt) {
   EXPECT_EQ(core.decide(backed, 0.6).kind, DecisionKind::kLocalGoal);
 }
 
+// A two-way robot (FollowerConfig::two_way) blocked while driving in reverse along a path backs
+// away forward, the way it came; blocked while backing away, it stops backing away. The mark
+// lies behind it, where it was driving.
+TEST(DecisionRules, TwoWayRobotBlockedInReverseBacksAwayForward) {
+  ExplorerConfig config = test_config();
+  config.follower.two_way = true;
+  map::DenseGrid grid = square_floor(config);
+  ExplorationCore core(config, grid.geometry());
+  const control::Pose2 robot{0.05, 0.05, 0.0};
+  run_once(core, grid, robot, 0.0);
+  ASSERT_EQ(core.decide(robot, 0.0).kind, DecisionKind::kLocalGoal);
+  core.report_blocked(robot, false);
+  ASSERT_EQ(core.blocked_marks().size(), 1u);
+  EXPECT_LT(core.blocked_marks()[0].x, robot.x);
+  ASSERT_TRUE(core.backing_up());
+  EXPECT_EQ(core.command(robot).linear, config.blocked_backup_speed_mps);
+  const control::Pose2 ahead{robot.x + 0.5 * config.blocked_backup_m, robot.y, robot.yaw};
+  EXPECT_GT(core.command(ahead).linear, 0.0);
+  core.report_blocked(ahead, true);  // blocked backing away forward
+  EXPECT_FALSE(core.backing_up());
+  EXPECT_EQ(core.command(ahead).linear, 0.0);  // path dropped: it stands and plans afresh
+  // Without two-way driving, a robot blocked in reverse does not back away.
+  config.follower.two_way = false;
+  ExplorationCore one_way(config, grid.geometry());
+  run_once(one_way, grid, robot, 0.0);
+  ASSERT_EQ(one_way.decide(robot, 0.0).kind, DecisionKind::kLocalGoal);
+  one_way.report_blocked(robot, false);
+  EXPECT_FALSE(one_way.backing_up());
+}
+
 // A robot blocked again and again on the way to goals (where drift has shifted the map, every
 // plan leads into the same obstacle) gives each goal up after max_goal_visits blocked tries and
 // the mission ends, instead of being blocked for ever. With the rule off it never ends.

@@ -34,7 +34,7 @@ MissionIdentity some_identity() {
 // Strategy, smoothed paths, close looks, early decision, approach radius and wide radius,
 // frontier and travel minimums.
 ExplorationSettings some_exploration() {
-  return {explore::Strategy::kTour, true, 7, 1.25, 2.75, 9.5, 4, 6};
+  return {explore::Strategy::kTour, true, 7, 1.25, 2.75, 9.5, 4, 6, 0.6, true, true};
 }
 
 explore::ExplorerMemory some_memory() {
@@ -100,6 +100,10 @@ TEST(MissionJson, EverySettingSurvivesItsJson) {
   EXPECT_FALSE(j.contains("tour_close_looks"));
   EXPECT_FALSE(j.contains("early_decision_m"));
   EXPECT_FALSE(j.contains("approach_radius_m"));
+  // Off, the follower's and the tour's options are not written either.
+  EXPECT_FALSE(j.contains("follower_lookahead_m"));
+  EXPECT_FALSE(j.contains("two_way"));
+  EXPECT_FALSE(j.contains("tour_price_turns"));
   EXPECT_EQ(through_text(plain), plain);
 }
 
@@ -109,11 +113,12 @@ TEST(MissionJson, ReportConfigRoundTripsWithTheReportsKeys) {
   const nlohmann::json j = c;
   std::vector<std::string> keys;
   for (const auto& [key, value] : j.items()) keys.push_back(key);
-  EXPECT_EQ(keys, (std::vector<std::string>{"approach_radius_m", "approach_wide_radius_m", "drift",
-                                            "early_decision_m", "frontier_min_cells", "fusion",
-                                            "perfect_localization", "robot", "seed", "smooth_paths",
-                                            "storage", "strategy", "tour_close_looks",
-                                            "travel_min_cells", "world"}));
+  EXPECT_EQ(keys,
+            (std::vector<std::string>{
+                "approach_radius_m", "approach_wide_radius_m", "drift", "early_decision_m",
+                "follower_lookahead_m", "frontier_min_cells", "fusion", "perfect_localization",
+                "robot", "seed", "smooth_paths", "storage", "strategy", "tour_close_looks",
+                "tour_price_turns", "travel_min_cells", "two_way", "world"}));
   EXPECT_EQ(j["drift"], (nlohmann::json{{"seed", 5}, {"scale", 2.0}}));
   EXPECT_EQ(j["fusion"], (nlohmann::json{{"conflict_sigmas", 1.5}}));
   EXPECT_EQ(j["storage"], "quadtree");
@@ -181,6 +186,8 @@ TEST(MissionJson, ResumeMissionIsTheConfigsAndAppliesBack) {
   c.options.strategy = explore::Strategy::kNearest;
   c.options.travel_min_cells = 5;
   c.options.early_decision_m = 0.5;
+  c.options.follower_lookahead_m = 0.3;
+  c.options.tour_price_turns = true;
   const explore::ExplorerConfig e = explorer_config(c);
   const ResumeMission m = resume_mission(c, e);
   EXPECT_EQ(m.identity, (MissionIdentity{"network", "hexapod", map::StorageKind::kGrid, 4, true}));
@@ -188,6 +195,9 @@ TEST(MissionJson, ResumeMissionIsTheConfigsAndAppliesBack) {
   EXPECT_TRUE(m.exploration.smooth_paths);  // the nearest strategy's default
   EXPECT_EQ(m.exploration.tour_close_looks, e.tour.close_after_looks);
   EXPECT_EQ(m.exploration.approach_radius_m, e.approach_radius_m);
+  EXPECT_EQ(m.exploration.follower_lookahead_m, 0.3);
+  EXPECT_FALSE(m.exploration.two_way);  // the hexapod's camera looks ahead: no two-way driving
+  EXPECT_TRUE(m.exploration.tour_price_turns);
   MissionConfig other;
   apply_resume_mission(m, other);
   EXPECT_EQ(resume_mission(other, explorer_config(other)), m);
@@ -241,6 +251,10 @@ TEST(MissionJson, BadResumeFilesAreResumeErrorsNamingTheFileAndTheKey) {
             "mission.tour_close_looks: expected a count in [0, 1000000], got -2"},
            {"early", [](nlohmann::json& j) { j["mission"]["early_decision_m"] = -1.0; },
             "mission.early_decision_m: expected a distance >= 0"},
+           {"lookahead", [](nlohmann::json& j) { j["mission"]["follower_lookahead_m"] = -0.5; },
+            "mission.follower_lookahead_m: expected a distance >= 0"},
+           {"two_way", [](nlohmann::json& j) { j["mission"]["two_way"] = "yes"; },
+            "mission.two_way: expected true or false"},
            {"mission_array", [](nlohmann::json& j) { j["mission"] = {1, 2}; },
             "mission: expected an object, got [1,2]"},
            {"no_state", [](nlohmann::json& j) { j.erase("state"); }, "state: missing"},
@@ -290,7 +304,8 @@ TEST(MissionJson, KeysOlderFilesLackTakeWhatThoseMissionsRanWith) {
   for (const char* key :
        {"drift_seed", "drift_scale", "fusion_conflict_sigmas", "strategy", "smooth_paths",
         "tour_close_looks", "early_decision_m", "approach_radius_m", "approach_wide_radius_m",
-        "frontier_min_cells", "travel_min_cells"}) {
+        "frontier_min_cells", "travel_min_cells", "follower_lookahead_m", "two_way",
+        "tour_price_turns"}) {
     j["mission"].erase(key);
   }
   for (const char* key : {"observed", "max_position_error_m", "efficiency"}) j["state"].erase(key);

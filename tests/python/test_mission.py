@@ -54,7 +54,8 @@ def test_a_mission_is_burrow_explores(tmp_path, cli):
 @pytest.mark.slow
 def test_options_are_burrow_explores_and_no_out_leaves_nothing(tmp_path, cli, monkeypatch):
     cli("explore", "--strategy", "tour", "--seed", "2", "--perfect-localization",
-        "--max-sim-time", "20", "--autosave-period", "0", "--out", tmp_path / "cli")
+        "--two-way", "--lookahead", "0.6", "--max-sim-time", "20", "--autosave-period", "0",
+        "--out", tmp_path / "cli")
     expected = json.loads((tmp_path / "cli" / "report.json").read_text())
     monkeypatch.setenv("TMPDIR", str(tmp_path / "tmp"))
     (tmp_path / "tmp").mkdir()
@@ -62,7 +63,8 @@ def test_options_are_burrow_explores_and_no_out_leaves_nothing(tmp_path, cli, mo
     # GIL, this thread counts on while it runs (with it, only between progress calls).
     result = {}
     mission = threading.Thread(target=lambda: result.update(burrow.explore(
-        strategy="tour", seed=2, perfect_localization=True, max_sim_time=20)))
+        strategy="tour", seed=2, perfect_localization=True, two_way=True, lookahead=0.6,
+        max_sim_time=20)))
     counted = 0
     mission.start()
     while mission.is_alive():
@@ -72,6 +74,7 @@ def test_options_are_burrow_explores_and_no_out_leaves_nothing(tmp_path, cli, mo
     report = result
     assert counted > 100
     assert report["strategy"] == "tour" and report["smooth_paths"]
+    assert report["two_way"] and report["follower_lookahead_m"] == 0.6
     assert deterministic(report) == deterministic(expected)
     assert list((tmp_path / "tmp").iterdir()) == []  # the temporary outputs are gone
 
@@ -115,6 +118,8 @@ def test_bad_options_are_value_errors(tmp_path):
         ({"autosave_period": 5.0}, "autosave_period needs an out folder"),
         ({"strategy": "tour", "local_only": True}, "global memory"),
         ({"g_max": -0.1}, "g_max"),
+        ({"robot": "hexapod", "two_way": True}, "two_way"),
+        ({"lookahead": -1.0}, "lookahead"),
         ({"progress": 3}, "progress must be"),
     ]:
         with pytest.raises(ValueError, match=message):
