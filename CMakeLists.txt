@@ -74,6 +74,7 @@ endif()
 
 # Modules, lowest first: each depends only on those above it.
 add_subdirectory(src/map)      # the elevation map and its storages (no I/O, no simulator)
+add_subdirectory(src/map3d)    # the 3D occupancy map (OctoMap's sensor model), its storages and insertion
 add_subdirectory(src/terrain)  # processes that run on the map (traversability, ...)
 add_subdirectory(src/sensor)   # point clouds, noise models, cloud -> measurements
 add_subdirectory(src/mapping)  # clouds + poses -> the elevation map (ElevationMapper)
