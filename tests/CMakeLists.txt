@@ -42,6 +42,16 @@ function(burrow_module_tests module)
 endfunction()
 
 burrow_module_tests(map burrow::map)
+# The 3D map's tests check it against OctoMap itself (the same clouds into an octomap::OcTree).
+burrow_module_tests(map3d burrow::map3d)
+find_package(octomap REQUIRED)
+target_include_directories(map3d_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+if(CMAKE_CROSSCOMPILING)
+  # The target's libraries, as bench/CMakeLists.txt finds them (its cache variables).
+  target_link_libraries(map3d_tests PRIVATE ${BURROW_OCTOMAP_LIBRARY} ${BURROW_OCTOMATH_LIBRARY})
+else()
+  target_link_libraries(map3d_tests PRIVATE ${OCTOMAP_LIBRARIES})
+endif()
 burrow_module_tests(terrain burrow::terrain burrow::map)
 burrow_module_tests(sensor burrow::sensor burrow::map)
 burrow_module_tests(mapping burrow::mapping)

@@ -54,3 +54,7 @@ set_tests_properties(
 set_tests_properties(
   BuiltinWorlds.NetworkIsKilometresOfTunnelsUnderACeiling
   PROPERTIES LABELS "sim;slow")
+set_tests_properties(
+  OctomapAgreement.RandomCloudsGiveOctoMapsLogOddsInEveryVoxel
+  OctomapAgreement.TunnelScanGivesOctoMapsLogOddsInEveryVoxel
+  PROPERTIES LABELS "map3d;slow")
