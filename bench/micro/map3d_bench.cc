@@ -1,0 +1,172 @@
+// Google Benchmark micro-benchmarks of the 3D occupancy map: one synthetic tunnel scan (87 040
+// points on a 3 m radius, 20 m long cylinder, the sensor on its axis) inserted at 5, 7.5 and
+// 10 cm into TiledOccupancyMap directly, through a BrickWindow, into DenseVoxelGrid and into
+// octomap::OcTree (insertPointCloud, lazy_eval and discretize off), in one binary so that the
+// ratios come from one run. The second argument: 0 inserts into a new map each iteration, 1 into
+// a map that already holds the scan (the steady per-scan cost; the voxels touched are the same).
+// Run: build/release/bin/burrow_microbench --benchmark_filter=Map3d
+
+#include <benchmark/benchmark.h>
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <vector>
+
+#include "burrow/map3d/brick_window.h"
+#include "burrow/map3d/dense_voxel_grid.h"
+#include "burrow/map3d/insert.h"
+#include "burrow/map3d/tiled_occupancy_map.h"
+
+namespace {
+
+using namespace burrow;
+
+const std::vector<Eigen::Vector3f>& tunnel_scan() {
+  static const std::vector<Eigen::Vector3f> cloud = [] {
+    constexpr int kRings = 340;
+    constexpr int kPerRing = 256;
+    std::vector<Eigen::Vector3f> c;
+    for (int r = 0; r < kRings; ++r) {
+      const double x = -10.0 + 20.0 * (r + 0.5) / kRings;
+      for (int a = 0; a < kPerRing; ++a) {
+        const double phi = 2.0 * std::numbers::pi * (a + 0.25) / kPerRing;
+        c.emplace_back(static_cast<float>(x), static_cast<float>(3.0 * std::cos(phi)),
+                       static_cast<float>(3.0 * std::sin(phi)));
+      }
+    }
+    return c;
+  }();
+  return cloud;
+}
+const Eigen::Vector3f kOrigin(0.013f, 0.021f, 0.037f);
+
+map3d::OccupancyParams params_for(const benchmark::State& state) {
+  map3d::OccupancyParams p;
+  p.resolution = static_cast<double>(state.range(0)) * 1e-3;
+  return p;
+}
+
+// The tunnel's box of voxels with a margin, for the dense grid.
+map3d::DenseVoxelGrid dense_grid(const map3d::OccupancyParams& p) {
+  const double inv = 1.0 / p.resolution;
+  const auto lo = *map3d::key_of(Eigen::Vector3f(-10.5f, -3.5f, -3.5f), inv);
+  const auto hi = *map3d::key_of(Eigen::Vector3f(10.5f, 3.5f, 3.5f), inv);
+  return map3d::DenseVoxelGrid(p, lo, {hi.x - lo.x + 1, hi.y - lo.y + 1, hi.z - lo.z + 1});
+}
+
+void set_counters(benchmark::State& state, std::size_t known, std::size_t bytes) {
+  state.counters["known_voxels"] = static_cast<double>(known);
+  state.counters["bytes_per_voxel"] = static_cast<double>(bytes) / static_cast<double>(known);
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(tunnel_scan().size()));
+}
+
+void BM_Map3dCloudUpdate(benchmark::State& state) {
+  // The ray casting and the free/occupied sets alone (what every storage below shares).
+  const auto p = params_for(state);
+  map3d::CloudUpdate u;
+  for (auto _ : state) {
+    map3d::compute_cloud_update(kOrigin, tunnel_scan(), p, u);
+    benchmark::DoNotOptimize(u.free.data());
+  }
+  state.counters["free"] = static_cast<double>(u.free.size());
+  state.counters["occupied"] = static_cast<double>(u.occupied.size());
+}
+
+void BM_Map3dTree(benchmark::State& state) {
+  const auto p = params_for(state);
+  auto map = std::make_unique<map3d::TiledOccupancyMap>(p);
+  if (state.range(1) == 1) map3d::insert_point_cloud(*map, kOrigin, tunnel_scan(), p);
+  for (auto _ : state) {
+    if (state.range(1) == 0) {
+      state.PauseTiming();
+      map = std::make_unique<map3d::TiledOccupancyMap>(p);
+      state.ResumeTiming();
+    }
+    map3d::insert_point_cloud(*map, kOrigin, tunnel_scan(), p);
+  }
+  set_counters(state, map->known_voxels(), map->memory_bytes());
+}
+
+void BM_Map3dWindow(benchmark::State& state) {
+  const auto p = params_for(state);
+  auto map = std::make_unique<map3d::TiledOccupancyMap>(p);
+  auto window = std::make_unique<map3d::BrickWindow>(*map, kOrigin.cast<double>());
+  if (state.range(1) == 1) map3d::insert_point_cloud(*window, kOrigin, tunnel_scan(), p);
+  for (auto _ : state) {
+    if (state.range(1) == 0) {
+      state.PauseTiming();
+      window.reset();
+      map = std::make_unique<map3d::TiledOccupancyMap>(p);
+      state.ResumeTiming();
+      // Setting up the window (24 m x 24 m x 8 m of brick slots) is part of the cost.
+      window = std::make_unique<map3d::BrickWindow>(*map, kOrigin.cast<double>());
+    }
+    map3d::insert_point_cloud(*window, kOrigin, tunnel_scan(), p);
+  }
+  set_counters(state, map->known_voxels(), map->memory_bytes());
+  state.counters["window_bytes"] = static_cast<double>(window->memory_bytes());
+}
+
+void BM_Map3dDense(benchmark::State& state) {
+  const auto p = params_for(state);
+  auto grid = std::make_unique<map3d::DenseVoxelGrid>(dense_grid(p));
+  if (state.range(1) == 1) map3d::insert_point_cloud(*grid, kOrigin, tunnel_scan(), p);
+  for (auto _ : state) {
+    if (state.range(1) == 0) {
+      state.PauseTiming();
+      grid = std::make_unique<map3d::DenseVoxelGrid>(dense_grid(p));
+      state.ResumeTiming();
+    }
+    map3d::insert_point_cloud(*grid, kOrigin, tunnel_scan(), p);
+  }
+  set_counters(state, grid->known_voxels(), grid->memory_bytes());
+}
+
+std::size_t octo_known_voxels(const octomap::OcTree& tree) {
+  std::size_t n = 0;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const std::size_t side = std::size_t{1} << (tree.getTreeDepth() - it.getDepth());
+    n += side * side * side;
+  }
+  return n;
+}
+
+void BM_Map3dOctoMap(benchmark::State& state) {
+  const double res = static_cast<double>(state.range(0)) * 1e-3;
+  octomap::Pointcloud cloud;
+  for (const auto& q : tunnel_scan()) cloud.push_back(q.x(), q.y(), q.z());
+  const octomap::point3d origin(kOrigin.x(), kOrigin.y(), kOrigin.z());
+  auto tree = std::make_unique<octomap::OcTree>(res);
+  if (state.range(1) == 1) tree->insertPointCloud(cloud, origin, -1.0, false, false);
+  for (auto _ : state) {
+    if (state.range(1) == 0) {
+      state.PauseTiming();
+      tree = std::make_unique<octomap::OcTree>(res);
+      state.ResumeTiming();
+    }
+    tree->insertPointCloud(cloud, origin, -1.0, false, false);
+  }
+  set_counters(state, octo_known_voxels(*tree), tree->memoryUsage());
+}
+
+void resolutions(benchmark::internal::Benchmark* b) {
+  for (const int mm : {50, 75, 100}) {
+    for (const int steady : {0, 1}) b->Args({mm, steady});
+  }
+  b->ArgNames({"res_mm", "steady"})->Unit(benchmark::kMillisecond);
+}
+
+BENCHMARK(BM_Map3dCloudUpdate)
+    ->Arg(50)
+    ->Arg(75)
+    ->Arg(100)
+    ->ArgName("res_mm")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Map3dTree)->Apply(resolutions);
+BENCHMARK(BM_Map3dWindow)->Apply(resolutions);
+BENCHMARK(BM_Map3dDense)->Apply(resolutions);
+BENCHMARK(BM_Map3dOctoMap)->Apply(resolutions);
+
+}  // namespace
