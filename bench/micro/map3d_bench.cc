@@ -7,6 +7,7 @@
 // Run: build/release/bin/burrow_microbench --benchmark_filter=Map3d
 
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 #include <octomap/OcTree.h>
 
 #include <cmath>
@@ -56,6 +57,18 @@ map3d::DenseVoxelGrid dense_grid(const map3d::OccupancyParams& p) {
   return map3d::DenseVoxelGrid(p, lo, {hi.x - lo.x + 1, hi.y - lo.y + 1, hi.z - lo.z + 1});
 }
 
+// Bytes the heap holds after build() minus before (glibc's count of the bytes in use, so the
+// same measure for OctoMap's nodes as for our pools), divided by the voxels known: the counter
+// heap_bytes_per_voxel, beside each map's own figure (bytes_per_voxel: memory_bytes() for ours,
+// memoryUsage() for OctoMap's).
+template <class Build>
+double heap_bytes_per_voxel(Build&& build) {
+  const std::size_t before = mallinfo2().uordblks;
+  const auto [known, keep] = build();
+  const std::size_t after = mallinfo2().uordblks;
+  return static_cast<double>(after - before) / static_cast<double>(known);
+}
+
 void set_counters(benchmark::State& state, std::size_t known, std::size_t bytes) {
   state.counters["known_voxels"] = static_cast<double>(known);
   state.counters["bytes_per_voxel"] = static_cast<double>(bytes) / static_cast<double>(known);
@@ -87,6 +100,11 @@ void BM_Map3dTree(benchmark::State& state) {
     map3d::insert_point_cloud(*map, kOrigin, tunnel_scan(), p);
   }
   set_counters(state, map->known_voxels(), map->memory_bytes());
+  state.counters["heap_bytes_per_voxel"] = heap_bytes_per_voxel([&] {
+    auto m = std::make_unique<map3d::TiledOccupancyMap>(p);
+    map3d::insert_point_cloud(*m, kOrigin, tunnel_scan(), p);
+    return std::pair{m->known_voxels(), std::move(m)};
+  });
 }
 
 void BM_Map3dWindow(benchmark::State& state) {
@@ -149,6 +167,11 @@ void BM_Map3dOctoMap(benchmark::State& state) {
     tree->insertPointCloud(cloud, origin, -1.0, false, false);
   }
   set_counters(state, octo_known_voxels(*tree), tree->memoryUsage());
+  state.counters["heap_bytes_per_voxel"] = heap_bytes_per_voxel([&] {
+    auto t = std::make_unique<octomap::OcTree>(res);
+    t->insertPointCloud(cloud, origin, -1.0, false, false);
+    return std::pair{octo_known_voxels(*t), std::move(t)};
+  });
 }
 
 void resolutions(benchmark::internal::Benchmark* b) {

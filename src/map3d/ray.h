@@ -30,8 +30,6 @@ bool for_each_ray_key(const Eigen::Vector3f& origin, const Eigen::Vector3f& end,
   if (!key_origin || !key_end) return false;
   if (*key_origin == *key_end) return true;
 
-  std::int32_t current[3] = {key_origin->x, key_origin->y, key_origin->z};
-  const std::int32_t last[3] = {key_end->x, key_end->y, key_end->z};
   visit(*key_origin);
 
   Eigen::Vector3f direction = end - origin;
@@ -43,39 +41,53 @@ bool for_each_ray_key(const Eigen::Vector3f& origin, const Eigen::Vector3f& end,
   direction.y() /= length;
   direction.z() /= length;
 
-  int step[3];
-  double t_max[3];
-  double t_delta[3];
-  for (int i = 0; i < 3; ++i) {
-    const float d = direction[i];
-    step[i] = d > 0.0f ? 1 : (d < 0.0f ? -1 : 0);
-    if (step[i] != 0) {
-      // The voxel's border in the direction of the ray.
-      double border = key_coordinate(current[i], resolution);
-      border += static_cast<float>(step[i] * resolution * 0.5);
-      t_max[i] = (border - static_cast<double>(origin[i])) / static_cast<double>(d);
-      t_delta[i] = resolution / std::fabs(static_cast<double>(d));
-    } else {
-      t_max[i] = std::numeric_limits<double>::max();
-      t_delta[i] = std::numeric_limits<double>::max();
+  // Per axis: the step (+-1 or 0), the ray parameter of the next voxel border and the parameter
+  // between borders. Three named variables rather than arrays indexed by the axis: an indexed
+  // array lives on the stack and each step then waits on a store and a reload.
+  struct Axis {
+    int step;
+    double t_max;
+    double t_delta;
+  };
+  const auto axis = [&](float d, std::int32_t key, float o) {
+    const int step = d > 0.0f ? 1 : (d < 0.0f ? -1 : 0);
+    if (step == 0) {
+      return Axis{0, std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
     }
-  }
-
+    // The voxel's border in the direction of the ray.
+    double border = key_coordinate(key, resolution);
+    border += static_cast<float>(step * resolution * 0.5);
+    return Axis{step, (border - static_cast<double>(o)) / static_cast<double>(d),
+                resolution / std::fabs(static_cast<double>(d))};
+  };
+  const Axis ax = axis(direction.x(), key_origin->x, origin.x());
+  const Axis ay = axis(direction.y(), key_origin->y, origin.y());
+  const Axis az = axis(direction.z(), key_origin->z, origin.z());
+  double tx = ax.t_max;
+  double ty = ay.t_max;
+  double tz = az.t_max;
+  VoxelKey k = *key_origin;
+  const double len = static_cast<double>(length);
   for (;;) {
-    int dim;
-    if (t_max[0] < t_max[1]) {
-      dim = t_max[0] < t_max[2] ? 0 : 2;
+    // The axis of the smallest t_max, ties as OctoMap breaks them (z, then y, before x).
+    if (tx < ty) {
+      if (tx < tz) {
+        k.x += ax.step;
+        tx += ax.t_delta;
+      } else {
+        k.z += az.step;
+        tz += az.t_delta;
+      }
+    } else if (ty < tz) {
+      k.y += ay.step;
+      ty += ay.t_delta;
     } else {
-      dim = t_max[1] < t_max[2] ? 1 : 2;
+      k.z += az.step;
+      tz += az.t_delta;
     }
-    current[dim] += step[dim];
-    t_max[dim] += t_delta[dim];
-    if (current[0] == last[0] && current[1] == last[1] && current[2] == last[2]) return true;
+    if (k == *key_end) return true;
     // Past the segment's length without reaching the end voxel (rounding): stop, as OctoMap does.
-    if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > static_cast<double>(length)) {
-      return true;
-    }
-    const VoxelKey k{current[0], current[1], current[2]};
+    if (std::min(std::min(tx, ty), tz) > len) return true;
     // Rounding can carry the walk a voxel past the end's coordinates; never out of range.
     if (!in_key_range(k)) return true;
     visit(k);

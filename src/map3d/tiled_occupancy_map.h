@@ -112,8 +112,11 @@ class TiledOccupancyMap {
 
   OccupancyParams params_;
   map::IndexTable root_;
-  map::ChunkedPool<Inner, 2, 8> inners_;
-  map::ChunkedPool<Brick, 4, 10> bricks_;
+  // Chunks of at most 2^7 bricks (256 KiB) and 2^5 inner nodes (66 KiB): a pool's unused tail
+  // is at most one chunk, and with 2 KiB objects bigger chunks would waste a sizeable part of a
+  // small map (1024-brick chunks left half of the 10 cm tunnel scan's 4 MiB unused).
+  map::ChunkedPool<Inner, 1, 5> inners_;
+  map::ChunkedPool<Brick, 3, 7> bricks_;
   std::size_t known_ = 0;
 };
 

@@ -284,8 +284,9 @@ TEST(TiledOccupancyMap, MemoryPerKnownVoxelOnATunnelScan) {
     RecordProperty(res < 0.07 ? "bytes_per_voxel_5cm" : "bytes_per_voxel_10cm",
                    std::to_string(per_voxel));
     // The bricks are 4 B a voxel when full; the tube's bricks are partly known (the rays fan out
-    // from the axis), the inner nodes and the pool's last chunk add some.
-    EXPECT_LT(per_voxel, 12.0);
+    // from the axis), the inner nodes and the pool's last chunk add some: 5.7 B at 5 cm, 7.2 B
+    // at 10 cm (OctoMap's own memoryUsage() says 5.8 and 7.3 for the same map).
+    EXPECT_LT(per_voxel, 8.0);
     EXPECT_GT(per_voxel, 4.0);
   }
 }
