@@ -26,6 +26,9 @@ struct BrickWindowExtent {
 /// reads go to the map itself. Updates through the window give exactly the map that the same
 /// updates through the map give (BrickWindow.UpdatesGiveTheTreesMap).
 ///
+/// The window refers to the map by address: the map must outlive the window and stay where it is
+/// (not be moved from) while the window exists.
+///
 /// recentre() moves the box when the centre crosses into another brick: slots that stay inside
 /// keep their pointers, the rest start empty; O(slots), a few tens of thousands at 5 cm.
 class BrickWindow {

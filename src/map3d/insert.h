@@ -45,7 +45,8 @@ struct CloudUpdateOptions {
 /// Bad input: points with a non-finite coordinate are skipped (OctoMap would try them and fail),
 /// as are points outside kKeyLimit; a point in the origin's voxel (the origin itself among them)
 /// occupies that voxel and frees nothing. A non-finite origin or one outside kKeyLimit skips the
-/// whole cloud (counted as out_of_range). Keys are in no particular order.
+/// whole cloud (counted as out_of_range; OctoMap would still occupy the points' voxels). Keys are
+/// in no particular order.
 InsertStats compute_cloud_update(const Eigen::Vector3f& origin,
                                  std::span<const Eigen::Vector3f> points,
                                  const OccupancyParams& params, CloudUpdate& out,

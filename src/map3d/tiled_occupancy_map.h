@@ -63,23 +63,24 @@ class TiledOccupancyMap {
 
   /// The brick of brick coordinate b (brick_of(key)), nullptr if it does not exist.
   const Brick* find_brick(const VoxelKey& b) const;
-  /// The brick of brick coordinate b, created all unknown if it does not exist. The address stays
-  /// valid for the map's life.
-  Brick* ensure_brick(const VoxelKey& b);
+  /// f(key, log_odds) for every known voxel (root-table order, then z, y, x in each node).
+  template <class F>
+  void for_each_known(F&& f) const;
 
-  /// Applies an update to a voxel of one of this map's bricks (what update() and BrickWindow
-  /// share, so both count new voxels and clamp alike).
+ private:
+  friend class BrickWindow;
+
+  // The brick of brick coordinate b, created all unknown if it does not exist; its address stays
+  // valid for the map's life. Private, as writes to a brick must go through update_in_brick.
+  Brick* ensure_brick(const VoxelKey& b);
+  // An update to a voxel of one of this map's bricks: what update() and BrickWindow share, so
+  // that both count new voxels and clamp alike.
   void update_in_brick(Brick& brick, int offset, float delta) {
     float& v = brick.log_odds[static_cast<std::size_t>(offset)];
     if (v != v) ++known_;  // NaN: unknown until now
     v = updated_log_odds(v, delta, params_);
   }
 
-  /// f(key, log_odds) for every known voxel (root-table order, then z, y, x in each node).
-  template <class F>
-  void for_each_known(F&& f) const;
-
- private:
   struct Inner {
     std::array<std::uint64_t, kInnerSlots / 64> mask;  ///< bit s: slot s holds a brick
     std::array<std::uint32_t, kInnerSlots> brick;      ///< brick pool index where the bit is set

@@ -258,6 +258,10 @@ TEST(TiledOccupancyMap, NegativeAndFarApartKeysAndTheKeyLimit) {
   std::ranges::sort(sorted);
   std::ranges::sort(seen);
   EXPECT_EQ(seen, sorted);
+  const TiledOccupancyMap copy = map;  // deep: the same voxels, its own bricks
+  map.update(keys.front(), params.hit);
+  EXPECT_EQ(copy.get(keys.front()), params.hit);
+  EXPECT_EQ(copy.known_voxels(), keys.size());
   EXPECT_EQ(map.get({kKeyLimit, 0, 0}), std::nullopt);
   EXPECT_THROW(map.update({0, kKeyLimit + 8, 0}, 1.0f), std::out_of_range);
   DenseVoxelGrid dense(params, {0, 0, 0}, {4, 4, 4});
