@@ -2,9 +2,11 @@
 // points on a 3 m radius, 20 m long cylinder, the sensor on its axis) inserted at 5, 7.5 and
 // 10 cm into TiledOccupancyMap directly, through a BrickWindow, into DenseVoxelGrid and into
 // octomap::OcTree (insertPointCloud, lazy_eval and discretize off), in one binary so that the
-// ratios come from one run. The second argument: 0 inserts into a new map each iteration, 1 into
-// a map that already holds the scan (the steady per-scan cost; the voxels touched are the same).
-// Run: build/release/bin/burrow_microbench --benchmark_filter=Map3d
+// ratios come from one run. Ours reuse one CloudUpdate (the cloud's voxel lists) across
+// iterations, as a stream of scans would (insert_point_cloud's scratch). The second argument: 0
+// inserts into a new map each iteration, 1 into a map that already holds the scan (the steady
+// per-scan cost; the voxels touched are the same). Run: build/release/bin/burrow_microbench
+// --benchmark_filter=Map3d
 
 #include <benchmark/benchmark.h>
 #include <malloc.h>
@@ -91,13 +93,14 @@ void BM_Map3dTree(benchmark::State& state) {
   const auto p = params_for(state);
   auto map = std::make_unique<map3d::TiledOccupancyMap>(p);
   if (state.range(1) == 1) map3d::insert_point_cloud(*map, kOrigin, tunnel_scan(), p);
+  map3d::CloudUpdate scratch;
   for (auto _ : state) {
     if (state.range(1) == 0) {
       state.PauseTiming();
       map = std::make_unique<map3d::TiledOccupancyMap>(p);
       state.ResumeTiming();
     }
-    map3d::insert_point_cloud(*map, kOrigin, tunnel_scan(), p);
+    map3d::insert_point_cloud(*map, kOrigin, tunnel_scan(), p, scratch);
   }
   set_counters(state, map->known_voxels(), map->memory_bytes());
   state.counters["heap_bytes_per_voxel"] = heap_bytes_per_voxel([&] {
@@ -112,6 +115,7 @@ void BM_Map3dWindow(benchmark::State& state) {
   auto map = std::make_unique<map3d::TiledOccupancyMap>(p);
   auto window = std::make_unique<map3d::BrickWindow>(*map, kOrigin.cast<double>());
   if (state.range(1) == 1) map3d::insert_point_cloud(*window, kOrigin, tunnel_scan(), p);
+  map3d::CloudUpdate scratch;
   for (auto _ : state) {
     if (state.range(1) == 0) {
       state.PauseTiming();
@@ -121,7 +125,7 @@ void BM_Map3dWindow(benchmark::State& state) {
       // Setting up the window (24 m x 24 m x 8 m of brick slots) is part of the cost.
       window = std::make_unique<map3d::BrickWindow>(*map, kOrigin.cast<double>());
     }
-    map3d::insert_point_cloud(*window, kOrigin, tunnel_scan(), p);
+    map3d::insert_point_cloud(*window, kOrigin, tunnel_scan(), p, scratch);
   }
   set_counters(state, map->known_voxels(), map->memory_bytes());
   state.counters["window_bytes"] = static_cast<double>(window->memory_bytes());
@@ -131,13 +135,14 @@ void BM_Map3dDense(benchmark::State& state) {
   const auto p = params_for(state);
   auto grid = std::make_unique<map3d::DenseVoxelGrid>(dense_grid(p));
   if (state.range(1) == 1) map3d::insert_point_cloud(*grid, kOrigin, tunnel_scan(), p);
+  map3d::CloudUpdate scratch;
   for (auto _ : state) {
     if (state.range(1) == 0) {
       state.PauseTiming();
       grid = std::make_unique<map3d::DenseVoxelGrid>(dense_grid(p));
       state.ResumeTiming();
     }
-    map3d::insert_point_cloud(*grid, kOrigin, tunnel_scan(), p);
+    map3d::insert_point_cloud(*grid, kOrigin, tunnel_scan(), p, scratch);
   }
   set_counters(state, grid->known_voxels(), grid->memory_bytes());
 }

@@ -56,18 +56,27 @@ InsertStats compute_cloud_update(const Eigen::Vector3f& origin,
 /// (compute_cloud_update). Map is TiledOccupancyMap, BrickWindow or DenseVoxelGrid (anything with
 /// params() and update(key, delta)); all three end with the same log-odds, bit for bit, and with
 /// OctoMap's (tests/map3d). params gives the sensor model; its resolution must be the map's.
+/// `scratch` holds the cloud's voxel lists: passing the same one for every cloud of a stream keeps
+/// their capacity (millions of keys a scan at 5 cm) instead of growing new lists each time.
+template <class Map>
+InsertStats insert_point_cloud(Map& map, const Eigen::Vector3f& origin,
+                               std::span<const Eigen::Vector3f> points,
+                               const OccupancyParams& params, CloudUpdate& scratch) {
+  if (params.resolution != map.params().resolution) {
+    throw std::invalid_argument("insert_point_cloud: params.resolution is not the map's");
+  }
+  const InsertStats stats = compute_cloud_update(origin, points, params, scratch);
+  for (const VoxelKey& k : scratch.free) map.update(k, params.miss);
+  for (const VoxelKey& k : scratch.occupied) map.update(k, params.hit);
+  return stats;
+}
+
 template <class Map>
 InsertStats insert_point_cloud(Map& map, const Eigen::Vector3f& origin,
                                std::span<const Eigen::Vector3f> points,
                                const OccupancyParams& params) {
-  if (params.resolution != map.params().resolution) {
-    throw std::invalid_argument("insert_point_cloud: params.resolution is not the map's");
-  }
-  CloudUpdate update;
-  const InsertStats stats = compute_cloud_update(origin, points, params, update);
-  for (const VoxelKey& k : update.free) map.update(k, params.miss);
-  for (const VoxelKey& k : update.occupied) map.update(k, params.hit);
-  return stats;
+  CloudUpdate scratch;
+  return insert_point_cloud(map, origin, points, params, scratch);
 }
 
 }  // namespace burrow::map3d

@@ -72,10 +72,11 @@ TEST(VoxelStorageEquivalence, RandomCloudsGiveTheSameMapInTreeWindowAndDenseGrid
     TiledOccupancyMap windowed(params);
     // A small window (2 m x 2 m x 1 m), so that many updates fall outside it and it moves.
     BrickWindow window(windowed, origins.front().cast<double>(), {2.0, 2.0, 1.0});
+    CloudUpdate scratch;  // the tree's, reused from cloud to cloud
     for (std::size_t c = 0; c < clouds.size(); ++c) {
       window.recentre(origins[c].cast<double>());
       insert_point_cloud(dense, origins[c], clouds[c], params);
-      insert_point_cloud(tree, origins[c], clouds[c], params);
+      insert_point_cloud(tree, origins[c], clouds[c], params, scratch);
       insert_point_cloud(window, origins[c], clouds[c], params);
     }
     ASSERT_GT(dense.known_voxels(), 10000u);
