@@ -179,6 +179,34 @@ void BM_Map3dOctoMap(benchmark::State& state) {
   });
 }
 
+// The storages' own part alone: one precomputed CloudUpdate (the scan's voxel lists) applied to
+// a map that already holds the scan, so what is timed is the per-voxel lookup and update (the
+// tree hashing its root for every voxel, the window indexing its array, the grid its box).
+template <class Target>
+void apply(Target& t, const map3d::CloudUpdate& u, const map3d::OccupancyParams& p) {
+  for (const auto& k : u.free) t.update(k, p.miss);
+  for (const auto& k : u.occupied) t.update(k, p.hit);
+}
+
+void BM_Map3dApply(benchmark::State& state) {
+  const auto p = params_for(state);
+  map3d::CloudUpdate u;
+  map3d::compute_cloud_update(kOrigin, tunnel_scan(), p, u);
+  map3d::TiledOccupancyMap map(p);
+  map3d::BrickWindow window(map, kOrigin.cast<double>());
+  auto grid = dense_grid(p);
+  const int storage = static_cast<int>(state.range(1));
+  const auto once = [&] {
+    if (storage == 0) apply(map, u, p);
+    if (storage == 1) apply(window, u, p);
+    if (storage == 2) apply(grid, u, p);
+  };
+  once();
+  for (auto _ : state) once();
+  state.counters["voxels"] = static_cast<double>(u.free.size() + u.occupied.size());
+  state.SetLabel(storage == 0 ? "tree" : storage == 1 ? "window" : "dense");
+}
+
 void resolutions(benchmark::internal::Benchmark* b) {
   for (const int mm : {50, 75, 100}) {
     for (const int steady : {0, 1}) b->Args({mm, steady});
@@ -191,6 +219,10 @@ BENCHMARK(BM_Map3dCloudUpdate)
     ->Arg(75)
     ->Arg(100)
     ->ArgName("res_mm")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Map3dApply)
+    ->ArgsProduct({{50, 75, 100}, {0, 1, 2}})
+    ->ArgNames({"res_mm", "storage"})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Map3dTree)->Apply(resolutions);
 BENCHMARK(BM_Map3dWindow)->Apply(resolutions);
