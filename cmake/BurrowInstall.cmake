@@ -6,7 +6,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 set(BURROW_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/burrow)
-set(burrow_installed_modules map terrain sensor mapping control explore io recording report robot offline sim
+set(burrow_installed_modules map map3d terrain sensor mapping control explore io recording report robot offline sim
                              mission)
 set(burrow_installed_targets burrow_warnings)  # linked privately: named in the static link lines
 foreach(module IN LISTS burrow_installed_modules)
