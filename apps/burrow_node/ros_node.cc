@@ -306,7 +306,8 @@ void RosMappingNode::map_cloud(const Arrived& arrived) {
   }
   try {
     CloudConversion c = from_point_cloud2(*msg);
-    counters_.nonfinite_points += static_cast<std::int64_t>(c.nonfinite_skipped);
+    // Skipped by the conversion (unorganised clouds) or by the measurement builder (organised).
+    counters_.nonfinite_points += static_cast<std::int64_t>(c.nonfinite_skipped + c.nonfinite_kept);
     cloud.points = std::move(c.cloud);
     cloud.stamp_s = msg->header.stamp.toSec();
     backend_.integrate(cloud);

@@ -101,5 +101,71 @@ TEST(BagRoundTrip, CloudsAndPosesComeBackAndMapTheSame) {
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "m.burrow"));
 }
 
+// An organised lidar scan, firing-major as the simulated lidar delivers it: `beams` beams from
+// 15 degrees down to 15 degrees up in each of `firings` firings round the sensor, ending on a
+// floor 0.6 m below or a wall 4 m away, or without a return (1000 km out, as the simulator
+// delivers one).
+sensor::PointCloud organised_scan(std::uint32_t beams, std::uint32_t firings, int k) {
+  sensor::PointCloud cloud;
+  cloud.layout = {beams, sensor::ScanLayout::Order::kFiringMajor};
+  for (std::uint32_t f = 0; f < firings; ++f) {
+    const double az = 2.0 * M_PI * (f + 0.01 * k) / firings;
+    for (std::uint32_t b = 0; b < beams; ++b) {
+      const double e = (-15.0 + 30.0 * b / (beams - 1)) * M_PI / 180.0;
+      const Eigen::Vector3d dir(std::cos(e) * std::cos(az), std::cos(e) * std::sin(az),
+                                std::sin(e));
+      double r = 4.0 / std::max(1e-9, std::cos(e));
+      if (dir.z() < 0.0) r = std::min(r, 0.6 / -dir.z());
+      if (dir.z() > 0.0 && f % 7 == 0) r = 1e6;  // no return
+      cloud.points.push_back((r * dir).cast<float>());
+    }
+  }
+  return cloud;
+}
+
+// A bag of organised scans reads back as organised ring-major scans (a ring a row, as a driver
+// publishes them): every point in its place, and the map the same as the one built from the
+// firing-major scans recorded.
+TEST(BagRoundTrip, OrganisedScansComeBackRingMajorAndMapTheSame) {
+  TempDir dir;
+  const auto bag = dir.path() / "organised.bag";
+  constexpr std::uint32_t kBeams = 16, kFirings = 256;
+  std::vector<Frame> input;
+  for (int k = 0; k < 10; ++k) {
+    input.push_back(
+        {0.1 * k, organised_scan(kBeams, kFirings, k), pose(0.3 * k, 0.0, 0.0, 0.0, 0.0)});
+  }
+  {
+    BagRecorder rec(bag);
+    for (const auto& f : input) rec.write({f.t, &f.cloud, f.body, pose(0.0, 0.0, 0.6, 0.0, 0.0)});
+    rec.close();
+  }
+  BagCloudSource source(bag);
+  sensor::StampedCloud c;
+  std::size_t k = 0;
+  while (source.next(c)) {
+    ASSERT_LT(k, input.size());
+    EXPECT_EQ(c.points.layout, (sensor::ScanLayout{kBeams, sensor::ScanLayout::Order::kRingMajor}));
+    ASSERT_EQ(c.points.points.size(), input[k].cloud.points.size());
+    for (std::uint32_t f = 0; f < kFirings; ++f) {
+      for (std::uint32_t b = 0; b < kBeams; ++b) {
+        ASSERT_EQ(c.points.points[b * kFirings + f], input[k].cloud.points[f * kBeams + b]);
+      }
+    }
+    ++k;
+  }
+  EXPECT_EQ(k, input.size());
+  NodeParams params;  // the wheeled robot: its lidar's free-space test takes the firings
+  BagCloudSource again(bag);
+  const OfflineMapResult offline = build_offline_map(params, again, dir.path() / "o.burrow");
+  EXPECT_GT(offline.known_cells, 1000u);
+  explore::Explorer reference(explorer_config(params));
+  for (const auto& f : input) {
+    explore::integrate_recorded(
+        reference, {kSimEpochS + f.t, f.cloud, f.body * pose(0.0, 0.0, 0.6, 0.0, 0.0)});
+  }
+  EXPECT_EQ(offline.checksum, map::content_checksum(reference.map()));
+}
+
 }  // namespace
 }  // namespace burrow::ros

@@ -99,6 +99,64 @@ TEST(PointCloud2, SkipsAndCountsNonFinitePoints) {
   EXPECT_EQ(c.cloud.points[1], Eigen::Vector3f(4, 5, 6));
 }
 
+// An organised message (height above 1) keeps every point, NaN ones in their place, row after
+// row, and says it is organised: a ring a row.
+TEST(PointCloud2, OrganisedMessagesKeepEveryPointAndTheirLayout) {
+  sensor_msgs::PointCloud2 m;
+  m.height = 2;
+  m.width = 3;
+  m.point_step = 12;
+  m.row_step = 36;
+  m.fields = {field("x", 0, sensor_msgs::PointField::FLOAT32),
+              field("y", 4, sensor_msgs::PointField::FLOAT32),
+              field("z", 8, sensor_msgs::PointField::FLOAT32)};
+  m.data.assign(72, 0);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float v[6][3] = {{1, 2, 3}, {nan, 0, 0}, {4, 5, 6}, {7, 8, 9}, {0, 0, nan}, {1, 1, 1}};
+  for (std::size_t k = 0; k < 6; ++k) {
+    for (std::size_t a = 0; a < 3; ++a) put(m.data, 12 * k + 4 * a, v[k][a], false);
+  }
+  const CloudConversion c = from_point_cloud2(m);
+  EXPECT_EQ(c.cloud.layout, (sensor::ScanLayout{2, sensor::ScanLayout::Order::kRingMajor}));
+  EXPECT_EQ(c.nonfinite_skipped, 0u);
+  EXPECT_EQ(c.nonfinite_kept, 2u);
+  ASSERT_EQ(c.cloud.points.size(), 6u);
+  for (std::size_t k = 0; k < 6; ++k) {
+    for (std::size_t a = 0; a < 3; ++a) {
+      if (std::isnan(v[k][a])) {
+        EXPECT_TRUE(std::isnan(c.cloud.points[k][static_cast<int>(a)])) << k;
+      } else {
+        EXPECT_EQ(c.cloud.points[k][static_cast<int>(a)], v[k][a]) << k;
+      }
+    }
+  }
+}
+
+// An organised scan is written a ring a row: firing-major points are transposed, ring-major ones
+// kept; a cloud whose size its layout cannot hold is written as one row.
+TEST(PointCloud2, OrganisedScansAreWrittenARingARow) {
+  sensor::PointCloud firing_major;
+  firing_major.layout = {2, sensor::ScanLayout::Order::kFiringMajor};
+  for (int k = 0; k < 6; ++k) firing_major.points.emplace_back(static_cast<float>(k), 0.0f, 1.0f);
+  const auto msg = to_point_cloud2(firing_major, "s", ::ros::Time(1));
+  EXPECT_EQ(msg.height, 2u);
+  EXPECT_EQ(msg.width, 3u);
+  EXPECT_EQ(msg.row_step, 36u);
+  const CloudConversion c = from_point_cloud2(msg);
+  EXPECT_EQ(c.cloud.layout, (sensor::ScanLayout{2, sensor::ScanLayout::Order::kRingMajor}));
+  // Beam b of firing f: point f * 2 + b firing-major, b * 3 + f ring-major.
+  const float ring_major_x[6] = {0, 2, 4, 1, 3, 5};
+  ASSERT_EQ(c.cloud.points.size(), 6u);
+  for (std::size_t k = 0; k < 6; ++k) EXPECT_EQ(c.cloud.points[k].x(), ring_major_x[k]) << k;
+  const auto again = to_point_cloud2(c.cloud, "s", ::ros::Time(1));
+  EXPECT_EQ(again.data, msg.data);
+  sensor::PointCloud odd = firing_major;
+  odd.points.pop_back();  // 5 points, not a multiple of 2 beams
+  const auto row = to_point_cloud2(odd, "s", ::ros::Time(1));
+  EXPECT_EQ(row.height, 1u);
+  EXPECT_EQ(row.width, 5u);
+}
+
 TEST(PointCloud2, EmptyCloudIsFine) {
   const auto msg = to_point_cloud2(sensor::PointCloud{}, "s", ::ros::Time(1));
   EXPECT_TRUE(from_point_cloud2(msg).cloud.points.empty());

@@ -133,7 +133,9 @@ bool BagCloudSource::next(sensor::StampedCloud& out) {
       } catch (const std::invalid_argument& e) {
         throw BagError(where + ": " + e.what());
       }
-      nonfinite_skipped_ += static_cast<std::int64_t>(c.nonfinite_skipped);
+      // An organised cloud keeps its non-finite points for the measurement builder, which skips
+      // them: counted here all the same.
+      nonfinite_skipped_ += static_cast<std::int64_t>(c.nonfinite_skipped + c.nonfinite_kept);
       out.stamp_s = msg->header.stamp.toSec();
       out.points = std::move(c.cloud);
       out.sensor_pose = from_transform_msg(tf.transform);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 
@@ -83,6 +84,14 @@ CloudConversion from_point_cloud2(const sensor_msgs::PointCloud2& msg) {
   CloudConversion out;
   out.cloud.timestamp_s = msg.header.stamp.toSec();
   out.cloud.points.reserve(static_cast<std::size_t>(width * height));
+  const bool organised = height > 1 && width > 0;
+  if (organised) {
+    if (height > std::numeric_limits<std::uint32_t>::max() / width) {
+      reject("height " + std::to_string(height) + " x width " + std::to_string(width) +
+             " is too many points");
+    }
+    out.cloud.layout = {static_cast<std::uint32_t>(height), sensor::ScanLayout::Order::kRingMajor};
+  }
   for (std::uint64_t r = 0; r < height; ++r) {
     const std::uint8_t* row = msg.data.data() + r * msg.row_step;
     for (std::uint64_t c = 0; c < width; ++c) {
@@ -92,8 +101,11 @@ CloudConversion from_point_cloud2(const sensor_msgs::PointCloud2& msg) {
       const double z = read_coord(p, *coord[2], swap);
       const Eigen::Vector3f v(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
       if (!v.allFinite()) {
-        ++out.nonfinite_skipped;
-        continue;
+        if (!organised) {
+          ++out.nonfinite_skipped;
+          continue;
+        }
+        ++out.nonfinite_kept;
       }
       out.cloud.points.push_back(v);
     }
@@ -106,8 +118,11 @@ sensor_msgs::PointCloud2 to_point_cloud2(const sensor::PointCloud& cloud,
   sensor_msgs::PointCloud2 msg;
   msg.header.frame_id = frame_id;
   msg.header.stamp = stamp;
-  msg.height = 1;
-  msg.width = static_cast<std::uint32_t>(cloud.points.size());
+  const sensor::ScanLayout& layout = cloud.layout;
+  const std::size_t n = cloud.points.size();
+  const bool organised = layout.organised() && n > 0 && n % layout.beams == 0;
+  msg.height = organised ? layout.beams : 1;
+  msg.width = static_cast<std::uint32_t>(n / msg.height);
   const char* const names[3] = {"x", "y", "z"};
   for (std::uint32_t k = 0; k < 3; ++k) {
     sensor_msgs::PointField f;
@@ -120,11 +135,14 @@ sensor_msgs::PointCloud2 to_point_cloud2(const sensor::PointCloud& cloud,
   msg.is_bigendian = kHostBigEndian;
   msg.point_step = 12;
   msg.row_step = msg.point_step * msg.width;
-  msg.data.resize(msg.row_step);
+  msg.data.resize(static_cast<std::size_t>(msg.row_step) * msg.height);
   bool dense = true;
-  for (std::size_t k = 0; k < cloud.points.size(); ++k) {
-    std::memcpy(msg.data.data() + 12 * k, cloud.points[k].data(), 12);
-    dense = dense && cloud.points[k].allFinite();
+  const bool firing_major = organised && layout.order == sensor::ScanLayout::Order::kFiringMajor;
+  for (std::size_t k = 0; k < n; ++k) {
+    // Point k of the message: ring r = k / width, firing f = k % width.
+    const std::size_t from = firing_major ? (k % msg.width) * layout.beams + k / msg.width : k;
+    std::memcpy(msg.data.data() + 12 * k, cloud.points[from].data(), 12);
+    dense = dense && cloud.points[from].allFinite();
   }
   msg.is_dense = dense;
   return msg;

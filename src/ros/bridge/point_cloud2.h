@@ -2,8 +2,13 @@
 
 // sensor_msgs/PointCloud2 <-> sensor::PointCloud. Reading follows the message's own layout:
 // the x, y and z fields wherever their offsets put them inside point_step, float32 or float64,
-// either byte order, rows row_step bytes apart; points with a non-finite coordinate are skipped
-// (drivers mark missing returns with NaN). A message whose layout cannot hold what it claims is
+// either byte order, rows row_step bytes apart. An unorganised cloud (height 1) loses its points
+// with a non-finite coordinate (drivers mark missing returns with NaN). An organised one (height
+// above 1: a spinning lidar's rings as rows and its firings as columns, as Ouster's and the
+// organised Velodyne drivers publish them) keeps every point, NaN ones too, and says so in its
+// sensor::ScanLayout (beams = height, ring-major), so that the lidar's free-space test takes each
+// column for a firing instead of binning the points by azimuth; the measurement builder skips
+// and counts the non-finite points. A message whose layout cannot hold what it claims is
 // rejected with std::invalid_argument saying what is wrong, never read past its data.
 
 #include <sensor_msgs/PointCloud2.h>
@@ -16,8 +21,11 @@
 namespace burrow::ros {
 
 struct CloudConversion {
-  sensor::PointCloud cloud;  // the finite points, in message order (timestamp_s = header stamp)
-  std::size_t nonfinite_skipped = 0;
+  // Unorganised: the finite points, in message order; organised: every point, row after row,
+  // with its layout (timestamp_s = header stamp).
+  sensor::PointCloud cloud;
+  std::size_t nonfinite_skipped = 0;  // left out (unorganised clouds)
+  std::size_t nonfinite_kept = 0;     // kept in their place (organised clouds)
 };
 
 // Throws std::invalid_argument for a malformed message (missing or duplicated x/y/z field, a
@@ -25,8 +33,10 @@ struct CloudConversion {
 // data shorter than height * row_step).
 CloudConversion from_point_cloud2(const sensor_msgs::PointCloud2& msg);
 
-// An unorganised cloud (height 1): x, y, z float32 at offsets 0, 4, 8, point_step 12, the
-// host's byte order; every point written as is (is_dense false when one is not finite).
+// x, y, z float32 at offsets 0, 4, 8, point_step 12, the host's byte order; every point written
+// as is (is_dense false when one is not finite). An organised scan (cloud.layout) becomes an
+// organised message, a ring a row (height = beams, width = firings), which from_point_cloud2
+// reads back to the same scan in ring-major order; any other cloud is one row (height 1).
 sensor_msgs::PointCloud2 to_point_cloud2(const sensor::PointCloud& cloud,
                                          const std::string& frame_id, const ::ros::Time& stamp);
 
