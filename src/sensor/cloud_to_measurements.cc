@@ -311,6 +311,12 @@ constexpr double kUnsureRad = 4e-6;
 // tested as squares against ray_min_sq and ray_max_sq (sqrt_at_least, sqrt_at_most: the same
 // test), so only a ray beyond the maximum range, whose reach is cut back to it, takes the square
 // root of its range.
+// The horizontal reach of a ray beyond the maximum range: where it ends, cut at that range.
+inline float reach_at_max_range(double x, double y, double z, double max_range) {
+  const double h = std::sqrt(x * x + y * y);
+  return static_cast<float>(h * (max_range / std::sqrt(h * h + z * z)));
+}
+
 BURROW_ROW_KERNEL
 void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t n,
                           double ray_min_sq, double ray_max_sq, double max_range, double per_rad,
@@ -356,11 +362,7 @@ void free_space_ray_batch(const Eigen::Vector3f* __restrict points, std::size_t 
   if (far > 0) {
     for (std::size_t k = 0; k < n; ++k) {
       if ((flags[k] & (kRay | kCandidate)) != kRay) continue;
-      const double x = xs[k];
-      const double y = ys[k];
-      const double z = zs[k];
-      const double h = std::sqrt(x * x + y * y);
-      reach[k] = static_cast<float>(h * (max_range / std::sqrt(h * h + z * z)));
+      reach[k] = reach_at_max_range(xs[k], ys[k], zs[k], max_range);
     }
   }
 }
@@ -541,11 +543,7 @@ void free_space_lane_rays(std::uint32_t m, const float* __restrict xs, const flo
   if (far > 0) {
     for (std::size_t k = 0; k < n; ++k) {
       if (flags[k] != 1) continue;
-      const double x = xs[k];
-      const double y = ys[k];
-      const double z = zs[k];
-      const double h = std::sqrt(x * x + y * y);
-      reach[k] = static_cast<float>(h * (max_range / std::sqrt(h * h + z * z)));
+      reach[k] = reach_at_max_range(xs[k], ys[k], zs[k], max_range);
     }
   }
 }
