@@ -31,6 +31,8 @@ endif()
 if(BURROW_MICROBENCH)
   # The 3D map's benchmarks (micro/map3d_bench.cc) insert the same scan into octomap::OcTree.
   target_include_directories(burrow_microbench SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  # The tests' tunnel scan and OctoMap helpers (tests/map3d), so both measure the same scan.
+  target_include_directories(burrow_microbench PRIVATE ${PROJECT_SOURCE_DIR}/tests/map3d)
   target_link_libraries(burrow_microbench PRIVATE burrow::map3d ${OCTOMAP_LIBRARIES})
 endif()
 add_library(burrow_bench_paper paper_benchmark.cc paper_outputs.cc bar_chart.cc)

@@ -12,38 +12,26 @@
 #include <malloc.h>
 #include <octomap/OcTree.h>
 
-#include <cmath>
 #include <memory>
-#include <numbers>
 #include <vector>
 
 #include "burrow/map3d/brick_window.h"
 #include "burrow/map3d/dense_voxel_grid.h"
 #include "burrow/map3d/insert.h"
 #include "burrow/map3d/tiled_occupancy_map.h"
+#include "map3d_test_util.h"
+#include "octomap_util.h"
 
 namespace {
 
 using namespace burrow;
 
+// The map3d tests' tunnel scan (tests/map3d/map3d_test_util.h), built once.
 const std::vector<Eigen::Vector3f>& tunnel_scan() {
-  static const std::vector<Eigen::Vector3f> cloud = [] {
-    constexpr int kRings = 340;
-    constexpr int kPerRing = 256;
-    std::vector<Eigen::Vector3f> c;
-    for (int r = 0; r < kRings; ++r) {
-      const double x = -10.0 + 20.0 * (r + 0.5) / kRings;
-      for (int a = 0; a < kPerRing; ++a) {
-        const double phi = 2.0 * std::numbers::pi * (a + 0.25) / kPerRing;
-        c.emplace_back(static_cast<float>(x), static_cast<float>(3.0 * std::cos(phi)),
-                       static_cast<float>(3.0 * std::sin(phi)));
-      }
-    }
-    return c;
-  }();
+  static const std::vector<Eigen::Vector3f> cloud = map3d::test::tunnel_cloud();
   return cloud;
 }
-const Eigen::Vector3f kOrigin(0.013f, 0.021f, 0.037f);
+const Eigen::Vector3f kOrigin = map3d::test::tunnel_origin();
 
 map3d::OccupancyParams params_for(const benchmark::State& state) {
   map3d::OccupancyParams p;
@@ -147,19 +135,9 @@ void BM_Map3dDense(benchmark::State& state) {
   set_counters(state, grid->known_voxels(), grid->memory_bytes());
 }
 
-std::size_t octo_known_voxels(const octomap::OcTree& tree) {
-  std::size_t n = 0;
-  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
-    const std::size_t side = std::size_t{1} << (tree.getTreeDepth() - it.getDepth());
-    n += side * side * side;
-  }
-  return n;
-}
-
 void BM_Map3dOctoMap(benchmark::State& state) {
   const double res = static_cast<double>(state.range(0)) * 1e-3;
-  octomap::Pointcloud cloud;
-  for (const auto& q : tunnel_scan()) cloud.push_back(q.x(), q.y(), q.z());
+  const octomap::Pointcloud cloud = map3d::test::octo_cloud(tunnel_scan());
   const octomap::point3d origin(kOrigin.x(), kOrigin.y(), kOrigin.z());
   auto tree = std::make_unique<octomap::OcTree>(res);
   if (state.range(1) == 1) tree->insertPointCloud(cloud, origin, -1.0, false, false);
@@ -171,11 +149,11 @@ void BM_Map3dOctoMap(benchmark::State& state) {
     }
     tree->insertPointCloud(cloud, origin, -1.0, false, false);
   }
-  set_counters(state, octo_known_voxels(*tree), tree->memoryUsage());
+  set_counters(state, map3d::test::octo_known_voxels(*tree), tree->memoryUsage());
   state.counters["heap_bytes_per_voxel"] = heap_bytes_per_voxel([&] {
     auto t = std::make_unique<octomap::OcTree>(res);
     t->insertPointCloud(cloud, origin, -1.0, false, false);
-    return std::pair{octo_known_voxels(*t), std::move(t)};
+    return std::pair{map3d::test::octo_known_voxels(*t), std::move(t)};
   });
 }
 

@@ -14,6 +14,7 @@
 #include "burrow/map3d/ray.h"
 #include "burrow/map3d/tiled_occupancy_map.h"
 #include "map3d_test_util.h"
+#include "octomap_util.h"
 
 namespace burrow::map3d {
 namespace {
@@ -31,23 +32,6 @@ VoxelKey our_key(const octomap::OcTreeKey& k) {
           static_cast<std::int32_t>(k[2]) - kOctoOffset};
 }
 
-octomap::Pointcloud octo_cloud(const std::vector<Eigen::Vector3f>& cloud) {
-  octomap::Pointcloud c;
-  for (const auto& p : cloud) c.push_back(p.x(), p.y(), p.z());
-  return c;
-}
-
-// Voxels known in OctoMap's tree: its leaves, a pruned leaf at depth d standing for
-// 2^(16-d) voxels a side.
-std::size_t octo_known_voxels(const octomap::OcTree& tree) {
-  std::size_t n = 0;
-  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
-    const std::size_t side = std::size_t{1} << (tree.getTreeDepth() - it.getDepth());
-    n += side * side * side;
-  }
-  return n;
-}
-
 struct Agreement {
   std::size_t ours = 0;    ///< voxels known in our map
   std::size_t theirs = 0;  ///< voxels known in OctoMap's
@@ -61,7 +45,7 @@ struct Agreement {
 Agreement compare(const TiledOccupancyMap& map, const octomap::OcTree& tree) {
   Agreement a;
   a.ours = map.known_voxels();
-  a.theirs = octo_known_voxels(tree);
+  a.theirs = test::octo_known_voxels(tree);
   map.for_each_known([&](const VoxelKey& k, float v) {
     const octomap::OcTreeNode* node = tree.search(octo_key(k));
     if (node != nullptr && node->getLogOdds() == v) ++a.same;
@@ -124,7 +108,7 @@ void expect_octomap_agreement(double res, double max_range,
   for (std::size_t c = 0; c < clouds.size(); ++c) {
     insert_point_cloud(map, origins[c], clouds[c], params);
     const octomap::point3d o(origins[c].x(), origins[c].y(), origins[c].z());
-    tree.insertPointCloud(octo_cloud(clouds[c]), o, max_range, false, false);
+    tree.insertPointCloud(test::octo_cloud(clouds[c]), o, max_range, false, false);
     a = compare(map, tree);
     ASSERT_EQ(a.same, a.ours) << name << ": cloud " << c;
     ASSERT_EQ(a.ours, a.theirs) << name << ": cloud " << c;
