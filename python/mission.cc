@@ -135,8 +135,8 @@ void bind_mission(py::module_& m) {
         c.options.tour_close_looks = tour_close_looks;
         c.options.early_decision_m = early_decision;
         c.options.follower_lookahead_m = lookahead;
-        if (two_way) c.options.two_way = true;
-        if (tour_price_turns) c.options.tour_price_turns = true;
+        c.options.two_way = two_way;
+        c.options.tour_price_turns = tour_price_turns;
         c.perfect_localization = perfect_localization;
         if (drift_seed) c.drift_seed = seed_of(*drift_seed, "drift_seed");
         c.drift_scale = drift_scale;

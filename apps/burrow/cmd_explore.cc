@@ -64,8 +64,8 @@ void run_explore(ExploreOptions& o) {
   if (o.tour_close_looks >= 0) options.tour_close_looks = o.tour_close_looks;
   if (o.early_decision >= 0.0) options.early_decision_m = o.early_decision;
   if (o.lookahead >= 0.0) options.follower_lookahead_m = o.lookahead;
-  if (o.two_way) options.two_way = true;
-  if (o.tour_price_turns) options.tour_price_turns = true;
+  options.two_way = o.two_way;
+  options.tour_price_turns = o.tour_price_turns;
   options.global_memory = !o.local_only;
   mission::ScanCallback on_scan;
 #ifdef BURROW_WITH_ROS

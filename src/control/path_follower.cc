@@ -265,23 +265,14 @@ std::optional<Twist> PathFollower::pursue(const Pose2& estimate) {
 Twist PathFollower::command(const Pose2& estimate) {
   if (!config_.two_way) return forward_command(estimate);
   while (current_ < path_.size() && reached(steered(estimate))) ++current_;
+  if (!finished() && (!stretch_end_ || current_ > *stretch_end_)) choose_direction(estimate);
+  // Turned round, the waypoints the reached() test skips may differ: forward_command takes them
+  // again, from the pose it steers.
+  Twist t = forward_command(steered(estimate));
   if (finished()) {
     reverse_ = false;
     return {};
   }
-  if (!stretch_end_ || current_ > *stretch_end_) {
-    const bool was = reverse_;
-    choose_direction(estimate);
-    // Turned round, the waypoints the reached() test skips may differ: they are taken again.
-    if (reverse_ != was) {
-      while (current_ < path_.size() && reached(steered(estimate))) ++current_;
-      if (finished()) {
-        reverse_ = false;
-        return {};
-      }
-    }
-  }
-  Twist t = forward_command(steered(estimate));
   if (reverse_) t.linear = -t.linear;
   return t;
 }

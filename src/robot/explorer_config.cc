@@ -84,7 +84,7 @@ explore::ExplorerConfig explorer_config(const RobotProfile& p, const ExplorerOpt
     e.corner_cut_m = 0.5;
   }
   if (o.follower_lookahead_m) e.follower.lookahead_m = *o.follower_lookahead_m;
-  if (o.two_way.value_or(false)) {
+  if (o.two_way) {
     if (!std::holds_alternative<LidarSpec>(p.sensor)) {  // a lidar sees all around
       throw std::invalid_argument("two_way: the " + p.name +
                                   " robot's sensor looks ahead only; driving in reverse it would "
@@ -92,7 +92,7 @@ explore::ExplorerConfig explorer_config(const RobotProfile& p, const ExplorerOpt
     }
     e.follower.two_way = true;
   }
-  if (o.tour_price_turns) e.tour.price_turns = *o.tour_price_turns;
+  e.tour.price_turns = o.tour_price_turns;
   // Frontier closing (tour): looks count from beyond the disc the sensor never sees, over the
   // next 3 m, within the sensor's horizontal field of view.
   e.tour.min_range_m = blind_radius(p) + 0.5;

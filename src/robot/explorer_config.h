@@ -47,11 +47,10 @@ struct ExplorerOptions {
   std::optional<double> follower_lookahead_m;
   /// control::FollowerConfig::two_way: stretches of path driven in reverse where that saves a
   /// turn on the spot. Only for a robot whose sensor sees all around (a lidar's 360 degrees):
-  /// explorer_config throws for a camera. Default: off.
-  std::optional<bool> two_way;
+  /// explorer_config throws for a camera.
+  bool two_way = false;
   /// Tour: the first leg priced with the turn before it (explore::TourConfig::price_turns).
-  /// Default: off.
-  std::optional<bool> tour_price_turns;
+  bool tour_price_turns = false;
   /// Tour: looks that close a frontier (explore::TourConfig::close_after_looks; 0: never
   /// closed). Default: the explorer's.
   std::optional<int> tour_close_looks;
