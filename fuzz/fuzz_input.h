@@ -12,17 +12,32 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 #include <string>
+#include <system_error>
 
 namespace burrow::fuzz {
 
 // Writes `size` bytes to the scratch file `<tmp>/burrow-fuzz-<pid>-<name>` and returns its path.
 // Aborts (a fuzzer bug, not a finding) when the file cannot be written.
+// The file is removed when the process exits normally (libFuzzer's end of a time-limited run),
+// so that fuzzing leaves nothing behind; a crash leaves it for the user to look at.
 inline std::filesystem::path write_input(const char* name, const std::uint8_t* data,
                                          std::size_t size, const void* tail = nullptr,
                                          std::size_t tail_size = 0) {
+  struct RemovedAtExit {
+    std::set<std::filesystem::path> paths;
+    ~RemovedAtExit() {
+      for (const auto& p : paths) {
+        std::error_code ec;
+        std::filesystem::remove(p, ec);
+      }
+    }
+  };
+  static RemovedAtExit scratch;
   const std::filesystem::path path = std::filesystem::temp_directory_path() /
                                      ("burrow-fuzz-" + std::to_string(::getpid()) + "-" + name);
+  scratch.paths.insert(path);
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (f == nullptr) std::abort();
   if ((size > 0 && std::fwrite(data, 1, size, f) != size) ||

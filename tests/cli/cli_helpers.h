@@ -2,6 +2,7 @@
 
 // Runs the burrow binary as a user would and captures what it prints.
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <array>
@@ -10,6 +11,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <system_error>
+#include <vector>
 
 namespace burrow::testing {
 
@@ -51,12 +54,41 @@ inline CommandResult run_burrow(const std::string& args) {
   return run_command(std::string(BURROW_CLI) + " " + args);
 }
 
-// A fresh empty folder under the temporary directory.
+// The folders fresh_dir made in this test program. They are removed when the program exits
+// with every test passed, so that `make test` leaves nothing in the temporary directory (a
+// targets test's folder holds missions of some hundred MB); a failed test's folders stay, for
+// the user to look into.
+class FreshDirs {
+ public:
+  FreshDirs() = default;
+  FreshDirs(const FreshDirs&) = delete;
+  FreshDirs& operator=(const FreshDirs&) = delete;
+  ~FreshDirs() {
+    // The UnitTest singleton is never destroyed, so it can be asked during static destruction.
+    if (!::testing::UnitTest::GetInstance()->Passed()) return;
+    for (const auto& d : dirs_) {
+      std::error_code ec;
+      std::filesystem::remove_all(d, ec);
+    }
+  }
+  void add(const std::filesystem::path& d) { dirs_.push_back(d); }
+
+ private:
+  std::vector<std::filesystem::path> dirs_;
+};
+
+inline FreshDirs& fresh_dirs() {
+  static FreshDirs dirs;
+  return dirs;
+}
+
+// A fresh empty folder under the temporary directory, removed at exit when every test passed.
 inline std::filesystem::path fresh_dir(const std::string& name) {
   const auto d = std::filesystem::temp_directory_path() /
                  ("burrow_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
+  fresh_dirs().add(d);
   return d;
 }
 
