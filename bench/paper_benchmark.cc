@@ -88,6 +88,8 @@ mission::MissionConfig mission_config(const PaperBenchConfig& c) {
   mc.seed = c.seed;
   mc.max_sim_time_s = c.max_sim_time_s;
   mc.storage = map::StorageKind::kTiled;
+  // The paper's mission: its goal rule, whatever the missions' default.
+  mc.options.strategy = explore::Strategy::kPaper;
   mc.sensor = sensor_spec(c);
   return mc;
 }

@@ -125,7 +125,7 @@ def explore(
     seed: int = 1,
     max_sim_time: float = 3600.0,
     out: Optional[_Path] = None,
-    strategy: str = "paper",
+    strategy: Optional[str] = None,
     smooth_paths: Optional[bool] = None,
     tour_close_looks: Optional[int] = None,
     early_decision: Optional[float] = None,

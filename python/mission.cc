@@ -101,7 +101,7 @@ void bind_mission(py::module_& m) {
       "explore",
       [](const std::string& world, const std::string& robot, const std::string& storage,
          const py::int_& seed, double max_sim_time, std::optional<std::filesystem::path> out,
-         const std::string& strategy, std::optional<bool> smooth_paths,
+         const std::optional<std::string>& strategy, std::optional<bool> smooth_paths,
          std::optional<int> tour_close_looks, std::optional<double> early_decision,
          std::optional<double> lookahead, bool two_way, bool tour_price_turns,
          bool perfect_localization, std::optional<py::int_> drift_seed, double drift_scale,
@@ -125,12 +125,16 @@ void bind_mission(py::module_& m) {
         c.storage = map::parse_storage_kind(storage);
         c.seed = seed_of(seed, "seed");
         c.max_sim_time_s = max_sim_time;
-        const auto s = explore::parse_strategy(strategy);
-        if (!s) {
-          throw py::value_error("strategy must be 'paper', 'nearest' or 'tour', got '" + strategy +
-                                "'");
+        if (strategy) {
+          const auto s = explore::parse_strategy(*strategy);
+          if (!s) {
+            throw py::value_error("strategy must be 'paper', 'nearest' or 'tour', got '" +
+                                  *strategy + "'");
+          }
+          c.options.strategy = *s;
+        } else {
+          c.options.strategy = robot::default_strategy(!local_only);
         }
-        c.options.strategy = *s;
         c.options.smooth_paths = smooth_paths;
         c.options.tour_close_looks = tour_close_looks;
         c.options.early_decision_m = early_decision;
@@ -173,12 +177,11 @@ void bind_mission(py::module_& m) {
       py::arg("world") = defaults.world, py::arg("robot") = defaults.robot, py::kw_only(),
       py::arg("storage") = "tiled", py::arg("seed") = py::int_(defaults.seed),
       py::arg("max_sim_time") = defaults.max_sim_time_s, py::arg("out") = py::none(),
-      py::arg("strategy") = std::string(explore::strategy_name(defaults.options.strategy)),
-      py::arg("smooth_paths") = py::none(), py::arg("tour_close_looks") = py::none(),
-      py::arg("early_decision") = py::none(), py::arg("lookahead") = py::none(),
-      py::arg("two_way") = false, py::arg("tour_price_turns") = false,
-      py::arg("perfect_localization") = false, py::arg("drift_seed") = py::none(),
-      py::arg("drift_scale") = defaults.drift_scale,
+      py::arg("strategy") = py::none(), py::arg("smooth_paths") = py::none(),
+      py::arg("tour_close_looks") = py::none(), py::arg("early_decision") = py::none(),
+      py::arg("lookahead") = py::none(), py::arg("two_way") = false,
+      py::arg("tour_price_turns") = false, py::arg("perfect_localization") = false,
+      py::arg("drift_seed") = py::none(), py::arg("drift_scale") = defaults.drift_scale,
       py::arg("conflict_sigmas") = defaults.options.fusion_conflict_sigmas,
       py::arg("g_max") = py::none(), py::arg("robot_radius") = py::none(),
       py::arg("approach_radius") = py::none(), py::arg("approach_wide_radius") = py::none(),
@@ -195,7 +198,8 @@ void bind_mission(py::module_& m) {
       "max_sim_time: the time limit, simulated seconds. out: a folder for the mission's outputs "
       "(report.json, report.html, map.burrow, map.npy, map.png, trajectory.csv ...), created if "
       "missing; None: a temporary folder, removed afterwards. strategy: 'paper', 'nearest' or "
-      "'tour'. smooth_paths, tour_close_looks, early_decision, lookahead, two_way, "
+      "'tour'; None: 'tour', or 'paper' with local_only. smooth_paths, tour_close_looks, "
+      "early_decision, lookahead, two_way, "
       "tour_price_turns, perfect_localization, "
       "drift_seed, drift_scale, conflict_sigmas (--fusion-conflict-sigmas), g_max, "
       "robot_radius, approach_radius, approach_wide_radius, frontier_min_cells, "

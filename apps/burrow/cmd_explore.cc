@@ -19,7 +19,7 @@ namespace {
 struct ExploreOptions {
   mission::MissionConfig config;
   std::string storage = "tiled";
-  std::string strategy{explore::strategy_name(robot::ExplorerOptions{}.strategy)};
+  std::string strategy;      // empty: robot::default_strategy
   std::string smooth_paths;  // on, off, or empty: the strategy's default
   std::string up = "auto";
   std::string out = "out/explore";
@@ -44,7 +44,9 @@ void run_explore(ExploreOptions& o) {
   auto& c = o.config;
   auto& options = c.options;
   c.storage = map::parse_storage_kind(o.storage);
-  options.strategy = explore::parse_strategy(o.strategy).value();  // CLI11 checked the name
+  options.strategy = o.strategy.empty()
+                         ? robot::default_strategy(!o.local_only)
+                         : explore::parse_strategy(o.strategy).value();  // CLI11 checked it
   if (!o.smooth_paths.empty()) options.smooth_paths = o.smooth_paths == "on";
   c.up = mesh_up_axis(o.up);
   if (!o.start.empty()) {
@@ -139,8 +141,7 @@ void add_explore_command(CLI::App& app) {
                   "How goals are chosen: paper (the paper's cheapest goal in the window, then "
                   "the nearest remembered frontier), nearest (explore_lite-style score), tour "
                   "(an open travelling-salesman tour over every open frontier, frontiers closed "
-                  "once looked at)")
-      ->capture_default_str()
+                  "once looked at; the default, paper with --local-only)")
       ->check(CLI::IsMember({"paper", "nearest", "tour"}));
   cmd->add_option("--smooth-paths", o->smooth_paths,
                   "on: path corners rounded where the map allows, so the robot drives round "
@@ -203,7 +204,8 @@ void add_explore_command(CLI::App& app) {
                   "they are still goals (default: 1, every frontier)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_flag("--local-only", o->local_only,
-                "The paper's explorer alone: no global frontier memory");
+                "The paper's explorer alone: no global frontier memory (the paper's strategy; "
+                "the others need the memory)");
   cmd->add_option("--record", o->record,
                   "Write the sensor stream as a rosbag (PointCloud2 on /points, /tf, /tf_static, "
                   "/odom; needs a build with ROS)");

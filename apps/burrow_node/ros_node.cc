@@ -127,6 +127,7 @@ NodeParams read_node_params(const ::ros::NodeHandle& nh) {
   read_param(nh, "robot_radius", p.robot_radius);
   read_param(nh, "window", p.window);
   read_param(nh, "local_only", p.local_only);
+  p.strategy = default_strategy(p.local_only);
   read_param(nh, "strategy", p.strategy);
   read_param(nh, "fusion_conflict_sigmas", p.fusion_conflict_sigmas);
   read_param(nh, "control_rate", p.control_rate_hz);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
+#include <string>
 
 #include "burrow/explore/explorer.h"
 #include "burrow/io/atomic_file.h"
@@ -67,8 +68,8 @@ void validate(const MissionConfig& c) {
   }
   if (o.strategy != explore::Strategy::kPaper && !o.global_memory) {
     throw std::invalid_argument(
-        "the nearest and tour strategies need the global memory (not "
-        "--local-only)");
+        "the " + std::string(explore::strategy_name(o.strategy)) +
+        " strategy needs the global memory: without it (--local-only) only the paper's runs");
   }
   if (o.tour_close_looks && *o.tour_close_looks < 0) {
     throw std::invalid_argument("tour close looks must be >= 0");

@@ -34,9 +34,12 @@ struct ExplorerOptions {
   /// (control::FollowerConfig::pass_radius_m); 0 is the paper's 1 cm rule alone. Default: two
   /// map cells, or two control periods at top speed if that is more.
   std::optional<double> waypoint_pass_radius_m;
-  bool global_memory = true;  ///< false: the paper's local-only explorer
-  /// How the explorer chooses its goals (explore::Strategy).
-  explore::Strategy strategy = explore::Strategy::kPaper;
+  bool global_memory = true;  ///< false: the paper's local-only explorer (strategy kPaper)
+  /// How the explorer chooses its goals (explore::Strategy): the tour, which covers the target
+  /// worlds' loops in less time and ends soon after the ground is covered
+  /// (docs/exploration-strategies.md). Without the global memory only the paper's rule can run;
+  /// the front ends choose it then unless a strategy is given (default_strategy).
+  explore::Strategy strategy = explore::Strategy::kTour;
   /// Paths driven at speed: corners rounded (ExplorerConfig::corner_cut_m), so that the follower
   /// passes them instead of stopping to turn on the spot. Default: on for the nearest and tour
   /// strategies, off for the paper's (its missions as they were).
@@ -70,6 +73,12 @@ struct ExplorerOptions {
   /// travel_min_cells). Default: the explorer's.
   std::optional<int> travel_min_cells;
 };
+
+/// The strategy a front end (CLI, ROS node, Python) uses when none is given: the tour, or the
+/// paper's rule without the global memory (the other strategies need it).
+inline explore::Strategy default_strategy(bool global_memory) {
+  return global_memory ? explore::Strategy::kTour : explore::Strategy::kPaper;
+}
 
 /// Whether paths are smoothed for these options (ExplorerOptions::smooth_paths, else its default).
 inline bool smooth_paths_of(const ExplorerOptions& options) {

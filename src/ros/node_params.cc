@@ -64,6 +64,10 @@ void validate(const NodeParams& p) {
   }
 }
 
+std::string default_strategy(bool local_only) {
+  return std::string(explore::strategy_name(robot::default_strategy(!local_only)));
+}
+
 map::StorageKind storage_kind(const NodeParams& p) {
   return map::parse_storage_kind(p.storage);
 }

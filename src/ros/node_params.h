@@ -36,7 +36,8 @@ struct NodeParams {
   std::optional<double> robot_radius;  ///< default: the robot profile's
   std::optional<double> window;        ///< window half extent, m; default: the mission's
   bool local_only = false;
-  std::string strategy = "paper";  // the CLI's --strategy: paper, nearest or tour
+  /// The CLI's --strategy: paper, nearest or tour. Not set: default_strategy(local_only).
+  std::string strategy = "tour";
   double fusion_conflict_sigmas =
       map::kDefaultConflictSigmas;  ///< map::FusionConfig::conflict_sigmas; 0: the paper's update
   double control_rate_hz = 20.0;    ///< cmd_vel rate in exploration mode (the mission's 0.05 s)
@@ -58,6 +59,10 @@ struct NodeParams {
   /// starts again from zero (a restarted simulator) while the map should go on.
   bool skip_saved_clouds = true;
 };
+
+/// ~strategy when the parameter is not set: "tour", or "paper" with ~local_only (the other
+/// strategies need the global memory), as the CLI chooses.
+std::string default_strategy(bool local_only);
 
 /// Throws std::invalid_argument naming the parameter (~name) for a value out of range, an unknown
 /// storage, robot or mode.

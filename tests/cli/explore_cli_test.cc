@@ -317,6 +317,15 @@ TEST(ExploreCli, EachStrategyExploresTheDemoAndReportsItsEfficiency) {
   r = run_burrow("explore --max-sim-time 5 --strategy tour --local-only");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--local-only"), std::string::npos) << r.err;
+  // Without --strategy a mission runs the tour; with --local-only, the paper's rule (the
+  // only one that runs without the global memory).
+  for (const auto& [args, expected] : {std::pair{"", "tour"}, {"--local-only", "paper"}}) {
+    const auto dir = fresh_dir("explore_default_strategy");
+    r = run_burrow(std::string("explore --max-sim-time 5 --autosave-period 0 ") + args + " --out " +
+                   dir.string());
+    ASSERT_EQ(r.exit_code, 0) << args << ": " << r.err;
+    EXPECT_EQ(read_json(dir / "report.json")["strategy"], expected) << args;
+  }
   // --early-decision reaches the explorer (report.json); a negative or non-finite distance is
   // a usage error.
   const auto early = fresh_dir("explore_early_decision");

@@ -104,6 +104,11 @@ def test_ctrl_c_stops_the_mission():
     assert time.monotonic() - began < 5.0
 
 
+def test_the_default_strategy_is_the_tour_and_the_papers_without_memory():
+    assert burrow.explore(max_sim_time=5)["strategy"] == "tour"
+    assert burrow.explore(max_sim_time=5, local_only=True)["strategy"] == "paper"
+
+
 def test_bad_options_are_value_errors(tmp_path):
     for kwargs, message in [
         ({"world": "moon"}, "moon"),

@@ -74,8 +74,11 @@ TEST(ExplorerConfig, EarlyDecisionOnlyWhenAsked) {
 
 TEST(ExplorerConfig, SmoothPathsByDefaultForEveryStrategyButThePapers) {
   ExplorerOptions o;
+  EXPECT_EQ(o.strategy, explore::Strategy::kTour);  // the missions' default
+  EXPECT_EQ(explorer_config(wheeled_profile(), o).corner_cut_m, 0.5);
+  o.strategy = explore::Strategy::kPaper;
   EXPECT_EQ(explorer_config(wheeled_profile(), o).corner_cut_m, 0.0);
-  o.strategy = explore::Strategy::kTour;
+  o.strategy = explore::Strategy::kNearest;
   EXPECT_EQ(explorer_config(wheeled_profile(), o).corner_cut_m, 0.5);
   o.smooth_paths = false;
   EXPECT_EQ(explorer_config(wheeled_profile(), o).corner_cut_m, 0.0);

@@ -165,11 +165,12 @@ bool node_received(std::int64_t clouds, std::string& last) {
       std::chrono::seconds(120));
 }
 
-// Records `seconds` of a demo_tunnel mission to `bag` (burrow explore --record).
-bool record_bag(const std::filesystem::path& dir, int seconds, const std::filesystem::path& bag) {
+// Records `seconds` of a demo_tunnel mission with `strategy` to `bag` (burrow explore --record).
+bool record_bag(const std::filesystem::path& dir, int seconds, const std::filesystem::path& bag,
+                const std::string& strategy = "tour") {
   Child explore(
       {BURROW_CLI, "explore", "--world", "demo_tunnel", "--max-sim-time", std::to_string(seconds),
-       "--out", (dir / "mission").string(), "--record", bag.string()},
+       "--strategy", strategy, "--out", (dir / "mission").string(), "--record", bag.string()},
       dir / "explore.log");
   return explore.wait_for(std::chrono::seconds(240)) == 0;
 }
@@ -447,8 +448,9 @@ CellMap cells_of(const TileStore& store, double resolution) {
 TEST(NodeIntegration, ElevationTilesAndTheSnapshotRebuildTheNodesMap) {
   TempDir dir;
   const auto bag = dir.path() / "mission.bag";
-  // The whole demo mission (it ends at about 200 s): the map grows several times over.
-  ASSERT_TRUE(record_bag(dir.path(), 300, bag)) << "burrow explore --record failed";
+  // The whole demo mission with the paper's rule (it ends at about 200 s): the map grows
+  // several times over after the first minute (the tour's has most of its cells by then).
+  ASSERT_TRUE(record_bag(dir.path(), 300, bag, "paper")) << "burrow explore --record failed";
   BagCloudSource source(bag);
   const std::int64_t clouds = source.clouds_in_bag();
   RosMaster master(dir.path());

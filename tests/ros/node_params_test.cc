@@ -42,6 +42,7 @@ TEST(NodeParams, OverridesApply) {
   p.window = 5.0;
   p.resolution = 0.1;
   p.local_only = true;
+  p.strategy = "paper";  // the others need the global memory
   p.fusion_conflict_sigmas = 0.0;
   const explore::ExplorerConfig e = explorer_config(p);
   EXPECT_EQ(e.fusion.conflict_sigmas, 0.0);
@@ -55,9 +56,16 @@ TEST(NodeParams, OverridesApply) {
 
 TEST(NodeParams, StrategyIsTheMissionsChoice) {
   NodeParams p;
-  EXPECT_EQ(explorer_config(p).strategy, explore::Strategy::kPaper);  // the CLI's default
-  p.strategy = "tour";
-  EXPECT_EQ(explorer_config(p).strategy, explore::Strategy::kTour);
+  EXPECT_EQ(explorer_config(p).strategy, explore::Strategy::kTour);  // the CLI's default
+  p.strategy = "nearest";
+  EXPECT_EQ(explorer_config(p).strategy, explore::Strategy::kNearest);
+  // Not set, ~strategy is the CLI's choice: the paper's rule when the memory is off.
+  EXPECT_EQ(default_strategy(false), "tour");
+  EXPECT_EQ(default_strategy(true), "paper");
+  p.local_only = true;
+  p.strategy = default_strategy(p.local_only);
+  EXPECT_NO_THROW(validate(p));
+  EXPECT_EQ(explorer_config(p).strategy, explore::Strategy::kPaper);
 }
 
 TEST(NodeParams, BadValuesNameTheParameter) {

@@ -238,7 +238,7 @@ TEST(NodeSave, ParametersThatDoNotFitTheSaveAreRefused) {
   p.robot = "hexapod";
   refused(p, "robot");
   p = params_at(path, "exploration");
-  p.strategy = "tour";
+  p.strategy = "nearest";  // saved with the default, tour
   refused(p, "strategy");
   p = params_at(path, "mapping");
   p.resolution = 0.1;
