@@ -8,7 +8,9 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <random>
 #include <stdexcept>
+#include <vector>
 
 namespace burrow::ros {
 namespace {
@@ -155,6 +157,144 @@ TEST(PointCloud2, OrganisedScansAreWrittenARingARow) {
   const auto row = to_point_cloud2(odd, "s", ::ros::Time(1));
   EXPECT_EQ(row.height, 1u);
   EXPECT_EQ(row.width, 5u);
+}
+
+// An unorganised message whose points carry their ring, x y z float32 then a uint16 ring:
+// `rings[k]` of point k, which is `points[k]`.
+sensor_msgs::PointCloud2 with_rings(const std::vector<Eigen::Vector3f>& points,
+                                    const std::vector<int>& rings, bool big_endian,
+                                    std::uint8_t ring_type = sensor_msgs::PointField::UINT16) {
+  sensor_msgs::PointCloud2 m;
+  m.height = 1;
+  m.width = static_cast<std::uint32_t>(points.size());
+  m.point_step = 20;
+  m.row_step = m.point_step * m.width;
+  m.is_bigendian = big_endian;
+  m.fields = {field("x", 0, sensor_msgs::PointField::FLOAT32),
+              field("y", 4, sensor_msgs::PointField::FLOAT32),
+              field("z", 8, sensor_msgs::PointField::FLOAT32),
+              field("intensity", 12, sensor_msgs::PointField::FLOAT32),
+              field("ring", 16, ring_type)};
+  m.data.assign(m.row_step, 0);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    for (int a = 0; a < 3; ++a) put(m.data, 20 * k + 4 * a, points[k][a], big_endian);
+    if (ring_type == sensor_msgs::PointField::UINT16) {
+      put(m.data, 20 * k + 16, static_cast<std::uint16_t>(rings[k]), big_endian);
+    } else {
+      put(m.data, 20 * k + 16, static_cast<float>(rings[k]), big_endian);
+    }
+  }
+  return m;
+}
+
+// Velodyne-style: each firing's points in the order its lasers fire (rings 0, 2, 1, 3 here, not
+// ring order), returns missing from a firing, one point without a return kept as NaN. The
+// firings come back firing-major, each ring in its place, NaN where a ring did not return.
+// Firing 1 lacks rings 0 and 2, the first two of the next firing: that one begins where its ring
+// 0 fires earlier in the order than firing 1's last point, ring 3.
+TEST(PointCloud2, UnorganisedMessagesWithRingsBecomeTheirFirings) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  // Firing f at azimuth 0.1 f rad, ring r at range 5 + r, height 0.1 r.
+  const auto at = [](int f, int r) {
+    const double az = 0.1 * f;
+    return Eigen::Vector3d((5.0 + r) * std::cos(az), (5.0 + r) * std::sin(az), 0.1 * r)
+        .cast<float>()
+        .eval();
+  };
+  const std::vector<Eigen::Vector3f> points = {
+      at(0, 0), at(0, 2), at(0, 1),        at(0, 3),  // firing 0
+      at(1, 1), at(1, 3),                             // firing 1: rings 0, 2 missing
+      at(2, 0), at(2, 2), {nan, nan, nan}, at(2, 3)};
+  const std::vector<int> rings = {0, 2, 1, 3, 1, 3, 0, 2, 1, 3};
+  for (const bool big_endian : {false, true}) {
+    const CloudConversion c = from_point_cloud2(with_rings(points, rings, big_endian));
+    EXPECT_TRUE(c.firings_from_rings);
+    EXPECT_EQ(c.cloud.layout, (sensor::ScanLayout{4, sensor::ScanLayout::Order::kFiringMajor}));
+    EXPECT_EQ(c.nonfinite_skipped, 0u);
+    EXPECT_EQ(c.nonfinite_kept, 1u);  // the message's NaN point
+    EXPECT_EQ(c.returns_filled, 2u);  // firing 1's rings 0 and 2
+    ASSERT_EQ(c.cloud.points.size(), 12u);
+    for (int f = 0; f < 3; ++f) {
+      for (int r = 0; r < 4; ++r) {
+        const Eigen::Vector3f& p = c.cloud.points[static_cast<std::size_t>(f * 4 + r)];
+        if ((f == 1 && (r == 0 || r == 2)) || (f == 2 && r == 1)) {
+          EXPECT_FALSE(p.allFinite()) << f << " " << r;
+        } else {
+          EXPECT_EQ(p, at(f, r)) << f << " " << r;
+        }
+      }
+    }
+  }
+}
+
+// A VLP-16-sized scan in its lasers' firing order (rings 0, 8, 1, 9, ...), each firing's points
+// at its azimuth, a random fifth of the returns missing: read back, it is the organised
+// firing-major scan with NaN in their place, so the lidar's free-space test takes the same
+// firings as on the driver's organised cloud.
+TEST(PointCloud2, AVelodyneScanWithRingsComesBackAsItsFirings) {
+  constexpr std::uint32_t kBeams = 16, kFirings = 1800;
+  std::vector<std::uint32_t> firing_order;
+  for (std::uint32_t l = 0; l < kBeams; ++l) firing_order.push_back(l % 2 == 0 ? l / 2 : 8 + l / 2);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-10.0f, 10.0f);
+  std::bernoulli_distribution missing(0.2);
+  std::vector<Eigen::Vector3f> organised(kBeams * kFirings), points;
+  std::vector<int> rings;
+  for (std::uint32_t f = 0; f < kFirings; ++f) {
+    for (const std::uint32_t b : firing_order) {
+      Eigen::Vector3f& p = organised[f * kBeams + b];
+      if (missing(rng)) {
+        p.setConstant(std::numeric_limits<float>::quiet_NaN());
+        continue;
+      }
+      const double az = 2.0 * 3.14159265358979 * f / kFirings, range = 12.0 + u(rng);
+      p = Eigen::Vector3d(range * std::cos(az), range * std::sin(az), 0.1 * u(rng)).cast<float>();
+      points.push_back(p);
+      rings.push_back(static_cast<int>(b));
+    }
+  }
+  const CloudConversion c = from_point_cloud2(with_rings(points, rings, false));
+  ASSERT_TRUE(c.firings_from_rings);
+  EXPECT_EQ(c.cloud.layout, (sensor::ScanLayout{kBeams, sensor::ScanLayout::Order::kFiringMajor}));
+  EXPECT_EQ(c.returns_filled, organised.size() - points.size());
+  ASSERT_EQ(c.cloud.points.size(), organised.size());
+  for (std::size_t q = 0; q < organised.size(); ++q) {
+    if (organised[q].allFinite()) {
+      ASSERT_EQ(c.cloud.points[q], organised[q]) << q;
+    } else {
+      ASSERT_FALSE(c.cloud.points[q].allFinite()) << q;
+    }
+  }
+}
+
+// Rings that do not describe firings in order leave a plain cloud, its finite points in message
+// order: ring after ring (each point would start a firing), a ring beyond 1024, a float ring.
+TEST(PointCloud2, RingsThatDescribeNoFiringsLeaveAPlainCloud) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<Eigen::Vector3f> points;
+  std::vector<int> ring_major;
+  for (int r = 0; r < 4; ++r) {
+    for (int f = 0; f < 3; ++f) {
+      points.emplace_back(static_cast<float>(f), static_cast<float>(r), 1.0f);
+      ring_major.push_back(r);
+    }
+  }
+  points[5] = Eigen::Vector3f(nan, 0.0f, 0.0f);
+  std::vector<int> too_high = ring_major;
+  too_high[3] = 1024;
+  for (const auto& m : {with_rings(points, ring_major, false), with_rings(points, too_high, false),
+                        with_rings(points, ring_major, false, sensor_msgs::PointField::FLOAT32)}) {
+    const CloudConversion c = from_point_cloud2(m);
+    EXPECT_FALSE(c.firings_from_rings);
+    EXPECT_FALSE(c.cloud.layout.organised());
+    EXPECT_EQ(c.nonfinite_skipped, 1u);
+    EXPECT_EQ(c.nonfinite_kept, 0u);
+    ASSERT_EQ(c.cloud.points.size(), 11u);
+    for (std::size_t k = 0, q = 0; k < points.size(); ++k) {
+      if (k == 5) continue;
+      EXPECT_EQ(c.cloud.points[q++], points[k]) << k;
+    }
+  }
 }
 
 TEST(PointCloud2, EmptyCloudIsFine) {

@@ -8,7 +8,12 @@
 // organised Velodyne drivers publish them) keeps every point, NaN ones too, and says so in its
 // sensor::ScanLayout (beams = height, ring-major), so that the lidar's free-space test takes each
 // column for a firing instead of binning the points by azimuth; the measurement builder skips
-// and counts the non-finite points. A message whose layout cannot hold what it claims is
+// and counts the non-finite points. An unorganised cloud whose points carry an integer `ring`
+// field, in the order of their firings (as the Velodyne drivers publish them: a firing ends
+// where a ring comes again), becomes such a scan too: firing-major, beams = the highest ring + 1,
+// each ring a firing did not return a NaN point in its place. Rings that do not describe a scan
+// in that order (a ring outside [0, 1024), firings less than half full) leave it a plain cloud.
+// A "column" field is not read. A message whose layout cannot hold what it claims is
 // rejected with std::invalid_argument saying what is wrong, never read past its data.
 
 #include <sensor_msgs/PointCloud2.h>
@@ -22,10 +27,13 @@ namespace burrow::ros {
 
 struct CloudConversion {
   // Unorganised: the finite points, in message order; organised: every point, row after row,
-  // with its layout (timestamp_s = header stamp).
+  // with its layout; with rings: the firings, NaN for each ring a firing lacks (timestamp_s =
+  // header stamp).
   sensor::PointCloud cloud;
   std::size_t nonfinite_skipped = 0;  // left out (unorganised clouds)
-  std::size_t nonfinite_kept = 0;     // kept in their place (organised clouds)
+  std::size_t nonfinite_kept = 0;     // in their place (organised clouds, firings from rings)
+  bool firings_from_rings = false;    // an unorganised cloud's firings rebuilt from its rings
+  std::size_t returns_filled = 0;     // firings from rings: NaN where the message had no point
 };
 
 // Throws std::invalid_argument for a malformed message (missing or duplicated x/y/z field, a
