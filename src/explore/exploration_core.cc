@@ -414,7 +414,7 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
   const std::int64_t budget = config_.terrain.max_expansions;
   std::vector<double> costs(clusters_.size(), kInf);
   std::vector<std::vector<map::CellIndex>> paths(clusters_.size());
-  std::vector<std::size_t> over_budget;
+  std::vector<std::size_t> over_budget;  // indices into eligible
   // The paper's rule is the cheapest representative among those an A* search with the budget
   // reaches. One Dijkstra search over the window gives every representative's cost first; the
   // A* searches then go in the order of those costs and stop after the first one that reaches
@@ -435,11 +435,25 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return window_costs[a] < window_costs[b]; });
   double found_at = kInf;  // the window cost of the first representative A* reached
+  bool priced = true;      // the planner still holds the Dijkstra search (no A* since)
   for (const std::size_t k : order) {
     // Unreachable through the window: no A* search reaches it, with or without the budget.
     if (!std::isfinite(window_costs[k])) break;
     if (window_costs[k] > found_at + 1e-6 * std::max(1.0, found_at)) break;
     const std::size_t c = eligible[k];
+    // A representative the budgeted search surely does not reach is told from the Dijkstra
+    // search's cells, without the search: the budget's own hits, as the search would count
+    // them, for a count over the settled cells instead of a search of 20 000 expansions each (a
+    // window of far frontiers, none within the budget, took some hundred milliseconds).
+    const std::optional<bool> reaches =
+        priced && budget > 0 ? planner_.reaches_within(layers_, clusters_[c].representative, budget)
+                             : std::nullopt;
+    if (reaches.has_value() && !*reaches) {
+      ++local_budget_hits_;
+      over_budget.push_back(k);
+      continue;
+    }
+    priced = false;
     terrain::PathResult p = planner_.plan(layers_, start, clusters_[c].representative, budget);
     if (p.found) {
       costs[c] = p.cost;
@@ -447,19 +461,27 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
       found_at = std::min(found_at, window_costs[k]);
     } else if (budget > 0 && p.expansions >= budget) {
       ++local_budget_hits_;
-      over_budget.push_back(c);
+      over_budget.push_back(k);
     }
   }
-  std::sort(over_budget.begin(), over_budget.end());  // the paper's order, by cluster
   int best = terrain::cheapest(costs);
   if (best < 0 && config_.memory.enabled && !over_budget.empty()) {
     // Beyond the paper: these may well be reachable inside the window, only farther than the
-    // budget allows; lift it (the window bounds the search) before leaving the window.
-    for (const std::size_t c : over_budget) {
+    // budget allows; lift it (the window bounds the search) before leaving the window. The
+    // searches without a budget go in the order of the window costs too (over_budget is in
+    // that order) and stop at the first one reached: the cheapest of them all, as one search
+    // per representative would choose, for one search instead of one per representative (a
+    // window of far frontiers made that decision cost some hundred milliseconds;
+    // ExplorerMission.EveryStorageMakesTheSameDecisions and the missions' checksums).
+    found_at = kInf;
+    for (const std::size_t k : over_budget) {
+      if (window_costs[k] > found_at + 1e-6 * std::max(1.0, found_at)) break;
+      const std::size_t c = eligible[k];
       terrain::PathResult p = planner_.plan(layers_, start, clusters_[c].representative, 0);
       if (p.found) {
         costs[c] = p.cost;
         paths[c] = std::move(p.path);
+        found_at = std::min(found_at, window_costs[k]);
       }
     }
     best = terrain::cheapest(costs);

@@ -108,6 +108,7 @@ void PathPlanner::search(const TerrainLayers& layers, std::int32_t start, std::i
         return;
       }
     } else {
+      settled_.push_back(e.k);
       if (target_[e.k] == stamp_ && --targets_left == 0) return;
     }
     const std::int32_t i = e.k / cols;
@@ -144,6 +145,7 @@ std::vector<map::CellIndex> PathPlanner::trace(const TerrainLayers& layers, std:
 PathResult PathPlanner::plan(const TerrainLayers& layers, map::CellIndex start, map::CellIndex goal,
                              std::int64_t max_expansions) {
   prepare(layers);
+  priced_all_ = false;
   PathResult result;
   if (!is_node(layers, start) || !is_node(layers, goal)) return result;
   const auto s = static_cast<std::int32_t>(layers.offset(start));
@@ -167,6 +169,8 @@ PathPlanner::Pricing PathPlanner::price_all(const TerrainLayers& layers, map::Ce
                                             std::span<const map::CellIndex> targets,
                                             std::int64_t max_expansions) {
   prepare(layers);
+  settled_.clear();
+  priced_all_ = max_expansions <= 0;
   Pricing pricing;
   pricing.costs.assign(targets.size(), kInf);
   if (!is_node(layers, start)) return pricing;
@@ -198,6 +202,41 @@ std::vector<map::CellIndex> PathPlanner::path_to(const TerrainLayers& layers,
   const std::size_t k = layers.offset(target);
   if (k >= closed_.size() || closed_[k] != stamp_) return {};
   return trace(layers, static_cast<std::int32_t>(k));
+}
+
+std::optional<bool> PathPlanner::reaches_within(const TerrainLayers& layers, map::CellIndex goal,
+                                                std::int64_t max_expansions) const {
+  if (!priced_all_ || !(layers.box == searched_box_) || !layers.contains(goal) ||
+      settled_.empty()) {
+    return std::nullopt;
+  }
+  const std::size_t t = layers.offset(goal);
+  if (t >= closed_.size() || closed_[t] != stamp_) return std::nullopt;
+  if (max_expansions <= 0) return true;
+  const std::int32_t cols = layers.cols();
+  const std::int32_t gi = static_cast<std::int32_t>(t) / cols;
+  const std::int32_t gj = static_cast<std::int32_t>(t) % cols;
+  const double r = config_.resolution;
+  const double cost = g_[t];
+  const double eps = 1e-9 * std::max(1.0, cost);
+  // The start comes off the open list first, whatever its f.
+  const bool start_is_goal = settled_.front() == static_cast<std::int32_t>(t);
+  std::int64_t below = start_is_goal ? 0 : 1;  // cells surely expanded before the goal
+  std::int64_t maybe = below;                  // and those perhaps expanded before it
+  for (std::size_t q = 1; q < settled_.size(); ++q) {
+    const std::int32_t k = settled_[q];
+    const double g = g_[k];
+    if (!(g < cost + eps)) break;  // settled in order of g: f >= g beyond
+    // The heuristic as search<true> computes it, so that f is the same number.
+    const double di = k / cols - gi;
+    const double dj = k % cols - gj;
+    const double f = g + r * std::sqrt(di * di + dj * dj);
+    if (f < cost - eps) ++below;
+    if (f < cost + eps) ++maybe;
+    if (below >= max_expansions) return false;  // the budget runs out before the goal
+  }
+  if (maybe < max_expansions) return true;
+  return std::nullopt;
 }
 
 PathResult plan_path(const TerrainLayers& layers, map::CellIndex start, map::CellIndex goal,

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -59,6 +60,18 @@ class PathPlanner {
   /// After price_all: the cheapest path from its start to a target it settled (empty if not).
   std::vector<map::CellIndex> path_to(const TerrainLayers& layers, map::CellIndex target) const;
 
+  /// After price_all without a budget, and before any other search: whether plan(layers, start,
+  /// goal, max_expansions) from the same start would reach `goal`, a target it settled, told
+  /// from the cells it settled instead of searching again. Before it takes the goal, A* with a
+  /// consistent heuristic expands the start and exactly the cells whose f = g + h lies below
+  /// the goal's cost: the goal wins the ties at its cost (ties go to the deeper cell, and h is 0
+  /// only at the goal). Those cells are among the ones settled, in order of g. Nothing when
+  /// rounding leaves it open (cells within 1e-9 of the goal's cost, relative, decide it), when
+  /// the goal was not settled, or when another search came between: plan() must be asked
+  /// (PathPlanner.ReachesWithinAgreesWithTheBudgetedSearch, tests/terrain/planner_test.cc).
+  std::optional<bool> reaches_within(const TerrainLayers& layers, map::CellIndex goal,
+                                     std::int64_t max_expansions) const;
+
   const TerrainConfig& config() const { return config_; }
 
  private:
@@ -84,6 +97,10 @@ class PathPlanner {
   std::vector<std::int32_t> parent_;
   std::vector<OpenEntry> open_;
   map::CellBox searched_box_{};
+  /// The last search was a price_all without a budget; settled_ holds its cells in the order it
+  /// settled them (start first).
+  bool priced_all_ = false;
+  std::vector<std::int32_t> settled_;
 };
 
 /// A* from start to goal with config.max_expansions (see PathPlanner::plan).

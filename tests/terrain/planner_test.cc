@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "burrow/terrain/frontiers.h"
@@ -174,6 +175,80 @@ TEST(AStar, ExpansionBudget) {
     }
   }
   EXPECT_GT(checked, 30);
+}
+
+// reaches_within against the search itself: an A* without a budget takes e expansions to its
+// goal, so one with budget b reaches it exactly when b >= e (AStar.ExpansionBudget). Each
+// verdict the Dijkstra search's cells give must be that one. Random grids, half their cells
+// without cost, have many paths of equal cost and straight runs where f = g + h is the goal's
+// cost.
+TEST(PathPlanner, ReachesWithinAgreesWithTheBudgetedSearch) {
+  std::mt19937_64 rng(5);
+  TerrainConfig c;
+  PathPlanner planner(c);
+  int definite = 0, open = 0, reached = 0, missed = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const TerrainLayers L = random_layers(rng, 40, 50);
+    const CellIndex s = random_node(rng, L);
+    std::vector<CellIndex> goals;
+    for (int g = 0; g < 8; ++g) goals.push_back(random_node(rng, L));
+    const std::vector<double> costs = planner.price_all(L, s, goals, 0).costs;
+    struct Ask {
+      std::size_t goal;
+      std::int64_t budget;
+      std::optional<bool> verdict;
+    };
+    std::vector<Ask> asks;
+    std::vector<std::int64_t> needs(goals.size(), 0);
+    for (std::size_t g = 0; g < goals.size(); ++g) {
+      if (!std::isfinite(costs[g])) {
+        EXPECT_EQ(planner.reaches_within(L, goals[g], 100), std::nullopt);  // not settled
+      }
+    }
+    // The expansions each goal needs, from the search (it invalidates the pricing: asked after).
+    std::vector<std::int64_t> budgets_of_goal;
+    for (std::size_t g = 0; g < goals.size(); ++g) {
+      if (!std::isfinite(costs[g])) continue;
+      needs[g] = planner.plan(L, s, goals[g], 0).expansions;
+      EXPECT_EQ(planner.reaches_within(L, goals[g], 1), std::nullopt);  // another search came
+    }
+    planner.price_all(L, s, goals, 0);
+    for (std::size_t g = 0; g < goals.size(); ++g) {
+      if (!std::isfinite(costs[g])) continue;
+      const std::int64_t e = needs[g];
+      for (const std::int64_t b : {std::int64_t{1}, e / 2, e - 1, e, e + 1, 2 * e}) {
+        if (b < 1) continue;
+        asks.push_back({g, b, planner.reaches_within(L, goals[g], b)});
+      }
+      EXPECT_EQ(planner.reaches_within(L, goals[g], 0), true);  // no budget: settled is reached
+    }
+    for (const Ask& a : asks) {
+      const bool truth = planner.plan(L, s, goals[a.goal], a.budget).found;
+      EXPECT_EQ(truth, a.budget >= needs[a.goal]);
+      if (!a.verdict) {
+        // Next to the budget the goal needs, the cells at the goal's cost (straight runs without
+        // cost) A* takes before it finds the goal decide: open there, and seldom elsewhere.
+        const bool far = a.budget <= needs[a.goal] / 2 || a.budget >= 2 * needs[a.goal];
+        if (far) ++open;
+        continue;
+      }
+      ++definite;
+      EXPECT_EQ(*a.verdict, truth) << "trial " << trial << " goal " << a.goal << " budget "
+                                   << a.budget << " needs " << needs[a.goal];
+      ++(truth ? reached : missed);
+    }
+  }
+  EXPECT_GT(reached, 100);
+  EXPECT_GT(missed, 100);
+  EXPECT_LT(open, definite / 20) << open << " left open far from the budget needed, " << definite
+                                 << " told";
+  // A budgeted pricing settles only part of the window: it tells nothing.
+  std::mt19937_64 again(9);
+  const TerrainLayers L = random_layers(again, 30, 30);
+  const CellIndex s = random_node(again, L), t = random_node(again, L);
+  const std::vector<CellIndex> target{t};
+  planner.price_all(L, s, target, 50);
+  EXPECT_EQ(planner.reaches_within(L, t, 100), std::nullopt);
 }
 
 TEST(AStar, DefaultBudgetIsThePapers) {
