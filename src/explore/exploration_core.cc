@@ -40,6 +40,33 @@ std::string_view decision_name(DecisionKind kind) {
   return "unknown";
 }
 
+std::string_view trigger_name(DecisionTrigger trigger) {
+  switch (trigger) {
+    case DecisionTrigger::kNone:
+      return "none";
+    case DecisionTrigger::kFirst:
+      return "first";
+    case DecisionTrigger::kBlocked:
+      return "blocked";
+    case DecisionTrigger::kPathDone:
+      return "path_done";
+    case DecisionTrigger::kArriving:
+      return "arriving";
+    case DecisionTrigger::kPeriod:
+      return "period";
+  }
+  return "unknown";
+}
+
+std::optional<DecisionTrigger> parse_trigger(std::string_view name) {
+  for (const DecisionTrigger t :
+       {DecisionTrigger::kNone, DecisionTrigger::kFirst, DecisionTrigger::kBlocked,
+        DecisionTrigger::kPathDone, DecisionTrigger::kArriving, DecisionTrigger::kPeriod}) {
+    if (trigger_name(t) == name) return t;
+  }
+  return std::nullopt;
+}
+
 ExplorationCore::ExplorationCore(const ExplorerConfig& config, const map::MapGeometry& geometry)
     : config_(validated(config)),
       geometry_(geometry),
@@ -123,6 +150,8 @@ void ExplorationCore::restore_memory(ExplorerMemory m) {
   border_dropped_ = m.border_frontiers_dropped;
   retries_used_ = m.given_up_retries;
   forget_checked_until_s_ = -std::numeric_limits<double>::infinity();  // check them all again
+  // The resumed robot stands still and decides afresh.
+  phase_ = runs_ > 0 ? ExplorerPhase::kDriving : ExplorerPhase::kWaiting;
 }
 
 void ExplorationCore::after_run(const control::Pose2& robot, double time_s) {
@@ -182,9 +211,14 @@ void ExplorationCore::report_blocked(const control::Pose2& robot, bool forward) 
   replan_ = true;
   // Backing up, blocked: it stops. Blocked on a path, it backs away the way it came: back when
   // it drove forward, forward when it drove in reverse (FollowerConfig::two_way).
-  const bool was_backing_up = backing_up_;
-  backing_up_ =
-      !was_backing_up && (forward || config_.follower.two_way) && config_.blocked_backup_m > 0.0;
+  if (phase_ == ExplorerPhase::kFinished) return;
+  const bool backs_up = phase_ != ExplorerPhase::kBackingUp &&
+                        (forward || config_.follower.two_way) && config_.blocked_backup_m > 0.0;
+  if (backs_up) {
+    phase_ = ExplorerPhase::kBackingUp;
+  } else if (phase_ == ExplorerPhase::kBackingUp) {
+    phase_ = ExplorerPhase::kDriving;
+  }
   backup_sign_ = forward ? -1.0 : 1.0;
   backup_from_ = {robot.x, robot.y};
 }
@@ -208,15 +242,15 @@ void ExplorationCore::apply_blocked_marks() {
 }
 
 control::Twist ExplorationCore::command(const control::Pose2& robot) {
-  if (finished_) return {};
-  if (backing_up_) {
+  if (phase_ == ExplorerPhase::kFinished) return {};
+  if (phase_ == ExplorerPhase::kBackingUp) {
     // Straight back the way it came (the heading it drove in on), until far enough.
     if (distance({robot.x, robot.y}, backup_from_) < config_.blocked_backup_m) {
       control::Twist t;
       t.linear = backup_sign_ * config_.blocked_backup_speed_mps;
       return t;
     }
-    backing_up_ = false;
+    phase_ = ExplorerPhase::kDriving;
   }
   return follower_.command(robot);
 }
@@ -224,7 +258,7 @@ control::Twist ExplorationCore::command(const control::Pose2& robot) {
 Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   Decision d;
   d.time_s = time_s;
-  if (finished_) {
+  if (phase_ == ExplorerPhase::kFinished) {
     d.kind = DecisionKind::kNoReachableGoal;
     return d;
   }
@@ -232,7 +266,7 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
     d.kind = DecisionKind::kWaiting;
     return d;
   }
-  if (backing_up_) {  // plans once it has backed up, from there
+  if (phase_ == ExplorerPhase::kBackingUp) {  // plans once it has backed up, from there
     d.kind = DecisionKind::kKeep;
     return d;
   }
@@ -245,10 +279,18 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
                                             config_.memory.frontier_merge_distance_m) &&
                         follower_.remaining_m(robot) <= config_.early_decision_m &&
                         !open_frontier_near(goal_position_);
-  const bool due = decisions_ == 0 || replan_ ||
-                   ((path_done || arriving) && runs_ > runs_at_decision_) ||
-                   time_s - last_decision_s_ >= config_.exploration_period_s;
-  if (!due) {
+  const bool map_changed = runs_ > runs_at_decision_;
+  if (decisions_ == 0) {
+    d.trigger = DecisionTrigger::kFirst;
+  } else if (replan_) {
+    d.trigger = DecisionTrigger::kBlocked;
+  } else if (path_done && map_changed) {
+    d.trigger = DecisionTrigger::kPathDone;
+  } else if (arriving && map_changed) {
+    d.trigger = DecisionTrigger::kArriving;
+  } else if (time_s - last_decision_s_ >= config_.exploration_period_s) {
+    d.trigger = DecisionTrigger::kPeriod;
+  } else {
     d.kind = DecisionKind::kKeep;
     return d;
   }
@@ -286,62 +328,25 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   }
   d.start = start ? *start : robot_cell.value_or(map::CellIndex{});
 
+  DecisionContext ctx;
+  ctx.start = start;
+  ctx.robot = robot;
+  ctx.robot_cell = robot_cell;
   // A travel whose path is still being driven (T_exp elapsed, not blocked).
-  const bool continuing = mode_ == DecisionKind::kTravel && !path_done && !blocked;
-  // A local goal, else an approach, else a travel over the route graph.
-  const auto choose = [&](bool continuing_travel) {
-    unreachable_live_.clear();
-    bool chosen = start && choose_local(*start, robot_cell, robot, continuing_travel, d);
-    if (!chosen && start && config_.memory.enabled) {
-      chosen = choose_approach(*start, robot_cell, robot, d);
-    }
-    if (!chosen && config_.memory.enabled) {
-      // The robot came back to the anchor of a remembered frontier and still cannot reach it, nor
-      // any frontier in its window: the target is proved unreachable (it may since have merged into
-      // one of this run's clusters, so its last position and the clusters within the merge
-      // distance of it count). The window's other clusters are not: each was seen from its own
-      // anchor, and only from there does "not reachable" prove anything: marking them all would
-      // give up, at one arrival, clusters never tried from where they were seen
-      // (DecisionRules.ArrivalProvesOnlyItsOwnTargetUnreachable,
-      // tests/explore/explorer_rules_test.cc).
-      if (arrived_at_target >= 0) {
-        unreachable_.add(travel_target_position_);
-        for (const map::Point2 p : unreachable_live_) {
-          if (distance(p, travel_target_position_) <= config_.memory.frontier_merge_distance_m) {
-            unreachable_.add(p);
-          }
-        }
-        memory_.remove(arrived_at_target);
-        arrived_at_target = -1;  // proved once
-      }
-      // A travel whose path is still being driven goes on along that path when the target stays
-      // the same: planned afresh from where the robot now stands, the route may begin at an entry
-      // node behind it again, and the robot shuttles between that node and the point T_exp had
-      // brought it to (DecisionRules.TravelGoesOnAlongItsPathWhenTExpChoosesTheSameTarget,
-      // tests/explore/explorer_rules_test.cc).
-      chosen = choose_travel(start, robot, robot_cell, continuing_travel, d);
-    }
-    return chosen;
-  };
+  ctx.continuing = mode_ == DecisionKind::kTravel && !path_done && !blocked;
   // The other strategies keep the goal of a path under way (local goal or travel) unless
   // another is clearly better.
-  const bool under_way = !path_done && !arriving && !blocked &&
-                         (mode_ == DecisionKind::kLocalGoal || mode_ == DecisionKind::kTravel);
-  const auto choose_by_strategy = [&](bool first_try) {
-    if (config_.strategy == Strategy::kPaper) return choose(first_try && continuing);
-    const bool chosen_here =
-        choose_strategy(start, robot, robot_cell, first_try && under_way, arrived_at_target, d);
-    arrived_at_target = -1;  // proved once
-    return chosen_here;
-  };
-  bool chosen = choose_by_strategy(true);
+  ctx.under_way = !path_done && !arriving && !blocked &&
+                  (mode_ == DecisionKind::kLocalGoal || mode_ == DecisionKind::kTravel);
+  ctx.arrived_at_target = arrived_at_target;
+  bool chosen = choose_goal(ctx, true, d);
   if (!chosen && forget_given_up()) {
-    chosen = choose_by_strategy(false);  // planned afresh
+    chosen = choose_goal(ctx, false, d);  // planned afresh
     d.after_retry = chosen;
   }
   if (!chosen) {
     d.kind = DecisionKind::kNoReachableGoal;
-    finished_ = true;
+    phase_ = ExplorerPhase::kFinished;
     follower_.clear();
   }
   // A local goal or an approach cut short by T_exp and not chosen again (no goal of the same
@@ -370,6 +375,52 @@ Decision ExplorationCore::decide(const control::Pose2& robot, double time_s) {
   goals_.push_back(d);
   timings_.planning.add(stamp() - t0);
   return d;
+}
+
+bool ExplorationCore::choose_goal(DecisionContext& ctx, bool first_try, Decision& d) {
+  if (config_.strategy == Strategy::kPaper)
+    return choose_paper(ctx, first_try && ctx.continuing, d);
+  const bool chosen = choose_strategy(ctx.start, ctx.robot, ctx.robot_cell,
+                                      first_try && ctx.under_way, ctx.arrived_at_target, d);
+  ctx.arrived_at_target = -1;  // proved once
+  return chosen;
+}
+
+bool ExplorationCore::choose_paper(DecisionContext& ctx, bool continuing_travel, Decision& d) {
+  // A local goal, else an approach, else a travel over the route graph.
+  unreachable_live_.clear();
+  bool chosen =
+      ctx.start && choose_local(*ctx.start, ctx.robot_cell, ctx.robot, continuing_travel, d);
+  if (!chosen && ctx.start && config_.memory.enabled) {
+    chosen = choose_approach(*ctx.start, ctx.robot_cell, ctx.robot, d);
+  }
+  if (!chosen && config_.memory.enabled) {
+    // The robot came back to the anchor of a remembered frontier and still cannot reach it, nor
+    // any frontier in its window: the target is proved unreachable (it may since have merged into
+    // one of this run's clusters, so its last position and the clusters within the merge
+    // distance of it count). The window's other clusters are not: each was seen from its own
+    // anchor, and only from there does "not reachable" prove anything: marking them all would
+    // give up, at one arrival, clusters never tried from where they were seen
+    // (DecisionRules.ArrivalProvesOnlyItsOwnTargetUnreachable,
+    // tests/explore/explorer_rules_test.cc).
+    if (ctx.arrived_at_target >= 0) {
+      unreachable_.add(travel_target_position_);
+      for (const map::Point2 p : unreachable_live_) {
+        if (distance(p, travel_target_position_) <= config_.memory.frontier_merge_distance_m) {
+          unreachable_.add(p);
+        }
+      }
+      memory_.remove(ctx.arrived_at_target);
+      ctx.arrived_at_target = -1;  // proved once
+    }
+    // A travel whose path is still being driven goes on along that path when the target stays
+    // the same: planned afresh from where the robot now stands, the route may begin at an entry
+    // node behind it again, and the robot shuttles between that node and the point T_exp had
+    // brought it to (DecisionRules.TravelGoesOnAlongItsPathWhenTExpChoosesTheSameTarget,
+    // tests/explore/explorer_rules_test.cc).
+    chosen = choose_travel(ctx.start, ctx.robot, ctx.robot_cell, continuing_travel, d);
+  }
+  return chosen;
 }
 
 bool ExplorationCore::forget_given_up() {

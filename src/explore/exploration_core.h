@@ -43,6 +43,36 @@ enum class DecisionKind {
 
 std::string_view decision_name(DecisionKind kind);
 
+/// Why a decision was due. The first that holds names it, in this order.
+enum class DecisionTrigger {
+  kNone,      ///< none was due (kWaiting, kKeep)
+  kFirst,     ///< the explorer's first decision
+  kBlocked,   ///< the robot reported itself blocked: its path was dropped
+  kPathDone,  ///< the path ended, and the map has changed since the last decision
+  kArriving,  ///< nearest, tour: near a local goal the sensor has resolved (early_decision_m)
+  kPeriod,    ///< T_exp (exploration_period_s) since the last decision
+};
+
+std::string_view trigger_name(DecisionTrigger trigger);
+/// The trigger named `name` (first, blocked, path_done, arriving, period, none), or none.
+std::optional<DecisionTrigger> parse_trigger(std::string_view name);
+
+/// What the explorer does between decisions. decide() and command() act on it:
+///
+///   kWaiting   --process()-------------------------------------------------> kDriving
+///   kDriving   --report_blocked(), backing up on----------------------------> kBackingUp
+///   kBackingUp --backed up blocked_backup_m, or blocked again---------------> kDriving
+///   kDriving   --decide(): no frontier reachable anywhere-------------------> kFinished
+///
+/// In kDriving, decide() chooses a goal when one is due (DecisionTrigger), by the strategy's
+/// rule, and the follower drives its path; it keeps the path otherwise.
+enum class ExplorerPhase {
+  kWaiting,    ///< no terrain run yet: nothing to decide on
+  kDriving,    ///< the path of the last decision is driven (none before the first)
+  kBackingUp,  ///< blocked: backing away the way it came before it plans again
+  kFinished,   ///< no frontier reachable anywhere: the mission is over
+};
+
 struct Decision {
   DecisionKind kind = DecisionKind::kWaiting;
   double time_s = 0.0;
@@ -66,6 +96,7 @@ struct Decision {
   /// Chosen only after what the explorer had given up on was forgotten
   /// (GlobalMemoryConfig::given_up_retries).
   bool after_retry = false;
+  DecisionTrigger trigger = DecisionTrigger::kNone;
 
   friend bool operator==(const Decision&, const Decision&) = default;
 };
@@ -177,9 +208,10 @@ class ExplorationCore {
     timings_.insert.add(insert_ms);
   }
 
-  bool finished() const { return finished_; }
+  ExplorerPhase phase() const { return phase_; }
+  bool finished() const { return phase_ == ExplorerPhase::kFinished; }
   /// Backing up after a blocked report (see report_blocked).
-  bool backing_up() const { return backing_up_; }
+  bool backing_up() const { return phase_ == ExplorerPhase::kBackingUp; }
   const ExplorerConfig& config() const { return config_; }
   const map::MapGeometry& geometry() const { return geometry_; }
   const terrain::TerrainLayers& layers() const { return layers_; }
@@ -213,7 +245,7 @@ class ExplorationCore {
   /// enough (TourConfig) and they stayed open.
   const SpotList& closed_spots() const { return closed_; }
   /// The stops of the last tour, in the order of visit (frontier positions; tour strategy).
-  const std::vector<map::Point2>& tour_stops() const { return tour_stops_; }
+  const std::vector<map::Point2>& tour_stops() const { return tour_.stops; }
   /// Whether a remembered frontier may be travelled to: it has a route anchor and at least
   /// memory.travel_min_cells cells.
   bool travel_candidate(const RememberedFrontier& f) const;
@@ -233,6 +265,21 @@ class ExplorationCore {
   /// Makes the known cells within blocked_mark_radius_m of blocked_marks_ untraversable in the
   /// grown layer (the robot centre's free space), before the cost map and frontiers.
   void apply_blocked_marks();
+  /// What a decision starts from: where the robot is and plans from, and what its last path says.
+  struct DecisionContext {
+    std::optional<map::CellIndex> start;  ///< the planning start near the robot, if any
+    control::Pose2 robot{};
+    std::optional<map::CellIndex> robot_cell;
+    bool continuing = false;     ///< a travel's path is still being driven (not blocked)
+    bool under_way = false;      ///< a path to a local goal or a travel is still being driven
+    int arrived_at_target = -1;  ///< the frontier a travel ended at, until proved (once)
+  };
+  /// The strategy's rule (config_.strategy); `first_try`: before what was given up was
+  /// forgotten (a path under way may then go on).
+  bool choose_goal(DecisionContext& ctx, bool first_try, Decision& d);
+  /// The paper's rule: a local goal, else an approach, else a travel over the route graph;
+  /// `continuing_travel`: a travel under way may keep its path.
+  bool choose_paper(DecisionContext& ctx, bool continuing_travel, Decision& d);
   /// `continuing`: a travel path is being driven; a best goal at its target keeps that path.
   bool choose_local(map::CellIndex start, std::optional<map::CellIndex> robot_cell,
                     const control::Pose2& robot, bool continuing, Decision& d);
@@ -320,8 +367,9 @@ class ExplorationCore {
   /// Gives up the live frontiers within the merge distance of `spot` that no window search from
   /// `start` reaches (all of them without a start); returns how many.
   int give_up_unreached_near(map::Point2 spot, std::optional<map::CellIndex> start);
-  /// Tour: follows the progress towards the goal just chosen (watches_); false when it has been
-  /// chosen for progress_timeout_s without getting closer (TourConfig::progress_timeout_s).
+  /// Tour: follows the progress towards the goal just chosen (TourState::watches); false when it
+  /// has been chosen for progress_timeout_s without getting closer
+  /// (TourConfig::progress_timeout_s).
   bool watch_progress(const control::Pose2& robot, const Decision& d);
   /// Tour: counts this run's looks at the live frontiers and closes those looked at enough.
   void count_looks(const control::Pose2& robot);
@@ -347,42 +395,50 @@ class ExplorationCore {
   SpotList visits_;
   SpotList unreachable_;
   SpotList closed_;
-  /// Tour: per live frontier id, the looks at it and its size when they began.
-  struct Looks {
-    int count = 0;
-    std::size_t size = 0;
+  /// What the tour strategy keeps between decisions.
+  struct TourState {
+    /// Per live frontier id, the looks at it and its size when they began.
+    struct Looks {
+      int count = 0;
+      std::size_t size = 0;
+    };
+    std::vector<std::pair<int, Looks>> looks;  ///< by frontier id, ascending
+    std::optional<map::Point2> last_look_at;   ///< where the robot stood at the last counted look
+    std::vector<map::Point2> stops;            ///< the last tour's, in the order of visit
+    /// The goals watched for progress (TourConfig::progress_timeout_s), one per goal chosen
+    /// within the timeout (two goals chosen by turns are both watched): where it is, the best
+    /// cost and straight-line distance from the robot so far, when either last fell, and when
+    /// it was last chosen.
+    struct ProgressWatch {
+      map::Point2 goal{};
+      double best_cost = 0.0;
+      double best_distance = 0.0;
+      double since_s = 0.0;
+      double chosen_s = 0.0;
+    };
+    std::vector<ProgressWatch> watches;
   };
-  std::vector<std::pair<int, Looks>> looks_;  ///< by frontier id, ascending
-  std::optional<map::Point2> last_look_at_;   ///< where the robot stood at the last counted look
-  std::vector<map::Point2> tour_stops_;
-  /// Tour: the goals watched for progress (TourConfig::progress_timeout_s), one per goal chosen
-  /// within the timeout (two goals chosen by turns are both watched): where it is, the best cost
-  /// and straight-line distance from the robot so far, when either last fell, and when it was
-  /// last chosen.
-  struct ProgressWatch {
-    map::Point2 goal{};
-    double best_cost = 0.0;
-    double best_distance = 0.0;
-    double since_s = 0.0;
-    double chosen_s = 0.0;
-  };
-  std::vector<ProgressWatch> watches_;
+  TourState tour_;
   /// Nearest, tour: a travel target approached because no window search reached it from its
   /// anchor; the next decision gives up the live frontiers near it that still none reaches.
   std::optional<map::Point2> approach_proof_;
   /// Nearest, tour (ExplorerConfig::early_decision_m): a goal chosen again by the decision made
   /// as the robot arrived, whose path is then driven to the end.
   std::optional<map::Point2> held_goal_;
-  /// Nearest: the goal being driven to, its best cost so far and when that last improved.
-  int nearest_goal_ = -1;
-  double nearest_best_cost_ = 0.0;
-  double nearest_progress_s_ = 0.0;
+  /// What the nearest strategy keeps between decisions: the goal being driven to (a frontier
+  /// id), its best cost so far and when that last improved (explore_lite's blacklist).
+  struct NearestState {
+    int goal = -1;
+    double best_cost = 0.0;
+    double progress_s = 0.0;
+  };
+  NearestState nearest_;
 
   /// forget_closed_frontiers: the time of the run before its previous call (every frontier seen
   /// live since then has not been checked), and the time of the latest run.
   double forget_checked_until_s_ = -std::numeric_limits<double>::infinity();
   double last_run_time_s_ = -std::numeric_limits<double>::infinity();
-  bool finished_ = false;
+  ExplorerPhase phase_ = ExplorerPhase::kWaiting;
   std::int64_t runs_ = 0;
   std::int64_t decisions_ = 0;
   std::int64_t runs_at_decision_ = -1;
@@ -400,7 +456,6 @@ class ExplorationCore {
   StepTimings timings_;
   std::vector<map::Point2> blocked_marks_;
   bool replan_ = false;  ///< report_blocked: the next decide() plans whatever else holds
-  bool backing_up_ = false;
   map::Point2 backup_from_{};
   double backup_sign_ = -1.0;  ///< the direction backing up drives in: -1 back, +1 forward
   /// Cells around the robot of the last process() that planning may not start from: 1 in
@@ -464,6 +519,7 @@ void ExplorationCore::process(const V& view, const control::Pose2& robot, double
   t1 = stamp();
   timings_.clustering.add(t1 - t0);
   ++runs_;
+  if (phase_ == ExplorerPhase::kWaiting) phase_ = ExplorerPhase::kDriving;
   if (base_height) {
     mark_start_cells(view, robot, *base_height);
   } else {

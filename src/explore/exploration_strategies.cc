@@ -135,11 +135,12 @@ bool ExplorationCore::watch_progress(const control::Pose2& robot, const Decision
   const double timeout = config_.tour.progress_timeout_s;
   const double min_m = config_.tour.progress_min_m;
   // A goal not chosen for a timeout starts afresh when it is chosen again.
-  std::erase_if(watches_, [&](const ProgressWatch& w) { return now - w.chosen_s > timeout; });
+  std::erase_if(tour_.watches,
+                [&](const TourState::ProgressWatch& w) { return now - w.chosen_s > timeout; });
   const double dist = distance(d.goal, map::Point2{robot.x, robot.y});
-  ProgressWatch* w = nullptr;
+  TourState::ProgressWatch* w = nullptr;
   double nearest = config_.memory.frontier_merge_distance_m;
-  for (ProgressWatch& x : watches_) {
+  for (TourState::ProgressWatch& x : tour_.watches) {
     const double gap = distance(x.goal, d.goal);
     if (gap <= nearest) {
       nearest = gap;
@@ -147,7 +148,7 @@ bool ExplorationCore::watch_progress(const control::Pose2& robot, const Decision
     }
   }
   if (w == nullptr) {
-    watches_.push_back(ProgressWatch{d.goal, d.cost, dist, now, now});
+    tour_.watches.push_back(TourState::ProgressWatch{d.goal, d.cost, dist, now, now});
     return true;
   }
   w->goal = d.goal;  // the same stretch of unknown, however it is clustered now
@@ -157,7 +158,7 @@ bool ExplorationCore::watch_progress(const control::Pose2& robot, const Decision
   w->best_distance = std::min(w->best_distance, dist);
   if (closer) w->since_s = now;
   if (now - w->since_s < timeout) return true;
-  watches_.erase(watches_.begin() + (w - watches_.data()));
+  tour_.watches.erase(tour_.watches.begin() + (w - tour_.watches.data()));
   return false;
 }
 
@@ -263,18 +264,18 @@ bool ExplorationCore::choose_nearest(std::optional<map::CellIndex> start,
   Pricing pricing = price_frontiers(start, robot);
   // explore_lite's blacklist: a goal whose cost has not fallen by progress_min_m within
   // progress_timeout_s is given up.
-  if (continuing && nearest_goal_ >= 0) {
+  if (continuing && nearest_.goal >= 0) {
     const auto it =
         std::find_if(pricing.candidates.begin(), pricing.candidates.end(),
-                     [&](const PricedFrontier& c) { return c.frontier->id == nearest_goal_; });
-    if (it != pricing.candidates.end() && it->cost < nearest_best_cost_ - nc.progress_min_m) {
-      nearest_best_cost_ = it->cost;
-      nearest_progress_s_ = last_decision_s_;
+                     [&](const PricedFrontier& c) { return c.frontier->id == nearest_.goal; });
+    if (it != pricing.candidates.end() && it->cost < nearest_.best_cost - nc.progress_min_m) {
+      nearest_.best_cost = it->cost;
+      nearest_.progress_s = last_decision_s_;
     } else if (it != pricing.candidates.end() &&
-               last_decision_s_ - nearest_progress_s_ >= nc.progress_timeout_s) {
+               last_decision_s_ - nearest_.progress_s >= nc.progress_timeout_s) {
       unreachable_.add(travel_target_position_);
       pricing.candidates.erase(it);
-      nearest_goal_ = -1;
+      nearest_.goal = -1;
     }
   }
   const PricedFrontier* best = nullptr;
@@ -288,10 +289,10 @@ bool ExplorationCore::choose_nearest(std::optional<map::CellIndex> start,
     }
   }
   if (best == nullptr) return false;
-  if (best->frontier->id != nearest_goal_) {
-    nearest_goal_ = best->frontier->id;
-    nearest_best_cost_ = best->cost;
-    nearest_progress_s_ = last_decision_s_;
+  if (best->frontier->id != nearest_.goal) {
+    nearest_.goal = best->frontier->id;
+    nearest_.best_cost = best->cost;
+    nearest_.progress_s = last_decision_s_;
   }
   drive_to(*best, pricing, robot, robot_cell, d);
   return true;
@@ -301,7 +302,7 @@ bool ExplorationCore::choose_tour(std::optional<map::CellIndex> start, const con
                                   std::optional<map::CellIndex> robot_cell, bool continuing,
                                   Decision& d) {
   Pricing pricing = price_frontiers(start, robot);
-  tour_stops_.clear();
+  tour_.stops.clear();
   if (pricing.candidates.empty()) return false;
   // The stops: the nearest max_stops candidates (the others wait for a later tour).
   std::vector<const PricedFrontier*> stops;
@@ -361,7 +362,7 @@ bool ExplorationCore::choose_tour(std::optional<map::CellIndex> start, const con
     }
   }
   for (const int s : tour.order) {
-    tour_stops_.push_back(stops[static_cast<std::size_t>(s)]->frontier->position);
+    tour_.stops.push_back(stops[static_cast<std::size_t>(s)]->frontier->position);
   }
   // A travel under way to the same frontier goes on along its path: planned afresh from where
   // the robot stands, the route may begin at an entry node behind it, and the robot shuttled
@@ -427,14 +428,15 @@ void ExplorationCore::count_looks(const control::Pose2& robot) {
   const TourConfig& tc = config_.tour;
   if (tc.close_after_looks <= 0) return;
   const map::Point2 here{robot.x, robot.y};
-  if (last_look_at_ && distance(*last_look_at_, here) < tc.look_spacing_m) return;
-  last_look_at_ = here;
-  std::vector<std::pair<int, Looks>> next;
+  if (tour_.last_look_at && distance(*tour_.last_look_at, here) < tc.look_spacing_m) return;
+  tour_.last_look_at = here;
+  std::vector<std::pair<int, TourState::Looks>> next;
   for (const RememberedFrontier& f : memory_.frontiers()) {
     if (!f.live) continue;
-    const auto it = std::lower_bound(looks_.begin(), looks_.end(), f.id,
+    const auto it = std::lower_bound(tour_.looks.begin(), tour_.looks.end(), f.id,
                                      [](const auto& e, int id) { return e.first < id; });
-    Looks l = it != looks_.end() && it->first == f.id ? it->second : Looks{};
+    TourState::Looks l =
+        it != tour_.looks.end() && it->first == f.id ? it->second : TourState::Looks{};
     const double range = distance(here, f.position);
     const double bearing = std::atan2(f.position.y - robot.y, f.position.x - robot.x);
     const bool looked = range >= tc.min_range_m && range <= tc.max_range_m &&
@@ -444,7 +446,7 @@ void ExplorationCore::count_looks(const control::Pose2& robot) {
       // A frontier that shrank or grew since the looks began is being resolved: they begin again.
       const std::size_t size = f.cells.size();
       const std::size_t change = size > l.size ? size - l.size : l.size - size;
-      if (l.count == 0 || 4 * change > l.size + 8) l = Looks{0, size};
+      if (l.count == 0 || 4 * change > l.size + 8) l = TourState::Looks{0, size};
       ++l.count;
       if (l.count >= tc.close_after_looks) {
         closed_.add(f.position);
@@ -453,7 +455,7 @@ void ExplorationCore::count_looks(const control::Pose2& robot) {
     }
     if (l.count > 0) next.emplace_back(f.id, l);
   }
-  looks_ = std::move(next);
+  tour_.looks = std::move(next);
 }
 
 }  // namespace burrow::explore

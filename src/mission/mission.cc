@@ -225,10 +225,11 @@ void write_mission_outputs(const Simulation& sim, const Explorer& explorer,
   {
     // Every goal the explorer chose, in order: where the robot was sent and why.
     std::ofstream csv(out_dir / "goals.csv");
-    csv << "t,kind,goal_x,goal_y,cost,frontier_id,kept_path\n";
+    csv << "t,kind,goal_x,goal_y,cost,frontier_id,kept_path,trigger\n";
     for (const explore::Decision& g : explorer.goals()) {
       csv << g.time_s << ',' << explore::decision_name(g.kind) << ',' << g.goal.x << ',' << g.goal.y
-          << ',' << g.cost << ',' << g.frontier_id << ',' << (g.kept_path ? 1 : 0) << '\n';
+          << ',' << g.cost << ',' << g.frontier_id << ',' << (g.kept_path ? 1 : 0) << ','
+          << explore::trigger_name(g.trigger) << '\n';
     }
     if (!csv) throw std::runtime_error("cannot write " + (out_dir / "goals.csv").string());
   }

@@ -1,6 +1,7 @@
 #include "burrow/report/explorer_memory_json.h"
 
 #include <array>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -84,6 +85,11 @@ json explorer_memory_to_json(const explore::ExplorerMemory& m) {
                      {"kept_path", d.kept_path},
                      {"via_cut_links", d.via_cut_links},
                      {"after_retry", d.after_retry}});
+    // Written when known (a decision of a file before the triggers has none), so that such a
+    // file reads back to the same bytes.
+    if (d.trigger != explore::DecisionTrigger::kNone) {
+      goals.back()["trigger"] = std::string(explore::trigger_name(d.trigger));
+    }
   }
   return {
       {"frontiers", std::move(frontiers)},
@@ -183,6 +189,13 @@ explore::ExplorerMemory explorer_memory_from_json(const json& j) {
       d.via_cut_links = g.contains("via_cut_links") ? g.at("via_cut_links").get<bool>() : false;
       // Written since what was given up may be retried; false (none) before.
       d.after_retry = g.contains("after_retry") ? g.at("after_retry").get<bool>() : false;
+      // Written since decisions name their trigger; none before.
+      if (g.contains("trigger")) {
+        const std::string name = g.at("trigger").get<std::string>();
+        const std::optional<explore::DecisionTrigger> t = explore::parse_trigger(name);
+        if (!t) throw std::invalid_argument("unknown decision trigger '" + name + "'");
+        d.trigger = *t;
+      }
       m.goals.push_back(d);
     }
     field = "counters";

@@ -135,10 +135,19 @@ TEST(ExploreCli, WritesEveryOutputWithTheReportFields) {
   std::istringstream goal_rows(slurp(dir / "goals.csv"));
   std::string line;
   ASSERT_TRUE(std::getline(goal_rows, line));
-  EXPECT_EQ(line, "t,kind,goal_x,goal_y,cost,frontier_id,kept_path");
+  EXPECT_EQ(line, "t,kind,goal_x,goal_y,cost,frontier_id,kept_path,trigger");
   std::int64_t rows = 0;
   double last_t = -1.0;
   while (std::getline(goal_rows, line)) {
+    // The trigger, last: the first decision is the first; the others were due for a reason.
+    const std::string trigger = line.substr(line.rfind(',') + 1);
+    if (rows == 0) {
+      EXPECT_EQ(trigger, "first") << line;
+    } else {
+      EXPECT_TRUE(trigger == "blocked" || trigger == "path_done" || trigger == "arriving" ||
+                  trigger == "period")
+          << line;
+    }
     ++rows;
     const double t = std::stod(line.substr(0, line.find(',')));
     EXPECT_GE(t, last_t) << line;

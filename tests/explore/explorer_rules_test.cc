@@ -46,25 +46,36 @@ TEST(DecisionRules, FirstMapThenPathFinishedOrTExp) {
   map::DenseGrid grid = square_floor(config);
   ExplorationCore core(config, grid.geometry());
   control::Pose2 robot{0.05, 0.05, 0.0};
+  EXPECT_EQ(core.phase(), ExplorerPhase::kWaiting);
   EXPECT_EQ(core.decide(robot, 0.0).kind, DecisionKind::kWaiting);
   run_once(core, grid, robot, 0.0);
-  EXPECT_EQ(core.decide(robot, 0.0).kind, DecisionKind::kLocalGoal);
+  EXPECT_EQ(core.phase(), ExplorerPhase::kDriving);
+  Decision d = core.decide(robot, 0.0);
+  EXPECT_EQ(d.kind, DecisionKind::kLocalGoal);
+  EXPECT_EQ(d.trigger, DecisionTrigger::kFirst);
   EXPECT_EQ(core.decision_count(), 1);
   EXPECT_FALSE(core.follower().finished());
   // The path is not finished: the goal stays until T_exp has elapsed ...
   run_once(core, grid, robot, 4.0);
-  EXPECT_EQ(core.decide(robot, 7.99).kind, DecisionKind::kKeep);
+  d = core.decide(robot, 7.99);
+  EXPECT_EQ(d.kind, DecisionKind::kKeep);
+  EXPECT_EQ(d.trigger, DecisionTrigger::kNone);
   // ... then a new one is chosen even though the path is not finished.
-  EXPECT_EQ(core.decide(robot, 8.0).kind, DecisionKind::kLocalGoal);
+  d = core.decide(robot, 8.0);
+  EXPECT_EQ(d.kind, DecisionKind::kLocalGoal);
+  EXPECT_EQ(d.trigger, DecisionTrigger::kPeriod);
   EXPECT_EQ(core.decision_count(), 2);
   // Path finished: a new goal once the map has been processed again (not before, which would
   // choose again from the same map on every tick).
   robot = follow_to_end(core, robot);
   EXPECT_EQ(core.decide(robot, 9.0).kind, DecisionKind::kKeep);
   run_once(core, grid, robot, 9.2);
-  EXPECT_EQ(core.decide(robot, 9.2).kind, DecisionKind::kLocalGoal);
+  d = core.decide(robot, 9.2);
+  EXPECT_EQ(d.kind, DecisionKind::kLocalGoal);
+  EXPECT_EQ(d.trigger, DecisionTrigger::kPathDone);
   EXPECT_EQ(core.decision_count(), 3);
   EXPECT_EQ(core.goals().size(), 3u);
+  EXPECT_EQ(core.goals().back().trigger, DecisionTrigger::kPathDone);
   EXPECT_EQ(core.timings().planning.count(), 3u);
 }
 
@@ -109,6 +120,7 @@ TEST(DecisionRules, BlockedRobotMarksTheSpotAheadAndReplansAroundIt) {
   // Blocked driving forward, it first backs straight up blocked_backup_m; decide() waits.
   const std::int64_t before = core.decision_count();
   ASSERT_TRUE(core.backing_up());
+  EXPECT_EQ(core.phase(), ExplorerPhase::kBackingUp);
   EXPECT_EQ(core.decide(robot, 0.5).kind, DecisionKind::kKeep);
   EXPECT_EQ(core.decision_count(), before);
   const control::Twist back = core.command(robot);
@@ -119,7 +131,10 @@ TEST(DecisionRules, BlockedRobotMarksTheSpotAheadAndReplansAroundIt) {
   const control::Pose2 backed{robot.x - config.blocked_backup_m, robot.y, robot.yaw};
   EXPECT_EQ(core.command(backed).linear, 0.0);  // no path yet: it stands
   EXPECT_FALSE(core.backing_up());
-  ASSERT_EQ(core.decide(backed, 0.5).kind, DecisionKind::kLocalGoal);
+  EXPECT_EQ(core.phase(), ExplorerPhase::kDriving);
+  const Decision replanned = core.decide(backed, 0.5);
+  ASSERT_EQ(replanned.kind, DecisionKind::kLocalGoal);
+  EXPECT_EQ(replanned.trigger, DecisionTrigger::kBlocked);
   EXPECT_EQ(core.decision_count(), before + 1);
   EXPECT_EQ(core.goal_visits().count_near(first_goal), 1);
   for (const map::Point2 w : core.path()) {
@@ -476,7 +491,13 @@ TEST(DecisionRules, FrontierThatCannotBeClearedIsGivenUpAfterMaxVisits) {
     t += 0.2;
   }
   ASSERT_TRUE(core.finished());
+  EXPECT_EQ(core.phase(), ExplorerPhase::kFinished);
   EXPECT_EQ(core.goals().back().kind, DecisionKind::kNoReachableGoal);
+  // Finished, it stays so: blocked, it neither backs up nor drives.
+  core.report_blocked(robot, true);
+  EXPECT_EQ(core.phase(), ExplorerPhase::kFinished);
+  EXPECT_EQ(core.command(robot).linear, 0.0);
+  EXPECT_EQ(core.decide(robot, t).kind, DecisionKind::kNoReachableGoal);
   // Each spot was visited at most max_goal_visits times, and the frontiers were all given up.
   for (const Decision& d : core.goals()) {
     if (d.kind != DecisionKind::kLocalGoal) continue;

@@ -72,6 +72,7 @@ ExplorerMemory varied_memory() {
     d.kept_path = k == 2;
     d.via_cut_links = k == 6;
     d.after_retry = k == 7;
+    d.trigger = static_cast<explore::DecisionTrigger>(k % 6);
     m.goals.push_back(d);
   }
   m.terrain_runs = 1234;
@@ -107,8 +108,8 @@ TEST(ExplorerMemoryJson, RoundTripsExactlyThroughTextAndTheCore) {
 }
 
 TEST(ExplorerMemoryJson, MemoryWrittenBeforeCutLinkRecordsReadsWithoutThem) {
-  // resume.json files written before the cut link records, the travel flags and the retry of
-  // what was given up have none of them.
+  // resume.json files written before the cut link records, the travel flags, the retry of
+  // what was given up and the decisions' triggers have none of them.
   nlohmann::json j = explorer_memory_to_json(varied_memory());
   j["route"].erase("cut_links");
   j.erase("given_up_retries");
@@ -116,6 +117,7 @@ TEST(ExplorerMemoryJson, MemoryWrittenBeforeCutLinkRecordsReadsWithoutThem) {
     g.erase("kept_path");
     g.erase("via_cut_links");
     g.erase("after_retry");
+    g.erase("trigger");
   }
   const ExplorerMemory back = explorer_memory_from_json(j);
   EXPECT_TRUE(back.route.cut_links.empty());
@@ -123,12 +125,16 @@ TEST(ExplorerMemoryJson, MemoryWrittenBeforeCutLinkRecordsReadsWithoutThem) {
     EXPECT_FALSE(d.kept_path);
     EXPECT_FALSE(d.via_cut_links);
     EXPECT_FALSE(d.after_retry);
+    EXPECT_EQ(d.trigger, explore::DecisionTrigger::kNone);
   }
   EXPECT_EQ(back.given_up_retries, 0);
   ExplorerMemory expected = varied_memory();
   expected.route.cut_links.clear();
   expected.given_up_retries = 0;
-  for (explore::Decision& d : expected.goals) d.kept_path = d.via_cut_links = d.after_retry = false;
+  for (explore::Decision& d : expected.goals) {
+    d.kept_path = d.via_cut_links = d.after_retry = false;
+    d.trigger = explore::DecisionTrigger::kNone;
+  }
   EXPECT_TRUE(back == expected);
 }
 
@@ -148,6 +154,9 @@ TEST(ExplorerMemoryJson, MalformedFieldsAreNamed) {
   j = good;
   j["goals"][0]["kind"] = "teleport";
   EXPECT_NE(message(j).find("teleport"), std::string::npos) << message(j);
+  j = good;
+  j["goals"][0]["trigger"] = "whim";
+  EXPECT_NE(message(j).find("whim"), std::string::npos) << message(j);
   j = good;
   j["frontiers"][0]["position"] = nlohmann::json::array({1.0});
   EXPECT_NE(message(j).find("frontiers"), std::string::npos) << message(j);
