@@ -2,7 +2,7 @@
 # <name>_fuzz, seeded from fuzz/corpus/<name>/ (scripts/fuzz runs them). Adding a parser's target
 # is adding its file here: every target links every library a parser lives in.
 # Built by the `fuzz` preset (clang, -fsanitize=fuzzer,address,undefined); see docs/reliability.md.
-set(BURROW_FUZZ_LIBS burrow::io burrow::recording burrow::sim burrow::map xxhash)
+set(BURROW_FUZZ_LIBS burrow::io burrow::recording burrow::sim burrow::map burrow::map3d xxhash)
 
 # The rosbag reader's target (bag_fuzz) links the ROS bridge and builds as C++17 like it (ROS 1's
 # message headers are not C++20, see src/ros/bridge/CMakeLists.txt); without ROS it is left out.

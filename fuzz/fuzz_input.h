@@ -6,6 +6,7 @@
 // (-jobs=N) do not collide.
 
 #include <unistd.h>
+#include <xxhash.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -46,6 +47,19 @@ inline std::filesystem::path write_input(const char* name, const std::uint8_t* d
   }
   if (std::fclose(f) != 0) std::abort();
   return path;
+}
+
+// For the map file readers, whose files end in the XXH3-64 of what comes before: read(path) of
+// the input with its checksum appended, so that mutations get past the checksum to the header
+// and the content's validation, then of the raw input (the checksum-mismatch path).
+template <class Read>
+void read_with_checksum_and_raw(const char* name, const std::uint8_t* data, std::size_t size,
+                                Read&& read) {
+  const std::uint64_t checksum = XXH3_64bits(data, size);
+  std::uint8_t tail[8];
+  for (int k = 0; k < 8; ++k) tail[k] = static_cast<std::uint8_t>(checksum >> (8 * k));
+  read(write_input(name, data, size, tail, sizeof tail));
+  read(write_input(name, data, size));
 }
 
 }  // namespace burrow::fuzz

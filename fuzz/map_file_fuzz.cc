@@ -6,8 +6,6 @@
 // which exercises the checksum-mismatch path. A file the reader accepts must load into a
 // storage with exactly the known-cell count its header claims.
 
-#include <xxhash.h>
-
 #include <cstdlib>
 
 #include "burrow/io/map_file.h"
@@ -31,10 +29,6 @@ void read_one(const std::filesystem::path& path) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::uint64_t checksum = XXH3_64bits(data, size);
-  std::uint8_t tail[8];
-  for (int k = 0; k < 8; ++k) tail[k] = static_cast<std::uint8_t>(checksum >> (8 * k));
-  read_one(burrow::fuzz::write_input("map_file", data, size, tail, sizeof tail));
-  read_one(burrow::fuzz::write_input("map_file", data, size));
+  burrow::fuzz::read_with_checksum_and_raw("map_file", data, size, read_one);
   return 0;
 }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "burrow/io/map3d_file.h"
 #include "burrow/io/map_file.h"
 #include "burrow/io/npy.h"
 #include "burrow/io/png_image.h"
@@ -41,17 +42,30 @@ void write_text(const fs::path& p, const std::string& text) {
   out << text;
 }
 
-// The map fuzzer appends the checksum itself: its seeds are map files without their last 8 bytes.
-void map_seed(const fs::path& dir, const std::string& name,
-              const std::vector<std::pair<map::CellIndex, map::Cell>>& cells) {
-  map::TiledTree tree{map::MapGeometry(0.075)};
-  for (const auto& [c, v] : cells) tree.set(c, v);
+// The map file fuzzers append the checksum themselves: their seeds are files without their last
+// 8 bytes. save(path) writes the whole file.
+template <class Save>
+void seed_without_checksum(const fs::path& dir, const std::string& name, Save&& save) {
   const fs::path full = dir / (name + ".full");
-  io::save_map(full, tree);
+  save(full);
   std::vector<char> bytes = read_all(full);
   fs::remove(full);
   bytes.resize(bytes.size() - 8);
   write_all(dir / name, bytes);
+}
+
+void map_seed(const fs::path& dir, const std::string& name,
+              const std::vector<std::pair<map::CellIndex, map::Cell>>& cells) {
+  map::TiledTree tree{map::MapGeometry(0.075)};
+  for (const auto& [c, v] : cells) tree.set(c, v);
+  seed_without_checksum(dir, name, [&](const fs::path& p) { io::save_map(p, tree); });
+}
+
+void map3d_seed(const fs::path& dir, const std::string& name,
+                const std::vector<map3d::VoxelKey>& hits) {
+  map3d::TiledOccupancyMap map;
+  for (const map3d::VoxelKey& k : hits) map.update(k, map.params().hit);
+  seed_without_checksum(dir, name, [&](const fs::path& p) { io::save_map3d(map, p); });
 }
 
 #ifdef BURROW_BAG_SEEDS
@@ -84,7 +98,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path root = argv[1];
-  for (const char* t : {"map_file_fuzz", "npy_fuzz", "png_fuzz", "mesh_fuzz"}) {
+  for (const char* t : {"map_file_fuzz", "map3d_file_fuzz", "npy_fuzz", "png_fuzz", "mesh_fuzz"}) {
     fs::create_directories(root / t);
   }
 
@@ -96,6 +110,11 @@ int main(int argc, char** argv) {
             {{3, 9}, {-2.0f, 0.0f}},
             {{4, 9}, {-2.5f, 0.2f}},
             {{100, -50}, {7.0f, 1e-4f}}});
+
+  const fs::path m3 = root / "map3d_file_fuzz";
+  map3d_seed(m3, "empty", {});
+  map3d_seed(m3, "one_voxel", {{0, 0, 0}});
+  map3d_seed(m3, "two_bricks", {{1, 2, 3}, {1, 2, 3}, {-9, 40, -1}, {-8, 40, -1}});
 
   const fs::path n = root / "npy_fuzz";
   const float f32[6] = {0.0f, 1.5f, -2.0f, 3.25f, 1e30f, -0.0f};

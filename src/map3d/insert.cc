@@ -54,9 +54,11 @@ class DenseMarks {
       }
     }
     // Outside the box, so none of them is occupied.
-    std::ranges::sort(outside_);
-    const auto tail = std::ranges::unique(outside_);
-    out.free.insert(out.free.end(), outside_.begin(), tail.begin());
+    // std:: algorithms, not std::ranges: clang (the fuzz build, which links this module through
+    // burrow::io) cannot compile libstdc++ 12's ranges.
+    std::sort(outside_.begin(), outside_.end());
+    const auto tail = std::unique(outside_.begin(), outside_.end());
+    out.free.insert(out.free.end(), outside_.begin(), tail);
   }
 
  private:

@@ -39,7 +39,7 @@ TiledOccupancyMap::Brick* TiledOccupancyMap::ensure_brick(const VoxelKey& b) {
   const std::uint64_t bit = std::uint64_t{1} << (s & 63);
   if ((word & bit) == 0) {
     const std::uint32_t bi = bricks_.allocate();
-    std::ranges::fill(bricks_.get(bi)->log_odds, std::numeric_limits<float>::quiet_NaN());
+    bricks_.get(bi)->log_odds.fill(std::numeric_limits<float>::quiet_NaN());
     inner.brick[static_cast<std::size_t>(s)] = bi;
     word |= bit;
   }
