@@ -470,6 +470,11 @@ TEST(TargetsScript, EveryMissionRunsWithItsStrategyAndOldFoldersCountAsThePapers
                   "--two-way --early-decision 1.1"));
   r = run_targets("--explore-args '--two-way --early-decision 1.1'" + extra);
   EXPECT_TRUE(has(r.out, "0 missions to run")) << r.out;
+  // One option alone, which looks like an option of the script's own, is its value too.
+  r = run_targets("--explore-args --two-way" + extra);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_TRUE(has(r.out, "1 missions to run")) << r.out;
+  EXPECT_TRUE(has(slurp(tour / "args.txt"), "--two-way --out")) << slurp(tour / "args.txt");
   r = run_targets(std::string("--explore-args '--out x'") + extra);
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_TRUE(has(r.out, "--explore-args: --out is set by the script")) << r.out;
