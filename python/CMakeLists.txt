@@ -7,16 +7,22 @@ find_package(pybind11 CONFIG REQUIRED)
 # The module links the libraries the CLI links (built position-independent for it, see
 # cmake/BurrowModule.cmake): mapping, terrain, recording, missions. Their symbols stay inside the
 # shared object (--exclude-libs): the module exports its init function alone.
-pybind11_add_module(burrow_python NO_EXTRAS burrow_module.cc terrain.cc recording.cc mission.cc)
+pybind11_add_module(burrow_python NO_EXTRAS burrow_module.cc terrain.cc recording.cc mission.cc
+                    map3d.cc)
 set_target_properties(burrow_python PROPERTIES OUTPUT_NAME burrow
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_link_libraries(burrow_python PRIVATE burrow::mapping burrow::io burrow::robot
-                      burrow::terrain burrow::recording burrow::mission
+                      burrow::terrain burrow::recording burrow::mission burrow::map3d
                       nlohmann_json::nlohmann_json burrow_warnings)
 target_link_options(burrow_python PRIVATE -Wl,--exclude-libs,ALL)
-add_custom_command(TARGET burrow_python POST_BUILD
+# The stub beside the module, copied again whenever it changes (not only when the module links).
+add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/python/burrow.pyi
+                   COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/python
                    COMMAND ${CMAKE_COMMAND} -E copy_if_different
-                           ${CMAKE_CURRENT_SOURCE_DIR}/burrow.pyi ${PROJECT_BINARY_DIR}/python/burrow.pyi)
+                           ${CMAKE_CURRENT_SOURCE_DIR}/burrow.pyi ${PROJECT_BINARY_DIR}/python/burrow.pyi
+                   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/burrow.pyi)
+add_custom_target(burrow_python_stub ALL DEPENDS ${PROJECT_BINARY_DIR}/python/burrow.pyi)
+add_dependencies(burrow_python burrow_python_stub)
 
 # Debian's python3 looks for modules of <prefix> in <prefix>/lib/python3.X/dist-packages
 # (/usr/local/lib/python3.11/dist-packages for make install's default prefix).

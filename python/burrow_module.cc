@@ -349,6 +349,7 @@ PYBIND11_MODULE(burrow, m) {
         "read. Raises OSError when the file is missing or damaged.");
   m.attr("default_resolution") = defaults.resolution_m;
   burrow::python::bind_terrain(m);
+  burrow::python::bind_map3d(m);
   burrow::python::bind_recording(m);
   burrow::python::bind_mission(m);
 }
