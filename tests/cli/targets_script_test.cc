@@ -363,10 +363,11 @@ TEST(TargetsScript, BoundsAddTheDistanceBoundAndEachStrategysDistanceOverIt) {
   std::size_t kept = 0;
   for (const auto& e : fs::directory_iterator(runs / "bounds")) kept += e.is_regular_file();
   EXPECT_EQ(kept, 1u);
-  // Without --bounds, no bound columns.
+  // Without --bounds, no bound columns; the folder of bounds is no failed mission.
   r = run_targets("--table-only --runs " + runs.string() + " --doc " + doc.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_FALSE(has(slurp(doc), "bound m"));
+  EXPECT_FALSE(has(slurp(doc), "Failed or unreadable")) << slurp(doc);
 }
 
 TEST(TargetsScript, EveryMissionRunsWithItsStrategyAndOldFoldersCountAsThePapers) {
