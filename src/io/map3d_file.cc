@@ -2,12 +2,12 @@
 
 #include <xxhash.h>
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,12 +30,6 @@ constexpr std::size_t kBrickHeaderBytes = 12 + 64;
 constexpr std::size_t kChecksumBytes = 8;
 constexpr int kMaskWords = map3d::kBrickVoxels / 64;
 
-// A brick's known voxels: the mask and the log-odds in bit order.
-struct BrickRecord {
-  std::array<std::uint64_t, kMaskWords> known{};
-  std::array<float, map3d::kBrickVoxels> log_odds{};
-};
-
 void store_f32(std::byte* p, float v) {
   store_u32(p, std::bit_cast<std::uint32_t>(v));
 }
@@ -56,13 +50,14 @@ std::int32_t load_i32(const std::byte* p) {
 }  // namespace
 
 std::uint64_t save_map3d(const map3d::TiledOccupancyMap& map, const std::filesystem::path& path) {
-  std::map<map3d::VoxelKey, BrickRecord> bricks;  // in VoxelKey order
-  map.for_each_known([&](const map3d::VoxelKey& k, float v) {
-    BrickRecord& b = bricks[map3d::brick_of(k)];
-    const int o = map3d::offset_in_brick(k);
-    b.known[static_cast<std::size_t>(o / 64)] |= std::uint64_t{1} << (o % 64);
-    b.log_odds[static_cast<std::size_t>(o)] = v;
+  // The bricks in VoxelKey order (the tree holds them in hash order).
+  std::vector<std::pair<map3d::VoxelKey, const map3d::TiledOccupancyMap::Brick*>> bricks;
+  bricks.reserve(map.brick_count());
+  map.for_each_brick([&](const map3d::VoxelKey& b, const map3d::TiledOccupancyMap::Brick& brick) {
+    bricks.emplace_back(b, &brick);
   });
+  std::sort(bricks.begin(), bricks.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
   const std::size_t known = map.known_voxels();
   const std::size_t size =
       kHeaderBytes + kBrickHeaderBytes * bricks.size() + 4 * known + kChecksumBytes;
@@ -83,20 +78,23 @@ std::uint64_t save_map3d(const map3d::TiledOccupancyMap& map, const std::filesys
   store_u64(p + 56, known);
   store_u64(p + 64, bricks.size());
   p += kHeaderBytes;
-  for (const auto& [key, b] : bricks) {
+  for (const auto& [key, brick] : bricks) {
     store_i32(p, key.x);
     store_i32(p + 4, key.y);
     store_i32(p + 8, key.z);
-    for (int w = 0; w < kMaskWords; ++w)
-      store_u64(p + 12 + 8 * w, b.known[static_cast<std::size_t>(w)]);
-    p += kBrickHeaderBytes;
+    std::byte* values = p + kBrickHeaderBytes;
     for (int w = 0; w < kMaskWords; ++w) {
-      for (std::uint64_t bits = b.known[static_cast<std::size_t>(w)]; bits != 0; bits &= bits - 1) {
-        const int o = w * 64 + std::countr_zero(bits);
-        store_f32(p, b.log_odds[static_cast<std::size_t>(o)]);
-        p += 4;
+      std::uint64_t known_bits = 0;
+      for (int b = 0; b < 64; ++b) {
+        const float v = brick->log_odds[static_cast<std::size_t>(w * 64 + b)];
+        if (v != v) continue;  // NaN: unknown
+        known_bits |= std::uint64_t{1} << b;
+        store_f32(values, v);
+        values += 4;
       }
+      store_u64(p + 12 + 8 * w, known_bits);
     }
+    p = values;
   }
   const std::uint64_t checksum = XXH3_64bits(buffer.data(), size - kChecksumBytes);
   store_u64(p, checksum);
@@ -166,14 +164,12 @@ map3d::TiledOccupancyMap load_map3d(const std::filesystem::path& path) {
   if (stored != computed) fail(path, "checksum mismatch: the file is corrupted");
 
   map3d::TiledOccupancyMap map(params);
-  constexpr std::int32_t limit = map3d::kKeyLimit >> map3d::kBrickShift;
   std::size_t q = kHeaderBytes;
   std::uint64_t voxels = 0;
   std::optional<map3d::VoxelKey> previous;
   for (std::uint64_t b = 0; b < bricks; ++b) {
     const map3d::VoxelKey key{load_i32(p + q), load_i32(p + q + 4), load_i32(p + q + 8)};
-    if (!(key.x >= -limit && key.x < limit && key.y >= -limit && key.y < limit && key.z >= -limit &&
-          key.z < limit)) {
+    if (!map3d::brick_in_key_range(key)) {
       fail(path, "brick " + std::to_string(b) + " lies outside the key range");
     }
     if (previous && !(*previous < key))
@@ -197,10 +193,7 @@ map3d::TiledOccupancyMap load_map3d(const std::filesystem::path& path) {
         if (!(v >= params.clamp_min && v <= params.clamp_max)) {
           fail(path, "a log-odds outside the clamping range in brick " + std::to_string(b));
         }
-        constexpr int m = map3d::kBrickSide - 1;
-        const map3d::VoxelKey k{(key.x << map3d::kBrickShift) | (o & m),
-                                (key.y << map3d::kBrickShift) | ((o >> map3d::kBrickShift) & m),
-                                (key.z << map3d::kBrickShift) | (o >> (2 * map3d::kBrickShift))};
+        const map3d::VoxelKey k = map3d::voxel_in_brick(key, o);
         if (!map3d::in_key_range(k))
           fail(path, "a voxel outside the key range in brick " + std::to_string(b));
         // An unknown voxel starts from 0: the update sets it to v exactly (0 + v, within the

@@ -99,10 +99,11 @@ class BrickMarks {
       const Masks& m = masks_[i];
       for (std::size_t w = 0; w < m.free.size(); ++w) {
         for (std::uint64_t bits = m.free[w] & ~m.occupied[w]; bits != 0; bits &= bits - 1) {
-          out.free.push_back(key_at(b, static_cast<int>(w * 64) + std::countr_zero(bits)));
+          out.free.push_back(voxel_in_brick(b, static_cast<int>(w * 64) + std::countr_zero(bits)));
         }
         for (std::uint64_t bits = m.occupied[w]; bits != 0; bits &= bits - 1) {
-          out.occupied.push_back(key_at(b, static_cast<int>(w * 64) + std::countr_zero(bits)));
+          out.occupied.push_back(
+              voxel_in_brick(b, static_cast<int>(w * 64) + std::countr_zero(bits)));
         }
       }
     }
@@ -113,11 +114,6 @@ class BrickMarks {
     std::array<std::uint64_t, kBrickVoxels / 64> free{};
     std::array<std::uint64_t, kBrickVoxels / 64> occupied{};
   };
-  static VoxelKey key_at(const VoxelKey& b, int o) {
-    constexpr int m = kBrickSide - 1;
-    return {(b.x << kBrickShift) | (o & m), (b.y << kBrickShift) | ((o >> kBrickShift) & m),
-            (b.z << kBrickShift) | (o >> (2 * kBrickShift))};
-  }
   void mark(const VoxelKey& k, bool occupied) {
     const VoxelKey b = brick_of(k);
     // Consecutive voxels of a ray mostly share a brick: look the table up only on a change.

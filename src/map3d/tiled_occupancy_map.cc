@@ -14,7 +14,7 @@ VoxelKey inner_of(const VoxelKey& b) {
 }  // namespace
 
 const TiledOccupancyMap::Brick* TiledOccupancyMap::find_brick(const VoxelKey& b) const {
-  if (!brick_in_range(b)) return nullptr;
+  if (!brick_in_key_range(b)) return nullptr;
   const std::uint32_t i = root_.find(root_key(inner_of(b)));
   if (i == map::IndexTable::kAbsent) return nullptr;
   const Inner& inner = *inners_.get(i);
@@ -24,7 +24,7 @@ const TiledOccupancyMap::Brick* TiledOccupancyMap::find_brick(const VoxelKey& b)
 }
 
 TiledOccupancyMap::Brick* TiledOccupancyMap::ensure_brick(const VoxelKey& b) {
-  if (!brick_in_range(b)) {
+  if (!brick_in_key_range(b)) {
     throw std::out_of_range("TiledOccupancyMap: voxel key outside kKeyLimit");
   }
   const std::uint64_t rk = root_key(inner_of(b));

@@ -66,6 +66,10 @@ class TiledOccupancyMap {
   /// f(key, log_odds) for every known voxel (root-table order, then z, y, x in each node).
   template <class F>
   void for_each_known(F&& f) const;
+  /// f(brick coordinate, brick) for every brick (root-table order, then z, y, x in each node);
+  /// a brick holds at least one known voxel, its unknown ones NaN.
+  template <class F>
+  void for_each_brick(F&& f) const;
 
  private:
   friend class BrickWindow;
@@ -105,11 +109,6 @@ class TiledOccupancyMap {
     constexpr int m = kInnerSide - 1;
     return (b.x & m) | ((b.y & m) << kInnerShift) | ((b.z & m) << (2 * kInnerShift));
   }
-  static bool brick_in_range(const VoxelKey& b) {
-    constexpr std::int32_t limit = kKeyLimit >> kBrickShift;
-    return b.x >= -limit && b.x < limit && b.y >= -limit && b.y < limit && b.z >= -limit &&
-           b.z < limit;
-  }
 
   OccupancyParams params_;
   map::IndexTable root_;
@@ -122,7 +121,7 @@ class TiledOccupancyMap {
 };
 
 template <class F>
-void TiledOccupancyMap::for_each_known(F&& f) const {
+void TiledOccupancyMap::for_each_brick(F&& f) const {
   root_.for_each([&](std::uint64_t key, std::uint32_t inner_index) {
     const VoxelKey in = inner_of_root_key(key);
     const Inner& inner = *inners_.get(inner_index);
@@ -130,21 +129,23 @@ void TiledOccupancyMap::for_each_known(F&& f) const {
       for (std::uint64_t bits = inner.mask[static_cast<std::size_t>(w)]; bits != 0;
            bits &= bits - 1) {
         const int s = w * 64 + std::countr_zero(bits);
-        const Brick& brick = *bricks_.get(inner.brick[static_cast<std::size_t>(s)]);
         constexpr int m = kInnerSide - 1;
         const VoxelKey b{(in.x << kInnerShift) | (s & m),
                          (in.y << kInnerShift) | ((s >> kInnerShift) & m),
                          (in.z << kInnerShift) | (s >> (2 * kInnerShift))};
-        for (int o = 0; o < kBrickVoxels; ++o) {
-          const float v = brick.log_odds[static_cast<std::size_t>(o)];
-          if (v != v) continue;
-          constexpr int bm = kBrickSide - 1;
-          f(VoxelKey{(b.x << kBrickShift) | (o & bm),
-                     (b.y << kBrickShift) | ((o >> kBrickShift) & bm),
-                     (b.z << kBrickShift) | (o >> (2 * kBrickShift))},
-            v);
-        }
+        f(b, *bricks_.get(inner.brick[static_cast<std::size_t>(s)]));
       }
+    }
+  });
+}
+
+template <class F>
+void TiledOccupancyMap::for_each_known(F&& f) const {
+  for_each_brick([&](const VoxelKey& b, const Brick& brick) {
+    for (int o = 0; o < kBrickVoxels; ++o) {
+      const float v = brick.log_odds[static_cast<std::size_t>(o)];
+      if (v != v) continue;
+      f(voxel_in_brick(b, o), v);
     }
   });
 }

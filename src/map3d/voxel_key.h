@@ -87,5 +87,17 @@ constexpr int offset_in_brick(const VoxelKey& k) {
   constexpr int m = kBrickSide - 1;
   return (k.x & m) | ((k.y & m) << kBrickShift) | ((k.z & m) << (2 * kBrickShift));
 }
+/// The voxel at `offset` (offset_in_brick) of brick `b` (brick_of): the inverse of the two.
+constexpr VoxelKey voxel_in_brick(const VoxelKey& b, int offset) {
+  constexpr int m = kBrickSide - 1;
+  return {(b.x << kBrickShift) | (offset & m), (b.y << kBrickShift) | ((offset >> kBrickShift) & m),
+          (b.z << kBrickShift) | (offset >> (2 * kBrickShift))};
+}
+/// Whether brick coordinate b holds voxels within kKeyLimit (the bricks a storage accepts).
+constexpr bool brick_in_key_range(const VoxelKey& b) {
+  constexpr std::int32_t limit = kKeyLimit >> kBrickShift;
+  return b.x >= -limit && b.x < limit && b.y >= -limit && b.y < limit && b.z >= -limit &&
+         b.z < limit;
+}
 
 }  // namespace burrow::map3d
