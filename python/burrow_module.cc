@@ -31,16 +31,12 @@
 
 namespace py = pybind11;
 
+namespace burrow::python {
 namespace {
-
-using burrow::map::CellBox;
-using burrow::map::ElevationMap;
-using burrow::mapping::ElevationMapper;
-using burrow::mapping::MapperConfig;
 
 // (N, 3) points, float32 or float64, any strides.
 template <class T>
-void append_points(const py::array_t<T>& a, burrow::sensor::PointCloud& cloud) {
+void append_points(const py::array_t<T>& a, sensor::PointCloud& cloud) {
   const auto r = a.template unchecked<2>();
   cloud.points.resize(static_cast<std::size_t>(r.shape(0)));
   for (py::ssize_t k = 0; k < r.shape(0); ++k) {
@@ -49,10 +45,12 @@ void append_points(const py::array_t<T>& a, burrow::sensor::PointCloud& cloud) {
   }
 }
 
+}  // namespace
+
 // The points of `points` as the mapper reads them: a float32 array in C order is read in place
 // (its rows are Vector3f's layout); any other layout or float64 is converted into `buffer`, kept
 // from call to call (a fresh one costs a page fault per 4 KiB).
-burrow::sensor::PointSpan points_of(const py::array& points, burrow::sensor::PointCloud& buffer) {
+sensor::PointSpan points_of(const py::array& points, sensor::PointCloud& buffer) {
   if (points.ndim() != 2 || points.shape(1) != 3) {
     throw py::value_error("points must be an (N, 3) array, got shape " +
                           std::string(py::str(points.attr("shape"))));
@@ -71,8 +69,17 @@ burrow::sensor::PointSpan points_of(const py::array& points, burrow::sensor::Poi
     throw py::value_error("points must be float32 or float64, got " +
                           std::string(py::str(points.dtype())));
   }
-  return burrow::sensor::PointSpan(buffer.points);
+  return sensor::PointSpan(buffer.points);
 }
+
+}  // namespace burrow::python
+
+namespace {
+
+using burrow::map::CellBox;
+using burrow::map::ElevationMap;
+using burrow::mapping::ElevationMapper;
+using burrow::mapping::MapperConfig;
 
 burrow::sensor::Pose to_pose(const py::array& m) {
   if (m.ndim() != 2 || m.shape(0) != 4 || m.shape(1) != 4) {
@@ -167,7 +174,7 @@ class PyElevationMap {
       lock.lock();  // without the GIL: another thread may hold the lock while it maps
     }
     // With the GIL (numpy's array) and the lock (the buffer). `points` keeps the array alive.
-    const burrow::sensor::PointSpan span = points_of(points, buffer_);
+    const burrow::sensor::PointSpan span = burrow::python::points_of(points, buffer_);
     {
       py::gil_scoped_release unlocked;
       check = mapper_.integrate(span, pose, centre, time.value_or(static_cast<double>(clouds_)));

@@ -27,29 +27,11 @@ namespace {
 struct PyOccupancyMap3D {
   map3d::TiledOccupancyMap map;
   map3d::CloudUpdate scratch;  // kept between clouds (its lists' capacity)
-  std::vector<Eigen::Vector3f> points;
-
-  // (N, 3) float32 or float64 points in the map frame, read into `points`.
-  void read_points(const py::array& a) {
-    if (a.ndim() != 2 || a.shape(1) != 3) {
-      throw py::value_error("points must be an (N, 3) array, got shape " +
-                            std::string(py::str(a.attr("shape"))));
-    }
-    if (!py::isinstance<py::array_t<float>>(a) && !py::isinstance<py::array_t<double>>(a)) {
-      throw py::value_error("points must be float32 or float64, got " +
-                            std::string(py::str(a.dtype())));
-    }
-    const auto f = py::array_t<float, py::array::forcecast>(a);
-    const auto r = f.unchecked<2>();
-    points.resize(static_cast<std::size_t>(r.shape(0)));
-    for (py::ssize_t k = 0; k < r.shape(0); ++k) {
-      points[static_cast<std::size_t>(k)] = {r(k, 0), r(k, 1), r(k, 2)};
-    }
-  }
+  sensor::PointCloud buffer;   // points_of's, kept between clouds too
 
   py::dict insert(const py::array& cloud, const std::vector<double>& origin) {
     if (origin.size() != 3) throw py::value_error("origin must be (x, y, z)");
-    read_points(cloud);
+    const sensor::PointSpan points = points_of(cloud, buffer);
     const Eigen::Vector3f o(static_cast<float>(origin[0]), static_cast<float>(origin[1]),
                             static_cast<float>(origin[2]));
     // With the GIL held: the map has no lock of its own, so threads sharing one take turns.
