@@ -486,11 +486,22 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return window_costs[a] < window_costs[b]; });
   double found_at = kInf;  // the window cost of the first representative A* reached
-  bool priced = true;      // the planner still holds the Dijkstra search (no A* since)
+  // Both passes below search in the order of the window costs and stop past the first one
+  // reached (its ties searched too).
+  const auto past_the_first_reached = [&](std::size_t k) {
+    return window_costs[k] > found_at + 1e-6 * std::max(1.0, found_at);
+  };
+  const auto reached = [&](std::size_t k, terrain::PathResult& p) {
+    const std::size_t c = eligible[k];
+    costs[c] = p.cost;
+    paths[c] = std::move(p.path);
+    found_at = std::min(found_at, window_costs[k]);
+  };
+  bool priced = true;  // the planner still holds the Dijkstra search (no A* since)
   for (const std::size_t k : order) {
     // Unreachable through the window: no A* search reaches it, with or without the budget.
     if (!std::isfinite(window_costs[k])) break;
-    if (window_costs[k] > found_at + 1e-6 * std::max(1.0, found_at)) break;
+    if (past_the_first_reached(k)) break;
     const std::size_t c = eligible[k];
     // A representative the budgeted search surely does not reach is told from the Dijkstra
     // search's cells, without the search: the budget's own hits, as the search would count
@@ -507,9 +518,7 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
     priced = false;
     terrain::PathResult p = planner_.plan(layers_, start, clusters_[c].representative, budget);
     if (p.found) {
-      costs[c] = p.cost;
-      paths[c] = std::move(p.path);
-      found_at = std::min(found_at, window_costs[k]);
+      reached(k, p);
     } else if (budget > 0 && p.expansions >= budget) {
       ++local_budget_hits_;
       over_budget.push_back(k);
@@ -526,14 +535,10 @@ bool ExplorationCore::choose_local(map::CellIndex start, std::optional<map::Cell
     // ExplorerMission.EveryStorageMakesTheSameDecisions and the missions' checksums).
     found_at = kInf;
     for (const std::size_t k : over_budget) {
-      if (window_costs[k] > found_at + 1e-6 * std::max(1.0, found_at)) break;
-      const std::size_t c = eligible[k];
-      terrain::PathResult p = planner_.plan(layers_, start, clusters_[c].representative, 0);
-      if (p.found) {
-        costs[c] = p.cost;
-        paths[c] = std::move(p.path);
-        found_at = std::min(found_at, window_costs[k]);
-      }
+      if (past_the_first_reached(k)) break;
+      terrain::PathResult p =
+          planner_.plan(layers_, start, clusters_[eligible[k]].representative, 0);
+      if (p.found) reached(k, p);
     }
     best = terrain::cheapest(costs);
     d.extended_budget = best >= 0;
