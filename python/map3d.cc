@@ -15,6 +15,7 @@
 
 #include "bindings.h"
 #include "burrow/io/map3d_file.h"
+#include "burrow/io/octomap_export.h"
 #include "burrow/map3d/checksum.h"
 #include "burrow/map3d/insert.h"
 #include "burrow/map3d/tiled_occupancy_map.h"
@@ -137,7 +138,27 @@ void bind_map3d(py::module_& m) {
           },
           py::arg("path"),
           "Writes the map to a .burrow3d file (docs/file-formats.md) atomically; returns the "
-          "file's checksum.");
+          "file's checksum.")
+      .def(
+          "export_octomap",
+          [](const PyOccupancyMap3D& s, const std::filesystem::path& path) {
+            io::OctomapTree tree;
+            try {
+              tree = io::export_octomap_bt(s.map, path);
+            } catch (const std::out_of_range& e) {
+              throw py::value_error(e.what());
+            }
+            py::dict d;
+            d["nodes"] = tree.nodes;
+            d["occupied_leaves"] = tree.occupied_leaves;
+            d["free_leaves"] = tree.free_leaves;
+            return d;
+          },
+          py::arg("path"),
+          "Writes OctoMap's .bt file of the map (occupied or free per voxel, pruned, as "
+          "OcTree::writeBinary writes it: octovis and MoveIt open it) atomically; returns the "
+          "tree's node and leaf counts. Raises ValueError for a voxel beyond OctoMap's 16-level "
+          "tree (a key coordinate outside [-32768, 32767]).");
   m.def(
       "load_map3d",
       [](const std::filesystem::path& path) {

@@ -23,9 +23,10 @@ struct OccupancyParams {
   float miss = logodds(0.4);                ///< -0.4055: added to a voxel a ray passes
   float clamp_min = logodds(0.1192);        ///< -2.0
   float clamp_max = logodds(0.971);         ///< 3.5110 (OctoMap's comment rounds it to 3.5)
-  float occupied_threshold = logodds(0.5);  ///< 0: log-odds above it are occupied
+  float occupied_threshold = logodds(0.5);  ///< 0: log-odds at or above it are occupied
 
-  bool is_occupied(float log_odds) const { return log_odds > occupied_threshold; }
+  /// OctoMap's isNodeOccupied: at or above the threshold.
+  bool is_occupied(float log_odds) const { return log_odds >= occupied_threshold; }
 };
 
 /// One measurement applied to a voxel's log-odds, as OctoMap's updateNodeLogOdds does it: the sum

@@ -69,6 +69,26 @@ def test_saves_and_loads_every_voxel(tmp_path):
         burrow.load_map3d(tmp_path / "bad.burrow3d")
 
 
+def test_exports_octomaps_binary_tree(tmp_path):
+    m = burrow.OccupancyMap3D(resolution=0.1)
+    m.insert(ray_cloud(), (0.05, 0.05, 0.05))
+    counts = m.export_octomap(tmp_path / "m.bt")
+    # Ten free voxels and one occupied along x: leaves 1 + 10 (no octant is full), inner nodes
+    # down to the voxels' parents.
+    assert counts["occupied_leaves"] == 1 and counts["free_leaves"] == 10
+    data = (tmp_path / "m.bt").read_bytes()
+    header, _, tree = data.partition(b"data\n")
+    lines = header.decode().splitlines()
+    assert lines[0] == "# Octomap OcTree binary file" and "id OcTree" in lines
+    assert f"size {counts['nodes']}" in lines and "res 0.1" in lines
+    assert len(tree) == 2 * (counts["nodes"] - 11)  # two bytes per inner node
+    far = burrow.OccupancyMap3D(resolution=0.05)
+    far.insert(np.array([[2000.0, 0.0, 0.0]], np.float32), (1999.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="outside OctoMap's tree"):
+        far.export_octomap(tmp_path / "far.bt")
+    assert not (tmp_path / "far.bt").exists()
+
+
 def test_bad_input_is_a_value_error():
     m = burrow.OccupancyMap3D()
     for points, origin, message in [
