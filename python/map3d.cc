@@ -18,6 +18,7 @@
 #include "burrow/io/octomap_export.h"
 #include "burrow/map3d/checksum.h"
 #include "burrow/map3d/insert.h"
+#include "burrow/map3d/surfaces.h"
 #include "burrow/map3d/tiled_occupancy_map.h"
 
 namespace py = pybind11;
@@ -62,6 +63,31 @@ struct PyOccupancyMap3D {
     const auto v = log_odds(x, y, z);
     if (!v) return std::nullopt;
     return map.params().is_occupied(*v);
+  }
+
+  py::array_t<std::int32_t> surfaces(const std::vector<double>& lo, const std::vector<double>& hi,
+                                     double clearance) const {
+    if (lo.size() != 3 || hi.size() != 3) throw py::value_error("lo and hi must be (x, y, z)");
+    const auto a = key_at(lo[0], lo[1], lo[2]);
+    const auto b = key_at(hi[0], hi[1], hi[2]);
+    if (!a || !b) throw py::value_error("lo and hi must be finite and within the key range");
+    // std::invalid_argument (a clearance or a box find_surfaces refuses) is a ValueError.
+    const map3d::SurfaceColumns s = map3d::find_surfaces(
+        map, *a, *b, map3d::clearance_voxels(clearance, map.params().resolution));
+    py::array_t<std::int32_t> keys({static_cast<py::ssize_t>(s.size()), py::ssize_t{3}});
+    auto k = keys.mutable_unchecked<2>();
+    py::ssize_t q = 0;
+    for (std::int32_t y = s.min_y(); y - s.min_y() < s.rows(); ++y) {
+      for (std::int32_t x = s.min_x(); x - s.min_x() < s.cols(); ++x) {
+        for (const std::int32_t z : s.at(x, y)) {
+          k(q, 0) = x;
+          k(q, 1) = y;
+          k(q, 2) = z;
+          ++q;
+        }
+      }
+    }
+    return keys;
   }
 
   py::tuple voxels() const {
@@ -117,8 +143,15 @@ void bind_map3d(py::module_& m) {
       .def("log_odds", &PyOccupancyMap3D::log_odds, py::arg("x"), py::arg("y"), py::arg("z"),
            "The log-odds of the voxel holding (x, y, z); None while unknown.")
       .def("occupied", &PyOccupancyMap3D::occupied, py::arg("x"), py::arg("y"), py::arg("z"),
-           "Whether the voxel holding (x, y, z) is occupied (log-odds above 0); None while "
+           "Whether the voxel holding (x, y, z) is occupied (log-odds at or above 0); None while "
            "unknown.")
+      .def("surfaces", &PyOccupancyMap3D::surfaces, py::arg("lo"), py::arg("hi"),
+           py::arg("clearance"),
+           "The ground a robot can stand on in the columns of the box from lo to hi (x, y, z, "
+           "metres): an (N, 3) int32 array of the keys of every occupied voxel with at least "
+           "`clearance` metres (rounded up to whole voxels) of known free voxels right above it, "
+           "column by column (y, then x) and upwards in each. The robot's feet are at the "
+           "voxel's top face, (z + 1) * resolution.")
       .def("voxels", &PyOccupancyMap3D::voxels,
            "Every known voxel: (keys, log_odds), an (N, 3) int32 array of voxel coordinates "
            "(voxel (i, j, k) is the cube from (i, j, k) * resolution) and N float32 log-odds.")

@@ -6,7 +6,7 @@
 // iterations, as a stream of scans would (insert_point_cloud's scratch). The second argument: 0
 // inserts into a new map each iteration, 1 into a map that already holds the scan (the steady
 // per-scan cost; the voxels touched are the same). Run: build/release/bin/burrow_microbench
-// --benchmark_filter=Map3d
+// --benchmark_filter=Map3d. BM_Map3dSurfaces finds the standable surfaces of the scanned tunnel.
 
 #include <benchmark/benchmark.h>
 #include <malloc.h>
@@ -18,6 +18,7 @@
 #include "burrow/map3d/brick_window.h"
 #include "burrow/map3d/dense_voxel_grid.h"
 #include "burrow/map3d/insert.h"
+#include "burrow/map3d/surfaces.h"
 #include "burrow/map3d/tiled_occupancy_map.h"
 #include "map3d_test_util.h"
 #include "octomap_util.h"
@@ -192,6 +193,26 @@ void resolutions(benchmark::internal::Benchmark* b) {
   b->ArgNames({"res_mm", "steady"})->Unit(benchmark::kMillisecond);
 }
 
+void BM_Map3dSurfaces(benchmark::State& state) {
+  // The standable surfaces of the tunnel's columns (its floor, 1.5 m of room above): the box of
+  // the dense grid, read brick by brick from the tree.
+  const auto p = params_for(state);
+  map3d::TiledOccupancyMap map(p);
+  map3d::insert_point_cloud(map, kOrigin, tunnel_scan(), p);
+  const double inv = 1.0 / p.resolution;
+  const auto lo = *map3d::key_of(Eigen::Vector3f(-10.5f, -3.5f, -3.5f), inv);
+  const auto hi = *map3d::key_of(Eigen::Vector3f(10.5f, 3.5f, 3.5f), inv);
+  const int clearance = map3d::clearance_voxels(1.5, p.resolution);
+  std::size_t surfaces = 0;
+  for (auto _ : state) {
+    const map3d::SurfaceColumns s = map3d::find_surfaces(map, lo, hi, clearance);
+    surfaces = s.size();
+    benchmark::DoNotOptimize(surfaces);
+  }
+  state.counters["surfaces"] = static_cast<double>(surfaces);
+  state.counters["columns"] = static_cast<double>(hi.x - lo.x + 1) * (hi.y - lo.y + 1);
+}
+
 BENCHMARK(BM_Map3dCloudUpdate)
     ->Arg(50)
     ->Arg(75)
@@ -206,5 +227,11 @@ BENCHMARK(BM_Map3dTree)->Apply(resolutions);
 BENCHMARK(BM_Map3dWindow)->Apply(resolutions);
 BENCHMARK(BM_Map3dDense)->Apply(resolutions);
 BENCHMARK(BM_Map3dOctoMap)->Apply(resolutions);
+BENCHMARK(BM_Map3dSurfaces)
+    ->Arg(50)
+    ->Arg(75)
+    ->Arg(100)
+    ->ArgName("res_mm")
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

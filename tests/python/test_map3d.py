@@ -89,6 +89,20 @@ def test_exports_octomaps_binary_tree(tmp_path):
     assert not (tmp_path / "far.bt").exists()
 
 
+def test_surfaces_are_the_voxels_with_room_above():
+    m = burrow.OccupancyMap3D(resolution=0.1)
+    # A sensor 1 m above a floor point: the ray frees the 10 voxels from the one over the floor
+    # voxel (z 0) to the sensor's own (z 10).
+    m.insert(np.array([[0.05, 0.05, 0.05]], np.float32), (0.05, 0.05, 1.05))
+    keys = m.surfaces((0.0, 0.0, -0.5), (0.5, 0.5, 0.5), clearance=1.0)
+    assert keys.dtype == np.int32 and keys.tolist() == [[0, 0, 0]]
+    assert m.surfaces((0.0, 0.0, -0.5), (0.5, 0.5, 0.5), clearance=1.05).shape == (0, 3)
+    with pytest.raises(ValueError, match="clearance"):
+        m.surfaces((0.0, 0.0, 0.0), (1.0, 1.0, 1.0), clearance=0.0)
+    with pytest.raises(ValueError, match="lower corner"):
+        m.surfaces((1.0, 0.0, 0.0), (0.0, 1.0, 1.0), clearance=0.5)
+
+
 def test_bad_input_is_a_value_error():
     m = burrow.OccupancyMap3D()
     for points, origin, message in [
