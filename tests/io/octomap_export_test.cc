@@ -20,11 +20,8 @@
 namespace burrow::io::testing {
 namespace {
 
-octomap::OcTreeKey octo_key(const map3d::VoxelKey& k) {
-  return octomap::OcTreeKey(static_cast<octomap::key_type>(k.x + kOctomapKeyOffset),
-                            static_cast<octomap::key_type>(k.y + kOctomapKeyOffset),
-                            static_cast<octomap::key_type>(k.z + kOctomapKeyOffset));
-}
+using map3d::test::octo_key;
+static_assert(map3d::test::kOctoOffset == kOctomapKeyOffset);
 
 // OctoMap's own file for the map's voxels (maps of the default sensor model, OctoMap's): each
 // set to its log-odds in a tree of the map's resolution, then OcTree::writeBinary (maximum

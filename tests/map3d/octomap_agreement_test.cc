@@ -19,18 +19,8 @@
 namespace burrow::map3d {
 namespace {
 
-constexpr std::int32_t kOctoOffset = 1 << 15;
-
-octomap::OcTreeKey octo_key(const VoxelKey& k) {
-  return octomap::OcTreeKey(static_cast<octomap::key_type>(k.x + kOctoOffset),
-                            static_cast<octomap::key_type>(k.y + kOctoOffset),
-                            static_cast<octomap::key_type>(k.z + kOctoOffset));
-}
-VoxelKey our_key(const octomap::OcTreeKey& k) {
-  return {static_cast<std::int32_t>(k[0]) - kOctoOffset,
-          static_cast<std::int32_t>(k[1]) - kOctoOffset,
-          static_cast<std::int32_t>(k[2]) - kOctoOffset};
-}
+using test::octo_key;
+using test::our_key;
 
 struct Agreement {
   std::size_t ours = 0;    ///< voxels known in our map
